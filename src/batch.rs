@@ -1,0 +1,164 @@
+//! Batch update over n points with caller-owned flat arrays and explicit strides, so that
+//! point-major (MGIS-like) and component-major (VUMAT-like) layouts both work without copies.
+//! The C entry point `tr_material_update_batch` and the bundled host both call
+//! [`update_batch`].
+
+use crate::material::{Material, Reliability, StepInfo, UpdateError, UpdateErrorKind};
+
+/// Where component `c` of point `p` lives: `p * point + c * component`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Strides {
+    /// Distance between consecutive points.
+    pub point: usize,
+    /// Distance between consecutive components of one point.
+    pub component: usize,
+}
+
+impl Strides {
+    /// Point-major: the `ncomp` components of a point are contiguous.
+    pub fn point_major(ncomp: usize) -> Strides {
+        Strides {
+            point: ncomp,
+            component: 1,
+        }
+    }
+
+    /// Component-major: component `c` of all `n` points is contiguous.
+    pub fn component_major(n: usize) -> Strides {
+        Strides {
+            point: 1,
+            component: n,
+        }
+    }
+
+    #[inline]
+    fn at(&self, p: usize, c: usize) -> usize {
+        p * self.point + c * self.component
+    }
+
+    fn check(&self, name: &str, n: usize, ncomp: usize, len: usize) -> Result<(), UpdateError> {
+        if n == 0 || ncomp == 0 {
+            return Ok(());
+        }
+        let last = (n - 1)
+            .checked_mul(self.point)
+            .and_then(|a| (ncomp - 1).checked_mul(self.component).and_then(|b| a.checked_add(b)));
+        match last {
+            Some(i) if i < len => Ok(()),
+            _ => Err(UpdateError {
+                kind: UpdateErrorKind::InvalidArgument,
+                message: format!(
+                    "{name}: {n} points x {ncomp} components with strides ({}, {}) do not fit in {len} values",
+                    self.point, self.component
+                ),
+                pnewdt: 1.0,
+            }),
+        }
+    }
+}
+
+/// Outcome of a batch: the worst status, the smallest step-cut factor and the first failure.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BatchReport {
+    /// Number of points updated successfully (reliable or unreliable).
+    pub updated: usize,
+    /// Number of points that returned unreliable.
+    pub unreliable: usize,
+    /// Smallest PNEWDT over all points (1 when every point was reliable).
+    pub min_pnewdt: f64,
+    /// Largest longitudinal wave speed over the updated points [m/s].
+    pub max_wave_speed: f64,
+    /// First point that could not be updated, with its error; that point's stress and state
+    /// are untouched (the other points are updated).
+    pub first_error: Option<(usize, UpdateError)>,
+}
+
+/// Updates `n` points over one increment `dt`. F arrays hold 9 row-major components per
+/// point, stress 6 (Voigt 11, 22, 33, 12, 13, 23), state `m.state_len()`. `infos`, when
+/// given, receives each point's report (left unchanged for a failed point).
+#[allow(clippy::too_many_arguments)]
+pub fn update_batch(
+    m: &Material,
+    dt: f64,
+    n: usize,
+    f0: &[f64],
+    f0_strides: Strides,
+    f1: &[f64],
+    f1_strides: Strides,
+    stress: &mut [f64],
+    stress_strides: Strides,
+    state: &mut [f64],
+    state_strides: Strides,
+    mut infos: Option<&mut [StepInfo]>,
+) -> Result<BatchReport, UpdateError> {
+    let ns = m.state_len();
+    f0_strides.check("f0", n, 9, f0.len())?;
+    f1_strides.check("f1", n, 9, f1.len())?;
+    stress_strides.check("stress", n, 6, stress.len())?;
+    state_strides.check("state", n, ns, state.len())?;
+    if let Some(inf) = infos.as_deref() {
+        if inf.len() < n {
+            return Err(UpdateError {
+                kind: UpdateErrorKind::InvalidArgument,
+                message: format!("infos must hold {n} entries, got {}", inf.len()),
+                pnewdt: 1.0,
+            });
+        }
+    }
+    let mut report = BatchReport {
+        updated: 0,
+        unreliable: 0,
+        min_pnewdt: 1.0,
+        max_wave_speed: 0.0,
+        first_error: None,
+    };
+    let contiguous_state = state_strides.component == 1 || ns <= 1;
+    let mut scratch = if contiguous_state { Vec::new() } else { vec![0.0; ns] };
+    for p in 0..n {
+        let mut a = [0.0; 9];
+        let mut b = [0.0; 9];
+        for c in 0..9 {
+            a[c] = f0[f0_strides.at(p, c)];
+            b[c] = f1[f1_strides.at(p, c)];
+        }
+        let mut sig = [0.0; 6];
+        let result = if contiguous_state {
+            let start = if ns == 0 { 0 } else { state_strides.at(p, 0) };
+            m.update(dt, &a, &b, &mut sig, &mut state[start..start + ns])
+        } else {
+            for (c, s) in scratch.iter_mut().enumerate() {
+                *s = state[state_strides.at(p, c)];
+            }
+            let r = m.update(dt, &a, &b, &mut sig, &mut scratch);
+            if r.is_ok() {
+                for (c, s) in scratch.iter().enumerate() {
+                    state[state_strides.at(p, c)] = *s;
+                }
+            }
+            r
+        };
+        match result {
+            Ok(info) => {
+                for (c, s) in sig.iter().enumerate() {
+                    stress[stress_strides.at(p, c)] = *s;
+                }
+                report.updated += 1;
+                if info.reliability == Reliability::Unreliable {
+                    report.unreliable += 1;
+                }
+                report.min_pnewdt = report.min_pnewdt.min(info.pnewdt);
+                report.max_wave_speed = report.max_wave_speed.max(info.wave_speed);
+                if let Some(inf) = infos.as_deref_mut() {
+                    inf[p] = info;
+                }
+            }
+            Err(e) => {
+                report.min_pnewdt = report.min_pnewdt.min(e.pnewdt);
+                if report.first_error.is_none() {
+                    report.first_error = Some((p, e));
+                }
+            }
+        }
+    }
+    Ok(report)
+}

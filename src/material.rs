@@ -1,0 +1,799 @@
+//! The immutable material and its material-point update (MODEL_SPEC §22, normative).
+//!
+//! `Material::new` validates the parameters and precomputes every constant (§22.1);
+//! `Material::update` advances one point over one increment (§22.5), writing the Cauchy
+//! stress and the flat state, or leaving both untouched and returning an error (§22.6).
+
+use std::fmt;
+
+use crate::eos::{Eos, EosPoint};
+use crate::flaws::{build_bins, FlawBin};
+use crate::interaction::ellipse_stress;
+use crate::layout::StateLayout;
+use crate::params::{DamageModel, Effects, ParamError, Params};
+use crate::tensor::{det, extreme_eigenvalues, left_cauchy_green, lerp, Mat3, Voigt};
+
+/// Largest number of bins whose work arrays live on the stack (beyond it, one allocation
+/// per update).
+const STACK_BINS: usize = 256;
+
+/// Whether a successful increment met its accuracy targets.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Reliability {
+    /// Integrated within the tolerances.
+    Reliable,
+    /// Usable, but the evaluation cap was hit: retry with a step scaled by `pnewdt`.
+    Unreliable,
+}
+
+/// Report of one increment (§22.4).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepInfo {
+    /// Reliable, or unreliable after the evaluation cap (§22.5 step 5.8).
+    pub reliability: Reliability,
+    /// Suggested ratio new/old time step (Abaqus PNEWDT): 1, or < 1 on a cut-back request.
+    pub pnewdt: f64,
+    /// Longitudinal wave speed c_L at the end of the increment [m/s] (§23.7).
+    pub wave_speed: f64,
+    /// Energy dissipated by damage in this increment, per reference volume [J/m^3].
+    pub dissipated_energy: f64,
+    /// Specific stored energy W/ρ0 at the end of the increment [J/kg] (§22.3 g).
+    pub stored_energy: f64,
+    /// Accepted damage sub-steps.
+    pub substeps: u32,
+    /// Growth-rate evaluations.
+    pub evaluations: u32,
+    /// True when the point failed during this increment.
+    pub failed_now: bool,
+    /// Undamaged pressure P0 at the end of the increment [Pa].
+    pub pressure0: f64,
+}
+
+/// Category of an update error (mapped to the C ABI's status codes).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum UpdateErrorKind {
+    /// Malformed arguments: wrong state length, negative or non-finite dt.
+    InvalidArgument,
+    /// A non-finite number in F or the state.
+    NonFinite,
+    /// Non-physical input: det F ≤ 0, compression beyond the EOS cap, negative lengths.
+    NonPhysical,
+    /// The step could not be integrated (e.g. the self-consistent solve broke down).
+    Integration,
+}
+
+/// An increment that could not be performed; state and stress were not written (§22.6).
+#[derive(Clone, Debug, PartialEq)]
+pub struct UpdateError {
+    /// Category.
+    pub kind: UpdateErrorKind,
+    /// Message naming the quantity and value.
+    pub message: String,
+    /// Suggested time-step ratio: 0.5, or 1 for malformed arguments.
+    pub pnewdt: f64,
+}
+
+impl fmt::Display for UpdateError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+impl std::error::Error for UpdateError {}
+
+fn err(kind: UpdateErrorKind, message: String) -> UpdateError {
+    let pnewdt = if kind == UpdateErrorKind::InvalidArgument { 1.0 } else { 0.5 };
+    UpdateError { kind, message, pnewdt }
+}
+
+/// Per-bin constants hoisted out of the hot loop.
+#[derive(Clone, Copy, Debug)]
+struct BinConst {
+    w: f64,
+    /// 2 s_k (wedging force lever, (8.3)).
+    two_s: f64,
+    /// 0.27 s_k ((8.4) first term).
+    s027: f64,
+    /// s_k sin φ ((8.4) second term).
+    s_sin_phi: f64,
+    /// l_max,k (8.7).
+    l_max: f64,
+    /// 0.001 s_k: threshold of the critical-damage regime (9.1).
+    l_active: f64,
+    /// tol_l (l + 0.27 s): denominator offset of the length criterion (§22.5 step 5.4).
+    active: bool,
+}
+
+/// What one rate evaluation saw (used for the dissipation bracket of §22.5 step 5.6).
+#[derive(Clone, Copy, Debug)]
+struct Eval {
+    eos: EosPoint,
+    tr_bbar: f64,
+}
+
+/// An immutable Tonge–Ramesh material: parameters, switches, bins and derived constants.
+/// `Send + Sync`: share one across threads.
+#[derive(Clone, Debug)]
+pub struct Material {
+    params: Params,
+    effects: Effects,
+    layout: StateLayout,
+    eos: Eos,
+    bins: Vec<FlawBin>,
+    bin_const: Vec<BinConst>,
+    g0: f64,
+    rho0: f64,
+    gamma0: f64,
+    theta0: f64,
+    theta_init: f64,
+    a_p: f64,
+    a_g: f64,
+    kappa1: f64,
+    kappa2: f64,
+    d_c: f64,
+    d_fail: f64,
+    rayleigh_speed: f64,
+    v_max: f64,
+    k_ic: f64,
+    gamma_c: f64,
+    mu: f64,
+    cos2_phi: f64,
+    sin2_phi: f64,
+    sin_2phi: f64,
+    cos_2phi: f64,
+    tol_d: f64,
+    tol_l: f64,
+    n_max: u32,
+    plane_strain: bool,
+}
+
+impl Material {
+    /// Validates the parameters and precomputes constants and flaw bins (§22.1).
+    pub fn new(params: Params) -> Result<Material, ParamError> {
+        params.validate()?;
+        let effects = params.effects();
+        let damaged = effects.damage != DamageModel::Off;
+        let bins = if damaged { build_bins(&params) } else { Vec::new() };
+        let layout = StateLayout::new(&effects, bins.len());
+        let nu0 = params.poisson_ratio();
+        let (a_p, a_g) = params.degradation_slopes();
+        let g0 = params.shear_modulus();
+        let rho0 = params.density();
+        // (8.5) with ν0: Viktorov's approximation of the Rayleigh speed (§21, §23.3).
+        let c_s = (g0 / rho0).sqrt();
+        let rayleigh_speed = c_s * (0.862 + 1.14 * nu0) / (1.0 + nu0);
+        let v_max = rayleigh_speed / params.growth_alpha();
+        let phi = params.flaw_angle();
+        let bin_const = bins
+            .iter()
+            .map(|b| BinConst {
+                w: b.density,
+                two_s: 2.0 * b.size,
+                s027: 0.27 * b.size,
+                s_sin_phi: b.size * phi.sin(),
+                l_max: b.max_wing_length,
+                l_active: 0.001 * b.size,
+                active: b.density > 0.0 && b.size > 0.0,
+            })
+            .collect();
+        Ok(Material {
+            eos: Eos::new(&params),
+            effects,
+            layout,
+            bins,
+            bin_const,
+            g0,
+            rho0,
+            gamma0: params.gruneisen_gamma(),
+            theta0: params.reference_temperature(),
+            theta_init: params.initial_temperature(),
+            a_p,
+            a_g,
+            kappa1: params.kappa1(),
+            kappa2: params.kappa2(),
+            d_c: params.critical_damage(),
+            d_fail: params.failure_damage(),
+            rayleigh_speed,
+            v_max,
+            k_ic: params.fracture_toughness(),
+            gamma_c: params.growth_exponent(),
+            mu: params.flaw_friction(),
+            cos2_phi: phi.cos().powi(2),
+            sin2_phi: phi.sin().powi(2),
+            sin_2phi: (2.0 * phi).sin(),
+            cos_2phi: (2.0 * phi).cos(),
+            tol_d: params.damage_tolerance(),
+            tol_l: params.length_tolerance(),
+            n_max: params.max_evaluations(),
+            plane_strain: params.plane_strain(),
+            params,
+        })
+    }
+
+    /// A preset material (`basalt` or `pyrex`).
+    pub fn preset(name: &str) -> Option<Material> {
+        Params::preset(name).and_then(|p| Material::new(p).ok())
+    }
+
+    /// The parameters it was built from.
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+
+    /// The physics switches in force.
+    pub fn effects(&self) -> Effects {
+        self.effects
+    }
+
+    /// The state layout.
+    pub fn layout(&self) -> &StateLayout {
+        &self.layout
+    }
+
+    /// Number of f64 per point.
+    pub fn state_len(&self) -> usize {
+        self.layout.len()
+    }
+
+    /// The flaw bins (empty with damage off).
+    pub fn bins(&self) -> &[FlawBin] {
+        &self.bins
+    }
+
+    /// Rayleigh wave speed C_R [m/s] (8.5).
+    pub fn rayleigh_speed(&self) -> f64 {
+        self.rayleigh_speed
+    }
+
+    /// Limiting crack speed C_R/α_c [m/s].
+    pub fn limiting_crack_speed(&self) -> f64 {
+        self.v_max
+    }
+
+    /// Damage at failure D_fail [-] (§22.1 item 4).
+    pub fn failure_damage(&self) -> f64 {
+        self.d_fail
+    }
+
+    /// The equation of state.
+    pub fn eos(&self) -> &Eos {
+        &self.eos
+    }
+
+    /// Longitudinal wave speed of the undamaged material at rest [m/s].
+    pub fn reference_wave_speed(&self) -> f64 {
+        ((self.eos.k0() + 4.0 / 3.0 * self.g0) / self.rho0).sqrt()
+    }
+
+    /// Writes the initial state (§22.2): θ = θ_init, D = 0, flags 0, all l_k = 0.
+    pub fn init_state(&self, state: &mut [f64]) -> Result<(), UpdateError> {
+        if state.len() != self.layout.len() {
+            return Err(err(
+                UpdateErrorKind::InvalidArgument,
+                format!(
+                    "state must hold {} values, got {}",
+                    self.layout.len(),
+                    state.len()
+                ),
+            ));
+        }
+        state.fill(0.0);
+        if let Some(i) = self.layout.temperature {
+            state[i] = self.theta_init;
+        }
+        Ok(())
+    }
+
+    /// Degradation factors κ*, κ_G (paper eqs. 4–5).
+    #[inline]
+    fn kappas(&self, d: f64) -> (f64, f64) {
+        (1.0 - self.a_p * d, 1.0 - self.a_g * d)
+    }
+
+    /// κ_p (paper eq. 6).
+    #[inline]
+    fn kappa_p(&self, d: f64, p0: f64) -> f64 {
+        let ks = 1.0 - self.a_p * d;
+        if p0 > 0.0 {
+            ks.max(self.kappa1)
+        } else {
+            ks
+        }
+    }
+
+    /// Temperature at J inside an increment that started at (J_n, θ_n) (§22.3 d).
+    #[inline]
+    fn theta_at(&self, j: f64, j_n: f64, theta_n: f64) -> f64 {
+        if self.effects.heating {
+            theta_n * (-self.gamma0 * (j - j_n)).exp()
+        } else {
+            self.theta0
+        }
+    }
+
+    /// Macroscopic Cauchy stress (§22.3 c); returns (σ, EOS point, tr b̄).
+    #[inline]
+    fn stress(&self, f: &Mat3, theta: f64, d: f64, failed: bool) -> (Voigt, EosPoint, f64) {
+        let j = det(f);
+        let eos = self.eos.evaluate(j, theta);
+        let b = left_cauchy_green(f);
+        let s = j.powf(-2.0 / 3.0);
+        let bb = [b[0] * s, b[1] * s, b[2] * s, b[3] * s, b[4] * s, b[5] * s];
+        let tr = bb[0] + bb[1] + bb[2];
+        let p0 = eos.pressure;
+        if failed {
+            // Paper eq. (9).
+            let p = if p0 > 0.0 { self.kappa1 * p0 } else { 0.0 };
+            return ([-p, -p, -p, 0.0, 0.0, 0.0], eos, tr);
+        }
+        let kp = self.kappa_p(d, p0);
+        let kg = 1.0 - self.a_g * d;
+        let mu = kg * self.g0 / j;
+        let m = tr / 3.0;
+        let p = kp * p0;
+        (
+            [
+                -p + mu * (bb[0] - m),
+                -p + mu * (bb[1] - m),
+                -p + mu * (bb[2] - m),
+                mu * bb[3],
+                mu * bb[4],
+                mu * bb[5],
+            ],
+            eos,
+            tr,
+        )
+    }
+
+    /// Stored energy per reference volume W (§22.3 g).
+    #[inline]
+    fn stored_energy(&self, eos: &EosPoint, tr_bbar: f64, d: f64, failed: bool) -> f64 {
+        let p0 = eos.pressure;
+        if failed {
+            if p0 > 0.0 {
+                self.kappa1 * self.rho0 * eos.energy
+            } else {
+                0.0
+            }
+        } else {
+            self.kappa_p(d, p0) * self.rho0 * eos.energy
+                + 0.5 * (1.0 - self.a_g * d) * self.g0 * (tr_bbar - 3.0)
+        }
+    }
+
+    /// Dissipation per unit damage increment (§22.5 step 5.6, §23.2).
+    #[inline]
+    fn dissipation_rate(&self, ev: &Eval, d: f64) -> f64 {
+        let chi = if ev.eos.pressure > 0.0 && 1.0 - self.a_p * d < self.kappa1 {
+            0.0
+        } else {
+            1.0
+        };
+        self.a_p * chi * self.rho0 * ev.eos.energy + 0.5 * self.a_g * self.g0 * (ev.tr_bbar - 3.0)
+    }
+
+    /// D(l) = Σ w_k l_k³ (paper eq. 3).
+    #[inline]
+    fn damage_of(&self, l: &[f64]) -> f64 {
+        self.bin_const
+            .iter()
+            .zip(l)
+            .map(|(b, &lk)| b.w * lk * lk * lk)
+            .sum()
+    }
+
+    /// Checks an evaluation point's kinematics (§22.5 step 1, §22.3 e item 1).
+    fn check_kinematics(&self, f: &Mat3, what: &str) -> Result<f64, UpdateError> {
+        let j = det(f);
+        if !(j > 0.0) {
+            return Err(err(
+                UpdateErrorKind::NonPhysical,
+                format!("det F must be > 0 at {what}, got {j:e}"),
+            ));
+        }
+        if 1.0 - j >= self.eos.eta_cap() {
+            return Err(err(
+                UpdateErrorKind::NonPhysical,
+                format!(
+                    "compression 1 - det F at {what} must be < eta_cap = {:.6}, got {:.6} (J = {j:e})",
+                    self.eos.eta_cap(),
+                    1.0 - j
+                ),
+            ));
+        }
+        Ok(j)
+    }
+
+    /// Growth rates R(F, D, l) (§22.3 e): writes l̇ and returns what the evaluation saw.
+    fn growth_rates(
+        &self,
+        f: &Mat3,
+        j_n: f64,
+        theta_n: f64,
+        d: f64,
+        l: &[f64],
+        ldot: &mut [f64],
+    ) -> Result<Eval, UpdateError> {
+        let j = self.check_kinematics(f, "a damage sub-step")?;
+        let theta = self.theta_at(j, j_n, theta_n);
+        let (sig, eos, tr_bbar) = self.stress(f, theta, d, false);
+        let (s_min, s_max) = extreme_eigenvalues(&sig);
+        // (7.2) or §7.4
+        let (se11, se22, se12) = if self.effects.damage == DamageModel::Interaction && d > 0.0 {
+            ellipse_stress(
+                d,
+                s_min,
+                s_max,
+                eos.tangent_modulus,
+                self.g0,
+                self.plane_strain,
+            )
+            .map_err(|e| {
+                err(
+                    UpdateErrorKind::Integration,
+                    format!("self-consistent interaction failed at D = {d:e}: {e:?}"),
+                )
+            })?
+        } else {
+            (s_min, s_max, 0.0)
+        };
+        // (8.1)–(8.2)
+        let sn = se11 * self.cos2_phi + se22 * self.sin2_phi + se12 * self.sin_2phi;
+        let tau = -0.5 * (se11 - se22) * self.sin_2phi + se12 * self.cos_2phi;
+        // Closed-face friction (§21): F_w = max(0, 2s(τ + μ min(σn, 0)))
+        let drive = tau + self.mu * sn.min(0.0);
+        let pi = std::f64::consts::PI;
+        for ((b, &lk), ld) in self.bin_const.iter().zip(l).zip(ldot.iter_mut()) {
+            *ld = 0.0;
+            if !b.active || lk >= b.l_max {
+                continue;
+            }
+            let fw = (b.two_s * drive).max(0.0);
+            // Paper eq. (7)
+            let k_i = fw / (pi * (lk + b.s027)).sqrt() + se22 * (pi * (lk + b.s_sin_phi)).sqrt();
+            if k_i >= self.k_ic {
+                // Paper eq. (8)
+                let ratio = (k_i - self.k_ic) / (k_i - 0.5 * self.k_ic);
+                *ld = if self.gamma_c == 1.0 {
+                    self.v_max * ratio
+                } else {
+                    self.v_max * ratio.powf(self.gamma_c)
+                };
+            }
+        }
+        Ok(Eval { eos, tr_bbar })
+    }
+
+    /// One increment (§22.5). `f0`, `f1`: deformation gradients at the start and end,
+    /// row-major; `stress`: Cauchy stress out (Pa, Voigt 11, 22, 33, 12, 13, 23);
+    /// `state`: the flat state of [`Material::layout`], updated in place. On error neither
+    /// is written.
+    pub fn update(
+        &self,
+        dt: f64,
+        f0: &Mat3,
+        f1: &Mat3,
+        stress: &mut Voigt,
+        state: &mut [f64],
+    ) -> Result<StepInfo, UpdateError> {
+        // Step 1: check inputs.
+        if state.len() != self.layout.len() {
+            return Err(err(
+                UpdateErrorKind::InvalidArgument,
+                format!(
+                    "state must hold {} values, got {}",
+                    self.layout.len(),
+                    state.len()
+                ),
+            ));
+        }
+        if !dt.is_finite() || dt < 0.0 {
+            return Err(err(
+                UpdateErrorKind::InvalidArgument,
+                format!("dt must be finite and >= 0, got {dt:e}"),
+            ));
+        }
+        for (name, f) in [("F0", f0), ("F1", f1)] {
+            if let Some(k) = f.iter().position(|v| !v.is_finite()) {
+                return Err(err(
+                    UpdateErrorKind::NonFinite,
+                    format!("{name}[{k}] must be finite, got {:e}", f[k]),
+                ));
+            }
+        }
+        if let Some(k) = state.iter().position(|v| !v.is_finite()) {
+            return Err(err(
+                UpdateErrorKind::NonFinite,
+                format!(
+                    "state slot `{}` must be finite, got {:e}",
+                    self.layout.slots[k].name, state[k]
+                ),
+            ));
+        }
+        let j_n = self.check_kinematics(f0, "F0")?;
+        let j_1 = self.check_kinematics(f1, "F1")?;
+        let theta_n = match self.layout.temperature {
+            Some(i) => {
+                let th = state[i];
+                if !(th > 0.0) {
+                    return Err(err(
+                        UpdateErrorKind::NonPhysical,
+                        format!("temperature must be > 0 K, got {th:e}"),
+                    ));
+                }
+                th
+            }
+            None => self.theta0,
+        };
+        // Step 2: temperature, exact isentrope (§23.1).
+        let theta_1 = self.theta_at(j_1, j_n, theta_n);
+
+        let mut info = StepInfo {
+            reliability: Reliability::Reliable,
+            pnewdt: 1.0,
+            wave_speed: 0.0,
+            dissipated_energy: 0.0,
+            stored_energy: 0.0,
+            substeps: 0,
+            evaluations: 0,
+            failed_now: false,
+            pressure0: 0.0,
+        };
+
+        if self.effects.damage == DamageModel::Off {
+            let (sig, eos, tr) = self.stress(f1, theta_1, 0.0, false);
+            self.finish(&mut info, j_1, &eos, tr, 0.0, false);
+            if let Some(i) = self.layout.temperature {
+                state[i] = theta_1;
+            }
+            *stress = sig;
+            return Ok(info);
+        }
+
+        let lay = &self.layout;
+        let (i_d, i_fail, i_loc, i_w) = (
+            lay.damage.unwrap(),
+            lay.failed.unwrap(),
+            lay.localized.unwrap(),
+            lay.dissipated_energy.unwrap(),
+        );
+        let i_l = lay.wing_lengths.unwrap_or(0);
+        let nb = lay.num_bins;
+        let l_n = &state[i_l..i_l + nb];
+        if let Some(k) = l_n.iter().position(|&v| v < 0.0) {
+            return Err(err(
+                UpdateErrorKind::NonPhysical,
+                format!("wing_length_{k} must be >= 0, got {:e}", l_n[k]),
+            ));
+        }
+        let was_failed = state[i_fail] != 0.0;
+
+        // Work arrays: l (working copy) and l̇.
+        let mut stack = [0.0f64; 2 * STACK_BINS];
+        let mut heap = Vec::new();
+        let work: &mut [f64] = if nb <= STACK_BINS {
+            &mut stack[..2 * nb]
+        } else {
+            heap.resize(2 * nb, 0.0);
+            &mut heap
+        };
+        let (l, ldot) = work.split_at_mut(nb);
+        l.copy_from_slice(l_n);
+
+        let mut failed = was_failed;
+        let mut d = self.damage_of(l);
+        let mut dissipated = 0.0;
+        let mut d_at_fail = None;
+
+        if !was_failed && dt > 0.0 {
+            // Steps 4–6.
+            let mut t = 0.0;
+            let mut h_p = dt;
+            let mut m: u32 = 0;
+            let mut budget_hit = false;
+            let mut t_c = 0.0;
+            let mut first = true;
+            while t < dt {
+                if d > self.d_c {
+                    let (dd, fail_d) = self.critical_regime(dt - t, l, d);
+                    dissipated += self.critical_dissipation(f1, j_n, theta_n, d, dd);
+                    d = dd;
+                    if let Some(df) = fail_d {
+                        d_at_fail = Some(df);
+                        failed = self.effects.failure;
+                    }
+                    t = dt;
+                    break;
+                }
+                let mut h = if first { dt - t } else { (dt - t).min(2.0 * h_p) };
+                first = false;
+                let (ev, d_new, last) = loop {
+                    let last = h >= dt - t;
+                    let xi = if last { 1.0 } else { (t + h) / dt };
+                    let f = lerp(f0, f1, xi);
+                    let ev = self.growth_rates(&f, j_n, theta_n, d, l, ldot)?;
+                    m += 1;
+                    // Step 5.4: trial update and error measure q.
+                    let mut d_trial = 0.0;
+                    let mut q_l: f64 = 0.0;
+                    for ((b, &lk), &ld) in self.bin_const.iter().zip(l.iter()).zip(ldot.iter()) {
+                        let lt = if ld > 0.0 { (lk + h * ld).min(b.l_max) } else { lk };
+                        d_trial += b.w * lt * lt * lt;
+                        if ld > 0.0 {
+                            q_l = q_l.max((lt - lk) / (self.tol_l * (lk + b.s027)));
+                        }
+                    }
+                    let q = ((d_trial - d) / self.tol_d).max(q_l);
+                    if q > 1.0 && !budget_hit {
+                        if m < self.n_max {
+                            h *= (0.9 / q).max(0.1);
+                            continue;
+                        }
+                        budget_hit = true;
+                        t_c = t;
+                    }
+                    break (ev, d_trial, last);
+                };
+                // Step 5.6: accept.
+                dissipated += self.dissipation_rate(&ev, d) * (d_new - d).max(0.0);
+                for ((b, lk), &ld) in self.bin_const.iter().zip(l.iter_mut()).zip(ldot.iter()) {
+                    if ld > 0.0 {
+                        *lk = (*lk + h * ld).min(b.l_max);
+                    }
+                }
+                d = self.damage_of(l);
+                t = if last { dt } else { t + h };
+                h_p = h;
+                info.substeps += 1;
+                // Step 5.7: failure test.
+                let (ks, kg) = self.kappas(d);
+                if self.effects.failure && ks.min(kg) < self.kappa2 {
+                    failed = true;
+                    break;
+                }
+                // Step 5.8: budget exhausted.
+                if budget_hit && t < dt {
+                    if d > self.d_c {
+                        let (dd, fail_d) = self.critical_regime(dt - t, l, d);
+                        dissipated += self.critical_dissipation(f1, j_n, theta_n, d, dd);
+                        d = dd;
+                        if let Some(df) = fail_d {
+                            d_at_fail = Some(df);
+                            failed = self.effects.failure;
+                        }
+                    } else {
+                        let ev = self.growth_rates(f1, j_n, theta_n, d, l, ldot)?;
+                        m += 1;
+                        let hh = dt - t;
+                        for ((b, lk), &ld) in
+                            self.bin_const.iter().zip(l.iter_mut()).zip(ldot.iter())
+                        {
+                            if ld > 0.0 {
+                                *lk = (*lk + hh * ld).min(b.l_max);
+                            }
+                        }
+                        let dn = self.damage_of(l);
+                        dissipated += self.dissipation_rate(&ev, d) * (dn - d).max(0.0);
+                        d = dn;
+                        info.substeps += 1;
+                        let (ks, kg) = self.kappas(d);
+                        if self.effects.failure && ks.min(kg) < self.kappa2 {
+                            failed = true;
+                        }
+                    }
+                    t = dt;
+                }
+            }
+            let _ = t;
+            info.evaluations = m;
+            if budget_hit {
+                info.reliability = Reliability::Unreliable;
+                info.pnewdt = (0.9 * t_c / dt).max(0.1);
+            }
+        }
+
+        // Step 7: end-of-increment damage.
+        let d_end = d_at_fail.unwrap_or(d);
+        // Step 8: stress.
+        let (sig, eos, tr) = self.stress(f1, theta_1, d_end, failed);
+        if failed && !was_failed {
+            info.failed_now = true;
+            dissipated += self.stored_energy(&eos, tr, d_end, false)
+                - self.stored_energy(&eos, tr, d_end, true);
+        }
+        self.finish(&mut info, j_1, &eos, tr, d_end, failed);
+        info.dissipated_energy = dissipated;
+
+        // Commit (nothing above wrote the caller's buffers).
+        if let Some(i) = self.layout.temperature {
+            state[i] = theta_1;
+        }
+        state[i_d] = d_end;
+        state[i_fail] = if failed { 1.0 } else { 0.0 };
+        if d_end > self.d_c {
+            state[i_loc] = 1.0;
+        }
+        state[i_w] += dissipated;
+        state[i_l..i_l + nb].copy_from_slice(l);
+        *stress = sig;
+        Ok(info)
+    }
+
+    /// Critical-damage regime (rule 9.1), integrated exactly over τ_r (§22.5 step 6).
+    /// Advances `l`; returns the new D and, when D_fail is reached, the damage at failure.
+    fn critical_regime(&self, tau_r: f64, l: &mut [f64], d0: f64) -> (f64, Option<f64>) {
+        let v = self.v_max;
+        let d_of = |tau: f64, l: &[f64]| -> f64 {
+            self.bin_const
+                .iter()
+                .zip(l)
+                .map(|(b, &lk)| {
+                    let x = if b.active && lk > b.l_active {
+                        (lk + v * tau).min(b.l_max.max(lk))
+                    } else {
+                        lk
+                    };
+                    b.w * x * x * x
+                })
+                .sum()
+        };
+        let advance = |tau: f64, l: &mut [f64]| {
+            for (b, lk) in self.bin_const.iter().zip(l.iter_mut()) {
+                if b.active && *lk > b.l_active {
+                    *lk = (*lk + v * tau).min(b.l_max.max(*lk));
+                }
+            }
+        };
+        if d0 >= self.d_fail {
+            return (d0, Some(d0));
+        }
+        let d_end = d_of(tau_r, l);
+        if d_end < self.d_fail {
+            advance(tau_r, l);
+            return (self.damage_of(l), None);
+        }
+        // Bisection for D(l(τ_f)) = D_fail to 1e-12 relative.
+        let (mut lo, mut hi) = (0.0, tau_r);
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if d_of(mid, l) < self.d_fail {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+            if hi - lo <= 1e-12 * hi {
+                break;
+            }
+        }
+        advance(hi, l);
+        (self.damage_of(l), Some(self.d_fail))
+    }
+
+    /// Dissipation of the critical regime: the bracket at F_{n+1} times ΔD (§22.5 step 6).
+    fn critical_dissipation(&self, f1: &Mat3, j_n: f64, theta_n: f64, d0: f64, d1: f64) -> f64 {
+        let j = det(f1);
+        let theta = self.theta_at(j, j_n, theta_n);
+        let (_, eos, tr_bbar) = self.stress(f1, theta, d0, false);
+        self.dissipation_rate(&Eval { eos, tr_bbar }, d0) * (d1 - d0).max(0.0)
+    }
+
+    /// Fills the report's wave speed and stored energy (§22.5 step 9, §23.7).
+    fn finish(&self, info: &mut StepInfo, j: f64, eos: &EosPoint, tr: f64, d: f64, failed: bool) {
+        let rho = self.rho0 / j;
+        let kt = eos.tangent_modulus;
+        let c2 = if failed {
+            if eos.pressure > 0.0 {
+                j * self.kappa1 * kt / rho
+            } else {
+                0.0
+            }
+        } else {
+            let kp = self.kappa_p(d, eos.pressure);
+            let kg = 1.0 - self.a_g * d;
+            (j * kp * kt + 4.0 / 3.0 * kg * self.g0 * (tr / 3.0) / j) / rho
+        };
+        info.wave_speed = c2.max(0.0).sqrt();
+        info.stored_energy = self.stored_energy(eos, tr, d, failed) / self.rho0;
+        info.pressure0 = eos.pressure;
+    }
+}

@@ -1,0 +1,564 @@
+//! Material parameters: the one table that declares every property (name, unit, presets,
+//! admissible range, description), the typed [`Params`] built from it, and validation that
+//! names the bad field and value.
+//!
+//! The flat property array (`props`) used by the C ABI, the UMAT entry points, `--set` and
+//! parameter files is exactly [`PROPERTIES`] in order; [`Params::from_props`] and
+//! [`Params::to_props`] convert between the two.
+
+use std::fmt;
+
+/// How a property's value is interpreted.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PropKind {
+    /// A real number in the stated unit.
+    Real,
+    /// A whole number (stored as f64, must be integral).
+    Integer,
+    /// A 0/1 switch.
+    Flag,
+}
+
+/// One entry of the property table.
+#[derive(Clone, Copy, Debug)]
+pub struct PropertyDef {
+    /// snake_case name used everywhere (`--set`, parameter files, `tr_prop_name`).
+    pub name: &'static str,
+    /// SI unit ("-" for dimensionless).
+    pub unit: &'static str,
+    /// What the property is, with its symbol in the paper or spec.
+    pub description: &'static str,
+    /// Value in the `basalt` preset (paper Table 1 where it gives one).
+    pub basalt: f64,
+    /// Value in the `pyrex` preset (paper Table 1 where it gives one).
+    pub pyrex: f64,
+    /// Smallest admissible value.
+    pub min: f64,
+    /// Largest admissible value.
+    pub max: f64,
+    /// Whether `min` itself is admissible.
+    pub min_inclusive: bool,
+    /// Interpretation of the stored value.
+    pub kind: PropKind,
+}
+
+const INF: f64 = f64::INFINITY;
+
+macro_rules! prop {
+    ($name:literal, $unit:literal, $basalt:expr, $pyrex:expr, $min:expr, $incl:expr, $max:expr, $kind:ident, $desc:literal) => {
+        PropertyDef {
+            name: $name,
+            unit: $unit,
+            description: $desc,
+            basalt: $basalt,
+            pyrex: $pyrex,
+            min: $min,
+            max: $max,
+            min_inclusive: $incl,
+            kind: PropKind::$kind,
+        }
+    };
+}
+
+/// Index of each property in the flat array (same order as [`PROPERTIES`]).
+#[allow(missing_docs)]
+pub mod idx {
+    pub const DENSITY: usize = 0;
+    pub const BULK_SOUND_SPEED: usize = 1;
+    pub const HUGONIOT_SLOPE: usize = 2;
+    pub const GRUNEISEN_GAMMA: usize = 3;
+    pub const SHEAR_MODULUS: usize = 4;
+    pub const SPECIFIC_HEAT: usize = 5;
+    pub const REFERENCE_TEMPERATURE: usize = 6;
+    pub const INITIAL_TEMPERATURE: usize = 7;
+    pub const FRACTURE_TOUGHNESS: usize = 8;
+    pub const FLAW_FRICTION: usize = 9;
+    pub const FLAW_ANGLE: usize = 10;
+    pub const GROWTH_EXPONENT: usize = 11;
+    pub const GROWTH_ALPHA: usize = 12;
+    pub const MIN_FLAW_SIZE: usize = 13;
+    pub const MAX_FLAW_SIZE: usize = 14;
+    pub const PARETO_EXPONENT: usize = 15;
+    pub const FLAW_DENSITY: usize = 16;
+    pub const CRITICAL_DAMAGE: usize = 17;
+    pub const KAPPA1: usize = 18;
+    pub const KAPPA2: usize = 19;
+    pub const EOS_MODEL: usize = 20;
+    pub const DAMAGE_MODEL: usize = 21;
+    pub const HEATING: usize = 22;
+    pub const FAILURE: usize = 23;
+    pub const BIN_RULE: usize = 24;
+    pub const NUM_BINS: usize = 25;
+    pub const DAMAGE_TOLERANCE: usize = 26;
+    pub const LENGTH_TOLERANCE: usize = 27;
+    pub const MAX_EVALUATIONS: usize = 28;
+    pub const PLANE_STRAIN: usize = 29;
+    pub const COUNT: usize = 30;
+}
+
+/// The property table: every property once, in flat-array order.
+pub const PROPERTIES: [PropertyDef; idx::COUNT] = [
+    prop!("density", "kg/m^3", 2874.0, 2230.0, 0.0, false, INF, Real,
+        "reference mass density rho0 (paper Table 1)"),
+    prop!("bulk_sound_speed", "m/s", 4200.0, 4564.0, 0.0, false, INF, Real,
+        "Hugoniot intercept C0 of Us = C0 + S up; K0 = rho0 C0^2 (paper eq. 1)"),
+    prop!("hugoniot_slope", "-", 0.71, 1.73, 0.0, true, INF, Real,
+        "Hugoniot slope S of Us = C0 + S up (paper eq. 1)"),
+    prop!("gruneisen_gamma", "-", 0.42, 0.53, 0.0, true, INF, Real,
+        "Grueneisen parameter Gamma0, Gamma rho = Gamma0 rho0 (paper eqs. 1-2)"),
+    prop!("shear_modulus", "Pa", 29.0e9, 27.0e9, 0.0, false, INF, Real,
+        "undamaged shear modulus G0 (paper Table 1)"),
+    prop!("specific_heat", "J/(kg K)", 840.0, 750.0, 0.0, false, INF, Real,
+        "specific heat c_v (paper Table 1)"),
+    prop!("reference_temperature", "K", 295.0, 295.0, 0.0, false, INF, Real,
+        "reference temperature theta0 of the EOS energy E = c_v (theta - theta0) + e_c (spec 3.2)"),
+    prop!("initial_temperature", "K", 295.0, 295.0, 0.0, false, INF, Real,
+        "temperature written by state initialisation (spec 22.2)"),
+    prop!("fracture_toughness", "Pa m^0.5", 1.6e6, 0.78e6, 0.0, false, INF, Real,
+        "mode-I fracture toughness K_IC (paper eq. 8)"),
+    prop!("flaw_friction", "-", 0.57, 0.4, 0.0, false, INF, Real,
+        "crack-face friction coefficient mu (spec 8.2)"),
+    prop!("flaw_angle", "rad", 1.0444, 0.9757, 0.0, false, std::f64::consts::FRAC_PI_2, Real,
+        "angle phi between the flaw normal and the most compressive direction (paper eq. 7)"),
+    prop!("growth_exponent", "-", 1.0, 1.0, 0.0, false, INF, Real,
+        "crack-growth exponent gamma_c (paper eq. 8)"),
+    prop!("growth_alpha", "-", 5.0, 1.0, 0.0, false, INF, Real,
+        "crack-growth constant alpha_c; limiting speed C_R/alpha_c (paper eq. 8)"),
+    prop!("min_flaw_size", "m", 1.0e-6, 1.0e-6, 0.0, false, INF, Real,
+        "smallest flaw size s_min of the bounded Pareto distribution (paper eq. 11)"),
+    prop!("max_flaw_size", "m", 1.0e-3, 75.0e-6, 0.0, false, INF, Real,
+        "largest flaw size s_max of the bounded Pareto distribution (paper eq. 11)"),
+    prop!("pareto_exponent", "-", 4.5, 3.0, 0.0, false, INF, Real,
+        "power-law exponent alpha of the bounded Pareto distribution (paper eq. 11)"),
+    prop!("flaw_density", "1/m^3", 3.0e17, 5.0e12, 0.0, false, INF, Real,
+        "total number density of flaws eta (paper eq. 3)"),
+    prop!("critical_damage", "-", 0.1, 0.1, 0.0, false, INF, Real,
+        "critical damage D_c above which flaws grow at the limiting speed (spec 9.1)"),
+    prop!("kappa1", "-", 0.5, 0.5, 0.0, false, 1.0, Real,
+        "floor kappa_1 of the bulk degradation in compression (paper eq. 6)"),
+    prop!("kappa2", "-", 0.001, 0.001, 0.0, false, 1.0, Real,
+        "failure threshold kappa_2 on min(kappa*, kappa_G) (spec 9.2)"),
+    prop!("eos_model", "-", 1.0, 1.0, 0.0, true, 1.0, Integer,
+        "equation of state: 0 linear P = K0 eta, 1 Mie-Grueneisen (paper eq. 1, spec 3)"),
+    prop!("damage_model", "-", 2.0, 2.0, 0.0, true, 2.0, Integer,
+        "damage: 0 off, 1 wing cracks without interaction, 2 with self-consistent interaction (spec 7.4)"),
+    prop!("heating", "-", 1.0, 1.0, 0.0, true, 1.0, Flag,
+        "1: track temperature by isentropic heating (paper eq. 2, spec 23.1); 0: isothermal at theta0"),
+    prop!("failure", "-", 1.0, 1.0, 0.0, true, 1.0, Flag,
+        "1: tag failure when min(kappa*, kappa_G) < kappa2 and use the failed stress (paper eq. 9)"),
+    prop!("bin_rule", "-", 1.0, 1.0, 0.0, true, 2.0, Integer,
+        "flaw bins: 0 exact-mass uniform edges, 1 exact-mass logarithmic edges, 2 paper/PTR midpoint rule (spec 6)"),
+    prop!("num_bins", "-", 20.0, 20.0, 1.0, true, 4096.0, Integer,
+        "number of flaw bins N_b (spec 22.7)"),
+    prop!("damage_tolerance", "-", 1.0e-4, 1.0e-4, 0.0, false, INF, Real,
+        "largest damage increment of one sub-step tol_D (spec 22.5)"),
+    prop!("length_tolerance", "-", 0.1, 0.1, 0.0, false, INF, Real,
+        "largest relative wing-length increment of one sub-step tol_l (spec 22.5)"),
+    prop!("max_evaluations", "-", 1000.0, 1000.0, 1.0, true, 1.0e9, Integer,
+        "cap N_max on growth-rate evaluations per increment (spec 22.5)"),
+    prop!("plane_strain", "-", 1.0, 1.0, 0.0, true, 1.0, Flag,
+        "1: plane-strain compliance in the self-consistent solve, 0: plane stress (spec 7.4)"),
+];
+
+/// Which equation of state gives the undamaged pressure.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EosModel {
+    /// P0 = K0 (1 - J): no stiffening, no thermal pressure.
+    Linear,
+    /// Mie–Grüneisen referenced to the Hugoniot (paper eq. 1 as corrected in spec 3.1).
+    MieGruneisen,
+}
+
+/// Which damage physics is switched on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DamageModel {
+    /// No flaws, no damage: a thermo-elastic material.
+    Off,
+    /// Wing cracks driven by the macroscopic principal stresses (spec 7.3).
+    NoInteraction,
+    /// Wing cracks driven by the self-consistent ellipse stress (spec 7.4).
+    Interaction,
+}
+
+/// How the bounded-Pareto distribution is cut into bins (spec 6).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BinRule {
+    /// Exact-mass bins on uniform edges, eq. (6.7).
+    ExactUniform,
+    /// Exact-mass bins on logarithmic edges (spec 22.1 item 6), the default.
+    ExactLogarithmic,
+    /// The paper/PTR midpoint rule, eqs. (6.5)–(6.6).
+    Midpoint,
+}
+
+/// The physics switches of one material.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Effects {
+    /// Equation of state.
+    pub eos: EosModel,
+    /// Damage model.
+    pub damage: DamageModel,
+    /// Isentropic heating tracked in the state.
+    pub heating: bool,
+    /// Failure tagging and the failed-point stress of eq. (9).
+    pub failure: bool,
+}
+
+/// A parameter that failed validation: the field, its value and the rule it broke.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ParamError {
+    /// Property name (or names, for a cross-field rule).
+    pub field: String,
+    /// The offending value.
+    pub value: f64,
+    /// Human-readable message naming the field and value.
+    pub message: String,
+}
+
+impl fmt::Display for ParamError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+impl std::error::Error for ParamError {}
+
+impl ParamError {
+    fn new(field: &str, value: f64, message: String) -> Self {
+        ParamError {
+            field: field.to_string(),
+            value,
+            message,
+        }
+    }
+}
+
+/// Validated material parameters in SI units (one field per row of [`PROPERTIES`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Params {
+    values: [f64; idx::COUNT],
+}
+
+/// Index of a property by name.
+pub fn property_index(name: &str) -> Option<usize> {
+    PROPERTIES.iter().position(|p| p.name == name)
+}
+
+impl Params {
+    /// A preset by name: `basalt` or `pyrex` (paper Table 1, theta0 = 295 K).
+    pub fn preset(name: &str) -> Option<Params> {
+        let pick: fn(&PropertyDef) -> f64 = match name.trim().to_ascii_lowercase().as_str() {
+            "basalt" => |p| p.basalt,
+            "pyrex" => |p| p.pyrex,
+            _ => return None,
+        };
+        let mut values = [0.0; idx::COUNT];
+        for (v, p) in values.iter_mut().zip(PROPERTIES.iter()) {
+            *v = pick(p);
+        }
+        Some(Params { values })
+    }
+
+    /// Names of the presets [`Params::preset`] knows.
+    pub const PRESETS: [&'static str; 2] = ["basalt", "pyrex"];
+
+    /// Builds and validates parameters from the flat property array.
+    pub fn from_props(props: &[f64]) -> Result<Params, ParamError> {
+        if props.len() != idx::COUNT {
+            return Err(ParamError::new(
+                "props",
+                props.len() as f64,
+                format!(
+                    "props must hold {} values, got {}",
+                    idx::COUNT,
+                    props.len()
+                ),
+            ));
+        }
+        let mut values = [0.0; idx::COUNT];
+        values.copy_from_slice(props);
+        let p = Params { values };
+        p.validate()?;
+        Ok(p)
+    }
+
+    /// The flat property array.
+    pub fn to_props(&self) -> [f64; idx::COUNT] {
+        self.values
+    }
+
+    /// Value of a property by index.
+    pub fn get(&self, i: usize) -> f64 {
+        self.values[i]
+    }
+
+    /// Value of a property by name.
+    pub fn get_by_name(&self, name: &str) -> Option<f64> {
+        property_index(name).map(|i| self.values[i])
+    }
+
+    /// Sets a property by name and re-validates; on error `self` is unchanged.
+    pub fn set(&mut self, name: &str, value: f64) -> Result<(), ParamError> {
+        let i = property_index(name).ok_or_else(|| {
+            ParamError::new(name, value, format!("unknown property `{name}`"))
+        })?;
+        let mut trial = self.clone();
+        trial.values[i] = value;
+        trial.validate()?;
+        *self = trial;
+        Ok(())
+    }
+
+    /// Sets a property without validation (for building up several changes; call
+    /// [`Params::validate`] afterwards).
+    pub fn set_unchecked(&mut self, i: usize, value: f64) {
+        self.values[i] = value;
+    }
+
+    /// Checks every range of [`PROPERTIES`] and the cross-field rules of spec 23.8.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        for (def, &v) in PROPERTIES.iter().zip(self.values.iter()) {
+            if !v.is_finite() {
+                return Err(ParamError::new(
+                    def.name,
+                    v,
+                    format!("{} must be finite, got {v:e}", def.name),
+                ));
+            }
+            let below = if def.min_inclusive { v < def.min } else { v <= def.min };
+            if below || v > def.max {
+                let lo = if def.min_inclusive { ">=" } else { ">" };
+                let msg = if def.max.is_finite() {
+                    format!(
+                        "{} must be {lo} {:e} and <= {:e}, got {v:e}",
+                        def.name, def.min, def.max
+                    )
+                } else {
+                    format!("{} must be {lo} {:e}, got {v:e}", def.name, def.min)
+                };
+                return Err(ParamError::new(def.name, v, msg));
+            }
+            if def.kind != PropKind::Real && v.fract() != 0.0 {
+                return Err(ParamError::new(
+                    def.name,
+                    v,
+                    format!("{} must be a whole number, got {v:e}", def.name),
+                ));
+            }
+        }
+        // Spec 23.8 cross-field rules.
+        let (k1, k2) = (self.kappa1(), self.kappa2());
+        if k2 >= k1 {
+            return Err(ParamError::new(
+                "kappa2",
+                k2,
+                format!("kappa2 must be < kappa1 = {k1:e}, got {k2:e}"),
+            ));
+        }
+        if self.min_flaw_size() >= self.max_flaw_size() {
+            return Err(ParamError::new(
+                "min_flaw_size",
+                self.min_flaw_size(),
+                format!(
+                    "min_flaw_size must be < max_flaw_size = {:e}, got {:e}",
+                    self.max_flaw_size(),
+                    self.min_flaw_size()
+                ),
+            ));
+        }
+        let d_fail = self.failure_damage();
+        if self.damage_model() != DamageModel::Off && self.critical_damage() >= d_fail {
+            return Err(ParamError::new(
+                "critical_damage",
+                self.critical_damage(),
+                format!(
+                    "critical_damage must be < the failure damage (1 - kappa2)/max(a_p, a_G) = {d_fail:.6}, got {:e}",
+                    self.critical_damage()
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The physics switches.
+    pub fn effects(&self) -> Effects {
+        Effects {
+            eos: self.eos_model(),
+            damage: self.damage_model(),
+            heating: self.values[idx::HEATING] != 0.0,
+            failure: self.values[idx::FAILURE] != 0.0,
+        }
+    }
+
+    /// Poisson ratio nu0 = (3K0 - 2G0)/(6K0 + 2G0) (spec 22.1 item 2).
+    pub fn poisson_ratio(&self) -> f64 {
+        let k0 = self.bulk_modulus();
+        let g0 = self.shear_modulus();
+        (3.0 * k0 - 2.0 * g0) / (6.0 * k0 + 2.0 * g0)
+    }
+
+    /// K0 = rho0 C0^2 (spec 22.1 item 1).
+    pub fn bulk_modulus(&self) -> f64 {
+        self.density() * self.bulk_sound_speed().powi(2)
+    }
+
+    /// Slopes (a_p, a_G) of kappa* = 1 - a_p D and kappa_G = 1 - a_G D (paper eqs. 4-5).
+    pub fn degradation_slopes(&self) -> (f64, f64) {
+        let nu = self.poisson_ratio();
+        let a_p = 16.0 / 9.0 * (1.0 - nu * nu) / (1.0 - 2.0 * nu);
+        let a_g = 32.0 / 45.0 * (1.0 - nu) * (5.0 - nu) / (2.0 - nu);
+        (a_p, a_g)
+    }
+
+    /// D_fail = (1 - kappa2)/max(a_p, a_G) (spec 22.1 item 4).
+    pub fn failure_damage(&self) -> f64 {
+        let (a_p, a_g) = self.degradation_slopes();
+        (1.0 - self.kappa2()) / a_p.max(a_g)
+    }
+}
+
+macro_rules! getters {
+    ($($(#[$m:meta])* $fn:ident => $i:ident;)*) => {
+        impl Params {
+            $( $(#[$m])* pub fn $fn(&self) -> f64 { self.values[idx::$i] } )*
+        }
+    };
+}
+
+getters! {
+    /// rho0 [kg/m^3].
+    density => DENSITY;
+    /// C0 [m/s].
+    bulk_sound_speed => BULK_SOUND_SPEED;
+    /// S [-].
+    hugoniot_slope => HUGONIOT_SLOPE;
+    /// Gamma0 [-].
+    gruneisen_gamma => GRUNEISEN_GAMMA;
+    /// G0 [Pa].
+    shear_modulus => SHEAR_MODULUS;
+    /// c_v [J/(kg K)].
+    specific_heat => SPECIFIC_HEAT;
+    /// theta0 [K].
+    reference_temperature => REFERENCE_TEMPERATURE;
+    /// theta_init [K].
+    initial_temperature => INITIAL_TEMPERATURE;
+    /// K_IC [Pa m^0.5].
+    fracture_toughness => FRACTURE_TOUGHNESS;
+    /// mu [-].
+    flaw_friction => FLAW_FRICTION;
+    /// phi [rad].
+    flaw_angle => FLAW_ANGLE;
+    /// gamma_c [-].
+    growth_exponent => GROWTH_EXPONENT;
+    /// alpha_c [-].
+    growth_alpha => GROWTH_ALPHA;
+    /// s_min [m].
+    min_flaw_size => MIN_FLAW_SIZE;
+    /// s_max [m].
+    max_flaw_size => MAX_FLAW_SIZE;
+    /// alpha [-].
+    pareto_exponent => PARETO_EXPONENT;
+    /// eta [1/m^3].
+    flaw_density => FLAW_DENSITY;
+    /// D_c [-].
+    critical_damage => CRITICAL_DAMAGE;
+    /// kappa_1 [-].
+    kappa1 => KAPPA1;
+    /// kappa_2 [-].
+    kappa2 => KAPPA2;
+    /// tol_D [-].
+    damage_tolerance => DAMAGE_TOLERANCE;
+    /// tol_l [-].
+    length_tolerance => LENGTH_TOLERANCE;
+}
+
+impl Params {
+    /// EOS switch.
+    pub fn eos_model(&self) -> EosModel {
+        if self.values[idx::EOS_MODEL] == 0.0 {
+            EosModel::Linear
+        } else {
+            EosModel::MieGruneisen
+        }
+    }
+    /// Damage switch.
+    pub fn damage_model(&self) -> DamageModel {
+        match self.values[idx::DAMAGE_MODEL] as i64 {
+            0 => DamageModel::Off,
+            1 => DamageModel::NoInteraction,
+            _ => DamageModel::Interaction,
+        }
+    }
+    /// Binning rule.
+    pub fn bin_rule(&self) -> BinRule {
+        match self.values[idx::BIN_RULE] as i64 {
+            0 => BinRule::ExactUniform,
+            1 => BinRule::ExactLogarithmic,
+            _ => BinRule::Midpoint,
+        }
+    }
+    /// N_b.
+    pub fn num_bins(&self) -> usize {
+        self.values[idx::NUM_BINS] as usize
+    }
+    /// N_max.
+    pub fn max_evaluations(&self) -> u32 {
+        self.values[idx::MAX_EVALUATIONS] as u32
+    }
+    /// Plane strain (true) or plane stress in the self-consistent solve.
+    pub fn plane_strain(&self) -> bool {
+        self.values[idx::PLANE_STRAIN] != 0.0
+    }
+
+    /// Names of the properties that the chosen switches make irrelevant: setting them changes
+    /// nothing (issue: simulate only what a scene calls for).
+    pub fn unused_properties(&self) -> Vec<&'static str> {
+        let e = self.effects();
+        let mut out = Vec::new();
+        let damage_props = [
+            idx::FRACTURE_TOUGHNESS,
+            idx::FLAW_FRICTION,
+            idx::FLAW_ANGLE,
+            idx::GROWTH_EXPONENT,
+            idx::GROWTH_ALPHA,
+            idx::MIN_FLAW_SIZE,
+            idx::MAX_FLAW_SIZE,
+            idx::PARETO_EXPONENT,
+            idx::FLAW_DENSITY,
+            idx::CRITICAL_DAMAGE,
+            idx::KAPPA1,
+            idx::KAPPA2,
+            idx::FAILURE,
+            idx::BIN_RULE,
+            idx::NUM_BINS,
+            idx::DAMAGE_TOLERANCE,
+            idx::LENGTH_TOLERANCE,
+            idx::MAX_EVALUATIONS,
+            idx::PLANE_STRAIN,
+        ];
+        if e.damage == DamageModel::Off {
+            out.extend(damage_props.iter().map(|&i| PROPERTIES[i].name));
+        } else {
+            if e.damage == DamageModel::NoInteraction {
+                out.push(PROPERTIES[idx::PLANE_STRAIN].name);
+            }
+            if !e.failure {
+                out.push(PROPERTIES[idx::KAPPA2].name);
+            }
+        }
+        if e.eos == EosModel::Linear {
+            out.push(PROPERTIES[idx::HUGONIOT_SLOPE].name);
+            if !e.heating {
+                out.push(PROPERTIES[idx::GRUNEISEN_GAMMA].name);
+                out.push(PROPERTIES[idx::SPECIFIC_HEAT].name);
+                out.push(PROPERTIES[idx::REFERENCE_TEMPERATURE].name);
+            }
+        }
+        if !e.heating {
+            out.push(PROPERTIES[idx::INITIAL_TEMPERATURE].name);
+        }
+        out.sort_unstable();
+        out.dedup();
+        out
+    }
+}

@@ -1,0 +1,1 @@
+//! Abaqus-compatible `umat_` and `vumat_` entry points.
