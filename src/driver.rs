@@ -110,6 +110,12 @@ pub struct PointResult {
     pub updates: u64,
     /// Steps reported unreliable.
     pub unreliable_steps: u64,
+    /// Steps whose stress controls were missed by more than 1e-4 of the largest stress
+    /// (the response jumped across the controlled value, e.g. on entering the critical
+    /// regime).
+    pub control_misses: u64,
+    /// Largest residual of a stress-controlled component over the run [Pa].
+    pub max_control_residual_pa: f64,
     /// Recorded curve.
     pub curve: Vec<CurvePoint>,
 }
@@ -150,20 +156,422 @@ pub struct Calibration {
     pub iterations: u32,
 }
 
+/// The per-component controls of a path at driving rate `rate`.
+fn controls(path: &Path, rate: f64) -> [Control; 6] {
+    use Control::{Stress, StrainRate};
+    match path {
+        Path::UniaxialStress => [
+            StrainRate(-rate),
+            Stress(0.0),
+            Stress(0.0),
+            StrainRate(0.0),
+            StrainRate(0.0),
+            StrainRate(0.0),
+        ],
+        Path::UniaxialStrain => [
+            StrainRate(-rate),
+            StrainRate(0.0),
+            StrainRate(0.0),
+            StrainRate(0.0),
+            StrainRate(0.0),
+            StrainRate(0.0),
+        ],
+        Path::Hydrostatic => [
+            StrainRate(-rate),
+            StrainRate(-rate),
+            StrainRate(-rate),
+            StrainRate(0.0),
+            StrainRate(0.0),
+            StrainRate(0.0),
+        ],
+        Path::SimpleShear => [StrainRate(0.0); 6],
+        Path::Table(c) => *c,
+    }
+}
+
+/// F = exp(ε) for a symmetric Hencky strain in Voigt form (tensor shears).
+pub fn stretch_from_log_strain(e: &[f64; 6]) -> Mat3 {
+    if e[3] == 0.0 && e[4] == 0.0 && e[5] == 0.0 {
+        return [e[0].exp(), 0.0, 0.0, 0.0, e[1].exp(), 0.0, 0.0, 0.0, e[2].exp()];
+    }
+    let m = nalgebra::Matrix3::new(e[0], e[3], e[4], e[3], e[1], e[5], e[4], e[5], e[2]);
+    let eig = m.symmetric_eigen();
+    let q = eig.eigenvectors;
+    let l = eig.eigenvalues.map(f64::exp);
+    let f = q * nalgebra::Matrix3::from_diagonal(&l) * q.transpose();
+    let mut out = [0.0; 9];
+    for i in 0..3 {
+        for j in 0..3 {
+            out[3 * i + j] = f[(i, j)];
+        }
+    }
+    out
+}
+
+fn simple_shear(gamma: f64) -> Mat3 {
+    let mut f = IDENTITY;
+    f[1] = gamma;
+    f
+}
+
+/// Solves the small dense system a x = b (n ≤ 6) by Gaussian elimination with pivoting.
+fn solve_small(a: &mut [[f64; 6]; 6], b: &mut [f64; 6], n: usize) -> bool {
+    for c in 0..n {
+        let p = (c..n).max_by(|&i, &j| a[i][c].abs().total_cmp(&a[j][c].abs())).unwrap();
+        if a[p][c] == 0.0 || !a[p][c].is_finite() {
+            return false;
+        }
+        a.swap(c, p);
+        b.swap(c, p);
+        for r in c + 1..n {
+            let f = a[r][c] / a[c][c];
+            for k in c..n {
+                a[r][k] -= f * a[c][k];
+            }
+            b[r] -= f * b[c];
+        }
+    }
+    for r in (0..n).rev() {
+        let mut s = b[r];
+        for k in r + 1..n {
+            s -= a[r][k] * b[k];
+        }
+        b[r] = s / a[r][r];
+    }
+    true
+}
+
 /// Runs one point along `path` (see the module docs).
 pub fn run_point(m: &Material, path: &Path, opts: &DriverOptions) -> Result<PointResult, DriverError> {
-    let _ = (m, path, opts, IDENTITY, Reliability::Reliable);
-    let _: Option<Mat3> = None;
-    Err(DriverError::Options("driver not yet implemented".into()))
+    let check = |name: &str, v: f64| {
+        if v.is_finite() && v > 0.0 {
+            Ok(())
+        } else {
+            Err(DriverError::Options(format!("{name} must be finite and > 0, got {v:e}")))
+        }
+    };
+    check("rate", opts.rate)?;
+    check("strain_increment", opts.strain_increment)?;
+    check("max_strain", opts.max_strain)?;
+    if !(0.0..1.0).contains(&opts.stop_fraction) {
+        return Err(DriverError::Options(format!(
+            "stop_fraction must be in [0, 1), got {:e}",
+            opts.stop_fraction
+        )));
+    }
+    let ctl = controls(path, opts.rate);
+    let shear = matches!(path, Path::SimpleShear);
+    let drive_rate = if shear {
+        opts.rate
+    } else {
+        ctl.iter()
+            .map(|c| match c {
+                Control::StrainRate(r) => r.abs(),
+                Control::Stress(_) => 0.0,
+            })
+            .fold(0.0, f64::max)
+    };
+    if drive_rate <= 0.0 {
+        return Err(DriverError::Options(
+            "the path must prescribe at least one non-zero strain rate".into(),
+        ));
+    }
+    let dt = opts.strain_increment / drive_rate;
+    let unknown: Vec<usize> = (0..6).filter(|&i| matches!(ctl[i], Control::Stress(_))).collect();
+    let lay = m.layout();
+    let mut state = vec![0.0; m.state_len()];
+    m.init_state(&mut state).map_err(DriverError::Update)?;
+    let mut trial = state.clone();
+    let mut eps = [0.0f64; 6];
+    let mut eps_prev = eps;
+    let mut f_old = IDENTITY;
+    let mut res = PointResult {
+        peak_stress_pa: 0.0,
+        strain_at_peak: 0.0,
+        damage_at_peak: 0.0,
+        final_damage: 0.0,
+        failed: false,
+        updates: 0,
+        unreliable_steps: 0,
+        control_misses: 0,
+        max_control_residual_pa: 0.0,
+        curve: Vec::new(),
+    };
+    let read = |st: &[f64], off: Option<usize>, default: f64| off.map_or(default, |i| st[i]);
+    let theta0 = m.params().reference_temperature();
+    let mut time = 0.0;
+    let mut step: usize = 0;
+    let max_steps = (opts.max_strain / opts.strain_increment).ceil() as usize + 1;
+    let axial = |s: &[f64; 6]| if shear { s[3].abs() } else { -s[0] };
+    let sc = StepContext { m, ctl: &ctl, unknown: &unknown, shear, rate: opts.rate };
+    // Driver sub-division level: a step reported unreliable is redone in 2^level pieces.
+    let mut level = 0u32;
+    let mut done = 0u32; // pieces done at this level
+    while step < max_steps {
+        let pieces = 1u32 << level;
+        let h = dt / pieces as f64;
+        let out = sc.solve(h, time + h, &eps, &eps_prev, &f_old, &state, &mut trial, &mut res);
+        let (e_new, sig, info, f1) = match out {
+            Ok(v) => v,
+            Err(e) if level < 20 && !matches!(e, DriverError::Options(_)) => {
+                // Cut the step (the update asked for it, or Newton left the admissible set).
+                level += 1;
+                done *= 2;
+                continue;
+            }
+            Err(e) => return Err(e),
+        };
+        if info.reliability == Reliability::Unreliable && level < 20 {
+            res.unreliable_steps += 1;
+            let cut = (1.0 / info.pnewdt.max(0.1)).log2().ceil().max(1.0) as u32;
+            level += cut;
+            done <<= cut;
+            continue;
+        }
+        // Accept the piece.
+        state.copy_from_slice(&trial);
+        eps_prev = eps;
+        eps = e_new;
+        f_old = f1;
+        time += h;
+        done += 1;
+        if done == pieces {
+            // A whole driver step is complete: coarsen again.
+            step += 1;
+            level = 0;
+            done = 0;
+        } else if done % 2 == 0 && level > 0 {
+            level -= 1;
+            done /= 2;
+        }
+        let strain = if shear {
+            opts.rate * time
+        } else {
+            eps.iter().take(3).fold(0.0f64, |a, v| a.max(v.abs()))
+        };
+        let damage = read(&state, lay.damage, 0.0);
+        let failed = read(&state, lay.failed, 0.0) != 0.0;
+        let a = axial(&sig);
+        if a > res.peak_stress_pa {
+            res.peak_stress_pa = a;
+            res.strain_at_peak = strain;
+            res.damage_at_peak = damage;
+        }
+        if (done == 0 && step % opts.record_every.max(1) == 0) || failed {
+            res.curve.push(CurvePoint {
+                time,
+                strain,
+                stress: sig,
+                damage,
+                temperature: read(&state, lay.temperature, theta0),
+            });
+        }
+        res.final_damage = damage;
+        res.failed = failed;
+        if failed || (res.peak_stress_pa > 0.0 && a < opts.stop_fraction * res.peak_stress_pa) {
+            break;
+        }
+    }
+    Ok(res)
+}
+
+/// What one driver step needs to know about the path.
+struct StepContext<'a> {
+    m: &'a Material,
+    ctl: &'a [Control; 6],
+    unknown: &'a [usize],
+    shear: bool,
+    rate: f64,
+}
+
+type StepOut = ([f64; 6], [f64; 6], crate::material::StepInfo, Mat3);
+
+impl StepContext<'_> {
+    /// One increment of length `dt` ending at `time`: advances the strain-controlled
+    /// components and solves for the stress-controlled ones by Newton with a finite-difference
+    /// Jacobian, the state frozen at t_n (§23.5). Leaves the end state in `trial`.
+    #[allow(clippy::too_many_arguments)]
+    fn solve(
+        &self,
+        dt: f64,
+        time: f64,
+        eps: &[f64; 6],
+        eps_prev: &[f64; 6],
+        f_old: &Mat3,
+        state: &[f64],
+        trial: &mut [f64],
+        res: &mut PointResult,
+    ) -> Result<StepOut, DriverError> {
+        let (m, ctl, unknown) = (self.m, self.ctl, self.unknown);
+        let nu = unknown.len();
+        let mut e_new = *eps;
+        for i in 0..6 {
+            e_new[i] = match ctl[i] {
+                Control::StrainRate(r) => eps[i] + r * dt,
+                // Start from the previous increment's rate of change (bounded).
+                Control::Stress(_) => eps[i] + (eps[i] - eps_prev[i]).clamp(-1e-3, 1e-3),
+            };
+        }
+        let eval = |e: &[f64; 6], trial: &mut [f64], sig: &mut [f64; 6], res: &mut PointResult| {
+            trial.copy_from_slice(state);
+            res.updates += 1;
+            let f1 = if self.shear { simple_shear(self.rate * time) } else { stretch_from_log_strain(e) };
+            m.update(dt, f_old, &f1, sig, trial).map(|info| (info, f1)).map_err(DriverError::Update)
+        };
+        let mut sig = [0.0; 6];
+        let (mut info, mut f1) = eval(&e_new, trial, &mut sig, res)?;
+        if nu == 0 || info.failed_now {
+            // A point that fails carries only the hydrostatic stress of eq. (9): the stress
+            // controls can no longer be met, so the run ends with this step.
+            return Ok((e_new, sig, info, f1));
+        }
+        let resid = |s: &[f64; 6]| -> [f64; 6] {
+            let mut r = [0.0; 6];
+            for (k, &i) in unknown.iter().enumerate() {
+                if let Control::Stress(target) = ctl[i] {
+                    r[k] = s[i] - target;
+                }
+            }
+            r
+        };
+        let norm = |r: &[f64; 6]| r[..nu].iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        let scale = sig.iter().fold(0.0f64, |a, &v| a.max(v.abs())).max(1e6);
+        // Converged at 1e-7 of the largest stress; the adaptive damage sub-stepping makes the
+        // response piecewise smooth, so a stalled iteration is accepted, and counted when it
+        // misses by more than 1e-4.
+        let (tol, tol_stall) = (1e-7 * scale, 1e-4 * scale);
+        let mut r = resid(&sig);
+        let mut best = (norm(&r), e_new);
+        let mut iter = 0;
+        while norm(&r) > tol && !info.failed_now {
+            iter += 1;
+            if iter > 12 {
+                e_new = best.1;
+                let out = eval(&e_new, trial, &mut sig, res)?;
+                info = out.0;
+                f1 = out.1;
+                if best.0 > tol_stall {
+                    res.control_misses += 1;
+                }
+                res.max_control_residual_pa = res.max_control_residual_pa.max(best.0);
+                break;
+            }
+            let mut jac = [[0.0f64; 6]; 6];
+            let h = 1e-6;
+            for (c, &i) in unknown.iter().enumerate() {
+                let mut ep = e_new;
+                ep[i] += h;
+                let mut sp = [0.0; 6];
+                eval(&ep, trial, &mut sp, res)?;
+                let rp = resid(&sp);
+                for k in 0..nu {
+                    jac[k][c] = (rp[k] - r[k]) / h;
+                }
+            }
+            let mut dx = [0.0; 6];
+            for k in 0..nu {
+                dx[k] = -r[k];
+            }
+            if !solve_small(&mut jac, &mut dx, nu) {
+                // Fall back to the undamaged isotropic stiffness (a chord step).
+                let g = m.params().shear_modulus();
+                let k = m.eos().k0();
+                for (kk, &i) in unknown.iter().enumerate() {
+                    let d = if i < 3 { k + 4.0 / 3.0 * g } else { 2.0 * g };
+                    dx[kk] = -r[kk] / d;
+                }
+            }
+            // Bounded Newton step: strains move by at most 1e-3 per iteration.
+            let big = dx[..nu].iter().fold(0.0f64, |a, v| a.max(v.abs()));
+            let damp = if big > 1e-3 { 1e-3 / big } else { 1.0 };
+            for (k, &i) in unknown.iter().enumerate() {
+                e_new[i] += damp * dx[k];
+            }
+            let out = eval(&e_new, trial, &mut sig, res)?;
+            info = out.0;
+            f1 = out.1;
+            r = resid(&sig);
+            if norm(&r) < best.0 {
+                best = (norm(&r), e_new);
+            }
+        }
+        Ok((e_new, sig, info, f1))
+    }
 }
 
 /// Finds the flaw density that gives `target_strength` (peak uniaxial-stress compressive
 /// strength, Pa) at `opts.rate`, holding every other parameter fixed (paper section 3.2).
+/// Strength falls monotonically with flaw density; the root is bracketed by factors of 10
+/// and refined by bisection on log(density) to 1e-3 relative strength.
 pub fn calibrate(
     params: &Params,
     target_strength: f64,
     opts: &DriverOptions,
 ) -> Result<Calibration, DriverError> {
-    let _ = (params, target_strength, opts, idx::FLAW_DENSITY);
-    Err(DriverError::Options("calibration not yet implemented".into()))
+    if !(target_strength.is_finite() && target_strength > 0.0) {
+        return Err(DriverError::Options(format!(
+            "target_strength must be finite and > 0, got {target_strength:e}"
+        )));
+    }
+    let mut iterations = 0u32;
+    let mut strength = |eta: f64| -> Result<f64, DriverError> {
+        iterations += 1;
+        let mut p = params.clone();
+        p.set_unchecked(idx::FLAW_DENSITY, eta);
+        let m = Material::new(p).map_err(DriverError::Params)?;
+        Ok(run_point(&m, &Path::UniaxialStress, opts)?.peak_stress_pa)
+    };
+    let mut lo = params.flaw_density(); // low density: strong
+    let mut s_lo = strength(lo)?;
+    let mut hi = lo;
+    let mut s_hi = s_lo;
+    let mut guard = 0;
+    while s_lo < target_strength {
+        guard += 1;
+        if guard > 12 {
+            return Err(DriverError::Options(format!(
+                "no flaw density reaches {target_strength:e} Pa (got {s_lo:e} Pa at {lo:e} 1/m^3)"
+            )));
+        }
+        hi = lo;
+        s_hi = s_lo;
+        lo /= 10.0;
+        s_lo = strength(lo)?;
+    }
+    while s_hi > target_strength {
+        guard += 1;
+        if guard > 24 {
+            return Err(DriverError::Options(format!(
+                "no flaw density lowers the strength to {target_strength:e} Pa (got {s_hi:e} Pa at {hi:e} 1/m^3)"
+            )));
+        }
+        lo = hi;
+        s_lo = s_hi;
+        hi *= 10.0;
+        s_hi = strength(hi)?;
+    }
+    let (mut best, mut s_best) = if (s_lo - target_strength).abs() < (s_hi - target_strength).abs() {
+        (lo, s_lo)
+    } else {
+        (hi, s_hi)
+    };
+    for _ in 0..60 {
+        if (s_best - target_strength).abs() <= 1e-3 * target_strength {
+            break;
+        }
+        let mid = (lo.ln() + 0.5 * (hi.ln() - lo.ln())).exp();
+        let s = strength(mid)?;
+        if s > target_strength {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+        best = mid;
+        s_best = s;
+    }
+    Ok(Calibration {
+        flaw_density: best,
+        strength_pa: s_best,
+        iterations,
+    })
 }
