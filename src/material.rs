@@ -82,8 +82,24 @@ impl fmt::Display for UpdateError {
 impl std::error::Error for UpdateError {}
 
 fn err(kind: UpdateErrorKind, message: String) -> UpdateError {
-    let pnewdt = if kind == UpdateErrorKind::InvalidArgument { 1.0 } else { 0.5 };
-    UpdateError { kind, message, pnewdt }
+    let pnewdt = if kind == UpdateErrorKind::InvalidArgument {
+        1.0
+    } else {
+        0.5
+    };
+    UpdateError {
+        kind,
+        message,
+        pnewdt,
+    }
+}
+
+/// Paper eq. (7): K_I = F_w/√(π(l + 0.27s)) + σ^e_22 √(π(l + s sin φ)), with
+/// F_w = max(0, `wedge`).
+#[inline]
+fn stress_intensity(wedge: f64, se22: f64, l: f64, s027: f64, s_sin_phi: f64) -> f64 {
+    let pi = std::f64::consts::PI;
+    wedge.max(0.0) / (pi * (l + s027)).sqrt() + se22 * (pi * (l + s_sin_phi)).sqrt()
 }
 
 /// Per-bin constants hoisted out of the hot loop.
@@ -153,7 +169,11 @@ impl Material {
         params.validate()?;
         let effects = params.effects();
         let damaged = effects.damage != DamageModel::Off;
-        let bins = if damaged { build_bins(&params) } else { Vec::new() };
+        let bins = if damaged {
+            build_bins(&params)
+        } else {
+            Vec::new()
+        };
         let layout = StateLayout::new(&effects, bins.len());
         let nu0 = params.poisson_ratio();
         let (a_p, a_g) = params.degradation_slopes();
@@ -404,6 +424,41 @@ impl Material {
         Ok(j)
     }
 
+    /// Wedging drive τ + μ min(σ_n, 0) on the flaw plane, from the tractions (8.1)–(8.2)
+    /// with closed-face friction (§21); F_w = max(0, 2 s · drive) (8.3).
+    #[inline]
+    fn wedging_drive(&self, se11: f64, se22: f64, se12: f64) -> f64 {
+        let sn = se11 * self.cos2_phi + se22 * self.sin2_phi + se12 * self.sin_2phi;
+        let tau = -0.5 * (se11 - se22) * self.sin_2phi + se12 * self.cos_2phi;
+        tau + self.mu * sn.min(0.0)
+    }
+
+    /// Freund growth law (paper eq. 8): 0 below K_IC, else (C_R/α_c)[(K−K_IC)/(K−K_IC/2)]^γ.
+    #[inline]
+    fn growth_speed(&self, k_i: f64) -> f64 {
+        if k_i >= self.k_ic {
+            let ratio = (k_i - self.k_ic) / (k_i - 0.5 * self.k_ic);
+            if self.gamma_c == 1.0 {
+                self.v_max * ratio
+            } else {
+                self.v_max * ratio.powf(self.gamma_c)
+            }
+        } else {
+            0.0
+        }
+    }
+
+    /// Mode-I stress intensity and growth speed of one flaw of size `s` with wings of length
+    /// `l` under the in-plane ellipse stress σ^e = (σ11, σ22, σ12) in the (σ_min, σ_max) frame
+    /// (paper eqs. 7–8, spec 8.1–8.5). A diagnostic for tests and users; the update uses the
+    /// same functions with per-bin constants.
+    pub fn wing_crack(&self, sigma_e: (f64, f64, f64), s: f64, l: f64) -> (f64, f64) {
+        let drive = self.wedging_drive(sigma_e.0, sigma_e.1, sigma_e.2);
+        let phi = self.params.flaw_angle();
+        let k_i = stress_intensity(2.0 * s * drive, sigma_e.1, l, 0.27 * s, s * phi.sin());
+        (k_i, self.growth_speed(k_i))
+    }
+
     /// Growth rates R(F, D, l) (§22.3 e): writes l̇ and returns what the evaluation saw.
     fn growth_rates(
         &self,
@@ -437,29 +492,14 @@ impl Material {
         } else {
             (s_min, s_max, 0.0)
         };
-        // (8.1)–(8.2)
-        let sn = se11 * self.cos2_phi + se22 * self.sin2_phi + se12 * self.sin_2phi;
-        let tau = -0.5 * (se11 - se22) * self.sin_2phi + se12 * self.cos_2phi;
-        // Closed-face friction (§21): F_w = max(0, 2s(τ + μ min(σn, 0)))
-        let drive = tau + self.mu * sn.min(0.0);
-        let pi = std::f64::consts::PI;
+        let drive = self.wedging_drive(se11, se22, se12);
         for ((b, &lk), ld) in self.bin_const.iter().zip(l).zip(ldot.iter_mut()) {
             *ld = 0.0;
             if !b.active || lk >= b.l_max {
                 continue;
             }
-            let fw = (b.two_s * drive).max(0.0);
-            // Paper eq. (7)
-            let k_i = fw / (pi * (lk + b.s027)).sqrt() + se22 * (pi * (lk + b.s_sin_phi)).sqrt();
-            if k_i >= self.k_ic {
-                // Paper eq. (8)
-                let ratio = (k_i - self.k_ic) / (k_i - 0.5 * self.k_ic);
-                *ld = if self.gamma_c == 1.0 {
-                    self.v_max * ratio
-                } else {
-                    self.v_max * ratio.powf(self.gamma_c)
-                };
-            }
+            let k_i = stress_intensity(b.two_s * drive, se22, lk, b.s027, b.s_sin_phi);
+            *ld = self.growth_speed(k_i);
         }
         Ok(Eval { eos, tr_bbar })
     }
@@ -605,7 +645,11 @@ impl Material {
                     t = dt;
                     break;
                 }
-                let mut h = if first { dt - t } else { (dt - t).min(2.0 * h_p) };
+                let mut h = if first {
+                    dt - t
+                } else {
+                    (dt - t).min(2.0 * h_p)
+                };
                 first = false;
                 let (ev, d_new, last) = loop {
                     let last = h >= dt - t;
@@ -617,7 +661,11 @@ impl Material {
                     let mut d_trial = 0.0;
                     let mut q_l: f64 = 0.0;
                     for ((b, &lk), &ld) in self.bin_const.iter().zip(l.iter()).zip(ldot.iter()) {
-                        let lt = if ld > 0.0 { (lk + h * ld).min(b.l_max) } else { lk };
+                        let lt = if ld > 0.0 {
+                            (lk + h * ld).min(b.l_max)
+                        } else {
+                            lk
+                        };
                         d_trial += b.w * lt * lt * lt;
                         if ld > 0.0 {
                             q_l = q_l.max((lt - lk) / (self.tol_l * (lk + b.s027)));
