@@ -1,0 +1,388 @@
+//! Command line: `brittle run`, `brittle point`, `brittle calibrate`.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use clap::{Args, Parser, Subcommand};
+use serde_json::json;
+use tonge_ramesh::driver::{calibrate, run_point, DriverOptions, Path as LoadPath};
+use tonge_ramesh::Material;
+
+use crate::matspec::{self, describe_switches};
+use crate::run::{run, RunOptions};
+use crate::scene::{self, Scene};
+use crate::sim::Simulation;
+
+#[derive(Parser, Debug)]
+#[command(name = "brittle", version, about = "GIMP impact host and single-point driver for the Tonge–Ramesh brittle-damage model")]
+struct Cli {
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+#[derive(Subcommand, Debug)]
+enum Cmd {
+    /// Run a scene (the built-in default scene when none is given).
+    Run(RunArgs),
+    /// Drive one material point along a loading path.
+    Point(PointArgs),
+    /// Find the flaw density giving a target uniaxial compressive strength.
+    Calibrate(CalibrateArgs),
+}
+
+#[derive(Args, Debug)]
+struct RunArgs {
+    /// Scene file (TOML); without it the built-in default scene runs.
+    scene: Option<PathBuf>,
+    /// Output folder [default: out/<scene name>].
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Worker threads [default: all cores].
+    #[arg(long)]
+    threads: Option<usize>,
+    /// Also write the JSON summary here.
+    #[arg(long)]
+    json: Option<PathBuf>,
+    /// Override a scene key (dotted path), e.g. grid.cell_size=0.004 or
+    /// materials.glass.flaw_density=1e13; repeatable.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+    /// Print, per material, the switches in force, the state slots and the bytes per
+    /// particle, and exit.
+    #[arg(long)]
+    explain: bool,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+    /// Print the built-in default scene and exit.
+    #[arg(long)]
+    print_default: bool,
+}
+
+#[derive(Args, Debug)]
+struct PointArgs {
+    /// Preset name (basalt, pyrex) or a TOML parameter file.
+    #[arg(long)]
+    material: String,
+    /// Loading path: uniaxial-stress, uniaxial-strain, hydrostatic, simple-shear.
+    #[arg(long, default_value = "uniaxial-stress")]
+    path: String,
+    /// Strain rate [1/s].
+    #[arg(long, default_value_t = 1.0)]
+    rate: f64,
+    /// Write the result as JSON.
+    #[arg(long)]
+    json: Option<PathBuf>,
+    /// Write the stress–strain curve as CSV.
+    #[arg(long)]
+    csv: Option<PathBuf>,
+    /// Override a property, e.g. flaw_density=1e17; repeatable.
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    set: Vec<String>,
+    /// Largest driving strain [-].
+    #[arg(long)]
+    max_strain: Option<f64>,
+    /// Strain increment per step [-].
+    #[arg(long)]
+    strain_increment: Option<f64>,
+}
+
+#[derive(Args, Debug)]
+struct CalibrateArgs {
+    /// Preset name (basalt, pyrex) or a TOML parameter file.
+    #[arg(long)]
+    material: String,
+    /// Target peak uniaxial compressive strength [Pa].
+    #[arg(long)]
+    target_strength: f64,
+    /// Strain rate [1/s].
+    #[arg(long, default_value_t = 1.0)]
+    rate: f64,
+    /// Write the result as JSON.
+    #[arg(long)]
+    json: Option<PathBuf>,
+    /// Override a property; repeatable.
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    set: Vec<String>,
+}
+
+/// Entry point; returns the process exit code.
+pub fn main() -> i32 {
+    let cli = Cli::parse();
+    let result = match cli.cmd {
+        Cmd::Run(a) => cmd_run(a),
+        Cmd::Point(a) => cmd_point(a),
+        Cmd::Calibrate(a) => cmd_calibrate(a),
+    };
+    match result {
+        Ok(()) => 0,
+        Err(e) => {
+            eprintln!("error: {e}");
+            1
+        }
+    }
+}
+
+fn load_scene(a: &RunArgs) -> Result<Scene, String> {
+    match &a.scene {
+        Some(p) => scene::load_file(p, &a.set),
+        None => scene::load_default(&a.set),
+    }
+}
+
+/// Host arrays per particle [bytes] (x, v, F, F_prev, stress, q, q work, mass, V0, lp, ids,
+/// status, step report).
+pub fn host_bytes_per_particle() -> usize {
+    use std::mem::size_of;
+    8 * (3 + 3 + 9 + 9 + 6 + 1 + 1 + 1 + 1 + 3) + 2 + 2 + 1 + size_of::<tonge_ramesh::StepInfo>()
+}
+
+/// The `--explain` text for a scene.
+pub fn explain(scene: &Scene) -> Result<String, String> {
+    let mut s = String::new();
+    use std::fmt::Write as _;
+    let host = host_bytes_per_particle();
+    let _ = writeln!(s, "scene: {}", scene.source);
+    let _ = writeln!(
+        s,
+        "grid: {} x {} x {} cells of {} m, {} particles per cell",
+        scene.ncell[0],
+        scene.ncell[1],
+        scene.ncell[2],
+        scene.cell_size,
+        scene.per_axis.pow(3)
+    );
+    let mut materials = Vec::new();
+    for m in &scene.materials {
+        let mat = Material::new(m.spec.params.clone())
+            .map_err(|e| format!("materials.{}.{}: {}", m.name, e.field, e.message))?;
+        materials.push(mat);
+    }
+    let (particles, warnings) = crate::seed::seed(scene, &materials)?;
+    for (mi, (m, mat)) in scene.materials.iter().zip(&materials).enumerate() {
+        let count = particles.material.iter().filter(|&&x| x as usize == mi).count();
+        let _ = writeln!(s, "\nmaterial {}: {}", m.name, describe_switches(mat.params()));
+        let used: Vec<_> = scene.bodies.iter().filter(|b| scene.materials[b.material].name == m.name).map(|b| b.name.as_str()).collect();
+        let _ = writeln!(s, "  bodies: {}", if used.is_empty() { "(none)".to_string() } else { used.join(", ") });
+        let _ = writeln!(s, "  particles: {count}");
+        let lay = mat.layout();
+        let _ = writeln!(s, "  state: {} slots", lay.len());
+        let mut shown = 0;
+        for slot in &lay.slots {
+            if slot.name.starts_with("wing_length_") {
+                shown += 1;
+                if shown > 1 {
+                    continue;
+                }
+                let _ = writeln!(
+                    s,
+                    "    wing_length_0 .. wing_length_{} [{}]: {} ({} bins)",
+                    lay.num_bins.saturating_sub(1),
+                    slot.unit,
+                    slot.description,
+                    lay.num_bins
+                );
+                continue;
+            }
+            let _ = writeln!(s, "    {} [{}]: {}", slot.name, slot.unit, slot.description);
+        }
+        let state_bytes = 8 * lay.len();
+        let _ = writeln!(
+            s,
+            "  bytes per particle: {} ({} state + {} host arrays)",
+            state_bytes + host,
+            state_bytes,
+            host
+        );
+        let unused = mat.params().unused_properties();
+        if !unused.is_empty() {
+            let _ = writeln!(s, "  properties unused by these switches: {}", unused.join(", "));
+        }
+    }
+    let _ = writeln!(s, "\nparticles: {}", particles.len());
+    for w in scene.warnings.iter().chain(&warnings) {
+        let _ = writeln!(s, "{w}");
+    }
+    Ok(s)
+}
+
+fn cmd_run(a: RunArgs) -> Result<(), String> {
+    if a.print_default {
+        print!("{}", scene::DEFAULT_SCENE);
+        return Ok(());
+    }
+    let scene = load_scene(&a)?;
+    if a.explain {
+        print!("{}", explain(&scene)?);
+        return Ok(());
+    }
+    if let Some(n) = a.threads {
+        if n == 0 {
+            return Err("--threads must be >= 1, got 0".into());
+        }
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()
+            .map_err(|e| format!("--threads {n}: {e}"))?;
+    }
+    let threads = rayon::current_num_threads();
+    let name = a
+        .scene
+        .as_deref()
+        .and_then(Path::file_stem)
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "default".into());
+    let out_dir = a.out.clone().unwrap_or_else(|| PathBuf::from("out").join(&name));
+    let mut sim = Simulation::new(scene)?;
+    for w in &sim.warnings {
+        eprintln!("{w}");
+    }
+    eprintln!(
+        "{}: {} particles, {} x {} x {} cells, {} threads, end time {:.3e} s",
+        sim.scene.source,
+        sim.particles.len(),
+        sim.scene.ncell[0],
+        sim.scene.ncell[1],
+        sim.scene.ncell[2],
+        threads,
+        sim.scene.end_time
+    );
+    let opts = RunOptions {
+        out_dir,
+        progress: !a.quiet,
+        json: a.json.clone(),
+        threads,
+    };
+    let r = run(&mut sim, &opts)?;
+    let s = &r.summary;
+    println!(
+        "done: {} steps, t = {:.4e} s, wall {:.2} s, {:.3e} particle-steps/s, energy error {:.2e}, momentum error {:.2e}",
+        s["steps"], sim.time, s["wall_s"].as_f64().unwrap_or(0.0),
+        s["particle_steps_per_s"].as_f64().unwrap_or(0.0),
+        s["energy_error"].as_f64().unwrap_or(0.0),
+        s["momentum_error"].as_f64().unwrap_or(0.0)
+    );
+    if sim.balance.eroded > 0 {
+        println!("warning: {} particles were eroded after failed material updates", sim.balance.eroded);
+    }
+    println!("outputs in {}:", r.files.dir.display());
+    if let Some(p) = &r.files.pvd {
+        println!("  {} (ParaView time series)", p.display());
+    }
+    println!("  {} (energies, momentum, dt)", r.files.history.display());
+    println!("  {} (summary)", r.files.summary.display());
+    if let Some(j) = &a.json {
+        println!("  {}", j.display());
+    }
+    Ok(())
+}
+
+fn driver_material(material: &str, sets: &[String]) -> Result<(matspec::MaterialSpec, Material), String> {
+    let mut spec = matspec::from_arg(material)?;
+    matspec::apply_sets(&mut spec, sets)?;
+    for w in spec.unused_warnings("--material") {
+        eprintln!("{w}");
+    }
+    let m = Material::new(spec.params.clone()).map_err(|e| format!("--material {material}: {}", e.message))?;
+    Ok((spec, m))
+}
+
+fn cmd_point(a: PointArgs) -> Result<(), String> {
+    let path = LoadPath::parse(&a.path).ok_or_else(|| {
+        format!(
+            "--path {}: expected uniaxial-stress, uniaxial-strain, hydrostatic or simple-shear",
+            a.path
+        )
+    })?;
+    if !(a.rate.is_finite() && a.rate > 0.0) {
+        return Err(format!("--rate must be > 0, got {}", a.rate));
+    }
+    let (_, m) = driver_material(&a.material, &a.set)?;
+    let mut opts = DriverOptions {
+        rate: a.rate,
+        ..DriverOptions::default()
+    };
+    if let Some(x) = a.max_strain {
+        opts.max_strain = x;
+    }
+    if let Some(x) = a.strain_increment {
+        opts.strain_increment = x;
+    }
+    let t = Instant::now();
+    let r = run_point(&m, &path, &opts).map_err(|e| format!("point driver: {e}"))?;
+    let wall = t.elapsed().as_secs_f64();
+    let out = json!({
+        "material": a.material,
+        "path": a.path,
+        "rate": a.rate,
+        "peak_stress_pa": r.peak_stress_pa,
+        "strain_at_peak": r.strain_at_peak,
+        "damage_at_peak": r.damage_at_peak,
+        "final_damage": r.final_damage,
+        "failed": r.failed,
+        "updates": r.updates,
+        "unreliable_steps": r.unreliable_steps,
+        "wall_s": wall,
+    });
+    println!(
+        "peak stress {:.6e} Pa at strain {:.6e}, damage at peak {:.4e}, final damage {:.4e}, failed {}, {} updates, {:.3} s",
+        r.peak_stress_pa, r.strain_at_peak, r.damage_at_peak, r.final_damage, r.failed, r.updates, wall
+    );
+    if let Some(j) = &a.json {
+        std::fs::write(j, serde_json::to_string_pretty(&out).expect("json"))
+            .map_err(|e| format!("cannot write --json {}: {e}", j.display()))?;
+    }
+    if let Some(c) = &a.csv {
+        let write = || -> std::io::Result<()> {
+            let mut w = std::io::BufWriter::new(std::fs::File::create(c)?);
+            writeln!(w, "time_s,strain,s11_pa,s22_pa,s33_pa,s12_pa,s13_pa,s23_pa,damage,temperature_k")?;
+            for p in &r.curve {
+                let s = p.stress;
+                writeln!(
+                    w,
+                    "{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e}",
+                    p.time, p.strain, s[0], s[1], s[2], s[3], s[4], s[5], p.damage, p.temperature
+                )?;
+            }
+            w.flush()
+        };
+        write().map_err(|e| format!("cannot write --csv {}: {e}", c.display()))?;
+    }
+    Ok(())
+}
+
+fn cmd_calibrate(a: CalibrateArgs) -> Result<(), String> {
+    if !(a.rate.is_finite() && a.rate > 0.0) {
+        return Err(format!("--rate must be > 0, got {}", a.rate));
+    }
+    if !(a.target_strength.is_finite() && a.target_strength > 0.0) {
+        return Err(format!("--target-strength must be > 0, got {}", a.target_strength));
+    }
+    let (spec, _) = driver_material(&a.material, &a.set)?;
+    let opts = DriverOptions {
+        rate: a.rate,
+        ..DriverOptions::default()
+    };
+    let t = Instant::now();
+    let c = calibrate(&spec.params, a.target_strength, &opts).map_err(|e| format!("calibration: {e}"))?;
+    let wall = t.elapsed().as_secs_f64();
+    println!(
+        "flaw_density = {:.6e} 1/m^3 gives strength_pa = {:.6e} Pa ({} driver runs, {:.2} s)",
+        c.flaw_density, c.strength_pa, c.iterations, wall
+    );
+    if let Some(j) = &a.json {
+        let out = json!({
+            "material": a.material,
+            "rate": a.rate,
+            "target_strength_pa": a.target_strength,
+            "flaw_density": c.flaw_density,
+            "strength_pa": c.strength_pa,
+            "iterations": c.iterations,
+            "wall_s": wall,
+        });
+        std::fs::write(j, serde_json::to_string_pretty(&out).expect("json"))
+            .map_err(|e| format!("cannot write --json {}: {e}", j.display()))?;
+    }
+    Ok(())
+}

@@ -1,0 +1,81 @@
+//! Contact between velocity fields on the grid (Bardenhagen et al. 2001, "An improved contact
+//! algorithm for the material point method"): at a node where several fields have mass, a
+//! field that approaches the others along the contact normal gets its normal relative
+//! velocity removed and its tangential relative velocity reduced by Coulomb friction.
+//!
+//! For field f with velocity v_f, centre-of-mass velocity v_cm = Σ m_g v_g / Σ m_g and outward
+//! normal n_f = (Σ_{g≠f} ∇m_g − ∇m_f)/|·|: with Δv = v_f − v_cm and Δv_n = Δv·n_f > 0
+//! (approaching), v_f ← v_f − Δv_n n_f − min(μ, |Δv_t|/Δv_n) Δv_n t, t = Δv_t/|Δv_t|.
+//! With two fields the normals are exactly opposite, so the corrections conserve momentum.
+//! No slip is μ = ∞ (v_f ← v_cm while approaching).
+
+use rayon::prelude::*;
+
+use crate::grid::{NodeRec, Nodes, F, M, P};
+use crate::scene::ContactKind;
+
+/// Applies contact to the nodal velocities v (slot P) and v* (slot F).
+pub fn exchange(nodes: &mut Nodes, mass_eps: f64, kind: ContactKind) {
+    let nf = nodes.nfields;
+    let mu = match kind {
+        ContactKind::Friction(mu) => mu,
+        ContactKind::NoSlip => f64::INFINITY,
+    };
+    nodes
+        .rec
+        .par_chunks_mut(nf * 1024)
+        .zip(nodes.grad_m.par_chunks(nf * 1024))
+        .for_each(|(recs, gms)| {
+            for (r, g) in recs.chunks_mut(nf).zip(gms.chunks(nf)) {
+                let occupied = r.iter().filter(|x| x[M] > mass_eps).count();
+                if occupied >= 2 {
+                    node(r, g, mass_eps, mu, P);
+                    node(r, g, mass_eps, mu, F);
+                }
+            }
+        });
+}
+
+fn node(r: &mut [NodeRec], g: &[[f64; 4]], mass_eps: f64, mu: f64, slot: usize) {
+    let mut mtot = 0.0;
+    let mut pcm = [0.0; 3];
+    let mut gsum = [0.0; 3];
+    for (x, gm) in r.iter().zip(g) {
+        if x[M] > mass_eps {
+            mtot += x[M];
+            for d in 0..3 {
+                pcm[d] += x[M] * x[slot + d];
+                gsum[d] += gm[d];
+            }
+        }
+    }
+    let vcm = [pcm[0] / mtot, pcm[1] / mtot, pcm[2] / mtot];
+    for (x, gm) in r.iter_mut().zip(g) {
+        if x[M] <= mass_eps {
+            continue;
+        }
+        let mut n = [
+            gsum[0] - 2.0 * gm[0],
+            gsum[1] - 2.0 * gm[1],
+            gsum[2] - 2.0 * gm[2],
+        ];
+        let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+        if !(len > 0.0) {
+            continue;
+        }
+        for c in &mut n {
+            *c /= len;
+        }
+        let dv = [x[slot] - vcm[0], x[slot + 1] - vcm[1], x[slot + 2] - vcm[2]];
+        let dn = dv[0] * n[0] + dv[1] * n[1] + dv[2] * n[2];
+        if dn <= 0.0 {
+            continue; // separating
+        }
+        let vt = [dv[0] - dn * n[0], dv[1] - dn * n[1], dv[2] - dn * n[2]];
+        let vt_len = (vt[0] * vt[0] + vt[1] * vt[1] + vt[2] * vt[2]).sqrt();
+        let ratio = if vt_len > 0.0 { (mu * dn).min(vt_len) / vt_len } else { 0.0 };
+        for d in 0..3 {
+            x[slot + d] -= dn * n[d] + ratio * vt[d];
+        }
+    }
+}

@@ -1,0 +1,152 @@
+//! Grid-to-particle transfer: velocity (FLIP with an optional PIC blend), position, velocity
+//! gradient L = Σ v*_i ⊗ ∇S_ip, deformation gradient F ← (I + L dt) F, the artificial bulk
+//! viscosity and its work, cpGIMP half-widths, and the out-of-grid check.
+//!
+//! Velocity: v_p ← (1 − β)(v_p + Σ S_ip (v*_i − v_i)) + β Σ S_ip v*_i (β = PIC fraction);
+//! position: x_p ← x_p + dt Σ S_ip v*_i.
+//!
+//! Artificial viscosity (Uintah; MODEL_SPEC §12.3 and §23.1): with D = tr d = tr L,
+//! q = ρ (A1 |c D h| + A2 (D h)²) when D < 0, else 0, where ρ = m/(V0 J), c the particle's
+//! longitudinal wave speed from its last material update and h the cell size. q is added to
+//! the pressure in the next step's internal force; its work over this step,
+//! w = −q_old D dt per unit current volume, is booked as viscous energy and, for materials
+//! with a temperature slot, turned into heat (see `constitutive`).
+
+use rayon::prelude::*;
+
+use crate::grid::{Grid, Nodes, F, P};
+use crate::measure::Partial;
+use crate::p2g::{stencil, Chunk};
+use crate::particles::{det3, Status, View};
+use crate::shape::cpgimp_half_width;
+
+/// Settings of the G2P phase.
+#[derive(Clone, Copy, Debug)]
+pub struct G2pConfig {
+    /// PIC fraction β.
+    pub pic_fraction: f64,
+    /// Viscosity coefficients (A1, A2).
+    pub viscosity: Option<(f64, f64)>,
+    /// cpGIMP initial half-width (cell units), None for uGIMP.
+    pub cpgimp_l0: Option<f64>,
+}
+
+/// Runs G2P on every chunk in parallel; each chunk's outflow goes into its `partial`, which
+/// this phase resets.
+pub fn grid_to_particles(
+    grid: &Grid,
+    nodes: &Nodes,
+    views: Vec<View<'_>>,
+    chunks: &mut [Chunk],
+    cfg: &G2pConfig,
+    dt: f64,
+) {
+    views
+        .into_par_iter()
+        .zip(chunks.par_iter_mut())
+        .for_each(|(mut v, c)| {
+            c.partial = Partial::default();
+            g2p_chunk(grid, nodes, &mut v, c.field, cfg, dt, &mut c.partial);
+        });
+}
+
+fn g2p_chunk(
+    grid: &Grid,
+    nodes: &Nodes,
+    p: &mut View<'_>,
+    field: usize,
+    cfg: &G2pConfig,
+    dt: f64,
+    out: &mut Partial,
+) {
+    let st = grid.strides();
+    let nf = nodes.nfields;
+    let beta = cfg.pic_fraction;
+    let h = grid.h;
+    for i in 0..p.x.len() {
+        if p.status[i] != Status::Active {
+            continue;
+        }
+        let Some(s) = stencil(grid, &p.x[i], &p.lp[i]) else {
+            p.status[i] = Status::Left;
+            book_outflow(out, p.mass[i], &p.v[i], p.info[i].stored_energy);
+            out.left += 1;
+            continue;
+        };
+        let base = grid.index([s.ax[0].base, s.ax[1].base, s.ax[2].base]);
+        let [ax, ay, az] = &s.ax;
+        let mut vpic = [0.0; 3];
+        let mut dv = [0.0; 3];
+        let mut l = [0.0; 9];
+        for cz in 0..3 {
+            for cy in 0..3 {
+                let row = base + cz * st[2] + cy * st[1];
+                let wyz = ay.w[cy] * az.w[cz];
+                let gy = ay.dw[cy] * az.w[cz];
+                let gz = ay.w[cy] * az.dw[cz];
+                for cx in 0..3 {
+                    let w = ax.w[cx] * wyz;
+                    let g = [ax.dw[cx] * wyz, ax.w[cx] * gy, ax.w[cx] * gz];
+                    let r = &nodes.rec[(row + cx) * nf + field];
+                    let vs = [r[F], r[F + 1], r[F + 2]];
+                    for d in 0..3 {
+                        vpic[d] += w * vs[d];
+                        dv[d] += w * (vs[d] - r[P + d]);
+                        l[3 * d] += vs[d] * g[0];
+                        l[3 * d + 1] += vs[d] * g[1];
+                        l[3 * d + 2] += vs[d] * g[2];
+                    }
+                }
+            }
+        }
+        let vel = &mut p.v[i];
+        for d in 0..3 {
+            vel[d] = (1.0 - beta) * (vel[d] + dv[d]) + beta * vpic[d];
+            p.x[i][d] += dt * vpic[d];
+        }
+        // F <- (I + L dt) F
+        let f0 = p.f[i];
+        p.f_prev[i] = f0;
+        let f1 = &mut p.f[i];
+        for r in 0..3 {
+            for c in 0..3 {
+                f1[3 * r + c] = f0[3 * r + c]
+                    + dt * (l[3 * r] * f0[c] + l[3 * r + 1] * f0[3 + c] + l[3 * r + 2] * f0[6 + c]);
+            }
+        }
+        let tr_d = l[0] + l[4] + l[8];
+        p.q_work[i] = -p.q[i] * tr_d * dt;
+        p.q[i] = match cfg.viscosity {
+            Some((a1, a2)) if tr_d < 0.0 => {
+                let j = det3(f1);
+                if j > 0.0 {
+                    let rho = p.mass[i] / (p.vol0[i] * j);
+                    let c = p.info[i].wave_speed;
+                    let dh = tr_d * h;
+                    rho * (a1 * (c * dh).abs() + a2 * dh * dh)
+                } else {
+                    0.0
+                }
+            }
+            _ => 0.0,
+        };
+        if let Some(l0) = cfg.cpgimp_l0 {
+            p.lp[i] = cpgimp_half_width(l0, f1);
+        }
+        if stencil(grid, &p.x[i], &p.lp[i]).is_none() {
+            p.status[i] = Status::Left;
+            book_outflow(out, p.mass[i], &p.v[i], p.info[i].stored_energy);
+            out.left += 1;
+        }
+    }
+}
+
+/// Books a particle that leaves the computation: its mass, momentum and energy.
+pub fn book_outflow(out: &mut Partial, m: f64, v: &[f64; 3], stored: f64) {
+    out.outflow_mass += m;
+    let v2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+    out.outflow_energy += 0.5 * m * v2 + m * stored;
+    for d in 0..3 {
+        out.outflow_momentum[d] += m * v[d];
+    }
+}

@@ -1,0 +1,247 @@
+//! Energy and momentum balances.
+//!
+//! Energies [J] of the active particles:
+//! - kinetic Σ ½ m |v|²;
+//! - internal (stored) Σ m W/ρ0 from the library's step report (elastic + thermal energy,
+//!   including the heat the host adds from the artificial viscosity);
+//! - dissipated by damage, cumulative Σ V0 Δ(dissipated energy density);
+//! - viscous, cumulative work of the artificial viscosity Σ (−q tr d) V dt;
+//! - heat, cumulative Σ m c_v Δθ added to temperature slots from that work (already part of
+//!   the internal energy, so it is subtracted once in the total);
+//! - outflow: energy carried by particles that left the grid or were eroded.
+//!
+//! total = kinetic + internal + dissipated + viscous − heat + outflow, and `energy_error` is
+//! its relative change from the start, against the initial total (or the largest kinetic
+//! energy seen when that is zero). Energy dissipated by inelastic grid contact is not in the
+//! total: it shows as a negative error, and is estimated separately.
+//!
+//! Momentum: Σ m v of the active particles plus outflow. Components normal to a fixed or
+//! symmetric face are constrained (the face exerts reactions) and are left out of
+//! `momentum_error` (all components when a face is fixed); the error is relative to the initial
+//! momentum magnitude, or to the total mass times the largest initial speed when that is zero.
+
+/// Sums over one chunk's particles for one step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Partial {
+    /// Σ ½ m v² [J].
+    pub kinetic: f64,
+    /// Σ m W/ρ0 [J].
+    pub internal: f64,
+    /// Energy dissipated by damage this step [J].
+    pub dissipated: f64,
+    /// Viscous work this step [J].
+    pub viscous: f64,
+    /// Heat added to temperature slots this step [J].
+    pub heat: f64,
+    /// Σ m v [kg m/s].
+    pub momentum: [f64; 3],
+    /// Energy that left with particles this step (kinetic + internal) [J].
+    pub outflow_energy: f64,
+    /// Momentum that left with particles this step [kg m/s].
+    pub outflow_momentum: [f64; 3],
+    /// Mass that left this step [kg].
+    pub outflow_mass: f64,
+    /// Largest c + |v| [m/s].
+    pub max_speed: f64,
+    /// Smallest step-cut factor requested.
+    pub min_pnewdt: f64,
+    /// Largest damage.
+    pub max_damage: f64,
+    /// Failed particles (failed flag set).
+    pub failed: usize,
+    /// Particles whose update was unreliable this step.
+    pub unreliable: usize,
+    /// Particles that needed sub-stepped retries this step.
+    pub retried: usize,
+    /// Particles eroded this step.
+    pub eroded: usize,
+    /// Particles that left the grid this step.
+    pub left: usize,
+}
+
+impl Default for Partial {
+    fn default() -> Self {
+        Partial {
+            kinetic: 0.0,
+            internal: 0.0,
+            dissipated: 0.0,
+            viscous: 0.0,
+            heat: 0.0,
+            momentum: [0.0; 3],
+            outflow_energy: 0.0,
+            outflow_momentum: [0.0; 3],
+            outflow_mass: 0.0,
+            max_speed: 0.0,
+            min_pnewdt: 1.0,
+            max_damage: 0.0,
+            failed: 0,
+            unreliable: 0,
+            retried: 0,
+            eroded: 0,
+            left: 0,
+        }
+    }
+}
+
+impl Partial {
+    /// Adds another chunk's sums (call in chunk order for determinism).
+    pub fn add(&mut self, o: &Partial) {
+        self.kinetic += o.kinetic;
+        self.internal += o.internal;
+        self.dissipated += o.dissipated;
+        self.viscous += o.viscous;
+        self.heat += o.heat;
+        for d in 0..3 {
+            self.momentum[d] += o.momentum[d];
+            self.outflow_momentum[d] += o.outflow_momentum[d];
+        }
+        self.outflow_energy += o.outflow_energy;
+        self.outflow_mass += o.outflow_mass;
+        self.max_speed = self.max_speed.max(o.max_speed);
+        self.min_pnewdt = self.min_pnewdt.min(o.min_pnewdt);
+        self.max_damage = self.max_damage.max(o.max_damage);
+        self.failed += o.failed;
+        self.unreliable += o.unreliable;
+        self.retried += o.retried;
+        self.eroded += o.eroded;
+        self.left += o.left;
+    }
+}
+
+/// Cumulative balances of a run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Balance {
+    /// Kinetic energy now [J].
+    pub kinetic: f64,
+    /// Internal (stored) energy now [J].
+    pub internal: f64,
+    /// Cumulative damage dissipation [J].
+    pub dissipated: f64,
+    /// Cumulative viscous work [J].
+    pub viscous: f64,
+    /// Cumulative heat added [J].
+    pub heat: f64,
+    /// Cumulative outflow energy [J].
+    pub outflow_energy: f64,
+    /// Cumulative outflow momentum [kg m/s].
+    pub outflow_momentum: [f64; 3],
+    /// Cumulative outflow mass [kg].
+    pub outflow_mass: f64,
+    /// Momentum of the active particles now [kg m/s].
+    pub momentum: [f64; 3],
+    /// Largest damage now.
+    pub max_damage: f64,
+    /// Failed particles now.
+    pub failed: usize,
+    /// Cumulative eroded particles.
+    pub eroded: usize,
+    /// Cumulative particles that left the grid.
+    pub left: usize,
+    /// Cumulative retried updates.
+    pub retried: usize,
+    /// Cumulative unreliable updates.
+    pub unreliable: usize,
+    /// Total energy at the start [J].
+    pub initial_total: f64,
+    /// Momentum at the start [kg m/s].
+    pub initial_momentum: [f64; 3],
+    /// Reference momentum for the relative error [kg m/s].
+    pub momentum_scale: f64,
+    /// Largest kinetic energy seen [J] (energy scale when the initial total is zero).
+    pub max_kinetic: f64,
+    /// Components counted in the momentum error.
+    pub free_axes: [bool; 3],
+}
+
+impl Balance {
+    /// Starts the balance from the step-0 sums.
+    pub fn new(p: &Partial, total_mass: f64, max_speed: f64, free_axes: [bool; 3]) -> Balance {
+        let pm = (p.momentum.iter().map(|x| x * x).sum::<f64>()).sqrt();
+        let mut b = Balance {
+            kinetic: p.kinetic,
+            internal: p.internal,
+            dissipated: 0.0,
+            viscous: 0.0,
+            heat: 0.0,
+            outflow_energy: 0.0,
+            outflow_momentum: [0.0; 3],
+            outflow_mass: 0.0,
+            momentum: p.momentum,
+            max_damage: p.max_damage,
+            failed: p.failed,
+            eroded: 0,
+            left: 0,
+            retried: 0,
+            unreliable: 0,
+            initial_total: 0.0,
+            initial_momentum: p.momentum,
+            momentum_scale: if pm > 0.0 { pm } else { total_mass * max_speed },
+            max_kinetic: p.kinetic,
+            free_axes,
+        };
+        b.initial_total = b.total();
+        b
+    }
+
+    /// Books one step's sums.
+    pub fn step(&mut self, p: &Partial) {
+        self.kinetic = p.kinetic;
+        self.internal = p.internal;
+        self.momentum = p.momentum;
+        self.max_damage = p.max_damage;
+        self.failed = p.failed;
+        self.dissipated += p.dissipated;
+        self.viscous += p.viscous;
+        self.heat += p.heat;
+        self.outflow_energy += p.outflow_energy;
+        self.outflow_mass += p.outflow_mass;
+        for d in 0..3 {
+            self.outflow_momentum[d] += p.outflow_momentum[d];
+        }
+        self.eroded += p.eroded;
+        self.left += p.left;
+        self.retried += p.retried;
+        self.unreliable += p.unreliable;
+        self.max_kinetic = self.max_kinetic.max(p.kinetic);
+    }
+
+    /// kinetic + internal + dissipated + viscous − heat + outflow [J].
+    pub fn total(&self) -> f64 {
+        self.kinetic + self.internal + self.dissipated + self.viscous - self.heat + self.outflow_energy
+    }
+
+    /// Relative change of the total energy.
+    pub fn energy_error(&self) -> f64 {
+        let scale = if self.initial_total.abs() > 0.0 {
+            self.initial_total.abs()
+        } else {
+            self.max_kinetic.max(f64::MIN_POSITIVE)
+        };
+        (self.total() - self.initial_total) / scale
+    }
+
+    /// Momentum including outflow [kg m/s].
+    pub fn total_momentum(&self) -> [f64; 3] {
+        [
+            self.momentum[0] + self.outflow_momentum[0],
+            self.momentum[1] + self.outflow_momentum[1],
+            self.momentum[2] + self.outflow_momentum[2],
+        ]
+    }
+
+    /// Relative momentum change over the unconstrained components.
+    pub fn momentum_error(&self) -> f64 {
+        let p = self.total_momentum();
+        let mut e2 = 0.0;
+        for d in 0..3 {
+            if self.free_axes[d] {
+                e2 += (p[d] - self.initial_momentum[d]).powi(2);
+            }
+        }
+        if self.momentum_scale > 0.0 {
+            e2.sqrt() / self.momentum_scale
+        } else {
+            0.0
+        }
+    }
+}

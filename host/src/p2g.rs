@@ -1,0 +1,229 @@
+//! Particle-to-grid transfer: mass, momentum and internal force (and, with several velocity
+//! fields, mass gradients for contact normals).
+//!
+//! Determinism: particles are cut into fixed chunks (contiguous particle ranges whose size
+//! depends on the particle count, never on the thread count). Each chunk scatters serially
+//! into its own buffer spanning the linear node range its stencils touch; the buffers are
+//! then added into the grid node by node in chunk order. Every nodal sum is therefore formed
+//! in the same order whatever the number of threads, and the results are bit-for-bit equal.
+//!
+//! Nodal internal force (update-stress-last): f_i = −Σ_p V_p (σ_p − q_p I) ∇S_ip, with the
+//! current volume V_p = V0_p det F_p.
+
+use rayon::prelude::*;
+
+use crate::grid::{Grid, NodeRec, Nodes, F, M, P};
+use crate::measure::Partial;
+use crate::particles::{det3, Particles, Status};
+use crate::shape::{Axis, Stencil};
+
+/// Nodes per reduction segment.
+const SEGMENT: usize = 2048;
+
+/// A fixed particle range of one material block, with its private scatter buffer.
+#[derive(Clone, Debug, Default)]
+pub struct Chunk {
+    /// First particle.
+    pub start: usize,
+    /// One past the last particle.
+    pub end: usize,
+    /// Material block index.
+    pub block: usize,
+    /// Velocity field.
+    pub field: usize,
+    /// First linear node index of the buffer.
+    pub lo: usize,
+    /// One past the last linear node index (lo == hi: nothing to add).
+    pub hi: usize,
+    /// Mass, momentum, force per node of [lo, hi).
+    pub acc: Vec<NodeRec>,
+    /// Mass gradients per node of [lo, hi) (several fields only).
+    pub gm: Vec<[f64; 4]>,
+    /// Sums of this chunk's particles, filled by the later phases of the step.
+    pub partial: Partial,
+}
+
+/// Cuts every material block into chunks of at most `size` particles.
+pub fn make_chunks(particles: &Particles, size: usize) -> Vec<Chunk> {
+    let mut chunks = Vec::new();
+    for (b, blk) in particles.blocks.iter().enumerate() {
+        let mut s = blk.start;
+        while s < blk.end {
+            let e = (s + size).min(blk.end);
+            chunks.push(Chunk {
+                start: s,
+                end: e,
+                block: b,
+                field: blk.field,
+                ..Chunk::default()
+            });
+            s = e;
+        }
+    }
+    chunks
+}
+
+/// Default chunk size: about 64 chunks, between 256 and 16384 particles each.
+pub fn default_chunk_size(n: usize) -> usize {
+    (n / 64).clamp(256, 16384)
+}
+
+/// The stencil of a particle at `x` with half-widths `lp` (cell units); None outside the grid.
+#[inline(always)]
+pub fn stencil(grid: &Grid, x: &[f64; 3], lp: &[f64; 3]) -> Option<Stencil> {
+    let inv_h = 1.0 / grid.h;
+    let mut st = Stencil::default();
+    for d in 0..3 {
+        let xi = (x[d] - grid.origin[d]) * inv_h;
+        st.ax[d] = Axis::new(xi, lp[d], inv_h, grid.dims[d] - 1)?;
+    }
+    Some(st)
+}
+
+/// Scatters every chunk into its buffer (parallel over chunks) and adds the buffers into
+/// `nodes` in chunk order (parallel over node segments).
+pub fn particles_to_grid(grid: &Grid, particles: &Particles, chunks: &mut [Chunk], nodes: &mut Nodes) {
+    let normals = nodes.nfields > 1;
+    chunks.par_iter_mut().for_each(|c| {
+        if normals {
+            scatter_chunk::<true>(grid, particles, c)
+        } else {
+            scatter_chunk::<false>(grid, particles, c)
+        }
+    });
+    reduce(chunks, nodes);
+}
+
+fn scatter_chunk<const NORMALS: bool>(grid: &Grid, p: &Particles, c: &mut Chunk) {
+    let st = grid.strides();
+    let reach = st[0] + st[1] + st[2];
+    // Node range of the chunk's stencils.
+    let (mut lo, mut hi) = (usize::MAX, 0usize);
+    for i in c.start..c.end {
+        if p.status[i] != Status::Active {
+            continue;
+        }
+        let mut centre = 0;
+        for d in 0..3 {
+            let xi = ((p.x[i][d] - grid.origin[d]) / grid.h).round();
+            centre += (xi as usize + 1) * st[d];
+        }
+        lo = lo.min(centre - reach);
+        hi = hi.max(centre + reach + 1);
+    }
+    if lo >= hi {
+        c.lo = 0;
+        c.hi = 0;
+        return;
+    }
+    c.lo = lo;
+    c.hi = hi;
+    let len = hi - lo;
+    c.acc.clear();
+    c.acc.resize(len, [0.0; 8]);
+    if NORMALS {
+        c.gm.clear();
+        c.gm.resize(len, [0.0; 4]);
+    }
+    for i in c.start..c.end {
+        if p.status[i] != Status::Active {
+            continue;
+        }
+        let Some(s) = stencil(grid, &p.x[i], &p.lp[i]) else {
+            continue; // cannot happen: G2P deactivates particles that leave the grid
+        };
+        let mp = p.mass[i];
+        let vol = p.vol0[i] * det3(&p.f[i]);
+        let sig = p.stress[i];
+        let q = p.q[i];
+        // −V (σ − q I): the force on node i is this tensor times ∇S.
+        let a = [
+            -vol * (sig[0] - q),
+            -vol * (sig[1] - q),
+            -vol * (sig[2] - q),
+            -vol * sig[3],
+            -vol * sig[4],
+            -vol * sig[5],
+        ];
+        let mv = [mp * p.v[i][0], mp * p.v[i][1], mp * p.v[i][2]];
+        let base = grid.index([s.ax[0].base, s.ax[1].base, s.ax[2].base]) - lo;
+        let [ax, ay, az] = &s.ax;
+        for cz in 0..3 {
+            for cy in 0..3 {
+                let row = base + cz * st[2] + cy * st[1];
+                let wyz = ay.w[cy] * az.w[cz];
+                let gy = ay.dw[cy] * az.w[cz];
+                let gz = ay.w[cy] * az.dw[cz];
+                for cx in 0..3 {
+                    let w = ax.w[cx] * wyz;
+                    let g = [ax.dw[cx] * wyz, ax.w[cx] * gy, ax.w[cx] * gz];
+                    let r = &mut c.acc[row + cx];
+                    r[M] += w * mp;
+                    r[P] += w * mv[0];
+                    r[P + 1] += w * mv[1];
+                    r[P + 2] += w * mv[2];
+                    r[F] += a[0] * g[0] + a[3] * g[1] + a[4] * g[2];
+                    r[F + 1] += a[3] * g[0] + a[1] * g[1] + a[5] * g[2];
+                    r[F + 2] += a[4] * g[0] + a[5] * g[1] + a[2] * g[2];
+                    if NORMALS {
+                        let gm = &mut c.gm[row + cx];
+                        gm[0] += mp * g[0];
+                        gm[1] += mp * g[1];
+                        gm[2] += mp * g[2];
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Adds the chunk buffers into the nodes, segment by segment, chunks in order.
+fn reduce(chunks: &[Chunk], nodes: &mut Nodes) {
+    let nf = nodes.nfields;
+    let normals = !nodes.grad_m.is_empty();
+    let recs = nodes.rec.par_chunks_mut(SEGMENT * nf);
+    if normals {
+        recs.zip(nodes.grad_m.par_chunks_mut(SEGMENT * nf))
+            .enumerate()
+            .for_each(|(s, (rec, gm))| reduce_segment(chunks, s * SEGMENT, nf, rec, Some(gm)));
+    } else {
+        recs.enumerate()
+            .for_each(|(s, rec)| reduce_segment(chunks, s * SEGMENT, nf, rec, None));
+    }
+}
+
+fn reduce_segment(
+    chunks: &[Chunk],
+    seg_lo: usize,
+    nf: usize,
+    rec: &mut [NodeRec],
+    mut gm: Option<&mut [[f64; 4]]>,
+) {
+    rec.fill([0.0; 8]);
+    if let Some(g) = gm.as_deref_mut() {
+        g.fill([0.0; 4]);
+    }
+    let seg_hi = seg_lo + rec.len() / nf;
+    for c in chunks {
+        let (lo, hi) = (c.lo.max(seg_lo), c.hi.min(seg_hi));
+        if lo >= hi {
+            continue;
+        }
+        for node in lo..hi {
+            let src = &c.acc[node - c.lo];
+            let dst = &mut rec[(node - seg_lo) * nf + c.field];
+            for k in 0..7 {
+                dst[k] += src[k];
+            }
+        }
+        if let Some(g) = gm.as_deref_mut() {
+            for node in lo..hi {
+                let src = &c.gm[node - c.lo];
+                let dst = &mut g[(node - seg_lo) * nf + c.field];
+                for k in 0..3 {
+                    dst[k] += src[k];
+                }
+            }
+        }
+    }
+}

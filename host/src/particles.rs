@@ -1,0 +1,208 @@
+//! Particle storage, structure-of-arrays. Particles are grouped by velocity field and, inside a
+//! field, by material, so that each material's particles form one contiguous range whose
+//! library state lives in one flat `Vec<f64>` of `state_len` values per particle. The order
+//! never changes during a run; particles that leave the grid or are eroded are flagged
+//! inactive and skipped.
+
+use tonge_ramesh::StepInfo;
+
+/// Particle status.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u8)]
+pub enum Status {
+    /// Takes part in the computation.
+    Active = 0,
+    /// Left the grid (through a free face); its mass and momentum are booked as outflow.
+    Left = 1,
+    /// Removed after a material update that could not be performed (erode policy).
+    Eroded = 2,
+}
+
+/// One material's contiguous particle range and its flat state.
+#[derive(Clone, Debug)]
+pub struct MaterialBlock {
+    /// First particle.
+    pub start: usize,
+    /// One past the last particle.
+    pub end: usize,
+    /// Velocity field of these particles.
+    pub field: usize,
+    /// Material index (into the scene's materials).
+    pub material: usize,
+    /// State, `state_len` values per particle, point-major.
+    pub state: Vec<f64>,
+    /// Values per particle.
+    pub state_len: usize,
+}
+
+/// All particles.
+#[derive(Clone, Debug, Default)]
+pub struct Particles {
+    /// Position [m].
+    pub x: Vec<[f64; 3]>,
+    /// Velocity [m/s].
+    pub v: Vec<[f64; 3]>,
+    /// Deformation gradient at the end of the step, row-major.
+    pub f: Vec<[f64; 9]>,
+    /// Deformation gradient at the start of the step (input of the material update).
+    pub f_prev: Vec<[f64; 9]>,
+    /// Cauchy stress from the material, Voigt 11, 22, 33, 12, 13, 23 [Pa], tension positive.
+    pub stress: Vec<[f64; 6]>,
+    /// Artificial bulk viscosity q [Pa] (compression positive, added to the pressure).
+    pub q: Vec<f64>,
+    /// Viscous work of this step per current volume [J/m^3] (set in G2P, used for heating).
+    pub q_work: Vec<f64>,
+    /// Mass [kg].
+    pub mass: Vec<f64>,
+    /// Initial volume [m^3].
+    pub vol0: Vec<f64>,
+    /// GIMP half-width per axis, cell units (cpGIMP; uGIMP keeps its initial value).
+    pub lp: Vec<[f64; 3]>,
+    /// Body index.
+    pub body: Vec<u16>,
+    /// Material index (into the scene's material list).
+    pub material: Vec<u16>,
+    /// Status.
+    pub status: Vec<Status>,
+    /// Last material step report (wave speed, stored energy, pnewdt, ...).
+    pub info: Vec<StepInfo>,
+    /// Material blocks in particle order.
+    pub blocks: Vec<MaterialBlock>,
+}
+
+impl Particles {
+    /// Number of particles (active or not).
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    /// True when there are no particles.
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+
+    /// Number of active particles.
+    pub fn active(&self) -> usize {
+        self.status.iter().filter(|s| **s == Status::Active).count()
+    }
+
+    /// Block and offset inside its state of particle `p`.
+    pub fn block_of(&self, p: usize) -> (usize, usize) {
+        let b = self
+            .blocks
+            .iter()
+            .position(|b| p >= b.start && p < b.end)
+            .expect("particle belongs to a block");
+        (b, p - self.blocks[b].start)
+    }
+
+    /// The state of particle `p`.
+    pub fn state(&self, p: usize) -> &[f64] {
+        let (b, i) = self.block_of(p);
+        let blk = &self.blocks[b];
+        &blk.state[i * blk.state_len..(i + 1) * blk.state_len]
+    }
+}
+
+/// Empty step report used before the first update.
+pub fn blank_info() -> StepInfo {
+    StepInfo {
+        reliability: tonge_ramesh::Reliability::Reliable,
+        pnewdt: 1.0,
+        wave_speed: 0.0,
+        dissipated_energy: 0.0,
+        stored_energy: 0.0,
+        substeps: 0,
+        evaluations: 0,
+        failed_now: false,
+        pressure0: 0.0,
+    }
+}
+
+/// Determinant of a row-major 3×3 matrix.
+#[inline(always)]
+pub fn det3(m: &[f64; 9]) -> f64 {
+    m[0] * (m[4] * m[8] - m[5] * m[7]) - m[1] * (m[3] * m[8] - m[5] * m[6])
+        + m[2] * (m[3] * m[7] - m[4] * m[6])
+}
+
+/// Mutable view of one chunk of particles (for the parallel per-chunk phases).
+pub struct View<'a> {
+    /// Index of the first particle.
+    pub start: usize,
+    /// Positions.
+    pub x: &'a mut [[f64; 3]],
+    /// Velocities.
+    pub v: &'a mut [[f64; 3]],
+    /// Deformation gradients (end of step).
+    pub f: &'a mut [[f64; 9]],
+    /// Deformation gradients (start of step).
+    pub f_prev: &'a mut [[f64; 9]],
+    /// Stresses.
+    pub stress: &'a mut [[f64; 6]],
+    /// Artificial viscosity.
+    pub q: &'a mut [f64],
+    /// Viscous work per volume this step.
+    pub q_work: &'a mut [f64],
+    /// GIMP half-widths.
+    pub lp: &'a mut [[f64; 3]],
+    /// Status.
+    pub status: &'a mut [Status],
+    /// Step reports.
+    pub info: &'a mut [StepInfo],
+    /// Library state of these particles (`state_len` each).
+    pub state: &'a mut [f64],
+    /// Masses.
+    pub mass: &'a [f64],
+    /// Initial volumes.
+    pub vol0: &'a [f64],
+}
+
+macro_rules! take_split {
+    ($slot:expr, $n:expr) => {{
+        let (a, b) = std::mem::take(&mut $slot).split_at_mut($n);
+        $slot = b;
+        a
+    }};
+}
+
+impl Particles {
+    /// Splits the particle arrays into disjoint views over `bounds` = (start, end, block),
+    /// which must cover the particles in order with each range inside its block.
+    pub fn views(&mut self, bounds: &[(usize, usize, usize)]) -> Vec<View<'_>> {
+        let lens: Vec<usize> = self.blocks.iter().map(|b| b.state_len).collect();
+        let mut states: Vec<&mut [f64]> = self.blocks.iter_mut().map(|b| &mut b.state[..]).collect();
+        let (mut x, mut v, mut f, mut f_prev) = (&mut self.x[..], &mut self.v[..], &mut self.f[..], &mut self.f_prev[..]);
+        let (mut stress, mut q, mut q_work, mut lp) = (&mut self.stress[..], &mut self.q[..], &mut self.q_work[..], &mut self.lp[..]);
+        let (mut status, mut info) = (&mut self.status[..], &mut self.info[..]);
+        let (mut mass, mut vol0) = (&self.mass[..], &self.vol0[..]);
+        let mut out = Vec::with_capacity(bounds.len());
+        let mut pos = 0;
+        for &(s, e, b) in bounds {
+            assert_eq!(s, pos, "views must cover the particles in order");
+            let n = e - s;
+            let (ma, mr) = mass.split_at(n);
+            mass = mr;
+            let (va, vr) = vol0.split_at(n);
+            vol0 = vr;
+            out.push(View {
+                start: s,
+                x: take_split!(x, n),
+                v: take_split!(v, n),
+                f: take_split!(f, n),
+                f_prev: take_split!(f_prev, n),
+                stress: take_split!(stress, n),
+                q: take_split!(q, n),
+                q_work: take_split!(q_work, n),
+                lp: take_split!(lp, n),
+                status: take_split!(status, n),
+                info: take_split!(info, n),
+                state: take_split!(states[b], n * lens[b]),
+                mass: ma,
+                vol0: va,
+            });
+            pos = e;
+        }
+        out
+    }
+}

@@ -1,0 +1,122 @@
+//! A full run: time loop with VTU frames, history rows, progress bar and the JSON summary.
+
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+use crate::output::{summary, write_vtu, History, OutputFiles, Series};
+use crate::sim::Simulation;
+
+/// Options of a run.
+#[derive(Clone, Debug)]
+pub struct RunOptions {
+    /// Output folder.
+    pub out_dir: PathBuf,
+    /// Show the progress bar (on a terminal).
+    pub progress: bool,
+    /// Extra copy of the JSON summary.
+    pub json: Option<PathBuf>,
+    /// Threads in use (for the summary).
+    pub threads: usize,
+}
+
+/// Result of a run.
+#[derive(Clone, Debug)]
+pub struct RunResult {
+    /// The JSON summary.
+    pub summary: serde_json::Value,
+    /// Files written.
+    pub files: OutputFiles,
+}
+
+/// Runs `sim` to its end time, writing outputs into `opts.out_dir`.
+pub fn run(sim: &mut Simulation, opts: &RunOptions) -> Result<RunResult, String> {
+    let dir = &opts.out_dir;
+    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create --out {}: {e}", dir.display()))?;
+    let io = |what: &str, e: std::io::Error| format!("writing {what} in {}: {e}", dir.display());
+    let files = OutputFiles {
+        dir: dir.clone(),
+        pvd: sim.scene.vtu.then(|| dir.join("particles.pvd")),
+        history: dir.join("history.csv"),
+        summary: dir.join("summary.json"),
+    };
+    let mut history = History::create(&files.history).map_err(|e| io("history.csv", e))?;
+    let mut series = Series::default();
+    let frame = |sim: &mut Simulation, series: &mut Series| -> Result<(), String> {
+        let Some(pvd) = &files.pvd else { return Ok(()) };
+        let t = Instant::now();
+        let name = format!("particles_{:05}.vtu", series.frames.len());
+        write_vtu(&dir.join(&name), sim, sim.scene.vtu_base64).map_err(|e| io(&name, e))?;
+        series.frames.push((sim.time, name));
+        series.write(pvd).map_err(|e| io("particles.pvd", e))?;
+        sim.timings.output += t.elapsed().as_secs_f64();
+        Ok(())
+    };
+    frame(sim, &mut series)?;
+    history.row(sim).map_err(|e| io("history.csv", e))?;
+    let bar = if opts.progress {
+        ProgressBar::with_draw_target(Some(1000), ProgressDrawTarget::stderr_with_hz(4))
+    } else {
+        ProgressBar::hidden()
+    };
+    bar.set_style(
+        ProgressStyle::with_template("{bar:30} {percent:>3}% {msg} [{elapsed_precise}, eta {eta}]")
+            .expect("valid template"),
+    );
+    let start = Instant::now();
+    let mut last_draw = Instant::now();
+    let (mut last_ps, mut last_t) = (0u64, start);
+    let every = sim.scene.output_every;
+    let mut next_frame = every;
+    let mut last_frame_step = 0;
+    while !sim.done() {
+        sim.step()?;
+        if !sim.balance.total().is_finite() {
+            return Err(format!(
+                "non-finite energy at step {} (t = {:.6e} s): the run is unstable; reduce time.cfl or grid.cell_size",
+                sim.steps, sim.time
+            ));
+        }
+        if sim.steps % sim.scene.history_every == 0 {
+            history.row(sim).map_err(|e| io("history.csv", e))?;
+        }
+        if every > 0.0 && sim.time >= next_frame * (1.0 - 1e-9) {
+            frame(sim, &mut series)?;
+            last_frame_step = sim.steps;
+            while next_frame <= sim.time * (1.0 + 1e-9) {
+                next_frame += every;
+            }
+        }
+        if last_draw.elapsed() > Duration::from_millis(250) {
+            let now = Instant::now();
+            let rate = (sim.particle_steps - last_ps) as f64 / (now - last_t).as_secs_f64();
+            (last_ps, last_t, last_draw) = (sim.particle_steps, now, now);
+            bar.set_position((1000.0 * sim.time / sim.scene.end_time) as u64);
+            bar.set_message(format!(
+                "t {:.3}/{:.3} us  step {}  dt {:.2} ns  {:.3} M particle-steps/s",
+                sim.time * 1e6,
+                sim.scene.end_time * 1e6,
+                sim.steps,
+                sim.last_dt * 1e9,
+                rate * 1e-6
+            ));
+        }
+    }
+    bar.finish_and_clear();
+    if last_frame_step != sim.steps {
+        frame(sim, &mut series)?;
+    }
+    if sim.steps % sim.scene.history_every != 0 {
+        history.row(sim).map_err(|e| io("history.csv", e))?;
+    }
+    history.flush().map_err(|e| io("history.csv", e))?;
+    let wall = start.elapsed().as_secs_f64();
+    let s = summary(sim, wall, opts.threads, &files);
+    let text = serde_json::to_string_pretty(&s).expect("serialisable summary");
+    std::fs::write(&files.summary, &text).map_err(|e| io("summary.json", e))?;
+    if let Some(j) = &opts.json {
+        std::fs::write(j, &text).map_err(|e| format!("cannot write --json {}: {e}", j.display()))?;
+    }
+    Ok(RunResult { summary: s, files })
+}

@@ -1,0 +1,776 @@
+//! The TOML scene format (serde, unknown keys rejected), `--set key=value` overrides on dotted
+//! paths, and validation into a [`Scene`] whose errors name the key and the value.
+//!
+//! ```toml
+//! [grid]
+//! min = [0.0, -0.02, -0.02]      # m
+//! max = [0.02, 0.02, 0.03]       # m (rounded up to whole cells)
+//! cell_size = 0.002              # m
+//! ppc = 8                        # particles per cell: 1, 8, 27 or 64
+//! shape = "ugimp"                # or "cpgimp"
+//!
+//! [boundary]                     # each face "free" (default), "symmetric" or "fixed"
+//! x_min = "symmetric"
+//!
+//! [time]
+//! end = 20e-6                    # s
+//! cfl = 0.3                      # dt = cfl h / max(c + |v|)
+//!
+//! [output]
+//! every = 2e-6                   # s between VTU frames (0: first and last only)
+//!
+//! [viscosity]                    # artificial bulk viscosity q = rho (A1 |c D h| + A2 (D h)^2), D = tr d < 0
+//! linear = 0.2
+//! quadratic = 2.0
+//!
+//! [contact]
+//! kind = "friction"              # or "no-slip"
+//! friction = 0.0
+//!
+//! [materials.glass]
+//! preset = "pyrex"
+//! damage = "interaction"
+//!
+//! [[bodies]]
+//! name = "projectile"
+//! material = "glass"
+//! shape = "sphere"
+//! center = [0.0, 0.0, 0.0235]
+//! radius = 0.00325
+//! velocity = [0.0, 0.0, -2200.0]
+//! ```
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+
+use crate::grid::Face;
+use crate::matspec::{self, MaterialSpec};
+use crate::shape::ShapeKind;
+
+/// The built-in default scene (embedded in the binary).
+pub const DEFAULT_SCENE: &str = include_str!("../scenes/default.toml");
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawScene {
+    grid: RawGrid,
+    #[serde(default)]
+    boundary: RawBoundary,
+    time: RawTime,
+    #[serde(default)]
+    output: RawOutput,
+    #[serde(default)]
+    viscosity: RawViscosity,
+    #[serde(default)]
+    contact: RawContact,
+    #[serde(default)]
+    solver: RawSolver,
+    materials: BTreeMap<String, toml::Table>,
+    bodies: Vec<RawBody>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawGrid {
+    min: [f64; 3],
+    max: [f64; 3],
+    cell_size: f64,
+    #[serde(default = "default_ppc")]
+    ppc: i64,
+    #[serde(default = "default_shape")]
+    shape: String,
+}
+
+fn default_ppc() -> i64 {
+    8
+}
+fn default_shape() -> String {
+    "ugimp".into()
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawBoundary {
+    x_min: Option<String>,
+    x_max: Option<String>,
+    y_min: Option<String>,
+    y_max: Option<String>,
+    z_min: Option<String>,
+    z_max: Option<String>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawTime {
+    end: f64,
+    #[serde(default = "default_cfl")]
+    cfl: f64,
+    max_steps: Option<i64>,
+}
+
+fn default_cfl() -> f64 {
+    0.3
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawOutput {
+    #[serde(default)]
+    every: f64,
+    #[serde(default = "yes")]
+    vtu: bool,
+    #[serde(default = "default_format")]
+    format: String,
+    #[serde(default = "one")]
+    history_every: i64,
+}
+
+impl Default for RawOutput {
+    fn default() -> Self {
+        RawOutput {
+            every: 0.0,
+            vtu: true,
+            format: default_format(),
+            history_every: 1,
+        }
+    }
+}
+
+fn yes() -> bool {
+    true
+}
+fn one() -> i64 {
+    1
+}
+fn default_format() -> String {
+    "base64".into()
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawViscosity {
+    #[serde(default = "yes")]
+    enabled: bool,
+    #[serde(default = "default_a1")]
+    linear: f64,
+    #[serde(default = "default_a2")]
+    quadratic: f64,
+}
+
+impl Default for RawViscosity {
+    fn default() -> Self {
+        RawViscosity {
+            enabled: true,
+            linear: default_a1(),
+            quadratic: default_a2(),
+        }
+    }
+}
+
+fn default_a1() -> f64 {
+    0.2
+}
+fn default_a2() -> f64 {
+    2.0
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawContact {
+    #[serde(default = "default_contact")]
+    kind: String,
+    #[serde(default)]
+    friction: f64,
+}
+
+impl Default for RawContact {
+    fn default() -> Self {
+        RawContact {
+            kind: default_contact(),
+            friction: 0.0,
+        }
+    }
+}
+
+fn default_contact() -> String {
+    "friction".into()
+}
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSolver {
+    #[serde(default)]
+    pic_fraction: f64,
+    #[serde(default)]
+    xpic: bool,
+    on_material_error: Option<String>,
+    chunk: Option<i64>,
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawBody {
+    name: Option<String>,
+    material: String,
+    shape: String,
+    field: Option<String>,
+    #[serde(default)]
+    velocity: [f64; 3],
+    min: Option<[f64; 3]>,
+    max: Option<[f64; 3]>,
+    center: Option<[f64; 3]>,
+    size: Option<[f64; 3]>,
+    radius: Option<f64>,
+    keep: Option<String>,
+}
+
+/// A body's geometry.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Geometry {
+    /// Axis-aligned box [min, max].
+    Box {
+        /// Lower corner [m].
+        min: [f64; 3],
+        /// Upper corner [m].
+        max: [f64; 3],
+    },
+    /// Sphere.
+    Sphere {
+        /// Centre [m].
+        center: [f64; 3],
+        /// Radius [m].
+        radius: f64,
+    },
+}
+
+impl Geometry {
+    /// Whether a point is inside.
+    pub fn contains(&self, p: [f64; 3]) -> bool {
+        match self {
+            Geometry::Box { min, max } => (0..3).all(|d| p[d] >= min[d] && p[d] < max[d]),
+            Geometry::Sphere { center, radius } => {
+                let r2: f64 = (0..3).map(|d| (p[d] - center[d]).powi(2)).sum();
+                r2 < radius * radius
+            }
+        }
+    }
+
+    /// Bounding box.
+    pub fn bounds(&self) -> ([f64; 3], [f64; 3]) {
+        match self {
+            Geometry::Box { min, max } => (*min, *max),
+            Geometry::Sphere { center, radius } => (
+                [center[0] - radius, center[1] - radius, center[2] - radius],
+                [center[0] + radius, center[1] + radius, center[2] + radius],
+            ),
+        }
+    }
+}
+
+/// A body: geometry, material, velocity field and initial velocity.
+#[derive(Clone, Debug)]
+pub struct Body {
+    /// Name (defaults to `body<i>`).
+    pub name: String,
+    /// Index into [`Scene::materials`].
+    pub material: usize,
+    /// Index of its velocity field: bodies sharing a field are bonded.
+    pub field: usize,
+    /// Geometry.
+    pub geometry: Geometry,
+    /// Initial velocity [m/s].
+    pub velocity: [f64; 3],
+}
+
+/// A named material of the scene.
+#[derive(Clone, Debug)]
+pub struct SceneMaterial {
+    /// Name (the key of its `[materials.NAME]` table).
+    pub name: String,
+    /// Parameters and the explicitly set properties.
+    pub spec: MaterialSpec,
+}
+
+/// Contact between velocity fields.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ContactKind {
+    /// Bardenhagen frictional contact with Coulomb coefficient μ (0: frictionless).
+    Friction(f64),
+    /// No slip: approaching fields take the centre-of-mass velocity (free to separate).
+    NoSlip,
+}
+
+/// What the host does with a particle whose material update fails even after sub-stepping.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ErrorPolicy {
+    /// Stop the run with a message naming the particle.
+    Abort,
+    /// Remove the particle (booked as outflow) and go on; counted in the summary.
+    Erode,
+}
+
+/// A validated scene.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    /// Source (file path or "built-in default").
+    pub source: String,
+    /// Grid origin [m].
+    pub origin: [f64; 3],
+    /// Cells per axis.
+    pub ncell: [usize; 3],
+    /// Cell size [m].
+    pub cell_size: f64,
+    /// Particles per axis per cell (ppc = n³).
+    pub per_axis: usize,
+    /// uGIMP or cpGIMP.
+    pub shape: ShapeKind,
+    /// Boundary faces [axis][min, max].
+    pub faces: [[Face; 2]; 3],
+    /// End time [s].
+    pub end_time: f64,
+    /// CFL number.
+    pub cfl: f64,
+    /// Step limit.
+    pub max_steps: Option<u64>,
+    /// Time between VTU frames [s] (0: first and last only).
+    pub output_every: f64,
+    /// Write VTU frames.
+    pub vtu: bool,
+    /// Base64 binary (true) or ASCII VTU.
+    pub vtu_base64: bool,
+    /// Steps between history rows.
+    pub history_every: u64,
+    /// Artificial viscosity (A1, A2), None when off.
+    pub viscosity: Option<(f64, f64)>,
+    /// Contact between fields.
+    pub contact: ContactKind,
+    /// PIC fraction β of the velocity update (0 = FLIP).
+    pub pic_fraction: f64,
+    /// Use XPIC(2) instead of PIC for the β part.
+    pub xpic: bool,
+    /// Failed-update policy.
+    pub on_material_error: ErrorPolicy,
+    /// Particles per P2G chunk (None: automatic).
+    pub chunk: Option<usize>,
+    /// Materials.
+    pub materials: Vec<SceneMaterial>,
+    /// Velocity field names.
+    pub fields: Vec<String>,
+    /// Bodies.
+    pub bodies: Vec<Body>,
+    /// Warnings found while reading (unused properties).
+    pub warnings: Vec<String>,
+}
+
+/// Parses a `--set` value: a TOML value (number, boolean, array, quoted string) or, failing
+/// that, a bare string.
+fn parse_value(text: &str) -> toml::Value {
+    let wrapped = format!("v = {text}");
+    match toml::from_str::<toml::Table>(&wrapped) {
+        Ok(mut t) => t.remove("v").unwrap_or(toml::Value::String(text.into())),
+        Err(_) => toml::Value::String(text.into()),
+    }
+}
+
+/// Applies one `key.path=value` override to a parsed TOML document. Numeric segments index
+/// arrays (`bodies.0.velocity=[0,0,-1000]`); missing tables are created.
+pub fn apply_set(doc: &mut toml::Table, assignment: &str) -> Result<(), String> {
+    let (path, value) = assignment
+        .split_once('=')
+        .ok_or_else(|| format!("--set {assignment}: expected key.path=value"))?;
+    let path = path.trim();
+    let segs: Vec<&str> = path.split('.').collect();
+    if segs.iter().any(|s| s.is_empty()) {
+        return Err(format!("--set {assignment}: empty segment in key `{path}`"));
+    }
+    let value = parse_value(value.trim());
+    set_in_table(doc, &segs, 0, value).map_err(|m| format!("--set {assignment}: {m}"))
+}
+
+fn set_in_table(t: &mut toml::Table, segs: &[&str], i: usize, value: toml::Value) -> Result<(), String> {
+    let seg = segs[i];
+    if i + 1 == segs.len() {
+        t.insert(seg.to_string(), value);
+        return Ok(());
+    }
+    let next = t
+        .entry(seg.to_string())
+        .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+    set_in_value(next, segs, i + 1, value)
+}
+
+fn set_in_value(v: &mut toml::Value, segs: &[&str], i: usize, value: toml::Value) -> Result<(), String> {
+    let here = segs[..i].join(".");
+    match v {
+        toml::Value::Table(t) => set_in_table(t, segs, i, value),
+        toml::Value::Array(a) => {
+            let seg = segs[i];
+            let idx: usize = seg
+                .parse()
+                .map_err(|_| format!("`{here}` is an array; `{seg}` is not an index"))?;
+            let len = a.len();
+            let slot = a
+                .get_mut(idx)
+                .ok_or_else(|| format!("index {idx} out of range for `{here}` (length {len})"))?;
+            if i + 1 == segs.len() {
+                *slot = value;
+                Ok(())
+            } else {
+                set_in_value(slot, segs, i + 1, value)
+            }
+        }
+        _ => Err(format!("`{here}` is a value, not a table")),
+    }
+}
+
+/// Reads a scene from TOML text with `--set` overrides applied. `source` names the text in
+/// messages; `base_dir` is where relative parameter files are looked up.
+pub fn load(text: &str, source: &str, base_dir: &Path, sets: &[String]) -> Result<Scene, String> {
+    let mut doc: toml::Table = toml::from_str(text).map_err(|e| format!("{source}: {e}"))?;
+    for s in sets {
+        apply_set(&mut doc, s)?;
+    }
+    let raw: RawScene = serde_path_to_error::deserialize(toml::Value::Table(doc))
+        .map_err(|e| {
+            let path = e.path().to_string();
+            format!("{source}: {path}: {}", e.into_inner())
+        })?;
+    validate(raw, source, base_dir)
+}
+
+/// Reads a scene file.
+pub fn load_file(path: &Path, sets: &[String]) -> Result<Scene, String> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("cannot read scene {}: {e}", path.display()))?;
+    let dir = path.parent().map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."));
+    load(&text, &path.display().to_string(), &dir, sets)
+}
+
+/// The built-in default scene with overrides.
+pub fn load_default(sets: &[String]) -> Result<Scene, String> {
+    load(DEFAULT_SCENE, "built-in default scene", Path::new("."), sets)
+}
+
+fn finite_vec(v: &[f64; 3], key: &str) -> Result<(), String> {
+    if v.iter().all(|x| x.is_finite()) {
+        Ok(())
+    } else {
+        Err(format!("{key} must be finite, got {v:?}"))
+    }
+}
+
+fn face(v: &Option<String>, key: &str) -> Result<Face, String> {
+    match v.as_deref() {
+        None | Some("free") => Ok(Face::Free),
+        Some("symmetric") | Some("roller") => Ok(Face::Symmetric),
+        Some("fixed") => Ok(Face::Fixed),
+        Some(s) => Err(format!(
+            "boundary.{key} = \"{s}\": expected \"free\", \"symmetric\" or \"fixed\""
+        )),
+    }
+}
+
+fn validate(raw: RawScene, source: &str, base_dir: &Path) -> Result<Scene, String> {
+    let e = |m: String| format!("{source}: {m}");
+    // grid
+    let g = &raw.grid;
+    finite_vec(&g.min, "grid.min").map_err(e)?;
+    finite_vec(&g.max, "grid.max").map_err(e)?;
+    if !(g.cell_size > 0.0 && g.cell_size.is_finite()) {
+        return Err(e(format!("grid.cell_size must be > 0, got {}", g.cell_size)));
+    }
+    let mut ncell = [0usize; 3];
+    for d in 0..3 {
+        let len = g.max[d] - g.min[d];
+        if !(len > 0.0) {
+            return Err(e(format!(
+                "grid.max[{d}] = {} must be > grid.min[{d}] = {}",
+                g.max[d], g.min[d]
+            )));
+        }
+        ncell[d] = ((len / g.cell_size) - 1e-9).ceil().max(1.0) as usize;
+    }
+    let nodes: f64 = ncell.iter().map(|&n| (n + 3) as f64).product();
+    if nodes > 4.0e8 {
+        return Err(e(format!(
+            "grid.cell_size = {}: {} x {} x {} cells is too many (more than 4e8 nodes)",
+            g.cell_size, ncell[0], ncell[1], ncell[2]
+        )));
+    }
+    let per_axis = match g.ppc {
+        1 => 1,
+        8 => 2,
+        27 => 3,
+        64 => 4,
+        n => {
+            return Err(e(format!(
+                "grid.ppc = {n}: particles per cell must be 1, 8, 27 or 64"
+            )))
+        }
+    };
+    let shape = match g.shape.as_str() {
+        "ugimp" => ShapeKind::Ugimp,
+        "cpgimp" => ShapeKind::Cpgimp,
+        s => return Err(e(format!("grid.shape = \"{s}\": expected \"ugimp\" or \"cpgimp\""))),
+    };
+    let b = &raw.boundary;
+    let faces = [
+        [face(&b.x_min, "x_min").map_err(e)?, face(&b.x_max, "x_max").map_err(e)?],
+        [face(&b.y_min, "y_min").map_err(e)?, face(&b.y_max, "y_max").map_err(e)?],
+        [face(&b.z_min, "z_min").map_err(e)?, face(&b.z_max, "z_max").map_err(e)?],
+    ];
+    // time
+    let t = &raw.time;
+    if !(t.end > 0.0 && t.end.is_finite()) {
+        return Err(e(format!("time.end must be > 0, got {}", t.end)));
+    }
+    if !(t.cfl > 0.0 && t.cfl <= 1.0) {
+        return Err(e(format!("time.cfl must be in (0, 1], got {}", t.cfl)));
+    }
+    if let Some(n) = t.max_steps {
+        if n < 1 {
+            return Err(e(format!("time.max_steps must be >= 1, got {n}")));
+        }
+    }
+    // output
+    let o = &raw.output;
+    if !(o.every >= 0.0 && o.every.is_finite()) {
+        return Err(e(format!("output.every must be >= 0, got {}", o.every)));
+    }
+    let vtu_base64 = match o.format.as_str() {
+        "base64" | "binary" => true,
+        "ascii" => false,
+        s => return Err(e(format!("output.format = \"{s}\": expected \"base64\" or \"ascii\""))),
+    };
+    if o.history_every < 1 {
+        return Err(e(format!("output.history_every must be >= 1, got {}", o.history_every)));
+    }
+    // viscosity
+    let v = &raw.viscosity;
+    for (k, x) in [("linear", v.linear), ("quadratic", v.quadratic)] {
+        if !(x >= 0.0 && x.is_finite()) {
+            return Err(e(format!("viscosity.{k} must be >= 0, got {x}")));
+        }
+    }
+    let viscosity = v.enabled.then_some((v.linear, v.quadratic));
+    // contact
+    let c = &raw.contact;
+    if !(c.friction >= 0.0 && c.friction.is_finite()) {
+        return Err(e(format!("contact.friction must be >= 0, got {}", c.friction)));
+    }
+    let contact = match c.kind.as_str() {
+        "friction" => ContactKind::Friction(c.friction),
+        "no-slip" => ContactKind::NoSlip,
+        s => return Err(e(format!("contact.kind = \"{s}\": expected \"friction\" or \"no-slip\""))),
+    };
+    // solver
+    let s = &raw.solver;
+    if !(0.0..=1.0).contains(&s.pic_fraction) {
+        return Err(e(format!("solver.pic_fraction must be in [0, 1], got {}", s.pic_fraction)));
+    }
+    let on_material_error = match s.on_material_error.as_deref() {
+        None | Some("erode") => ErrorPolicy::Erode,
+        Some("abort") => ErrorPolicy::Abort,
+        Some(x) => {
+            return Err(e(format!(
+                "solver.on_material_error = \"{x}\": expected \"erode\" or \"abort\""
+            )))
+        }
+    };
+    let chunk = match s.chunk {
+        None => None,
+        Some(n) if (16..=1 << 24).contains(&n) => Some(n as usize),
+        Some(n) => return Err(e(format!("solver.chunk must be in [16, 16777216], got {n}"))),
+    };
+    // materials
+    if raw.materials.is_empty() {
+        return Err(e("materials: at least one [materials.NAME] table is needed".into()));
+    }
+    let mut materials = Vec::new();
+    let mut warnings = Vec::new();
+    for (name, table) in &raw.materials {
+        let path = format!("materials.{name}");
+        let spec = matspec::from_table(table, &path, base_dir, true).map_err(e)?;
+        warnings.extend(spec.unused_warnings(&path));
+        materials.push(SceneMaterial {
+            name: name.clone(),
+            spec,
+        });
+    }
+    // bodies
+    if raw.bodies.is_empty() {
+        return Err(e("bodies: at least one [[bodies]] entry is needed".into()));
+    }
+    let mut bodies = Vec::new();
+    let mut fields: Vec<String> = Vec::new();
+    for (i, rb) in raw.bodies.iter().enumerate() {
+        let key = |k: &str| format!("bodies[{i}].{k}");
+        let name = rb.name.clone().unwrap_or_else(|| format!("body{i}"));
+        let material = materials
+            .iter()
+            .position(|m| m.name == rb.material)
+            .ok_or_else(|| {
+                e(format!(
+                    "{} = \"{}\": no [materials.{}] table (have: {})",
+                    key("material"),
+                    rb.material,
+                    rb.material,
+                    materials.iter().map(|m| m.name.as_str()).collect::<Vec<_>>().join(", ")
+                ))
+            })?;
+        finite_vec(&rb.velocity, &key("velocity")).map_err(e)?;
+        let geometry = body_geometry(rb, &key).map_err(e)?;
+        let fname = rb.field.clone().unwrap_or_else(|| name.clone());
+        let field = match fields.iter().position(|f| *f == fname) {
+            Some(f) => f,
+            None => {
+                fields.push(fname);
+                fields.len() - 1
+            }
+        };
+        bodies.push(Body {
+            name,
+            material,
+            field,
+            geometry,
+            velocity: rb.velocity,
+        });
+    }
+    Ok(Scene {
+        source: source.to_string(),
+        origin: g.min,
+        ncell,
+        cell_size: g.cell_size,
+        per_axis,
+        shape,
+        faces,
+        end_time: t.end,
+        cfl: t.cfl,
+        max_steps: t.max_steps.map(|n| n as u64),
+        output_every: o.every,
+        vtu: o.vtu,
+        vtu_base64,
+        history_every: o.history_every as u64,
+        viscosity,
+        contact,
+        pic_fraction: s.pic_fraction,
+        xpic: s.xpic,
+        on_material_error,
+        chunk,
+        materials,
+        fields,
+        bodies,
+        warnings,
+    })
+}
+
+fn body_geometry(rb: &RawBody, key: &dyn Fn(&str) -> String) -> Result<Geometry, String> {
+    let unused = |names: &[(&str, bool)]| -> Result<(), String> {
+        for (n, present) in names {
+            if *present {
+                return Err(format!("{} is not used by shape = \"{}\"", key(n), rb.shape));
+            }
+        }
+        Ok(())
+    };
+    let need = |v: Option<[f64; 3]>, n: &str| -> Result<[f64; 3], String> {
+        let v = v.ok_or_else(|| format!("{} is required by shape = \"{}\"", key(n), rb.shape))?;
+        finite_vec(&v, &key(n))?;
+        Ok(v)
+    };
+    let positive_size = |size: [f64; 3]| -> Result<(), String> {
+        if size.iter().all(|&s| s > 0.0) {
+            Ok(())
+        } else {
+            Err(format!("{} must be > 0 on every axis, got {size:?}", key("size")))
+        }
+    };
+    match rb.shape.as_str() {
+        "box" => {
+            unused(&[("radius", rb.radius.is_some()), ("keep", rb.keep.is_some())])?;
+            let (min, max) = match (rb.min, rb.max, rb.center, rb.size) {
+                (Some(_), Some(_), None, None) => (need(rb.min, "min")?, need(rb.max, "max")?),
+                (None, None, Some(_), Some(_)) => {
+                    let c = need(rb.center, "center")?;
+                    let s = need(rb.size, "size")?;
+                    positive_size(s)?;
+                    (
+                        [c[0] - s[0] / 2.0, c[1] - s[1] / 2.0, c[2] - s[2] / 2.0],
+                        [c[0] + s[0] / 2.0, c[1] + s[1] / 2.0, c[2] + s[2] / 2.0],
+                    )
+                }
+                _ => {
+                    return Err(format!(
+                        "{}: a box needs either `min` and `max` or `center` and `size`",
+                        key("shape")
+                    ))
+                }
+            };
+            for d in 0..3 {
+                if !(max[d] > min[d]) {
+                    return Err(format!(
+                        "{}[{d}] = {} must be > {}[{d}] = {}",
+                        key("max"),
+                        max[d],
+                        key("min"),
+                        min[d]
+                    ));
+                }
+            }
+            Ok(Geometry::Box { min, max })
+        }
+        "half-box" => {
+            unused(&[("radius", rb.radius.is_some()), ("min", rb.min.is_some()), ("max", rb.max.is_some())])?;
+            let c = need(rb.center, "center")?;
+            let s = need(rb.size, "size")?;
+            positive_size(s)?;
+            let keep = rb.keep.as_deref().ok_or_else(|| {
+                format!("{} is required by shape = \"half-box\" (\"+x\", \"-x\", \"+y\", \"-y\", \"+z\" or \"-z\")", key("keep"))
+            })?;
+            let (axis, plus) = match keep {
+                "+x" => (0, true),
+                "-x" => (0, false),
+                "+y" => (1, true),
+                "-y" => (1, false),
+                "+z" => (2, true),
+                "-z" => (2, false),
+                k => {
+                    return Err(format!(
+                        "{} = \"{k}\": expected \"+x\", \"-x\", \"+y\", \"-y\", \"+z\" or \"-z\"",
+                        key("keep")
+                    ))
+                }
+            };
+            let mut min = [c[0] - s[0] / 2.0, c[1] - s[1] / 2.0, c[2] - s[2] / 2.0];
+            let mut max = [c[0] + s[0] / 2.0, c[1] + s[1] / 2.0, c[2] + s[2] / 2.0];
+            if plus {
+                min[axis] = c[axis];
+            } else {
+                max[axis] = c[axis];
+            }
+            Ok(Geometry::Box { min, max })
+        }
+        "sphere" => {
+            unused(&[
+                ("min", rb.min.is_some()),
+                ("max", rb.max.is_some()),
+                ("size", rb.size.is_some()),
+                ("keep", rb.keep.is_some()),
+            ])?;
+            let c = need(rb.center, "center")?;
+            let r = rb
+                .radius
+                .ok_or_else(|| format!("{} is required by shape = \"sphere\"", key("radius")))?;
+            if !(r > 0.0 && r.is_finite()) {
+                return Err(format!("{} must be > 0, got {r}", key("radius")));
+            }
+            Ok(Geometry::Sphere { center: c, radius: r })
+        }
+        s => Err(format!(
+            "{} = \"{s}\": expected \"box\", \"half-box\" or \"sphere\"",
+            key("shape")
+        )),
+    }
+}

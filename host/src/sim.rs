@@ -1,0 +1,245 @@
+//! The simulation: state of a run and the explicit update-stress-last step.
+//!
+//! ```text
+//! step(dt):  P2G (mass, momentum, internal force)  ->  grid update (v, v*, contact, faces)
+//!            ->  G2P (velocity, position, L, F, viscosity)  ->  material update (library batch)
+//!            ->  sums, balances, next dt
+//! ```
+
+use std::time::Instant;
+
+use tonge_ramesh::Material;
+
+use crate::constitutive::{update_materials, MatCtx};
+use crate::g2p::{grid_to_particles, G2pConfig};
+use crate::grid::{Face, Grid, Nodes};
+use crate::measure::{Balance, Partial};
+use crate::p2g::{default_chunk_size, make_chunks, particles_to_grid, Chunk};
+use crate::particles::Particles;
+use crate::scene::Scene;
+use crate::shape::ShapeKind;
+use crate::solver::{grid_update, next_dt};
+
+/// Wall time per phase [s].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Timings {
+    /// Particle-to-grid transfer.
+    pub p2g: f64,
+    /// Grid update, contact and boundary faces.
+    pub grid: f64,
+    /// Grid-to-particle transfer.
+    pub g2p: f64,
+    /// Material update (library batch calls), heating, sums.
+    pub material: f64,
+    /// Output writing.
+    pub output: f64,
+    /// Scene setup (seeding, initial update).
+    pub setup: f64,
+}
+
+/// A running simulation.
+pub struct Simulation {
+    /// The scene.
+    pub scene: Scene,
+    /// Grid geometry.
+    pub grid: Grid,
+    /// Nodal arrays.
+    pub nodes: Nodes,
+    /// Particles.
+    pub particles: Particles,
+    /// Library materials, in scene order.
+    pub materials: Vec<Material>,
+    /// P2G / update chunks.
+    pub chunks: Vec<Chunk>,
+    bounds: Vec<(usize, usize, usize)>,
+    /// Simulated time [s].
+    pub time: f64,
+    /// Steps taken.
+    pub steps: u64,
+    /// Time step of the next step [s].
+    pub dt: f64,
+    /// Time step of the last step [s].
+    pub last_dt: f64,
+    /// Energy and momentum balances.
+    pub balance: Balance,
+    /// Sums of the last step.
+    pub last: Partial,
+    /// Wall time per phase.
+    pub timings: Timings,
+    /// Particle updates performed (active particles summed over steps).
+    pub particle_steps: u64,
+    /// Active particles.
+    pub active: usize,
+    mass_eps: f64,
+    g2p: G2pConfig,
+    max_reference_speed: f64,
+    /// Warnings met while building (unused properties, empty bodies).
+    pub warnings: Vec<String>,
+}
+
+/// Error of a run: a message naming what went wrong and where.
+pub type SimError = String;
+
+impl Simulation {
+    /// Builds materials, grid and particles and performs the initial (dt = 0) update.
+    pub fn new(scene: Scene) -> Result<Simulation, SimError> {
+        let t0 = Instant::now();
+        let mut materials = Vec::new();
+        for m in &scene.materials {
+            materials.push(
+                Material::new(m.spec.params.clone())
+                    .map_err(|e| format!("materials.{}.{}: {}", m.name, e.field, e.message))?,
+            );
+        }
+        let grid = Grid::new(scene.origin, scene.cell_size, scene.ncell, scene.faces);
+        let (particles, mut warnings) = crate::seed::seed(&scene, &materials)?;
+        warnings.splice(0..0, scene.warnings.iter().cloned());
+        let chunk = scene.chunk.unwrap_or_else(|| default_chunk_size(particles.len()));
+        let chunks = make_chunks(&particles, chunk);
+        let bounds = chunks.iter().map(|c| (c.start, c.end, c.block)).collect();
+        let nodes = Nodes::new(grid.num_nodes(), scene.fields.len());
+        let min_mass = particles.mass.iter().cloned().fold(f64::INFINITY, f64::min);
+        let any_fixed = scene.faces.iter().flatten().any(|f| *f == Face::Fixed);
+        let free_axes = [0, 1, 2].map(|d| !any_fixed && scene.faces[d].iter().all(|f| *f == Face::Free));
+        let max_reference_speed = materials
+            .iter()
+            .map(|m| m.reference_wave_speed())
+            .fold(0.0, f64::max);
+        let g2p = G2pConfig {
+            pic_fraction: scene.pic_fraction,
+            viscosity: scene.viscosity,
+            cpgimp_l0: (scene.shape == ShapeKind::Cpgimp).then(|| 0.5 / scene.per_axis as f64),
+        };
+        let mut sim = Simulation {
+            grid,
+            nodes,
+            particles,
+            materials,
+            chunks,
+            bounds,
+            time: 0.0,
+            steps: 0,
+            dt: 0.0,
+            last_dt: 0.0,
+            balance: Balance::new(&Partial::default(), 0.0, 0.0, free_axes),
+            last: Partial::default(),
+            timings: Timings::default(),
+            particle_steps: 0,
+            active: 0,
+            mass_eps: 1e-12 * min_mass,
+            g2p,
+            max_reference_speed,
+            warnings,
+            scene,
+        };
+        sim.refresh()?;
+        sim.timings.setup = t0.elapsed().as_secs_f64();
+        Ok(sim)
+    }
+
+    /// Recomputes stresses and step reports from the current F and state with a dt = 0
+    /// update, restarts the balances and the time step. Use after editing particles.
+    pub fn refresh(&mut self) -> Result<(), SimError> {
+        self.particles.f_prev.copy_from_slice(&self.particles.f);
+        self.active = self.particles.active();
+        self.particles.q_work.iter_mut().for_each(|w| *w = 0.0);
+        for c in &mut self.chunks {
+            c.partial = Partial::default();
+        }
+        self.material_update(0.0)?;
+        let p = self.sum_partials();
+        let total_mass: f64 = self.particles.mass.iter().sum();
+        let vmax = self
+            .particles
+            .v
+            .iter()
+            .map(|v| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt())
+            .fold(0.0, f64::max);
+        self.balance = Balance::new(&p, total_mass, vmax, self.balance.free_axes);
+        self.last = p;
+        self.dt = self.compute_dt(&p, 0.0);
+        Ok(())
+    }
+
+    /// True when the end time or the step limit is reached.
+    pub fn done(&self) -> bool {
+        self.time >= self.scene.end_time * (1.0 - 1e-12)
+            || self.scene.max_steps.is_some_and(|n| self.steps >= n)
+    }
+
+    /// One explicit step of length `self.dt`.
+    pub fn step(&mut self) -> Result<(), SimError> {
+        let dt = self.dt;
+        self.particle_steps += self.active as u64;
+        let t = Instant::now();
+        particles_to_grid(&self.grid, &self.particles, &mut self.chunks, &mut self.nodes);
+        let t = self.lap(t, |tm| &mut tm.p2g);
+        grid_update(&self.grid, &mut self.nodes, dt, self.mass_eps, self.scene.contact);
+        let t = self.lap(t, |tm| &mut tm.grid);
+        let views = self.particles.views(&self.bounds);
+        grid_to_particles(&self.grid, &self.nodes, views, &mut self.chunks, &self.g2p, dt);
+        let t = self.lap(t, |tm| &mut tm.g2p);
+        self.material_update(dt)?;
+        self.lap(t, |tm| &mut tm.material);
+        self.finish_step(dt);
+        Ok(())
+    }
+
+    fn lap(&mut self, t: Instant, slot: impl Fn(&mut Timings) -> &mut f64) -> Instant {
+        let now = Instant::now();
+        *slot(&mut self.timings) += (now - t).as_secs_f64();
+        now
+    }
+
+    fn material_update(&mut self, dt: f64) -> Result<(), SimError> {
+        let ctx: Vec<MatCtx<'_>> = self
+            .particles
+            .blocks
+            .iter()
+            .map(|b| MatCtx::new(&self.materials[b.material]))
+            .collect();
+        let views = self.particles.views(&self.bounds);
+        let policy = self.scene.on_material_error;
+        update_materials(views, &mut self.chunks, &ctx, policy, dt).map_err(|f| {
+            let p = f.particle;
+            let body = &self.scene.bodies[self.particles.body[p] as usize];
+            let mat = &self.scene.materials[self.particles.material[p] as usize].name;
+            let x = self.particles.x[p];
+            format!(
+                "material update failed at particle {p} (body {}, material {mat}) at x = [{:.6e}, {:.6e}, {:.6e}] m, t = {:.6e} s, dt = {dt:.3e} s, after sub-stepping: {} (set solver.on_material_error = \"erode\" to remove such particles instead)",
+                body.name, x[0], x[1], x[2], self.time, f.error
+            )
+        })
+    }
+
+    fn sum_partials(&self) -> Partial {
+        let mut p = Partial::default();
+        for c in &self.chunks {
+            p.add(&c.partial);
+        }
+        p
+    }
+
+    fn compute_dt(&self, p: &Partial, dt_last: f64) -> f64 {
+        let speed = if p.max_speed > 0.0 { p.max_speed } else { self.max_reference_speed };
+        next_dt(
+            self.scene.cfl,
+            self.grid.h,
+            speed,
+            p.min_pnewdt,
+            dt_last,
+            self.scene.end_time - self.time,
+        )
+    }
+
+    fn finish_step(&mut self, dt: f64) {
+        let p = self.sum_partials();
+        self.balance.step(&p);
+        self.active -= p.left + p.eroded;
+        self.last = p;
+        self.time += dt;
+        self.steps += 1;
+        self.last_dt = dt;
+        self.dt = self.compute_dt(&p, dt);
+    }
+}
