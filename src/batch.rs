@@ -40,9 +40,11 @@ impl Strides {
         if n == 0 || ncomp == 0 {
             return Ok(());
         }
-        let last = (n - 1)
-            .checked_mul(self.point)
-            .and_then(|a| (ncomp - 1).checked_mul(self.component).and_then(|b| a.checked_add(b)));
+        let last = (n - 1).checked_mul(self.point).and_then(|a| {
+            (ncomp - 1)
+                .checked_mul(self.component)
+                .and_then(|b| a.checked_add(b))
+        });
         match last {
             Some(i) if i < len => Ok(()),
             _ => Err(UpdateError {
@@ -113,7 +115,11 @@ pub fn update_batch(
         first_error: None,
     };
     let contiguous_state = state_strides.component == 1 || ns <= 1;
-    let mut scratch = if contiguous_state { Vec::new() } else { vec![0.0; ns] };
+    let mut scratch = if contiguous_state {
+        Vec::new()
+    } else {
+        vec![0.0; ns]
+    };
     for p in 0..n {
         let mut a = [0.0; 9];
         let mut b = [0.0; 9];

@@ -1,1 +1,1245 @@
-//! The C ABI (`tr_*`): thin adapters over the Rust core. See `include/tonge_ramesh.h`.
+//! The C ABI (`tr_*`): thin adapters over the Rust core, declared in `include/tonge_ramesh.h`
+//! (generated from this file by cbindgen) and described in `docs/c-api.md`.
+//!
+//! Every entry point checks its pointers, sizes, alignment and finiteness, calls the core
+//! inside `catch_unwind`, and returns a [`TrStatus`] code as `int`. No panic crosses the ABI,
+//! there is no global mutable state, and on any error the caller's stress and state are left
+//! untouched. Strings returned by the library are static or owned by the material handle;
+//! messages are copied into caller buffers, truncated and always NUL-terminated.
+//!
+//! Conventions: SI units; deformation gradients row-major (`f[3*i+j]` = F_ij); Cauchy stress,
+//! tension positive, Voigt order 11, 22, 33, 12, 13, 23; the flat property array is
+//! [`PROPERTIES`] in order.
+
+use std::ffi::{c_char, c_int, CStr, CString};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+
+use crate::batch::{update_batch, BatchReport, Strides};
+use crate::material::{Material, Reliability, StepInfo, UpdateError, UpdateErrorKind};
+use crate::params::{idx, property_index, ParamError, Params, PropertyDef, PROPERTIES};
+
+/// Version of this ABI; bumped on any incompatible change of a signature, struct or code.
+pub const TR_ABI_VERSION: u32 = 1;
+
+/// Size of `TrStepInfo.message` in bytes, NUL included.
+pub const TR_MESSAGE_LEN: usize = 256;
+
+/// Status codes returned by every `int` function of the ABI. Non-negative: the call did its
+/// work; negative: nothing was written to the caller's stress or state.
+#[repr(C)]
+#[allow(non_camel_case_types)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TrStatus {
+    /// Success; the increment met its accuracy targets.
+    TR_OK = 0,
+    /// Success, but the evaluation cap was hit: the result is usable; retry with a step
+    /// scaled by `pnewdt` for accuracy.
+    TR_UNRELIABLE = 1,
+    /// A required pointer was NULL.
+    TR_ERR_NULL_POINTER = -1,
+    /// An array length does not match what the material needs (props, state, strides).
+    TR_ERR_WRONG_SIZE = -2,
+    /// A property value is out of range, or an unknown preset name.
+    TR_ERR_INVALID_PARAMETER = -3,
+    /// A NaN or infinity in the input (F, state, dt, props).
+    TR_ERR_NON_FINITE = -4,
+    /// Non-physical input: det F <= 0, compression beyond the EOS cap, negative temperature
+    /// or wing length.
+    TR_ERR_NON_PHYSICAL = -5,
+    /// The increment could not be integrated (e.g. the self-consistent solve broke down):
+    /// retry with a step scaled by `pnewdt`.
+    TR_ERR_INTEGRATION = -6,
+    /// An internal panic was caught (a bug: please report it with the inputs).
+    TR_ERR_PANIC = -7,
+    /// Another malformed argument: dt < 0, misaligned or overlapping arrays, unknown name.
+    TR_ERR_INVALID_ARGUMENT = -8,
+}
+
+use TrStatus::*;
+
+/// Report of one material-point increment.
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct TrStepInfo {
+    /// `TR_OK`, `TR_UNRELIABLE`, or the negative error code of this point.
+    pub status: c_int,
+    /// 1 when the point failed during this increment, else 0.
+    pub failed_now: c_int,
+    /// Accepted damage sub-steps.
+    pub substeps: u32,
+    /// Growth-rate evaluations.
+    pub evaluations: u32,
+    /// Suggested ratio new/old time step (Abaqus PNEWDT): 1, or < 1 to request a cut-back
+    /// (also set on errors: 0.5, or 1 where a smaller step cannot help).
+    pub pnewdt: f64,
+    /// Longitudinal wave speed at the end of the increment [m/s] (for the host's CFL).
+    pub wave_speed: f64,
+    /// Energy dissipated by damage in this increment, per reference volume [J/m^3].
+    pub dissipated_energy: f64,
+    /// Specific stored energy W/rho0 at the end of the increment [J/kg].
+    pub stored_energy: f64,
+    /// Undamaged pressure P0 at the end of the increment [Pa].
+    pub pressure0: f64,
+    /// Empty on success; on error a NUL-terminated message naming the quantity and value.
+    pub message: [c_char; TR_MESSAGE_LEN],
+}
+
+/// An immutable material: validated parameters, flaw bins, derived constants and the names
+/// of its state slots. Create with `tr_material_new`, release with `tr_material_free`; any
+/// number of threads may use one handle at once.
+pub struct TrMaterial {
+    material: Material,
+    state_names: Vec<CString>,
+    state_units: Vec<CString>,
+    state_descriptions: Vec<CString>,
+    unused: Vec<usize>,
+}
+
+/// A read-only strided array of doubles: component `c` of point `p` is
+/// `data[p * point_stride + c * component_stride]`; `len` is the number of doubles that may
+/// be read from `data`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct TrStrided {
+    /// First element.
+    pub data: *const f64,
+    /// Number of doubles readable from `data`.
+    pub len: usize,
+    /// Distance between consecutive points, in doubles.
+    pub point_stride: usize,
+    /// Distance between consecutive components of one point, in doubles.
+    pub component_stride: usize,
+}
+
+/// A writable strided array of doubles (same addressing as `TrStrided`).
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct TrStridedMut {
+    /// First element.
+    pub data: *mut f64,
+    /// Number of doubles addressable from `data`.
+    pub len: usize,
+    /// Distance between consecutive points, in doubles.
+    pub point_stride: usize,
+    /// Distance between consecutive components of one point, in doubles.
+    pub component_stride: usize,
+}
+
+/// Outcome of `tr_material_update_batch`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct TrBatchReport {
+    /// Worst status: the first failing point's error code if any point failed, else
+    /// `TR_UNRELIABLE` if any point was unreliable, else `TR_OK` (same as the return value).
+    pub status: c_int,
+    /// Points updated (reliable or unreliable).
+    pub updated: usize,
+    /// Points updated but unreliable.
+    pub unreliable: usize,
+    /// Points that could not be updated (their stress and state are untouched).
+    pub failed: usize,
+    /// Index of the first point that could not be updated, or `SIZE_MAX` when none.
+    pub first_failed: usize,
+    /// Smallest step-cut factor over all points (1 when every point was reliable).
+    pub min_pnewdt: f64,
+    /// Largest longitudinal wave speed over the updated points [m/s].
+    pub max_wave_speed: f64,
+}
+
+// ---------------------------------------------------------------------------------------
+// Static NUL-terminated property strings, built at compile time from PROPERTIES.
+
+#[derive(Clone, Copy)]
+enum Field {
+    Name,
+    Unit,
+    Description,
+}
+
+const fn field(p: &PropertyDef, f: Field) -> &'static str {
+    match f {
+        Field::Name => p.name,
+        Field::Unit => p.unit,
+        Field::Description => p.description,
+    }
+}
+
+const fn table_len(f: Field) -> usize {
+    let mut n = 0;
+    let mut i = 0;
+    while i < idx::COUNT {
+        n += field(&PROPERTIES[i], f).len() + 1;
+        i += 1;
+    }
+    n
+}
+
+/// All strings of one column, each followed by NUL (an interior NUL fails the build).
+const fn table<const N: usize>(f: Field) -> [u8; N] {
+    let mut buf = [0u8; N];
+    let mut k = 0;
+    let mut i = 0;
+    while i < idx::COUNT {
+        let s = field(&PROPERTIES[i], f).as_bytes();
+        let mut j = 0;
+        while j < s.len() {
+            assert!(s[j] != 0, "property strings must not contain NUL");
+            buf[k] = s[j];
+            k += 1;
+            j += 1;
+        }
+        buf[k] = 0;
+        k += 1;
+        i += 1;
+    }
+    assert!(k == N);
+    buf
+}
+
+const fn offsets(f: Field) -> [usize; idx::COUNT] {
+    let mut out = [0usize; idx::COUNT];
+    let mut k = 0;
+    let mut i = 0;
+    while i < idx::COUNT {
+        out[i] = k;
+        k += field(&PROPERTIES[i], f).len() + 1;
+        i += 1;
+    }
+    out
+}
+
+const NAME_LEN: usize = table_len(Field::Name);
+const UNIT_LEN: usize = table_len(Field::Unit);
+const DESC_LEN: usize = table_len(Field::Description);
+static NAMES: [u8; NAME_LEN] = table::<NAME_LEN>(Field::Name);
+static UNITS: [u8; UNIT_LEN] = table::<UNIT_LEN>(Field::Unit);
+static DESCRIPTIONS: [u8; DESC_LEN] = table::<DESC_LEN>(Field::Description);
+static NAME_OFFSETS: [usize; idx::COUNT] = offsets(Field::Name);
+static UNIT_OFFSETS: [usize; idx::COUNT] = offsets(Field::Unit);
+static DESC_OFFSETS: [usize; idx::COUNT] = offsets(Field::Description);
+
+fn table_str(bytes: &'static [u8], offs: &[usize; idx::COUNT], i: usize) -> *const c_char {
+    match offs.get(i) {
+        Some(&o) => bytes[o..].as_ptr().cast(),
+        None => std::ptr::null(),
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// Boundary helpers.
+
+/// An ABI-level failure: the status code and a message naming the argument and value.
+struct Fail {
+    code: TrStatus,
+    message: String,
+}
+
+fn fail(code: TrStatus, message: impl Into<String>) -> Fail {
+    Fail {
+        code,
+        message: message.into(),
+    }
+}
+
+fn code_of(kind: UpdateErrorKind) -> TrStatus {
+    match kind {
+        UpdateErrorKind::InvalidArgument => TR_ERR_INVALID_ARGUMENT,
+        UpdateErrorKind::NonFinite => TR_ERR_NON_FINITE,
+        UpdateErrorKind::NonPhysical => TR_ERR_NON_PHYSICAL,
+        UpdateErrorKind::Integration => TR_ERR_INTEGRATION,
+    }
+}
+
+fn param_fail(e: ParamError) -> Fail {
+    let code = if property_index(&e.field).is_some() && !e.value.is_finite() {
+        TR_ERR_NON_FINITE
+    } else {
+        TR_ERR_INVALID_PARAMETER
+    };
+    fail(code, e.message)
+}
+
+fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    let what = payload
+        .downcast_ref::<&str>()
+        .copied()
+        .or_else(|| payload.downcast_ref::<String>().map(String::as_str))
+        .unwrap_or("unknown payload");
+    format!("internal panic caught at the C ABI: {what}")
+}
+
+/// Runs `body` inside `catch_unwind`; returns its result or a `TR_ERR_PANIC` failure.
+fn guarded<T>(body: impl FnOnce() -> Result<T, Fail>) -> Result<T, Fail> {
+    match catch_unwind(AssertUnwindSafe(body)) {
+        Ok(r) => r,
+        Err(payload) => Err(fail(TR_ERR_PANIC, panic_message(&*payload))),
+    }
+}
+
+/// Copies `s` into `buf`, truncated at a UTF-8 boundary, always NUL-terminated.
+fn copy_message(buf: &mut [c_char], s: &str) {
+    let Some(room) = buf.len().checked_sub(1) else {
+        return;
+    };
+    let mut n = s.len().min(room);
+    while !s.is_char_boundary(n) {
+        n -= 1;
+    }
+    for (d, &b) in buf.iter_mut().zip(&s.as_bytes()[..n]) {
+        *d = b as c_char;
+    }
+    buf[n] = 0;
+}
+
+/// Writes `s` into the caller's message buffer (nothing when `msg` is NULL or `msg_len` 0).
+///
+/// # Safety
+/// `msg` must be NULL or valid for `msg_len` bytes of writes.
+unsafe fn write_msg(msg: *mut c_char, msg_len: usize, s: &str) {
+    if msg.is_null() || msg_len == 0 {
+        return;
+    }
+    // SAFETY: the caller guarantees `msg` is valid for `msg_len` bytes; `c_char` has
+    // alignment 1.
+    let buf = unsafe { std::slice::from_raw_parts_mut(msg, msg_len) };
+    copy_message(buf, s);
+}
+
+/// Checks a pointer to `len` doubles: non-NULL (unless `len` is 0 and `empty_ok`) and aligned.
+fn check_ptr(p: *const f64, len: usize, what: &str, empty_ok: bool) -> Result<(), Fail> {
+    if p.is_null() {
+        if empty_ok && len == 0 {
+            return Ok(());
+        }
+        return Err(fail(TR_ERR_NULL_POINTER, format!("{what} is NULL")));
+    }
+    if !p.is_aligned() {
+        return Err(fail(
+            TR_ERR_INVALID_ARGUMENT,
+            format!(
+                "{what} = {p:p} is not aligned to {} bytes",
+                align_of::<f64>()
+            ),
+        ));
+    }
+    if len
+        .checked_mul(size_of::<f64>())
+        .map_or(true, |b| b > isize::MAX as usize)
+    {
+        return Err(fail(
+            TR_ERR_WRONG_SIZE,
+            format!("{what}: length {len} is too large"),
+        ));
+    }
+    Ok(())
+}
+
+/// A shared slice over a checked pointer (empty for a NULL pointer with `len` 0).
+///
+/// # Safety
+/// `p` must have passed [`check_ptr`] and be valid for `len` reads for `'a`, with no
+/// concurrent writes.
+unsafe fn slice<'a>(p: *const f64, len: usize) -> &'a [f64] {
+    if len == 0 {
+        return &[];
+    }
+    // SAFETY: non-NULL, aligned and valid for `len` reads (caller's contract).
+    unsafe { std::slice::from_raw_parts(p, len) }
+}
+
+/// A mutable slice over a checked pointer (empty for a NULL pointer with `len` 0).
+///
+/// # Safety
+/// As [`slice`], for writes, and no other live reference may overlap it.
+unsafe fn slice_mut<'a>(p: *mut f64, len: usize) -> &'a mut [f64] {
+    if len == 0 {
+        return &mut [];
+    }
+    // SAFETY: non-NULL, aligned, valid for `len` writes and not aliased (caller's contract).
+    unsafe { std::slice::from_raw_parts_mut(p, len) }
+}
+
+/// True when the byte ranges of two arrays of doubles intersect.
+fn overlaps(a: *const f64, a_len: usize, b: *const f64, b_len: usize) -> bool {
+    if a_len == 0 || b_len == 0 {
+        return false;
+    }
+    let (a0, b0) = (a as usize, b as usize);
+    let (a1, b1) = (a0 + a_len * size_of::<f64>(), b0 + b_len * size_of::<f64>());
+    a0 < b1 && b0 < a1
+}
+
+/// Borrows the material behind a handle.
+///
+/// # Safety
+/// `m` must be NULL or a live handle from `tr_material_new`.
+unsafe fn material<'a>(m: *const TrMaterial) -> Result<&'a TrMaterial, Fail> {
+    // SAFETY: a non-NULL `m` is a live, immutable handle (caller's contract).
+    unsafe { m.as_ref() }.ok_or_else(|| fail(TR_ERR_NULL_POINTER, "material handle is NULL"))
+}
+
+/// Reads a NUL-terminated string argument.
+///
+/// # Safety
+/// `s` must be NULL or point to a NUL-terminated string.
+unsafe fn c_str<'a>(s: *const c_char, what: &str) -> Result<&'a str, Fail> {
+    if s.is_null() {
+        return Err(fail(TR_ERR_NULL_POINTER, format!("{what} is NULL")));
+    }
+    // SAFETY: non-NULL and NUL-terminated (caller's contract).
+    let c = unsafe { CStr::from_ptr(s) };
+    c.to_str().map_err(|_| {
+        fail(
+            TR_ERR_INVALID_ARGUMENT,
+            format!("{what} is not valid UTF-8"),
+        )
+    })
+}
+
+fn status_of(info: &StepInfo) -> TrStatus {
+    match info.reliability {
+        Reliability::Reliable => TR_OK,
+        Reliability::Unreliable => TR_UNRELIABLE,
+    }
+}
+
+/// The C report of a successful increment.
+fn step_info(info: &StepInfo) -> TrStepInfo {
+    TrStepInfo {
+        status: status_of(info) as c_int,
+        failed_now: c_int::from(info.failed_now),
+        substeps: info.substeps,
+        evaluations: info.evaluations,
+        pnewdt: info.pnewdt,
+        wave_speed: info.wave_speed,
+        dissipated_energy: info.dissipated_energy,
+        stored_energy: info.stored_energy,
+        pressure0: info.pressure0,
+        message: [0; TR_MESSAGE_LEN],
+    }
+}
+
+/// The C report of an increment that could not be performed.
+fn error_info(code: TrStatus, pnewdt: f64, message: &str) -> TrStepInfo {
+    let mut info = TrStepInfo {
+        status: code as c_int,
+        failed_now: 0,
+        substeps: 0,
+        evaluations: 0,
+        pnewdt,
+        wave_speed: 0.0,
+        dissipated_energy: 0.0,
+        stored_energy: 0.0,
+        pressure0: 0.0,
+        message: [0; TR_MESSAGE_LEN],
+    };
+    copy_message(&mut info.message, message);
+    info
+}
+
+/// Step-cut factor reported for an ABI-level failure: a smaller step helps only for the
+/// integration and physics errors.
+fn fail_pnewdt(code: TrStatus) -> f64 {
+    match code {
+        TR_ERR_NON_PHYSICAL | TR_ERR_INTEGRATION => 0.5,
+        _ => 1.0,
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// Library and property table.
+
+/// The ABI version of the loaded library (compare with `TR_ABI_VERSION` of the header).
+#[no_mangle]
+pub extern "C" fn tr_abi_version() -> u32 {
+    TR_ABI_VERSION
+}
+
+/// A static, NUL-terminated description of a status code ("unknown status code" for a value
+/// that is not a `TrStatus`); never NULL.
+#[no_mangle]
+pub extern "C" fn tr_status_str(code: c_int) -> *const c_char {
+    let s: &'static CStr = match code {
+        0 => c"ok",
+        1 => c"unreliable: accuracy cap hit, result usable, retry with a step scaled by pnewdt",
+        -1 => c"NULL pointer argument",
+        -2 => c"wrong array size",
+        -3 => c"invalid parameter",
+        -4 => c"non-finite input (NaN or infinity)",
+        -5 => c"non-physical input (det F <= 0, compression beyond the EOS cap, ...)",
+        -6 => c"increment could not be integrated: retry with a step scaled by pnewdt",
+        -7 => c"internal panic (a bug in the library)",
+        -8 => c"invalid argument",
+        _ => c"unknown status code",
+    };
+    s.as_ptr()
+}
+
+/// Number of properties in the flat property array (`props`).
+#[no_mangle]
+pub extern "C" fn tr_props_len() -> usize {
+    idx::COUNT
+}
+
+/// Static NUL-terminated snake_case name of property `i`, or NULL when `i >= tr_props_len()`.
+#[no_mangle]
+pub extern "C" fn tr_prop_name(i: usize) -> *const c_char {
+    table_str(&NAMES, &NAME_OFFSETS, i)
+}
+
+/// Static NUL-terminated SI unit of property `i` ("-" for dimensionless), or NULL past the
+/// end.
+#[no_mangle]
+pub extern "C" fn tr_prop_unit(i: usize) -> *const c_char {
+    table_str(&UNITS, &UNIT_OFFSETS, i)
+}
+
+/// Static NUL-terminated description of property `i` (with its symbol in the paper), or NULL
+/// past the end.
+#[no_mangle]
+pub extern "C" fn tr_prop_description(i: usize) -> *const c_char {
+    table_str(&DESCRIPTIONS, &DESC_OFFSETS, i)
+}
+
+/// Finds a property by name and writes its index to `*index`.
+/// Returns `TR_OK`, `TR_ERR_NULL_POINTER` or `TR_ERR_INVALID_ARGUMENT` (unknown name).
+///
+/// # Safety
+/// `name` must be NULL or NUL-terminated; `index` NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn tr_prop_index(name: *const c_char, index: *mut usize) -> c_int {
+    let r = guarded(|| {
+        // SAFETY: `name` is NULL or NUL-terminated (contract above).
+        let name = unsafe { c_str(name, "name") }?;
+        if index.is_null() {
+            return Err(fail(TR_ERR_NULL_POINTER, "index is NULL"));
+        }
+        let i = property_index(name).ok_or_else(|| {
+            fail(
+                TR_ERR_INVALID_ARGUMENT,
+                format!("unknown property `{name}`"),
+            )
+        })?;
+        // SAFETY: non-NULL and writable (contract above).
+        unsafe { index.write_unaligned(i) };
+        Ok(())
+    });
+    r.map_or_else(|f| f.code as c_int, |()| TR_OK as c_int)
+}
+
+/// Fills `props[0..len]` with the preset `name` (`"basalt"` or `"pyrex"`, case-insensitive).
+/// `len` must equal `tr_props_len()`. Returns `TR_OK`, `TR_ERR_NULL_POINTER`,
+/// `TR_ERR_WRONG_SIZE` or `TR_ERR_INVALID_PARAMETER` (unknown preset); `props` is written
+/// only on success.
+///
+/// # Safety
+/// `name` must be NULL or NUL-terminated; `props` NULL or valid for `len` writes.
+#[no_mangle]
+pub unsafe extern "C" fn tr_props_preset(
+    name: *const c_char,
+    props: *mut f64,
+    len: usize,
+) -> c_int {
+    let r = guarded(|| {
+        // SAFETY: `name` is NULL or NUL-terminated (contract above).
+        let name = unsafe { c_str(name, "name") }?;
+        check_ptr(props, len, "props", false)?;
+        if len != idx::COUNT {
+            return Err(fail(
+                TR_ERR_WRONG_SIZE,
+                format!("props must hold {} values, got len = {len}", idx::COUNT),
+            ));
+        }
+        let p = Params::preset(name).ok_or_else(|| {
+            fail(
+                TR_ERR_INVALID_PARAMETER,
+                format!("unknown preset `{name}` (known: basalt, pyrex)"),
+            )
+        })?;
+        // SAFETY: checked non-NULL and aligned; valid for `len` writes (contract above).
+        unsafe { slice_mut(props, len) }.copy_from_slice(&p.to_props());
+        Ok(())
+    });
+    r.map_or_else(|f| f.code as c_int, |()| TR_OK as c_int)
+}
+
+// ---------------------------------------------------------------------------------------
+// Materials.
+
+/// Validates `props[0..len]` (`len` = `tr_props_len()`), builds the flaw bins and constants,
+/// and writes a new handle to `*out`. On error `*out` is left unchanged and `msg` (when not
+/// NULL and `msg_len > 0`) receives a message naming the field and value; on success `msg`
+/// receives an empty string.
+/// Returns `TR_OK`, `TR_ERR_NULL_POINTER`, `TR_ERR_WRONG_SIZE`, `TR_ERR_NON_FINITE`,
+/// `TR_ERR_INVALID_PARAMETER`, `TR_ERR_INVALID_ARGUMENT` or `TR_ERR_PANIC`.
+///
+/// # Safety
+/// `props` must be NULL or valid for `len` reads; `out` NULL or writable; `msg` NULL or valid
+/// for `msg_len` bytes.
+#[no_mangle]
+pub unsafe extern "C" fn tr_material_new(
+    props: *const f64,
+    len: usize,
+    out: *mut *mut TrMaterial,
+    msg: *mut c_char,
+    msg_len: usize,
+) -> c_int {
+    let r = guarded(|| {
+        check_ptr(props, len, "props", false)?;
+        if out.is_null() {
+            return Err(fail(TR_ERR_NULL_POINTER, "out is NULL"));
+        }
+        if len != idx::COUNT {
+            return Err(fail(
+                TR_ERR_WRONG_SIZE,
+                format!("props must hold {} values, got len = {len}", idx::COUNT),
+            ));
+        }
+        // SAFETY: checked non-NULL and aligned; valid for `len` reads (contract above).
+        let props = unsafe { slice(props, len) };
+        let params = Params::from_props(props).map_err(param_fail)?;
+        let material = Material::new(params).map_err(param_fail)?;
+        let handle = Box::new(TrMaterial::new(material)?);
+        // SAFETY: `out` is non-NULL and writable (contract above).
+        unsafe { out.write_unaligned(Box::into_raw(handle)) };
+        Ok(())
+    });
+    let (code, text) = match r {
+        Ok(()) => (TR_OK, String::new()),
+        Err(f) => (f.code, f.message),
+    };
+    // SAFETY: `msg` is NULL or valid for `msg_len` bytes (contract above).
+    unsafe { write_msg(msg, msg_len, &text) };
+    code as c_int
+}
+
+impl TrMaterial {
+    fn new(material: Material) -> Result<TrMaterial, Fail> {
+        let cstring =
+            |s: &str| CString::new(s).map_err(|_| fail(TR_ERR_PANIC, format!("NUL inside `{s}`")));
+        let slots = &material.layout().slots;
+        let unused = material
+            .params()
+            .unused_properties()
+            .iter()
+            .filter_map(|n| property_index(n))
+            .collect();
+        Ok(TrMaterial {
+            state_names: slots
+                .iter()
+                .map(|s| cstring(&s.name))
+                .collect::<Result<_, _>>()?,
+            state_units: slots
+                .iter()
+                .map(|s| cstring(s.unit))
+                .collect::<Result<_, _>>()?,
+            state_descriptions: slots
+                .iter()
+                .map(|s| cstring(s.description))
+                .collect::<Result<_, _>>()?,
+            unused,
+            material,
+        })
+    }
+
+    /// The Rust material behind the handle.
+    pub fn material(&self) -> &Material {
+        &self.material
+    }
+}
+
+/// Releases a handle; `tr_material_free(NULL)` does nothing.
+///
+/// # Safety
+/// `m` must be NULL or a handle from `tr_material_new` not yet freed and no longer in use by
+/// any thread.
+#[no_mangle]
+pub unsafe extern "C" fn tr_material_free(m: *mut TrMaterial) {
+    if m.is_null() {
+        return;
+    }
+    let _ = catch_unwind(AssertUnwindSafe(|| {
+        // SAFETY: `m` came from `Box::into_raw` in `tr_material_new` and is freed once
+        // (contract above).
+        drop(unsafe { Box::from_raw(m) });
+    }));
+}
+
+/// Number of doubles in one point's state (0 for a NULL handle).
+///
+/// # Safety
+/// `m` must be NULL or a live handle.
+#[no_mangle]
+pub unsafe extern "C" fn tr_material_state_len(m: *const TrMaterial) -> usize {
+    // SAFETY: NULL or a live handle (contract above).
+    let r = guarded(|| unsafe { material(m) }.map(|m| m.material.state_len()));
+    r.unwrap_or(0)
+}
+
+fn state_str(m: *const TrMaterial, i: usize, pick: fn(&TrMaterial) -> &[CString]) -> *const c_char {
+    // SAFETY: the callers pass NULL or a live handle (their contract).
+    let r = guarded(|| unsafe { material(m) }.map(|m| pick(m).get(i).map(|s| s.as_ptr())));
+    r.ok().flatten().unwrap_or(std::ptr::null())
+}
+
+/// NUL-terminated name of state slot `i` (e.g. `temperature`, `damage`, `wing_length_3`),
+/// owned by the handle (valid until `tr_material_free`); NULL past the end or for a NULL
+/// handle.
+///
+/// # Safety
+/// `m` must be NULL or a live handle.
+#[no_mangle]
+pub unsafe extern "C" fn tr_material_state_name(m: *const TrMaterial, i: usize) -> *const c_char {
+    state_str(m, i, |m| &m.state_names)
+}
+
+/// NUL-terminated SI unit of state slot `i`, owned by the handle; NULL past the end.
+///
+/// # Safety
+/// `m` must be NULL or a live handle.
+#[no_mangle]
+pub unsafe extern "C" fn tr_material_state_unit(m: *const TrMaterial, i: usize) -> *const c_char {
+    state_str(m, i, |m| &m.state_units)
+}
+
+/// NUL-terminated description of state slot `i`, owned by the handle; NULL past the end.
+///
+/// # Safety
+/// `m` must be NULL or a live handle.
+#[no_mangle]
+pub unsafe extern "C" fn tr_material_state_description(
+    m: *const TrMaterial,
+    i: usize,
+) -> *const c_char {
+    state_str(m, i, |m| &m.state_descriptions)
+}
+
+/// Finds a state slot by name and writes its offset to `*index`.
+/// Returns `TR_OK`, `TR_ERR_NULL_POINTER` or `TR_ERR_INVALID_ARGUMENT` (no such slot with
+/// these physics switches).
+///
+/// # Safety
+/// `m` must be NULL or a live handle; `name` NULL or NUL-terminated; `index` NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn tr_material_state_index(
+    m: *const TrMaterial,
+    name: *const c_char,
+    index: *mut usize,
+) -> c_int {
+    let r = guarded(|| {
+        // SAFETY: NULL or a live handle (contract above).
+        let m = unsafe { material(m) }?;
+        // SAFETY: NULL or NUL-terminated (contract above).
+        let name = unsafe { c_str(name, "name") }?;
+        if index.is_null() {
+            return Err(fail(TR_ERR_NULL_POINTER, "index is NULL"));
+        }
+        let i = m
+            .material
+            .layout()
+            .offset(name)
+            .ok_or_else(|| fail(TR_ERR_INVALID_ARGUMENT, format!("no state slot `{name}`")))?;
+        // SAFETY: non-NULL and writable (contract above).
+        unsafe { index.write_unaligned(i) };
+        Ok(())
+    });
+    r.map_or_else(|f| f.code as c_int, |()| TR_OK as c_int)
+}
+
+/// Static name of the `i`-th property that this material's physics switches make irrelevant
+/// (changing it changes nothing), or NULL past the end or for a NULL handle.
+///
+/// # Safety
+/// `m` must be NULL or a live handle.
+#[no_mangle]
+pub unsafe extern "C" fn tr_material_unused_prop(m: *const TrMaterial, i: usize) -> *const c_char {
+    // SAFETY: NULL or a live handle (contract above).
+    let r = guarded(|| unsafe { material(m) }.map(|m| m.unused.get(i).copied()));
+    match r {
+        Ok(Some(k)) => tr_prop_name(k),
+        _ => std::ptr::null(),
+    }
+}
+
+/// Writes the initial state (temperature = `initial_temperature`, damage, flags and wing
+/// lengths 0) into `state[0..len]`; `len` must equal `tr_material_state_len(m)` (`state` may
+/// be NULL when both are 0). Returns `TR_OK`, `TR_ERR_NULL_POINTER`, `TR_ERR_WRONG_SIZE` or
+/// `TR_ERR_INVALID_ARGUMENT`.
+///
+/// # Safety
+/// `m` must be NULL or a live handle; `state` NULL or valid for `len` writes.
+#[no_mangle]
+pub unsafe extern "C" fn tr_material_state_init(
+    m: *const TrMaterial,
+    state: *mut f64,
+    len: usize,
+) -> c_int {
+    let r = guarded(|| {
+        // SAFETY: NULL or a live handle (contract above).
+        let m = unsafe { material(m) }?;
+        check_ptr(state, len, "state", true)?;
+        let ns = m.material.state_len();
+        if len != ns {
+            return Err(fail(
+                TR_ERR_WRONG_SIZE,
+                format!("state must hold {ns} values, got len = {len}"),
+            ));
+        }
+        // SAFETY: checked; valid for `len` writes and not aliased (contract above).
+        let state = unsafe { slice_mut(state, len) };
+        m.material
+            .init_state(state)
+            .map_err(|e| fail(code_of(e.kind), e.message))
+    });
+    r.map_or_else(|f| f.code as c_int, |()| TR_OK as c_int)
+}
+
+/// Advances one material point over an increment of `dt` seconds from the deformation
+/// gradient `f0` to `f1` (9 doubles each, row-major). On success writes the Cauchy stress
+/// (`stress`, 6 doubles, Voigt 11, 22, 33, 12, 13, 23, Pa, tension positive) and the state
+/// (`state[0..state_len]`, updated in place) and returns `TR_OK` or `TR_UNRELIABLE`. On
+/// error neither is written. `info`, when not NULL, always receives the report (status,
+/// step-cut factor, message). `state` and `stress` must not overlap.
+///
+/// # Safety
+/// `m` must be NULL or a live handle; `f0`, `f1` NULL or valid for 9 reads; `stress` NULL or
+/// valid for 6 writes; `state` NULL or valid for `state_len` reads and writes and not written
+/// by another thread during the call; `info` NULL or writable.
+#[no_mangle]
+pub unsafe extern "C" fn tr_material_update(
+    m: *const TrMaterial,
+    dt: f64,
+    f0: *const f64,
+    f1: *const f64,
+    stress: *mut f64,
+    state: *mut f64,
+    state_len: usize,
+    info: *mut TrStepInfo,
+) -> c_int {
+    let r = guarded(|| {
+        // SAFETY: NULL or a live handle (contract above).
+        let m = unsafe { material(m) }?;
+        check_ptr(f0, 9, "f0", false)?;
+        check_ptr(f1, 9, "f1", false)?;
+        check_ptr(stress, 6, "stress", false)?;
+        check_ptr(state, state_len, "state", true)?;
+        let ns = m.material.state_len();
+        if state_len != ns {
+            return Err(fail(
+                TR_ERR_WRONG_SIZE,
+                format!("state must hold {ns} values, got state_len = {state_len}"),
+            ));
+        }
+        if !dt.is_finite() {
+            return Err(fail(
+                TR_ERR_NON_FINITE,
+                format!("dt must be finite, got {dt:e}"),
+            ));
+        }
+        if overlaps(stress, 6, state, state_len) {
+            return Err(fail(TR_ERR_INVALID_ARGUMENT, "stress and state overlap"));
+        }
+        let mut a = [0.0; 9];
+        let mut b = [0.0; 9];
+        // SAFETY: checked non-NULL and aligned, valid for 9 reads; copied before any mutable
+        // borrow of the caller's memory is created.
+        unsafe {
+            a.copy_from_slice(slice(f0, 9));
+            b.copy_from_slice(slice(f1, 9));
+        }
+        // SAFETY: checked; valid for `state_len` reads and writes, disjoint from `stress`.
+        let state = unsafe { slice_mut(state, state_len) };
+        let mut sig = [0.0; 6];
+        let res = m.material.update(dt, &a, &b, &mut sig, state);
+        if res.is_ok() {
+            // SAFETY: checked non-NULL and aligned, valid for 6 writes, disjoint from `state`.
+            unsafe { slice_mut(stress, 6) }.copy_from_slice(&sig);
+        }
+        Ok(res)
+    });
+    let (code, report) = match r {
+        Ok(Ok(si)) => (status_of(&si), step_info(&si)),
+        Ok(Err(e)) => {
+            let code = code_of(e.kind);
+            (code, error_info(code, e.pnewdt, &e.message))
+        }
+        Err(f) => (f.code, error_info(f.code, fail_pnewdt(f.code), &f.message)),
+    };
+    if !info.is_null() {
+        // SAFETY: `info` is non-NULL and writable (contract above).
+        unsafe { info.write_unaligned(report) };
+    }
+    code as c_int
+}
+
+/// Points per call of the core's batch when per-point reports are requested (their buffer
+/// lives on the stack).
+const INFO_CHUNK: usize = 32;
+
+/// A checked strided view: the slice it covers and its strides.
+fn strided_len(what: &str, len: usize, n: usize, ncomp: usize, st: Strides) -> Result<(), Fail> {
+    if n == 0 || ncomp == 0 {
+        return Ok(());
+    }
+    let last = (n - 1)
+        .checked_mul(st.point)
+        .zip((ncomp - 1).checked_mul(st.component))
+        .and_then(|(a, b)| a.checked_add(b));
+    match last {
+        Some(i) if i < len => Ok(()),
+        _ => Err(fail(
+            TR_ERR_WRONG_SIZE,
+            format!(
+                "{what}: {n} points x {ncomp} components with strides ({}, {}) do not fit in len = {len}",
+                st.point, st.component
+            ),
+        )),
+    }
+}
+
+fn strides(p: usize, c: usize) -> Strides {
+    Strides {
+        point: p,
+        component: c,
+    }
+}
+
+/// Merges the report of one chunk of points starting at `start` into the running report.
+fn merge(total: &mut TrBatchReport, r: &BatchReport, start: usize, n: usize) {
+    total.updated += r.updated;
+    total.unreliable += r.unreliable;
+    total.failed += n - r.updated;
+    total.min_pnewdt = total.min_pnewdt.min(r.min_pnewdt);
+    total.max_wave_speed = total.max_wave_speed.max(r.max_wave_speed);
+    if let Some((k, e)) = &r.first_error {
+        if total.first_failed == usize::MAX {
+            total.first_failed = start + k;
+            total.status = code_of(e.kind) as c_int;
+        }
+    } else if r.unreliable > 0 && total.status == TR_OK as c_int {
+        total.status = TR_UNRELIABLE as c_int;
+    }
+}
+
+/// Advances `n` points over one increment `dt` (a thin adapter over the core's strided
+/// batch, the same function the bundled host calls). `f0`, `f1`: 9 row-major components per
+/// point; `stress`: 6 (Voigt 11, 22, 33, 12, 13, 23); `state`: `tr_material_state_len(m)`.
+/// Each array has its own strides, so point-major and component-major layouts both work
+/// without copies; the writable arrays must not overlap each other or `f0`/`f1`.
+///
+/// Every point that can be updated is updated; a point that cannot is left untouched (stress
+/// and state) and the others go on. `infos` (NULL or `n` entries) receives each point's
+/// report, errors included. `report` (may be NULL) receives the worst status, counts, the
+/// smallest step-cut factor and the first failing index; `msg` the first failure's message
+/// (empty when none). Returns the worst status: the first failing point's code, else
+/// `TR_UNRELIABLE` or `TR_OK`. Argument errors (NULL, sizes that do not fit the strides,
+/// overlaps) return before any point is touched.
+///
+/// # Safety
+/// `m` must be NULL or a live handle; every `data` pointer NULL or valid for `len` doubles
+/// (reads for `f0`, `f1`; reads and writes for `stress`, `state`) and not written by another
+/// thread during the call; `infos` NULL or valid for `n` writes; `report` NULL or writable;
+/// `msg` NULL or valid for `msg_len` bytes.
+#[no_mangle]
+pub unsafe extern "C" fn tr_material_update_batch(
+    m: *const TrMaterial,
+    dt: f64,
+    n: usize,
+    f0: TrStrided,
+    f1: TrStrided,
+    stress: TrStridedMut,
+    state: TrStridedMut,
+    infos: *mut TrStepInfo,
+    report: *mut TrBatchReport,
+    msg: *mut c_char,
+    msg_len: usize,
+) -> c_int {
+    let mut total = TrBatchReport {
+        status: TR_OK as c_int,
+        updated: 0,
+        unreliable: 0,
+        failed: 0,
+        first_failed: usize::MAX,
+        min_pnewdt: 1.0,
+        max_wave_speed: 0.0,
+    };
+    let r = guarded(|| {
+        // SAFETY: NULL or a live handle (contract above).
+        let m = unsafe { material(m) }?;
+        let ns = m.material.state_len();
+        let st = |a: &TrStridedMut| strides(a.point_stride, a.component_stride);
+        let (sf0, sf1) = (
+            strides(f0.point_stride, f0.component_stride),
+            strides(f1.point_stride, f1.component_stride),
+        );
+        for (what, p, len, ncomp, s) in [
+            ("f0", f0.data, f0.len, 9, sf0),
+            ("f1", f1.data, f1.len, 9, sf1),
+            (
+                "stress",
+                stress.data.cast_const(),
+                stress.len,
+                6,
+                st(&stress),
+            ),
+            ("state", state.data.cast_const(), state.len, ns, st(&state)),
+        ] {
+            check_ptr(p, len, what, n == 0 || ncomp == 0)?;
+            strided_len(what, len, n, ncomp, s)?;
+        }
+        if !infos.is_null() && !infos.is_aligned() {
+            return Err(fail(
+                TR_ERR_INVALID_ARGUMENT,
+                format!(
+                    "infos = {infos:p} is not aligned to {} bytes",
+                    align_of::<TrStepInfo>()
+                ),
+            ));
+        }
+        if !dt.is_finite() {
+            return Err(fail(
+                TR_ERR_NON_FINITE,
+                format!("dt must be finite, got {dt:e}"),
+            ));
+        }
+        let outs = [("stress", stress), ("state", state)];
+        for (wa, a) in outs {
+            for (wb, b, bl) in [("f0", f0.data, f0.len), ("f1", f1.data, f1.len)] {
+                if overlaps(a.data, a.len, b, bl) {
+                    return Err(fail(TR_ERR_INVALID_ARGUMENT, format!("{wa} overlaps {wb}")));
+                }
+            }
+        }
+        if overlaps(stress.data, stress.len, state.data, state.len) {
+            return Err(fail(TR_ERR_INVALID_ARGUMENT, "stress overlaps state"));
+        }
+        if n == 0 {
+            return Ok(None);
+        }
+        // SAFETY: every pointer was checked non-NULL (or empty) and aligned and is valid for
+        // its `len` (contract above); the writable ranges are disjoint from each other and
+        // from the read-only ones.
+        let (f0s, f1s, ss, xs) = unsafe {
+            (
+                slice(f0.data, f0.len),
+                slice(f1.data, f1.len),
+                slice_mut(stress.data, stress.len),
+                slice_mut(state.data, state.len),
+            )
+        };
+        let s_st = st(&stress);
+        // With an empty state every point's state is the empty slice at 0.
+        let x_st = if ns == 0 { strides(0, 0) } else { st(&state) };
+        if infos.is_null() {
+            let r = update_batch(
+                &m.material,
+                dt,
+                n,
+                f0s,
+                sf0,
+                f1s,
+                sf1,
+                ss,
+                s_st,
+                xs,
+                x_st,
+                None,
+            )
+            .map_err(|e| fail(TR_ERR_WRONG_SIZE, e.message))?;
+            merge(&mut total, &r, 0, n);
+            return Ok(r.first_error.map(|(_, e)| e.message));
+        }
+        // SAFETY: `infos` is non-NULL, aligned and valid for `n` writes (contract above).
+        let infos = unsafe { std::slice::from_raw_parts_mut(infos, n) };
+        let mut first_message = None;
+        let mut start = 0;
+        while start < n {
+            let k = INFO_CHUNK.min(n - start);
+            // Points whose report keeps the NaN step-cut factor were not updated.
+            let mut buf = [unset_info(); INFO_CHUNK];
+            let at = |s: Strides| start * s.point;
+            let r = update_batch(
+                &m.material,
+                dt,
+                k,
+                &f0s[at(sf0)..],
+                sf0,
+                &f1s[at(sf1)..],
+                sf1,
+                &mut ss[at(s_st)..],
+                s_st,
+                &mut xs[at(x_st)..],
+                x_st,
+                Some(&mut buf[..k]),
+            )
+            .map_err(|e| fail(TR_ERR_WRONG_SIZE, e.message))?;
+            for (j, (out, si)) in infos[start..start + k].iter_mut().zip(&buf).enumerate() {
+                *out = if !si.pnewdt.is_nan() {
+                    step_info(si)
+                } else {
+                    let e = replay(&m.material, dt, start + j, f0s, sf0, f1s, sf1, xs, x_st);
+                    let code = code_of(e.kind);
+                    error_info(code, e.pnewdt, &e.message)
+                };
+            }
+            if first_message.is_none() {
+                first_message = r.first_error.as_ref().map(|(_, e)| e.message.clone());
+            }
+            merge(&mut total, &r, start, k);
+            start += k;
+        }
+        Ok(first_message)
+    });
+    let text = match r {
+        Ok(first) => first.unwrap_or_default(),
+        Err(f) => {
+            total.status = f.code as c_int;
+            total.min_pnewdt = fail_pnewdt(f.code);
+            f.message
+        }
+    };
+    if !report.is_null() {
+        // SAFETY: `report` is non-NULL and writable (contract above).
+        unsafe { report.write_unaligned(total) };
+    }
+    // SAFETY: `msg` is NULL or valid for `msg_len` bytes (contract above).
+    unsafe { write_msg(msg, msg_len, &text) };
+    total.status
+}
+
+/// A per-point report marked "not updated" (NaN step-cut factor).
+fn unset_info() -> StepInfo {
+    StepInfo {
+        reliability: Reliability::Reliable,
+        pnewdt: f64::NAN,
+        wave_speed: 0.0,
+        dissipated_energy: 0.0,
+        stored_energy: 0.0,
+        substeps: 0,
+        evaluations: 0,
+        failed_now: false,
+        pressure0: 0.0,
+    }
+}
+
+/// Recovers the error of a point that the batch could not update by rerunning it on copies
+/// (its state is untouched, and the update is deterministic). Only on the failure path.
+#[allow(clippy::too_many_arguments)]
+fn replay(
+    m: &Material,
+    dt: f64,
+    p: usize,
+    f0: &[f64],
+    sf0: Strides,
+    f1: &[f64],
+    sf1: Strides,
+    state: &[f64],
+    sx: Strides,
+) -> UpdateError {
+    let ns = m.state_len();
+    let mut x: Vec<f64> = (0..ns)
+        .map(|c| state[p * sx.point + c * sx.component])
+        .collect();
+    let mut sig = [0.0; 6];
+    let r = update_batch(
+        m,
+        dt,
+        1,
+        &f0[p * sf0.point..],
+        sf0,
+        &f1[p * sf1.point..],
+        sf1,
+        &mut sig,
+        Strides::point_major(6),
+        &mut x,
+        Strides::point_major(ns),
+        None,
+    );
+    match r {
+        Ok(BatchReport {
+            first_error: Some((_, e)),
+            ..
+        })
+        | Err(e) => e,
+        Ok(_) => UpdateError {
+            kind: UpdateErrorKind::Integration,
+            message: format!("point {p} could not be updated, but succeeded on replay"),
+            pnewdt: 0.5,
+        },
+    }
+}
+
+/// Diagnostics: panics inside the ABI's guard and returns `TR_ERR_PANIC`, proving that no
+/// panic crosses the boundary (used by the C test harness). Writes the panic message to
+/// `msg`.
+///
+/// # Safety
+/// `msg` must be NULL or valid for `msg_len` bytes.
+#[no_mangle]
+pub unsafe extern "C" fn tr_debug_panic(msg: *mut c_char, msg_len: usize) -> c_int {
+    let r: Result<(), Fail> = guarded(|| panic!("tr_debug_panic was called"));
+    let f = r.err().unwrap_or_else(|| fail(TR_OK, ""));
+    // SAFETY: `msg` is NULL or valid for `msg_len` bytes (contract above).
+    unsafe { write_msg(msg, msg_len, &f.message) };
+    f.code as c_int
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn name(i: usize) -> Option<String> {
+        let p = tr_prop_name(i);
+        // SAFETY: non-NULL results are static NUL-terminated strings.
+        (!p.is_null()).then(|| unsafe { CStr::from_ptr(p) }.to_str().unwrap().to_owned())
+    }
+
+    #[test]
+    fn property_strings_match_the_table() {
+        for (i, def) in PROPERTIES.iter().enumerate() {
+            assert_eq!(name(i).as_deref(), Some(def.name));
+            // SAFETY: static NUL-terminated strings.
+            let unit = unsafe { CStr::from_ptr(tr_prop_unit(i)) }.to_str().unwrap();
+            let desc = unsafe { CStr::from_ptr(tr_prop_description(i)) }
+                .to_str()
+                .unwrap();
+            assert_eq!(unit, def.unit);
+            assert_eq!(desc, def.description);
+        }
+        assert!(name(idx::COUNT).is_none());
+        assert!(tr_prop_unit(usize::MAX).is_null());
+    }
+
+    #[test]
+    fn messages_truncate_at_char_boundaries_and_terminate() {
+        let mut buf = [1 as c_char; 5];
+        copy_message(&mut buf, "abcdef");
+        assert_eq!(
+            &buf,
+            &[
+                b'a' as c_char,
+                b'b' as c_char,
+                b'c' as c_char,
+                b'd' as c_char,
+                0
+            ]
+        );
+        let mut buf = [1 as c_char; 4];
+        copy_message(&mut buf, "aé€"); // 1 + 2 + 3 bytes: only "aé" fits in 3
+        assert_eq!(buf[3], 0);
+        let mut buf = [1 as c_char; 3];
+        copy_message(&mut buf, "a€");
+        assert_eq!(&buf[..2], &[b'a' as c_char, 0]);
+        let mut empty: [c_char; 0] = [];
+        copy_message(&mut empty, "x");
+    }
+
+    #[test]
+    fn overlap_detection() {
+        let v = [0.0f64; 10];
+        let p = v.as_ptr();
+        assert!(overlaps(p, 5, p.wrapping_add(4), 2));
+        assert!(!overlaps(p, 5, p.wrapping_add(5), 2));
+        assert!(!overlaps(p, 0, p, 2));
+    }
+}

@@ -158,7 +158,7 @@ pub struct Calibration {
 
 /// The per-component controls of a path at driving rate `rate`.
 fn controls(path: &Path, rate: f64) -> [Control; 6] {
-    use Control::{Stress, StrainRate};
+    use Control::{StrainRate, Stress};
     match path {
         Path::UniaxialStress => [
             StrainRate(-rate),
@@ -192,7 +192,17 @@ fn controls(path: &Path, rate: f64) -> [Control; 6] {
 /// F = exp(ε) for a symmetric Hencky strain in Voigt form (tensor shears).
 pub fn stretch_from_log_strain(e: &[f64; 6]) -> Mat3 {
     if e[3] == 0.0 && e[4] == 0.0 && e[5] == 0.0 {
-        return [e[0].exp(), 0.0, 0.0, 0.0, e[1].exp(), 0.0, 0.0, 0.0, e[2].exp()];
+        return [
+            e[0].exp(),
+            0.0,
+            0.0,
+            0.0,
+            e[1].exp(),
+            0.0,
+            0.0,
+            0.0,
+            e[2].exp(),
+        ];
     }
     let m = nalgebra::Matrix3::new(e[0], e[3], e[4], e[3], e[1], e[5], e[4], e[5], e[2]);
     let eig = m.symmetric_eigen();
@@ -217,7 +227,9 @@ fn simple_shear(gamma: f64) -> Mat3 {
 /// Solves the small dense system a x = b (n ≤ 6) by Gaussian elimination with pivoting.
 fn solve_small(a: &mut [[f64; 6]; 6], b: &mut [f64; 6], n: usize) -> bool {
     for c in 0..n {
-        let p = (c..n).max_by(|&i, &j| a[i][c].abs().total_cmp(&a[j][c].abs())).unwrap();
+        let p = (c..n)
+            .max_by(|&i, &j| a[i][c].abs().total_cmp(&a[j][c].abs()))
+            .unwrap();
         if a[p][c] == 0.0 || !a[p][c].is_finite() {
             return false;
         }
@@ -242,12 +254,18 @@ fn solve_small(a: &mut [[f64; 6]; 6], b: &mut [f64; 6], n: usize) -> bool {
 }
 
 /// Runs one point along `path` (see the module docs).
-pub fn run_point(m: &Material, path: &Path, opts: &DriverOptions) -> Result<PointResult, DriverError> {
+pub fn run_point(
+    m: &Material,
+    path: &Path,
+    opts: &DriverOptions,
+) -> Result<PointResult, DriverError> {
     let check = |name: &str, v: f64| {
         if v.is_finite() && v > 0.0 {
             Ok(())
         } else {
-            Err(DriverError::Options(format!("{name} must be finite and > 0, got {v:e}")))
+            Err(DriverError::Options(format!(
+                "{name} must be finite and > 0, got {v:e}"
+            )))
         }
     };
     check("rate", opts.rate)?;
@@ -277,7 +295,9 @@ pub fn run_point(m: &Material, path: &Path, opts: &DriverOptions) -> Result<Poin
         ));
     }
     let dt = opts.strain_increment / drive_rate;
-    let unknown: Vec<usize> = (0..6).filter(|&i| matches!(ctl[i], Control::Stress(_))).collect();
+    let unknown: Vec<usize> = (0..6)
+        .filter(|&i| matches!(ctl[i], Control::Stress(_)))
+        .collect();
     let lay = m.layout();
     let mut state = vec![0.0; m.state_len()];
     m.init_state(&mut state).map_err(DriverError::Update)?;
@@ -303,14 +323,29 @@ pub fn run_point(m: &Material, path: &Path, opts: &DriverOptions) -> Result<Poin
     let mut step: usize = 0;
     let max_steps = (opts.max_strain / opts.strain_increment).ceil() as usize + 1;
     let axial = |s: &[f64; 6]| if shear { s[3].abs() } else { -s[0] };
-    let sc = StepContext { m, ctl: &ctl, unknown: &unknown, shear, rate: opts.rate };
+    let sc = StepContext {
+        m,
+        ctl: &ctl,
+        unknown: &unknown,
+        shear,
+        rate: opts.rate,
+    };
     // Driver sub-division level: a step reported unreliable is redone in 2^level pieces.
     let mut level = 0u32;
     let mut done = 0u32; // pieces done at this level
     while step < max_steps {
         let pieces = 1u32 << level;
         let h = dt / pieces as f64;
-        let out = sc.solve(h, time + h, &eps, &eps_prev, &f_old, &state, &mut trial, &mut res);
+        let out = sc.solve(
+            h,
+            time + h,
+            &eps,
+            &eps_prev,
+            &f_old,
+            &state,
+            &mut trial,
+            &mut res,
+        );
         let (e_new, sig, info, f1) = match out {
             Ok(v) => v,
             Err(e) if level < 20 && !matches!(e, DriverError::Options(_)) => {
@@ -415,8 +450,14 @@ impl StepContext<'_> {
         let eval = |e: &[f64; 6], trial: &mut [f64], sig: &mut [f64; 6], res: &mut PointResult| {
             trial.copy_from_slice(state);
             res.updates += 1;
-            let f1 = if self.shear { simple_shear(self.rate * time) } else { stretch_from_log_strain(e) };
-            m.update(dt, f_old, &f1, sig, trial).map(|info| (info, f1)).map_err(DriverError::Update)
+            let f1 = if self.shear {
+                simple_shear(self.rate * time)
+            } else {
+                stretch_from_log_strain(e)
+            };
+            m.update(dt, f_old, &f1, sig, trial)
+                .map(|info| (info, f1))
+                .map_err(DriverError::Update)
         };
         let mut sig = [0.0; 6];
         let (mut info, mut f1) = eval(&e_new, trial, &mut sig, res)?;
@@ -550,7 +591,8 @@ pub fn calibrate(
         hi *= 10.0;
         s_hi = strength(hi)?;
     }
-    let (mut best, mut s_best) = if (s_lo - target_strength).abs() < (s_hi - target_strength).abs() {
+    let (mut best, mut s_best) = if (s_lo - target_strength).abs() < (s_hi - target_strength).abs()
+    {
         (lo, s_lo)
     } else {
         (hi, s_hi)

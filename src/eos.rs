@@ -24,6 +24,8 @@ pub struct Eos {
     /// Table spacing and values of I(eta) = ∫0^eta e^{-Γ0 x} (p_H/ρ0)(1 − Γ0 x/2) dx (§3.3).
     h: f64,
     table: Vec<f64>,
+    /// Integrand of (3.6) at the table nodes (the Hermite slopes), so a lookup needs no exp.
+    slopes: Vec<f64>,
 }
 
 /// Pressure and its derivatives at one state.
@@ -68,6 +70,7 @@ impl Eos {
             eta_cap,
             h: 0.0,
             table: Vec::new(),
+            slopes: Vec::new(),
         };
         if model == EosModel::MieGruneisen {
             eos.h = eta_cap / TABLE_INTERVALS as f64;
@@ -79,6 +82,9 @@ impl Eos {
                 acc += eos.gauss_legendre(a, a + eos.h);
                 eos.table.push(acc);
             }
+            eos.slopes = (0..=TABLE_INTERVALS)
+                .map(|j| eos.integrand(j as f64 * eos.h))
+                .collect();
         }
         eos
     }
@@ -139,9 +145,8 @@ impl Eos {
         let u = eta / self.h;
         let j = (u as usize).min(TABLE_INTERVALS - 1);
         let t = u - j as f64;
-        let (x0, x1) = (j as f64 * self.h, (j + 1) as f64 * self.h);
         let (y0, y1) = (self.table[j], self.table[j + 1]);
-        let (d0, d1) = (self.integrand(x0) * self.h, self.integrand(x1) * self.h);
+        let (d0, d1) = (self.slopes[j] * self.h, self.slopes[j + 1] * self.h);
         let t2 = t * t;
         let t3 = t2 * t;
         (2.0 * t3 - 3.0 * t2 + 1.0) * y0
@@ -153,8 +158,14 @@ impl Eos {
     /// Isentropic energy e_iso(η) = e^{Γ0η} I(η) through (η = 0, θ = 0) (§22.1 item 7).
     #[inline]
     pub fn isentrope_energy(&self, eta: f64) -> f64 {
+        self.isentrope_energy_with(eta, (self.gamma0 * eta).exp())
+    }
+
+    /// e_iso(η) given e^{Γ0η}.
+    #[inline]
+    fn isentrope_energy_with(&self, eta: f64, exp_g_eta: f64) -> f64 {
         if eta > 0.0 {
-            (self.gamma0 * eta).exp() * self.isentrope_integral(eta)
+            exp_g_eta * self.isentrope_integral(eta)
         } else {
             0.5 * self.c0sq * eta * eta
         }
@@ -180,8 +191,8 @@ impl Eos {
             },
             EosModel::MieGruneisen => {
                 let g = self.gamma0;
-                let e_iso = self.isentrope_energy(eta);
                 let eg = (g * eta).exp();
+                let e_iso = self.isentrope_energy_with(eta, eg);
                 let energy =
                     self.cv * (theta - self.theta0) + e_iso + self.cv * self.theta0 * (1.0 - eg);
                 let ph = self.hugoniot_pressure(eta);

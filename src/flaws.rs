@@ -151,22 +151,41 @@ mod tests {
     /// §17.5: exact moments of the presets' distributions.
     #[test]
     fn pareto_moments_match_spec() {
-        let b = BoundedPareto { s_min: 1e-6, s_max: 1e-3, alpha: 4.5 };
+        let b = BoundedPareto {
+            s_min: 1e-6,
+            s_max: 1e-3,
+            alpha: 4.5,
+        };
         assert_relative_eq!(b.moment(1.0, 1e-6, 1e-3), 1.285714e-6, max_relative = 1e-6);
         assert_relative_eq!(b.moment(3.0, 1e-6, 1e-3), 2.999905e-18, max_relative = 1e-6);
-        let p = BoundedPareto { s_min: 1e-6, s_max: 75e-6, alpha: 3.0 };
+        let p = BoundedPareto {
+            s_min: 1e-6,
+            s_max: 75e-6,
+            alpha: 3.0,
+        };
         assert_relative_eq!(p.moment(1.0, 1e-6, 75e-6), 1.499737e-6, max_relative = 1e-6);
-        assert_relative_eq!(p.moment(3.0, 1e-6, 75e-6), 1.295250e-17, max_relative = 1e-6);
+        assert_relative_eq!(
+            p.moment(3.0, 1e-6, 75e-6),
+            1.295250e-17,
+            max_relative = 1e-6
+        );
     }
 
     /// The α = n special case of (6.4) is the limit of the general formula.
     #[test]
     fn moment_continuous_at_alpha_equal_n() {
         for n in [1.0, 2.0, 3.0, 6.0] {
-            let at = BoundedPareto { s_min: 1e-6, s_max: 1e-4, alpha: n };
+            let at = BoundedPareto {
+                s_min: 1e-6,
+                s_max: 1e-4,
+                alpha: n,
+            };
             let exact = n * 1e-6f64.powf(n) * (100.0f64).ln() / (1.0 - (0.01f64).powf(n));
             assert_relative_eq!(at.moment(n, 1e-6, 1e-4), exact, max_relative = 1e-10);
-            let near = BoundedPareto { alpha: n * (1.0 + 1e-7), ..at };
+            let near = BoundedPareto {
+                alpha: n * (1.0 + 1e-7),
+                ..at
+            };
             assert_relative_eq!(near.moment(n, 1e-6, 1e-4), exact, max_relative = 1e-5);
         }
     }
@@ -177,7 +196,13 @@ mod tests {
         let p = with("pyrex", &[("num_bins", 5.0), ("bin_rule", 0.0)]);
         let bins = build_bins(&p);
         let w = [1.106638e7, 3.051400e7, 1.210723e8, 1.093147e9, 4.998744e12];
-        let s = [66.790583e-6, 51.764220e-6, 36.562505e-6, 20.854651e-6, 2.023240e-6];
+        let s = [
+            66.790583e-6,
+            51.764220e-6,
+            36.562505e-6,
+            20.854651e-6,
+            2.023240e-6,
+        ];
         for k in 0..5 {
             assert_relative_eq!(bins[k].density, w[k], max_relative = 1e-6);
             assert_relative_eq!(bins[k].size, s[k], max_relative = 1e-6);

@@ -45,8 +45,10 @@ pub fn ellipse_stress(
     let b = m.s1122 + 2.0 * m.s1212;
     let disc = 4.0 * b * b - 4.0 * m.s2222 * m.s1111;
     if disc.abs() <= 1e-12 * (2.0 * b) * (2.0 * b) {
-        let lo = Matrix::new(d * (1.0 - 1e-6), k_t, g0, plane_strain).solve(sigma_min, sigma_max)?;
-        let hi = Matrix::new(d * (1.0 + 1e-6), k_t, g0, plane_strain).solve(sigma_min, sigma_max)?;
+        let lo =
+            Matrix::new(d * (1.0 - 1e-6), k_t, g0, plane_strain).solve(sigma_min, sigma_max)?;
+        let hi =
+            Matrix::new(d * (1.0 + 1e-6), k_t, g0, plane_strain).solve(sigma_min, sigma_max)?;
         return Ok((
             0.5 * (lo.0 + hi.0),
             0.5 * (lo.1 + hi.1),
@@ -128,15 +130,19 @@ impl Matrix {
             (x, x.conj())
         };
         let g = |x: C64| -> C64 {
-            let r = x.sqrt();
+            let r = principal_sqrt(x);
             (r - 1.0) / (r + 1.0)
         };
         let (g1, g2) = (g(x1), g(x2));
-        let gmax = g1.norm().max(g2.norm());
+        let gmax = g1.norm_sqr().max(g2.norm_sqr()).sqrt();
         if !gmax.is_finite() || gmax >= 1.0 || (real_branch && (x1.re < 0.0 || x2.re < 0.0)) {
             return Err(InteractionError::RootOutOfRange(gmax));
         }
-        let pass = if real_branch { gmax <= 1e-6 } else { g1.norm() <= 1e-6 };
+        let pass = if real_branch {
+            gmax <= 1e-6
+        } else {
+            g1.norm() <= 1e-6
+        };
         if pass {
             return Ok((sigma_min, sigma_max, 0.0));
         }
@@ -217,6 +223,15 @@ impl Matrix {
     }
 }
 
+/// Principal square root by the algebraic formula (no atan2/hypot; |z| ~ 1 here).
+#[inline]
+fn principal_sqrt(z: C64) -> C64 {
+    let m = (z.re * z.re + z.im * z.im).sqrt();
+    let re = (0.5 * (m + z.re)).max(0.0).sqrt();
+    let im = (0.5 * (m - z.re)).max(0.0).sqrt();
+    C64::new(re, if z.im < 0.0 { -im } else { im })
+}
+
 /// Inverse of a symmetric 3×3 matrix by cofactors.
 fn invert_sym3(m: [[f64; 3]; 3]) -> [[f64; 3]; 3] {
     let c00 = m[1][1] * m[2][2] - m[1][2] * m[2][1];
@@ -237,8 +252,10 @@ fn invert_sym3(m: [[f64; 3]; 3]) -> [[f64; 3]; 3] {
 /// Gaussian elimination with partial pivoting on a 4×4 complex augmented matrix.
 fn solve4(a: &mut [[C64; 5]; 4]) -> Option<[C64; 4]> {
     for col in 0..4 {
-        let piv = (col..4).max_by(|&i, &j| a[i][col].norm().total_cmp(&a[j][col].norm()))?;
-        if a[piv][col].norm() == 0.0 || !a[piv][col].norm().is_finite() {
+        let piv =
+            (col..4).max_by(|&i, &j| a[i][col].norm_sqr().total_cmp(&a[j][col].norm_sqr()))?;
+        let size = a[piv][col].norm_sqr();
+        if size == 0.0 || !size.is_finite() {
             return None;
         }
         a.swap(col, piv);
@@ -282,11 +299,36 @@ mod tests {
     #[test]
     fn self_consistent_stress_matches_spec_17_8() {
         let cases: [(f64, [f64; 2], [f64; 2], [f64; 2]); 5] = [
-            (0.001, [-999.9247702, 0.1211745594], [-999.9443001, 0.08969838572], [-999.8041705, -1000.523049]),
-            (0.05, [-996.5714934, 5.250493952], [-997.4323338, 3.892365242], [-989.1049465, -1022.367972]),
-            (0.1, [-993.7026885, 9.277839275], [-995.2355709, 6.881983769], [-976.4408339, -1039.057212]),
-            (0.2, [-989.1556099, 15.15103772], [-991.6491791, 11.23333747], [-947.7150117, -1062.473479]),
-            (0.3, [-985.7163978, 19.31028441], [-988.8281013, 14.29225429], [-916.2409088, -1078.208500]),
+            (
+                0.001,
+                [-999.9247702, 0.1211745594],
+                [-999.9443001, 0.08969838572],
+                [-999.8041705, -1000.523049],
+            ),
+            (
+                0.05,
+                [-996.5714934, 5.250493952],
+                [-997.4323338, 3.892365242],
+                [-989.1049465, -1022.367972],
+            ),
+            (
+                0.1,
+                [-993.7026885, 9.277839275],
+                [-995.2355709, 6.881983769],
+                [-976.4408339, -1039.057212],
+            ),
+            (
+                0.2,
+                [-989.1556099, 15.15103772],
+                [-991.6491791, 11.23333747],
+                [-947.7150117, -1062.473479],
+            ),
+            (
+                0.3,
+                [-985.7163978, 19.31028441],
+                [-988.8281013, 14.29225429],
+                [-916.2409088, -1078.208500],
+            ),
         ];
         for (d, ps, pst, hyd) in cases {
             let r = ellipse_stress(d, -1e9, 0.0, K0, G0, true).unwrap();
@@ -311,7 +353,10 @@ mod tests {
             let d = 0.0995 + i as f64 * 1e-5;
             let r = ellipse_stress(d, -1e9, 0.0, K0, G0, true).unwrap();
             assert!(r.0.is_finite() && r.1.is_finite());
-            assert!((r.1 - prev.1).abs() < 0.05e6, "jump at D = {d}: {prev:?} -> {r:?}");
+            assert!(
+                (r.1 - prev.1).abs() < 0.05e6,
+                "jump at D = {d}: {prev:?} -> {r:?}"
+            );
             prev = r;
         }
     }
@@ -319,6 +364,9 @@ mod tests {
     /// No damage or equal principal stresses in an undamaged matrix pass through.
     #[test]
     fn undamaged_passes_through() {
-        assert_eq!(ellipse_stress(0.0, -1e9, 2e8, K0, G0, true).unwrap(), (-1e9, 2e8, 0.0));
+        assert_eq!(
+            ellipse_stress(0.0, -1e9, 2e8, K0, G0, true).unwrap(),
+            (-1e9, 2e8, 0.0)
+        );
     }
 }

@@ -40,7 +40,11 @@ impl StateLayout {
     pub fn new(effects: &Effects, num_bins: usize) -> StateLayout {
         let mut slots = Vec::new();
         let mut push = |name: String, unit, description| {
-            slots.push(Slot { name, unit, description });
+            slots.push(Slot {
+                name,
+                unit,
+                description,
+            });
             slots.len() - 1
         };
         let temperature = effects
@@ -51,8 +55,16 @@ impl StateLayout {
             (None, None, None, None, None);
         let mut nb = 0;
         if damaged {
-            damage = Some(push("damage".into(), "-", "damage D = sum w_k l_k^3 (paper eq. 3)"));
-            failed = Some(push("failed".into(), "-", "1 once the point has failed (paper eq. 9)"));
+            damage = Some(push(
+                "damage".into(),
+                "-",
+                "damage D = sum w_k l_k^3 (paper eq. 3)",
+            ));
+            failed = Some(push(
+                "failed".into(),
+                "-",
+                "1 once the point has failed (paper eq. 9)",
+            ));
             localized = Some(push(
                 "localized".into(),
                 "-",
@@ -65,7 +77,11 @@ impl StateLayout {
             ));
             nb = num_bins;
             for k in 0..num_bins {
-                let i = push(format!("wing_length_{k}"), "m", "wing-crack length l_k of bin k");
+                let i = push(
+                    format!("wing_length_{k}"),
+                    "m",
+                    "wing-crack length l_k of bin k",
+                );
                 if k == 0 {
                     wings = Some(i);
                 }

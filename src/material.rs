@@ -15,7 +15,7 @@ use crate::tensor::{det, extreme_eigenvalues, left_cauchy_green, lerp, Mat3, Voi
 
 /// Largest number of bins whose work arrays live on the stack (beyond it, one allocation
 /// per update).
-const STACK_BINS: usize = 256;
+const STACK_BINS: usize = 64;
 
 /// Whether a successful increment met its accuracy targets.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -102,6 +102,30 @@ fn stress_intensity(wedge: f64, se22: f64, l: f64, s027: f64, s_sin_phi: f64) ->
     wedge.max(0.0) / (pi * (l + s027)).sqrt() + se22 * (pi * (l + s_sin_phi)).sqrt()
 }
 
+thread_local! {
+    /// Scratch for materials with more than STACK_BINS bins (a reusable buffer, not state).
+    static SCRATCH: std::cell::RefCell<Vec<f64>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// Runs `f` on a zeroed work array of 2·nb values without allocating per call.
+#[inline]
+fn with_work<R>(nb: usize, f: impl FnOnce(&mut [f64]) -> R) -> R {
+    if nb <= STACK_BINS {
+        let mut stack = [0.0f64; 2 * STACK_BINS];
+        f(&mut stack[..2 * nb])
+    } else {
+        SCRATCH.with(|c| match c.try_borrow_mut() {
+            Ok(mut v) => {
+                v.clear();
+                v.resize(2 * nb, 0.0);
+                f(&mut v)
+            }
+            // Re-entered (cannot happen through the public API): fall back to a fresh buffer.
+            Err(_) => f(&mut vec![0.0; 2 * nb]),
+        })
+    }
+}
+
 /// Per-bin constants hoisted out of the hot loop.
 #[derive(Clone, Copy, Debug)]
 struct BinConst {
@@ -116,6 +140,9 @@ struct BinConst {
     l_max: f64,
     /// 0.001 s_k: threshold of the critical-damage regime (9.1).
     l_active: f64,
+    /// √(π 0.27 s_k) and √(π s_k sin φ): (8.4) at l = 0.
+    root_s027: f64,
+    root_s_sin_phi: f64,
     /// tol_l (l + 0.27 s): denominator offset of the length criterion (§22.5 step 5.4).
     active: bool,
 }
@@ -193,6 +220,8 @@ impl Material {
                 s_sin_phi: b.size * phi.sin(),
                 l_max: b.max_wing_length,
                 l_active: 0.001 * b.size,
+                root_s027: (std::f64::consts::PI * 0.27 * b.size).sqrt(),
+                root_s_sin_phi: (std::f64::consts::PI * b.size * phi.sin()).sqrt(),
                 active: b.density > 0.0 && b.size > 0.0,
             })
             .collect();
@@ -337,7 +366,8 @@ impl Material {
         let j = det(f);
         let eos = self.eos.evaluate(j, theta);
         let b = left_cauchy_green(f);
-        let s = j.powf(-2.0 / 3.0);
+        let cj = j.cbrt();
+        let s = 1.0 / (cj * cj);
         let bb = [b[0] * s, b[1] * s, b[2] * s, b[3] * s, b[4] * s, b[5] * s];
         let tr = bb[0] + bb[1] + bb[2];
         let p0 = eos.pressure;
@@ -493,13 +523,23 @@ impl Material {
             (s_min, s_max, 0.0)
         };
         let drive = self.wedging_drive(se11, se22, se12);
-        for ((b, &lk), ld) in self.bin_const.iter().zip(l).zip(ldot.iter_mut()) {
-            *ld = 0.0;
-            if !b.active || lk >= b.l_max {
-                continue;
+        if drive <= 0.0 && se22 <= 0.0 {
+            // F_w = 0 and the wings are closed: K_I ≤ 0 for every bin, nothing grows.
+            ldot.fill(0.0);
+        } else {
+            for ((b, &lk), ld) in self.bin_const.iter().zip(l).zip(ldot.iter_mut()) {
+                *ld = 0.0;
+                if !b.active || lk >= b.l_max {
+                    continue;
+                }
+                let k_i = if lk == 0.0 {
+                    // (7) at l = 0 with the square roots precomputed.
+                    (b.two_s * drive).max(0.0) / b.root_s027 + se22 * b.root_s_sin_phi
+                } else {
+                    stress_intensity(b.two_s * drive, se22, lk, b.s027, b.s_sin_phi)
+                };
+                *ld = self.growth_speed(k_i);
             }
-            let k_i = stress_intensity(b.two_s * drive, se22, lk, b.s027, b.s_sin_phi);
-            *ld = self.growth_speed(k_i);
         }
         Ok(Eval { eos, tr_bbar })
     }
@@ -608,99 +648,26 @@ impl Material {
         }
         let was_failed = state[i_fail] != 0.0;
 
-        // Work arrays: l (working copy) and l̇.
-        let mut stack = [0.0f64; 2 * STACK_BINS];
-        let mut heap = Vec::new();
-        let work: &mut [f64] = if nb <= STACK_BINS {
-            &mut stack[..2 * nb]
-        } else {
-            heap.resize(2 * nb, 0.0);
-            &mut heap
-        };
-        let (l, ldot) = work.split_at_mut(nb);
-        l.copy_from_slice(l_n);
+        // Work arrays: l (working copy) and l̇; on the stack up to STACK_BINS bins, else in
+        // a per-thread scratch buffer reused across updates (no allocation per update).
+        with_work(nb, |work| {
+            let (l, ldot) = work.split_at_mut(nb);
+            l.copy_from_slice(&state[i_l..i_l + nb]);
 
-        let mut failed = was_failed;
-        let mut d = self.damage_of(l);
-        let mut dissipated = 0.0;
-        let mut d_at_fail = None;
+            let mut failed = was_failed;
+            let mut d = self.damage_of(l);
+            let mut dissipated = 0.0;
+            let mut d_at_fail = None;
 
-        if !was_failed && dt > 0.0 {
-            // Steps 4–6.
-            let mut t = 0.0;
-            let mut h_p = dt;
-            let mut m: u32 = 0;
-            let mut budget_hit = false;
-            let mut t_c = 0.0;
-            let mut first = true;
-            while t < dt {
-                if d > self.d_c {
-                    let (dd, fail_d) = self.critical_regime(dt - t, l, d);
-                    dissipated += self.critical_dissipation(f1, j_n, theta_n, d, dd);
-                    d = dd;
-                    if let Some(df) = fail_d {
-                        d_at_fail = Some(df);
-                        failed = self.effects.failure;
-                    }
-                    t = dt;
-                    break;
-                }
-                let mut h = if first {
-                    dt - t
-                } else {
-                    (dt - t).min(2.0 * h_p)
-                };
-                first = false;
-                let (ev, d_new, last) = loop {
-                    let last = h >= dt - t;
-                    let xi = if last { 1.0 } else { (t + h) / dt };
-                    let f = lerp(f0, f1, xi);
-                    let ev = self.growth_rates(&f, j_n, theta_n, d, l, ldot)?;
-                    m += 1;
-                    // Step 5.4: trial update and error measure q.
-                    let mut d_trial = 0.0;
-                    let mut q_l: f64 = 0.0;
-                    for ((b, &lk), &ld) in self.bin_const.iter().zip(l.iter()).zip(ldot.iter()) {
-                        let lt = if ld > 0.0 {
-                            (lk + h * ld).min(b.l_max)
-                        } else {
-                            lk
-                        };
-                        d_trial += b.w * lt * lt * lt;
-                        if ld > 0.0 {
-                            q_l = q_l.max((lt - lk) / (self.tol_l * (lk + b.s027)));
-                        }
-                    }
-                    let q = ((d_trial - d) / self.tol_d).max(q_l);
-                    if q > 1.0 && !budget_hit {
-                        if m < self.n_max {
-                            h *= (0.9 / q).max(0.1);
-                            continue;
-                        }
-                        budget_hit = true;
-                        t_c = t;
-                    }
-                    break (ev, d_trial, last);
-                };
-                // Step 5.6: accept.
-                dissipated += self.dissipation_rate(&ev, d) * (d_new - d).max(0.0);
-                for ((b, lk), &ld) in self.bin_const.iter().zip(l.iter_mut()).zip(ldot.iter()) {
-                    if ld > 0.0 {
-                        *lk = (*lk + h * ld).min(b.l_max);
-                    }
-                }
-                d = self.damage_of(l);
-                t = if last { dt } else { t + h };
-                h_p = h;
-                info.substeps += 1;
-                // Step 5.7: failure test.
-                let (ks, kg) = self.kappas(d);
-                if self.effects.failure && ks.min(kg) < self.kappa2 {
-                    failed = true;
-                    break;
-                }
-                // Step 5.8: budget exhausted.
-                if budget_hit && t < dt {
+            if !was_failed && dt > 0.0 {
+                // Steps 4–6.
+                let mut t = 0.0;
+                let mut h_p = dt;
+                let mut m: u32 = 0;
+                let mut budget_hit = false;
+                let mut t_c = 0.0;
+                let mut first = true;
+                while t < dt {
                     if d > self.d_c {
                         let (dd, fail_d) = self.critical_regime(dt - t, l, d);
                         dissipated += self.critical_dissipation(f1, j_n, theta_n, d, dd);
@@ -709,62 +676,131 @@ impl Material {
                             d_at_fail = Some(df);
                             failed = self.effects.failure;
                         }
+                        t = dt;
+                        break;
+                    }
+                    let mut h = if first {
+                        dt - t
                     } else {
-                        let ev = self.growth_rates(f1, j_n, theta_n, d, l, ldot)?;
+                        (dt - t).min(2.0 * h_p)
+                    };
+                    first = false;
+                    let (ev, d_new, last) = loop {
+                        let last = h >= dt - t;
+                        let xi = if last { 1.0 } else { (t + h) / dt };
+                        let f = lerp(f0, f1, xi);
+                        let ev = self.growth_rates(&f, j_n, theta_n, d, l, ldot)?;
                         m += 1;
-                        let hh = dt - t;
-                        for ((b, lk), &ld) in
-                            self.bin_const.iter().zip(l.iter_mut()).zip(ldot.iter())
+                        // Step 5.4: trial update and error measure q.
+                        let mut d_trial = 0.0;
+                        let mut q_l: f64 = 0.0;
+                        for ((b, &lk), &ld) in self.bin_const.iter().zip(l.iter()).zip(ldot.iter())
                         {
+                            let lt = if ld > 0.0 {
+                                (lk + h * ld).min(b.l_max)
+                            } else {
+                                lk
+                            };
+                            d_trial += b.w * lt * lt * lt;
                             if ld > 0.0 {
-                                *lk = (*lk + hh * ld).min(b.l_max);
+                                q_l = q_l.max((lt - lk) / (self.tol_l * (lk + b.s027)));
                             }
                         }
-                        let dn = self.damage_of(l);
-                        dissipated += self.dissipation_rate(&ev, d) * (dn - d).max(0.0);
-                        d = dn;
-                        info.substeps += 1;
-                        let (ks, kg) = self.kappas(d);
-                        if self.effects.failure && ks.min(kg) < self.kappa2 {
-                            failed = true;
+                        let q = ((d_trial - d) / self.tol_d).max(q_l);
+                        if q > 1.0 && !budget_hit {
+                            if m < self.n_max {
+                                h *= (0.9 / q).max(0.1);
+                                continue;
+                            }
+                            budget_hit = true;
+                            t_c = t;
+                        }
+                        break (ev, d_trial, last);
+                    };
+                    // Step 5.6: accept.
+                    dissipated += self.dissipation_rate(&ev, d) * (d_new - d).max(0.0);
+                    for ((b, lk), &ld) in self.bin_const.iter().zip(l.iter_mut()).zip(ldot.iter()) {
+                        if ld > 0.0 {
+                            *lk = (*lk + h * ld).min(b.l_max);
                         }
                     }
-                    t = dt;
+                    d = self.damage_of(l);
+                    t = if last { dt } else { t + h };
+                    h_p = h;
+                    info.substeps += 1;
+                    // Step 5.7: failure test.
+                    let (ks, kg) = self.kappas(d);
+                    if self.effects.failure && ks.min(kg) < self.kappa2 {
+                        failed = true;
+                        break;
+                    }
+                    // Step 5.8: budget exhausted.
+                    if budget_hit && t < dt {
+                        if d > self.d_c {
+                            let (dd, fail_d) = self.critical_regime(dt - t, l, d);
+                            dissipated += self.critical_dissipation(f1, j_n, theta_n, d, dd);
+                            d = dd;
+                            if let Some(df) = fail_d {
+                                d_at_fail = Some(df);
+                                failed = self.effects.failure;
+                            }
+                        } else {
+                            let ev = self.growth_rates(f1, j_n, theta_n, d, l, ldot)?;
+                            m += 1;
+                            let hh = dt - t;
+                            for ((b, lk), &ld) in
+                                self.bin_const.iter().zip(l.iter_mut()).zip(ldot.iter())
+                            {
+                                if ld > 0.0 {
+                                    *lk = (*lk + hh * ld).min(b.l_max);
+                                }
+                            }
+                            let dn = self.damage_of(l);
+                            dissipated += self.dissipation_rate(&ev, d) * (dn - d).max(0.0);
+                            d = dn;
+                            info.substeps += 1;
+                            let (ks, kg) = self.kappas(d);
+                            if self.effects.failure && ks.min(kg) < self.kappa2 {
+                                failed = true;
+                            }
+                        }
+                        t = dt;
+                    }
+                }
+                let _ = t;
+                info.evaluations = m;
+                if budget_hit {
+                    info.reliability = Reliability::Unreliable;
+                    info.pnewdt = (0.9 * t_c / dt).max(0.1);
                 }
             }
-            let _ = t;
-            info.evaluations = m;
-            if budget_hit {
-                info.reliability = Reliability::Unreliable;
-                info.pnewdt = (0.9 * t_c / dt).max(0.1);
+
+            // Step 7: end-of-increment damage.
+            let d_end = d_at_fail.unwrap_or(d);
+            // Step 8: stress.
+            let (sig, eos, tr) = self.stress(f1, theta_1, d_end, failed);
+            if failed && !was_failed {
+                info.failed_now = true;
+                dissipated += self.stored_energy(&eos, tr, d_end, false)
+                    - self.stored_energy(&eos, tr, d_end, true);
             }
-        }
+            self.finish(&mut info, j_1, &eos, tr, d_end, failed);
+            info.dissipated_energy = dissipated;
 
-        // Step 7: end-of-increment damage.
-        let d_end = d_at_fail.unwrap_or(d);
-        // Step 8: stress.
-        let (sig, eos, tr) = self.stress(f1, theta_1, d_end, failed);
-        if failed && !was_failed {
-            info.failed_now = true;
-            dissipated += self.stored_energy(&eos, tr, d_end, false)
-                - self.stored_energy(&eos, tr, d_end, true);
-        }
-        self.finish(&mut info, j_1, &eos, tr, d_end, failed);
-        info.dissipated_energy = dissipated;
-
-        // Commit (nothing above wrote the caller's buffers).
-        if let Some(i) = self.layout.temperature {
-            state[i] = theta_1;
-        }
-        state[i_d] = d_end;
-        state[i_fail] = if failed { 1.0 } else { 0.0 };
-        if d_end > self.d_c {
-            state[i_loc] = 1.0;
-        }
-        state[i_w] += dissipated;
-        state[i_l..i_l + nb].copy_from_slice(l);
-        *stress = sig;
-        Ok(info)
+            // Commit (nothing above wrote the caller's buffers).
+            if let Some(i) = self.layout.temperature {
+                state[i] = theta_1;
+            }
+            state[i_d] = d_end;
+            state[i_fail] = if failed { 1.0 } else { 0.0 };
+            if d_end > self.d_c {
+                state[i_loc] = 1.0;
+            }
+            state[i_w] += dissipated;
+            state[i_l..i_l + nb].copy_from_slice(l);
+            *stress = sig;
+            Ok(info)
+        })
     }
 
     /// Critical-damage regime (rule 9.1), integrated exactly over τ_r (§22.5 step 6).

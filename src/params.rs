@@ -268,11 +268,7 @@ impl Params {
             return Err(ParamError::new(
                 "props",
                 props.len() as f64,
-                format!(
-                    "props must hold {} values, got {}",
-                    idx::COUNT,
-                    props.len()
-                ),
+                format!("props must hold {} values, got {}", idx::COUNT, props.len()),
             ));
         }
         let mut values = [0.0; idx::COUNT];
@@ -299,9 +295,8 @@ impl Params {
 
     /// Sets a property by name and re-validates; on error `self` is unchanged.
     pub fn set(&mut self, name: &str, value: f64) -> Result<(), ParamError> {
-        let i = property_index(name).ok_or_else(|| {
-            ParamError::new(name, value, format!("unknown property `{name}`"))
-        })?;
+        let i = property_index(name)
+            .ok_or_else(|| ParamError::new(name, value, format!("unknown property `{name}`")))?;
         let mut trial = self.clone();
         trial.values[i] = value;
         trial.validate()?;
@@ -325,7 +320,11 @@ impl Params {
                     format!("{} must be finite, got {v:e}", def.name),
                 ));
             }
-            let below = if def.min_inclusive { v < def.min } else { v <= def.min };
+            let below = if def.min_inclusive {
+                v < def.min
+            } else {
+                v <= def.min
+            };
             if below || v > def.max {
                 let lo = if def.min_inclusive { ">=" } else { ">" };
                 let msg = if def.max.is_finite() {

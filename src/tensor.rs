@@ -40,7 +40,14 @@ pub fn left_cauchy_green(f: &Mat3) -> Voigt {
     let row = |i: usize, j: usize| {
         f[3 * i] * f[3 * j] + f[3 * i + 1] * f[3 * j + 1] + f[3 * i + 2] * f[3 * j + 2]
     };
-    [row(0, 0), row(1, 1), row(2, 2), row(0, 1), row(0, 2), row(1, 2)]
+    [
+        row(0, 0),
+        row(1, 1),
+        row(2, 2),
+        row(0, 1),
+        row(0, 2),
+        row(1, 2),
+    ]
 }
 
 /// (1 − ξ) A + ξ B.
@@ -132,7 +139,10 @@ mod tests {
         assert!((lo2 + 1e9).abs() < 1e-6 * 1e9);
         assert!((hi2 + 5e7).abs() < 1e-6 * 1e9);
         // Triple root.
-        assert_eq!(extreme_eigenvalues(&[3.0, 3.0, 3.0, 0.0, 0.0, 0.0]), (3.0, 3.0));
+        assert_eq!(
+            extreme_eigenvalues(&[3.0, 3.0, 3.0, 0.0, 0.0, 0.0]),
+            (3.0, 3.0)
+        );
     }
 
     #[test]
