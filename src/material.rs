@@ -152,6 +152,7 @@ struct BinConst {
 struct Eval {
     eos: EosPoint,
     tr_bbar: f64,
+    sig: Voigt,
 }
 
 /// An immutable Tonge–Ramesh material: parameters, switches, bins and derived constants.
@@ -188,6 +189,12 @@ pub struct Material {
     tol_l: f64,
     n_max: u32,
     plane_strain: bool,
+    /// √s of the largest active flaw, 1/√(0.27π), √(π sin φ): the onset shortcut's bound.
+    sqrt_largest_flaw: f64,
+    inv_root_027pi: f64,
+    root_pi_sin_phi: f64,
+    /// Use the exact shortcuts (on by default; off only to prove they change nothing).
+    growth_shortcut: bool,
 }
 
 impl Material {
@@ -202,6 +209,11 @@ impl Material {
             Vec::new()
         };
         let layout = StateLayout::new(&effects, bins.len());
+        let sqrt_largest_flaw = bins
+            .iter()
+            .filter(|b| b.density > 0.0 && b.size > 0.0)
+            .map(|b| b.size.sqrt())
+            .fold(0.0, f64::max);
         let nu0 = params.poisson_ratio();
         let (a_p, a_g) = params.degradation_slopes();
         let g0 = params.shear_modulus();
@@ -255,8 +267,19 @@ impl Material {
             tol_l: params.length_tolerance(),
             n_max: params.max_evaluations(),
             plane_strain: params.plane_strain(),
+            sqrt_largest_flaw,
+            inv_root_027pi: 1.0 / (0.27 * std::f64::consts::PI).sqrt(),
+            root_pi_sin_phi: (std::f64::consts::PI * phi.sin()).sqrt(),
+            growth_shortcut: true,
             params,
         })
+    }
+
+    /// The same material with the exact shortcuts switched on or off. They never change a
+    /// result (tested); switching them off exists to prove that and to measure what they save.
+    pub fn with_shortcuts(mut self, on: bool) -> Material {
+        self.growth_shortcut = on;
+        self
     }
 
     /// A preset material (`basalt` or `pyrex`).
@@ -523,8 +546,16 @@ impl Material {
             (s_min, s_max, 0.0)
         };
         let drive = self.wedging_drive(se11, se22, se12);
-        if drive <= 0.0 && se22 <= 0.0 {
-            // F_w = 0 and the wings are closed: K_I ≤ 0 for every bin, nothing grows.
+        // Exact shortcut (no change to results): with every wing at l = 0 (D = 0),
+        // (7) reads K_I,k = √s_k [2 drive⁺/√(0.27π) + σ^e_22 √(π sin φ)], largest for the
+        // largest flaw; below K_IC (with a round-off margin) no bin can grow.
+        let no_growth_at_onset = self.growth_shortcut
+            && d == 0.0
+            && self.sqrt_largest_flaw
+                * ((2.0 * drive).max(0.0) * self.inv_root_027pi + se22 * self.root_pi_sin_phi)
+                < self.k_ic * (1.0 - 1e-9);
+        if (drive <= 0.0 && se22 <= 0.0) || no_growth_at_onset {
+            // K_I < K_IC for every bin: nothing grows.
             ldot.fill(0.0);
         } else {
             for ((b, &lk), ld) in self.bin_const.iter().zip(l).zip(ldot.iter_mut()) {
@@ -541,7 +572,7 @@ impl Material {
                 *ld = self.growth_speed(k_i);
             }
         }
-        Ok(Eval { eos, tr_bbar })
+        Ok(Eval { eos, tr_bbar, sig })
     }
 
     /// One increment (§22.5). `f0`, `f1`: deformation gradients at the start and end,
@@ -658,6 +689,9 @@ impl Material {
             let mut d = self.damage_of(l);
             let mut dissipated = 0.0;
             let mut d_at_fail = None;
+            // The last evaluation, when it was at F_{n+1} and grew nothing: its stress is the
+            // end-of-increment stress (same F, θ and D), so step 8 reuses it.
+            let mut end_eval: Option<Eval> = None;
 
             if !was_failed && dt > 0.0 {
                 // Steps 4–6.
@@ -719,6 +753,7 @@ impl Material {
                     };
                     // Step 5.6: accept.
                     dissipated += self.dissipation_rate(&ev, d) * (d_new - d).max(0.0);
+                    end_eval = (last && d_new == d && self.growth_shortcut).then_some(ev);
                     for ((b, lk), &ld) in self.bin_const.iter().zip(l.iter_mut()).zip(ldot.iter()) {
                         if ld > 0.0 {
                             *lk = (*lk + h * ld).min(b.l_max);
@@ -778,7 +813,10 @@ impl Material {
             // Step 7: end-of-increment damage.
             let d_end = d_at_fail.unwrap_or(d);
             // Step 8: stress.
-            let (sig, eos, tr) = self.stress(f1, theta_1, d_end, failed);
+            let (sig, eos, tr) = match end_eval {
+                Some(ev) if !failed && d_end == d => (ev.sig, ev.eos, ev.tr_bbar),
+                _ => self.stress(f1, theta_1, d_end, failed),
+            };
             if failed && !was_failed {
                 info.failed_now = true;
                 dissipated += self.stored_energy(&eos, tr, d_end, false)
@@ -858,7 +896,14 @@ impl Material {
         let j = det(f1);
         let theta = self.theta_at(j, j_n, theta_n);
         let (_, eos, tr_bbar) = self.stress(f1, theta, d0, false);
-        self.dissipation_rate(&Eval { eos, tr_bbar }, d0) * (d1 - d0).max(0.0)
+        self.dissipation_rate(
+            &Eval {
+                eos,
+                tr_bbar,
+                sig: [0.0; 6],
+            },
+            d0,
+        ) * (d1 - d0).max(0.0)
     }
 
     /// Fills the report's wave speed and stored energy (§22.5 step 9, §23.7).

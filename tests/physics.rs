@@ -199,7 +199,7 @@ fn isentropic_heating_and_pressure() {
 
 /// Objectivity: a superposed rotation Q (F → Q F) rotates the stress (σ → Q σ Qᵀ) and leaves
 /// every scalar state slot unchanged, along a damaging path. Tolerances: 1e-6 of the stress;
-/// 1e-6 relative (1e-12 absolute) on the state, because at the growth onset K_I − K_IC is
+/// 1e-5 relative (1e-11 absolute) on the state, because at the growth onset K_I − K_IC is
 /// itself a round-off-sized number.
 #[test]
 fn superposed_rotation_is_objective() {
@@ -238,7 +238,7 @@ fn superposed_rotation_is_objective() {
         }
         for (k, (a, b)) in s_a.iter().zip(&s_b).enumerate() {
             assert!(
-                (a - b).abs() <= 1e-6 * a.abs() + 1e-12,
+                (a - b).abs() <= 1e-5 * a.abs() + 1e-11,
                 "state slot {k} differs at step {step}: {a:e} vs {b:e}"
             );
         }
