@@ -14,7 +14,7 @@
 use rayon::prelude::*;
 use tonge_ramesh::batch::{update_batch, Strides};
 use tonge_ramesh::tensor::lerp;
-use tonge_ramesh::{Material, StepInfo, UpdateError};
+use tonge_ramesh::{Material, Reliability, StepInfo, UpdateError};
 
 use crate::g2p::book_outflow;
 use crate::measure::Partial;
@@ -36,6 +36,10 @@ pub struct MatCtx<'a> {
     pub rho0: f64,
     /// c_v [J/(kg K)].
     pub cv: f64,
+    /// Slope a_p of κ* = 1 − a_p D (paper eq. 4), for the energy books.
+    pub a_p: f64,
+    /// Floor κ1 of the bulk degradation in compression (paper eq. 6).
+    pub kappa1: f64,
 }
 
 impl<'a> MatCtx<'a> {
@@ -49,6 +53,8 @@ impl<'a> MatCtx<'a> {
             failed: lay.failed,
             rho0: m.params().density(),
             cv: m.params().specific_heat(),
+            a_p: m.params().degradation_slopes().0,
+            kappa1: m.params().kappa1(),
         }
     }
 }
@@ -75,7 +81,7 @@ pub fn update_materials(
     let results: Vec<Result<(), Failure>> = views
         .into_par_iter()
         .zip(chunks.par_iter_mut())
-        .map(|(mut v, c)| update_chunk(&mut v, &block_ctx[c.block], policy, dt, &mut c.partial))
+        .map(|(mut v, c)| update_chunk(&mut v, &block_ctx[c.block], policy, dt, c))
         .collect();
     results.into_iter().collect()
 }
@@ -84,16 +90,32 @@ fn pm(n: usize) -> Strides {
     Strides::point_major(n)
 }
 
+/// Lowest temperature the host lets a state hold [K].
+const TEMPERATURE_FLOOR: f64 = 1.0;
+
+/// Largest number of sub-increments of a retried point.
+const MAX_SUBSTEPS: usize = 64;
+
 fn update_chunk(
     v: &mut View<'_>,
     ctx: &MatCtx<'_>,
     policy: ErrorPolicy,
     dt: f64,
-    out: &mut Partial,
+    c: &mut Chunk,
 ) -> Result<(), Failure> {
     let m = ctx.material;
     let ns = m.state_len();
     let n = v.x.len();
+    // Unreliable updates are redone from the start-of-step values: keep a copy.
+    let keep = ctx.damage.is_some();
+    if keep {
+        c.scratch_state.clear();
+        c.scratch_state.extend_from_slice(v.state);
+        c.scratch_stress.clear();
+        c.scratch_stress.extend_from_slice(v.stress);
+    }
+    c.eroded_note = None;
+    let out = &mut c.partial;
     let mut i = 0;
     while i < n {
         if v.status[i] != Status::Active {
@@ -125,14 +147,26 @@ fn update_chunk(
             particle: v.start + i,
             error,
         })?;
-        if report.updated < j - i {
+        if report.updated < j - i || report.unreliable > 0 {
             for k in i..j {
-                if v.info[k].pnewdt != -1.0 {
+                let failed = v.info[k].pnewdt == -1.0;
+                let unreliable = !failed && v.info[k].reliability == Reliability::Unreliable;
+                if !failed && !unreliable {
                     continue;
                 }
                 out.retried += 1;
                 let state = &mut v.state[k * ns..(k + 1) * ns];
-                match retry(m, dt, &v.f_prev[k], &v.f[k], &mut v.stress[k], state) {
+                if unreliable {
+                    // keep == true here: only damage produces unreliable steps
+                    state.copy_from_slice(&c.scratch_state[k * ns..(k + 1) * ns]);
+                    v.stress[k] = c.scratch_stress[k];
+                }
+                let first = if unreliable {
+                    ((1.0 / v.info[k].pnewdt.max(1.0 / MAX_SUBSTEPS as f64)).ceil() as usize).max(2)
+                } else {
+                    2
+                };
+                match retry(m, dt, &v.f_prev[k], &v.f[k], &mut v.stress[k], state, first) {
                     Ok(info) => v.info[k] = info,
                     Err(error) => match policy {
                         ErrorPolicy::Abort => {
@@ -148,6 +182,9 @@ fn update_chunk(
                             v.stress[k] = [0.0; 6];
                             v.q[k] = 0.0;
                             out.eroded += 1;
+                            if c.eroded_note.is_none() {
+                                c.eroded_note = Some((v.start + k, error.message));
+                            }
                         }
                     },
                 }
@@ -159,7 +196,9 @@ fn update_chunk(
     Ok(())
 }
 
-/// Re-runs one point's increment in 2, 4, 8, 16 sub-increments; commits on success.
+/// Re-runs one point's increment in `first`, 2 `first`, ... ≤ 64 sub-increments of linearly
+/// interpolated F, from the start-of-step `stress` and `state`. Commits the first reliable
+/// result, else the last successful (unreliable) one; errors when every attempt failed.
 fn retry(
     m: &Material,
     dt: f64,
@@ -167,15 +206,21 @@ fn retry(
     f1: &[f64; 9],
     stress: &mut [f64; 6],
     state: &mut [f64],
+    first: usize,
 ) -> Result<StepInfo, UpdateError> {
-    let mut last = None;
-    let mut work = state.to_vec(); // rare path: one small allocation per retried point
-    let ns = work.len();
-    for k in [2usize, 4, 8, 16] {
-        work.copy_from_slice(state);
+    let ns = state.len();
+    // rare path: small allocations per retried point
+    let start = state.to_vec();
+    let mut work = state.to_vec();
+    let mut best: Option<(StepInfo, Vec<f64>, [f64; 6])> = None;
+    let mut last_err = None;
+    let mut k = first.min(MAX_SUBSTEPS);
+    loop {
+        work.copy_from_slice(&start);
         let mut sig = *stress;
         let mut info = crate::particles::blank_info();
         let mut dissipated = 0.0;
+        let mut reliable = true;
         let mut ok = true;
         for s in 0..k {
             let fa = lerp(f0, f1, s as f64 / k as f64);
@@ -196,22 +241,55 @@ fn retry(
                 Some(&mut inf),
             )?;
             if let Some((_, e)) = rep.first_error {
-                last = Some(e);
+                last_err = Some(e);
                 ok = false;
                 break;
             }
             dissipated += inf[0].dissipated_energy;
+            reliable &= inf[0].reliability == Reliability::Reliable;
+            let failed_now = info.failed_now || inf[0].failed_now;
             info = inf[0];
+            info.failed_now = failed_now;
         }
         if ok {
-            state.copy_from_slice(&work);
-            *stress = sig;
             info.dissipated_energy = dissipated;
             info.pnewdt = info.pnewdt.min(1.0 / k as f64);
-            return Ok(info);
+            info.reliability = if reliable { Reliability::Reliable } else { Reliability::Unreliable };
+            best = Some((info, work.clone(), sig));
+            if reliable {
+                break;
+            }
         }
+        if k >= MAX_SUBSTEPS {
+            break;
+        }
+        k = (2 * k).min(MAX_SUBSTEPS);
     }
-    Err(last.expect("at least one attempt failed"))
+    match best {
+        Some((info, st, sig)) => {
+            state.copy_from_slice(&st);
+            *stress = sig;
+            Ok(info)
+        }
+        None => Err(last_err.expect("at least one attempt failed")),
+    }
+}
+
+/// Bulk degradation factor κ_p of a point (paper eqs. 4, 6; κ1 or 0 when failed, eq. 9),
+/// used only to book how much of the added heat the library's stored energy reflects.
+fn bulk_factor(ctx: &MatCtx<'_>, state: &[f64], p0: f64) -> f64 {
+    let (Some(di), Some(fi)) = (ctx.damage, ctx.failed) else {
+        return 1.0;
+    };
+    if state[fi] != 0.0 {
+        return if p0 > 0.0 { ctx.kappa1 } else { 0.0 };
+    }
+    let ks = 1.0 - ctx.a_p * state[di];
+    if p0 > 0.0 {
+        ks.max(ctx.kappa1)
+    } else {
+        ks
+    }
 }
 
 /// Heating from the viscous work and the chunk's sums.
@@ -225,14 +303,24 @@ fn sums(v: &mut View<'_>, ctx: &MatCtx<'_>, out: &mut Partial) {
         let m = v.mass[k];
         let jac = det3(&v.f[k]);
         let w = v.q_work[k];
+        if let Some(ti) = ctx.temperature {
+            // Workaround: the isentrope θ_n exp(−Γ0 ΔJ) underflows to 0 K for failed points
+            // that expand without bound (J ≫ 1), which the next update rejects.
+            let th = &mut v.state[k * ns + ti];
+            if *th < TEMPERATURE_FLOOR {
+                *th = TEMPERATURE_FLOOR;
+            }
+        }
         let mut heat = 0.0;
         if w != 0.0 {
             out.viscous += w * v.vol0[k] * jac;
             if let Some(ti) = ctx.temperature {
-                let th = &mut v.state[k * ns + ti];
-                let new = (*th + w * jac / (ctx.rho0 * ctx.cv)).max(1.0);
-                heat = m * ctx.cv * (new - *th);
-                *th = new;
+                let st = &mut v.state[k * ns..(k + 1) * ns];
+                let new = (st[ti] + w * jac / (ctx.rho0 * ctx.cv)).max(TEMPERATURE_FLOOR);
+                // The stored energy W = κ_p ρ0 E + ... holds the heat with the bulk factor
+                // κ_p of the point (paper eqs. 4, 6, 9): book that share as internal energy.
+                heat = bulk_factor(ctx, st, info.pressure0) * m * ctx.cv * (new - st[ti]);
+                st[ti] = new;
             }
         }
         out.heat += heat;
@@ -246,7 +334,7 @@ fn sums(v: &mut View<'_>, ctx: &MatCtx<'_>, out: &mut Partial) {
         }
         out.max_speed = out.max_speed.max(info.wave_speed + v2.sqrt());
         out.min_pnewdt = out.min_pnewdt.min(info.pnewdt);
-        if info.reliability == tonge_ramesh::Reliability::Unreliable {
+        if info.reliability == Reliability::Unreliable {
             out.unreliable += 1;
         }
         if let Some(di) = ctx.damage {

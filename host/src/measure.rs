@@ -6,8 +6,10 @@
 //!   including the heat the host adds from the artificial viscosity);
 //! - dissipated by damage, cumulative Σ V0 Δ(dissipated energy density);
 //! - viscous, cumulative work of the artificial viscosity Σ (−q tr d) V dt;
-//! - heat, cumulative Σ m c_v Δθ added to temperature slots from that work (already part of
-//!   the internal energy, so it is subtracted once in the total);
+//! - heat, cumulative Σ κ_p m c_v Δθ: the share of the heat added to temperature slots from
+//!   that work that the library's stored energy W = κ_p ρ0 E + ... reflects (κ_p the bulk
+//!   degradation factor of the point when it is heated; 0 for a failed point in tension).
+//!   It is already part of the internal energy, so it is subtracted once in the total;
 //! - outflow: energy carried by particles that left the grid or were eroded.
 //!
 //! total = kinetic + internal + dissipated + viscous − heat + outflow, and `energy_error` is

@@ -41,6 +41,12 @@ pub struct Chunk {
     pub gm: Vec<[f64; 4]>,
     /// Sums of this chunk's particles, filled by the later phases of the step.
     pub partial: Partial,
+    /// First particle eroded in this chunk this step, with the library's message.
+    pub eroded_note: Option<(usize, String)>,
+    /// Start-of-step copy of the chunk's state (materials with damage), for retries.
+    pub scratch_state: Vec<f64>,
+    /// Start-of-step copy of the chunk's stresses (materials with damage), for retries.
+    pub scratch_stress: Vec<[f64; 6]>,
 }
 
 /// Cuts every material block into chunks of at most `size` particles.

@@ -73,9 +73,14 @@ pub struct Simulation {
     mass_eps: f64,
     g2p: G2pConfig,
     max_reference_speed: f64,
-    /// Warnings met while building (unused properties, empty bodies).
+    /// Warnings met while building (unused properties, empty bodies) and running (the
+    /// first erosions).
     pub warnings: Vec<String>,
+    erosion_notes: usize,
 }
+
+/// Erosions reported individually (the summary counts all).
+const MAX_EROSION_NOTES: usize = 10;
 
 /// Error of a run: a message naming what went wrong and where.
 pub type SimError = String;
@@ -130,6 +135,7 @@ impl Simulation {
             g2p,
             max_reference_speed,
             warnings,
+            erosion_notes: 0,
             scene,
         };
         sim.refresh()?;
@@ -200,7 +206,22 @@ impl Simulation {
             .collect();
         let views = self.particles.views(&self.bounds);
         let policy = self.scene.on_material_error;
-        update_materials(views, &mut self.chunks, &ctx, policy, dt).map_err(|f| {
+        let r = update_materials(views, &mut self.chunks, &ctx, policy, dt);
+        for c in &self.chunks {
+            if let Some((p, msg)) = &c.eroded_note {
+                if self.erosion_notes < MAX_EROSION_NOTES {
+                    let body = &self.scene.bodies[self.particles.body[*p] as usize].name;
+                    let x = self.particles.x[*p];
+                    self.warnings.push(format!(
+                        "warning: eroded particle {p} (body {body}) at x = [{:.4e}, {:.4e}, {:.4e}] m, t = {:.4e} s: {msg}",
+                        x[0], x[1], x[2], self.time
+                    ));
+                    eprintln!("{}", self.warnings.last().expect("just pushed"));
+                }
+                self.erosion_notes += 1;
+            }
+        }
+        r.map_err(|f| {
             let p = f.particle;
             let body = &self.scene.bodies[self.particles.body[p] as usize];
             let mat = &self.scene.materials[self.particles.material[p] as usize].name;
