@@ -1,0 +1,502 @@
+//! The C ABI from the outside: the committed header is what cbindgen generates and compiles
+//! cleanly as C99 and C++17; the C test harness (`tests/c/`) and the examples (`c_examples/`)
+//! are compiled with the `cc` crate against the header and the library built by this very
+//! `cargo test`, run, and must report no failure; the C uniaxial-stress driver reproduces the
+//! Rust driver's peak stress.
+//!
+//! The library artifacts come from `target/<profile>/deps/`, where cargo writes the cdylib
+//! and staticlib of the crate whenever it builds the library for an integration test (the
+//! copies in `target/<profile>/` are only refreshed by `cargo build`). If they are missing
+//! (the test binary was run by hand after a clean), the test builds them with `cargo build
+//! --lib` for the same profile and target directory.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::OnceLock;
+
+use tonge_ramesh::driver::{run_point, DriverOptions, Path as LoadPath};
+use tonge_ramesh::{Material, Params, Reliability, StepInfo, UpdateError};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// `target/<profile>` and the directory holding fresh library artifacts.
+struct Artifacts {
+    lib_dir: PathBuf,
+    work: PathBuf,
+}
+
+fn artifacts() -> &'static Artifacts {
+    static A: OnceLock<Artifacts> = OnceLock::new();
+    A.get_or_init(|| {
+        let exe = std::env::current_exe().expect("test executable path");
+        let deps = exe.parent().expect("deps dir").to_path_buf();
+        let profile_dir = deps.parent().expect("profile dir").to_path_buf();
+        let have = |d: &Path| {
+            d.join("libtonge_ramesh.so").exists() && d.join("libtonge_ramesh.a").exists()
+        };
+        let lib_dir = if have(&deps) {
+            deps
+        } else {
+            let profile = profile_dir
+                .file_name()
+                .unwrap()
+                .to_str()
+                .unwrap()
+                .to_owned();
+            let target_dir = profile_dir.parent().unwrap();
+            let mut cmd = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()));
+            cmd.args(["build", "--lib", "--manifest-path"])
+                .arg(root().join("Cargo.toml"))
+                .arg("--target-dir")
+                .arg(target_dir);
+            match profile.as_str() {
+                "debug" => {}
+                "release" => {
+                    cmd.arg("--release");
+                }
+                p => {
+                    cmd.args(["--profile", p]);
+                }
+            }
+            let st = cmd.status().expect("run cargo build --lib");
+            assert!(st.success(), "cargo build --lib failed");
+            assert!(
+                have(&profile_dir),
+                "no libtonge_ramesh.{{so,a}} in {profile_dir:?}"
+            );
+            profile_dir.clone()
+        };
+        let work = profile_dir.join("c_abi");
+        std::fs::create_dir_all(&work).unwrap();
+        Artifacts { lib_dir, work }
+    })
+}
+
+fn host_triple() -> String {
+    let rustc = std::env::var("RUSTC").unwrap_or_else(|_| "rustc".into());
+    let out = Command::new(rustc).arg("-vV").output().expect("rustc -vV");
+    String::from_utf8_lossy(&out.stdout)
+        .lines()
+        .find_map(|l| l.strip_prefix("host: ").map(str::to_owned))
+        .expect("host triple")
+}
+
+/// A C or C++ compiler configured by the `cc` crate for the host.
+fn compiler(cpp: bool) -> cc::Build {
+    let triple = host_triple();
+    let mut b = cc::Build::new();
+    b.cargo_metadata(false)
+        .cargo_warnings(false)
+        .target(&triple)
+        .host(&triple)
+        .opt_level(2)
+        .debug(false)
+        .cpp(cpp)
+        .out_dir(&artifacts().work)
+        .include(root().join("include"));
+    b
+}
+
+fn run_checked(mut cmd: Command, what: &str) -> Output {
+    let out = cmd
+        .output()
+        .unwrap_or_else(|e| panic!("{what}: cannot run: {e}"));
+    if !out.status.success() {
+        panic!(
+            "{what} failed ({}):\n--- stdout\n{}\n--- stderr\n{}",
+            out.status,
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    out
+}
+
+/// How an executable links the library.
+#[derive(Clone, Copy)]
+enum Link {
+    /// Against `libtonge_ramesh.so`, found at run time through an rpath.
+    Shared,
+    /// Against `libtonge_ramesh.a` plus the system libraries Rust's std needs.
+    Static,
+}
+
+fn link_args(link: Link) -> Vec<String> {
+    let dir = artifacts().lib_dir.display().to_string();
+    match link {
+        Link::Shared => vec![
+            format!("-L{dir}"),
+            "-ltonge_ramesh".into(),
+            format!("-Wl,-rpath,{dir}"),
+            // DT_RPATH, not DT_RUNPATH: the rpath then wins over an LD_LIBRARY_PATH (cargo
+            // test sets one that lists target/<profile>, where a stale copy may sit).
+            "-Wl,--disable-new-dtags".into(),
+            "-lm".into(),
+            "-lpthread".into(),
+        ],
+        Link::Static => vec![
+            format!("{dir}/libtonge_ramesh.a"),
+            "-lgcc_s".into(),
+            "-lutil".into(),
+            "-lrt".into(),
+            "-lpthread".into(),
+            "-lm".into(),
+            "-ldl".into(),
+            "-lc".into(),
+        ],
+    }
+}
+
+/// Compiles C sources into an executable named `name`.
+fn build_c(name: &str, sources: &[PathBuf], link: Link) -> PathBuf {
+    let exe = artifacts().work.join(name);
+    let mut b = compiler(false);
+    b.std("c99")
+        .flag("-Wall")
+        .flag("-Wextra")
+        .flag("-Werror")
+        .flag("-pedantic");
+    let mut cmd = b.get_compiler().to_command();
+    cmd.args(sources).arg("-o").arg(&exe).args(link_args(link));
+    run_checked(cmd, &format!("compiling {name}"));
+    exe
+}
+
+/// A command for a built executable, with the dynamic loader's search path cleared so that
+/// it loads the library it was linked against.
+fn program(exe: &Path) -> Command {
+    let mut cmd = Command::new(exe);
+    cmd.env_remove("LD_LIBRARY_PATH");
+    cmd
+}
+
+fn stdout_of(exe: &Path, what: &str) -> String {
+    let out = run_checked(program(exe), what);
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+/// The value printed on a `key = value` line.
+fn value(out: &str, key: &str) -> f64 {
+    out.lines()
+        .find_map(|l| l.strip_prefix(key).and_then(|r| r.trim().strip_prefix('=')))
+        .unwrap_or_else(|| panic!("no `{key} = ...` line in:\n{out}"))
+        .trim()
+        .parse()
+        .unwrap()
+}
+
+fn generated_header() -> Vec<u8> {
+    let config = cbindgen::Config::from_file(root().join("cbindgen.toml")).expect("cbindgen.toml");
+    let bindings = cbindgen::Builder::new()
+        .with_config(config)
+        .with_src(root().join("src/capi.rs"))
+        .with_src(root().join("src/umat.rs"))
+        .generate()
+        .expect("cbindgen generates the header");
+    let mut out = Vec::new();
+    bindings.write(&mut out);
+    out
+}
+
+#[test]
+fn header_is_what_cbindgen_generates() {
+    let path = root().join("include/tonge_ramesh.h");
+    let fresh = generated_header();
+    if std::env::var_os("TR_BLESS_HEADER").is_some() {
+        std::fs::write(&path, &fresh).unwrap();
+    }
+    let committed = std::fs::read(&path).unwrap_or_default();
+    assert!(
+        committed == fresh,
+        "include/tonge_ramesh.h is stale: regenerate it with \
+         `TR_BLESS_HEADER=1 cargo test --test c_abi header` and commit it"
+    );
+}
+
+fn check_header_compiles(cpp: bool) {
+    let (name, std, src) = if cpp {
+        ("header_check.cpp", "c++17", "#include \"tonge_ramesh.h\"\nint main() { return tr_abi_version() == TR_ABI_VERSION ? 0 : 1; }\n")
+    } else {
+        ("header_check.c", "c99", "#include \"tonge_ramesh.h\"\nint main(void) { return tr_abi_version() == TR_ABI_VERSION ? 0 : 1; }\n")
+    };
+    let file = artifacts().work.join(name);
+    std::fs::write(&file, src).unwrap();
+    let mut b = compiler(cpp);
+    b.std(std)
+        .flag("-Wall")
+        .flag("-Wextra")
+        .flag("-Werror")
+        .flag("-pedantic");
+    let mut cmd = b.get_compiler().to_command();
+    cmd.arg("-fsyntax-only").arg(&file);
+    run_checked(cmd, &format!("compiling the header as {std}"));
+}
+
+#[test]
+fn header_compiles_as_c99_with_all_warnings() {
+    check_header_compiles(false);
+}
+
+#[test]
+fn header_compiles_as_cpp17_with_all_warnings() {
+    check_header_compiles(true);
+}
+
+/// The uniaxial-stress settings shared by the C driver and the Rust reference (the harness
+/// hard-codes the same numbers: `DriverOptions::default()`).
+fn uniaxial_options() -> DriverOptions {
+    DriverOptions::default()
+}
+
+/// Peak compressive stress of basalt in uniaxial stress from `tonge_ramesh::driver::run_point`,
+/// or `None` while it is not implemented.
+fn driver_uniaxial_peak() -> Option<f64> {
+    let m = Material::new(Params::preset("basalt").unwrap()).unwrap();
+    match run_point(&m, &LoadPath::UniaxialStress, &uniaxial_options()) {
+        Ok(r) => Some(r.peak_stress_pa),
+        Err(e) if e.to_string().contains("not yet implemented") => None,
+        Err(e) => panic!("run_point failed: {e}"),
+    }
+}
+
+/// One step of the reference loop: the lateral strain with zero lateral stress (bracket by
+/// doubling steps, then Illinois regula falsi, as the C driver), with the end state in
+/// `trial`, the deformation gradient, the stress and the report.
+fn lateral_solve(
+    m: &Material,
+    dt: f64,
+    f_n: &[f64; 9],
+    state: &[f64],
+    trial: &mut [f64],
+    axial: f64,
+    guess: f64,
+) -> Result<(f64, [f64; 9], [f64; 6], StepInfo), UpdateError> {
+    let diag = |a: f64, l: f64| [a.exp(), 0.0, 0.0, 0.0, l.exp(), 0.0, 0.0, 0.0, l.exp()];
+    let eval = |l: f64, trial: &mut [f64]| {
+        trial.copy_from_slice(state);
+        let mut s = [0.0; 6];
+        let f = diag(axial, l);
+        m.update(dt, f_n, &f, &mut s, trial).map(|i| (f, s, i))
+    };
+    let tol = |s: &[f64; 6]| 1e-9 * s[0].abs().max(1e6);
+    let mut a = guess;
+    let mut out = eval(a, trial)?;
+    let mut fa = out.1[1];
+    let mut c = a;
+    if fa.abs() > tol(&out.1) {
+        let dir = if fa > 0.0 { -1.0 } else { 1.0 };
+        let mut step = 1e-7;
+        let (mut b, mut fb);
+        let mut it = 0;
+        loop {
+            b = a + dir * step;
+            out = eval(b, trial)?;
+            fb = out.1[1];
+            c = b;
+            if fb == 0.0 || (fb > 0.0) != (fa > 0.0) {
+                break;
+            }
+            if it == 20 {
+                return Err(UpdateError {
+                    kind: tonge_ramesh::UpdateErrorKind::Integration,
+                    message: "no lateral strain within 0.2 of the guess zeroes sigma22".into(),
+                    pnewdt: 0.5,
+                });
+            }
+            (a, fa) = (b, fb);
+            step *= 2.0;
+            it += 1;
+        }
+        let mut fc = fb;
+        let mut side = 0;
+        for _ in 0..200 {
+            if fc.abs() <= tol(&out.1) || (b - a).abs() <= 1e-15 {
+                break;
+            }
+            c = (a * fb - b * fa) / (fb - fa);
+            out = eval(c, trial)?;
+            fc = out.1[1];
+            if (fc > 0.0) == (fb > 0.0) {
+                (b, fb) = (c, fc);
+                if side == -1 {
+                    fa /= 2.0;
+                }
+                side = -1;
+            } else {
+                (a, fa) = (c, fc);
+                if side == 1 {
+                    fb /= 2.0;
+                }
+                side = 1;
+            }
+        }
+    }
+    Ok((c, out.0, out.1, out.2))
+}
+
+fn reference_uniaxial_peak(m: &Material, o: &DriverOptions) -> f64 {
+    let dt = o.strain_increment / o.rate;
+    let mut state = vec![0.0; m.state_len()];
+    m.init_state(&mut state).unwrap();
+    let mut trial = state.clone();
+    let i_failed = m.layout().failed;
+    let (mut f_n, mut t, mut lat, mut lat_prev) =
+        (tonge_ramesh::tensor::IDENTITY, 0.0, 0.0f64, 0.0f64);
+    let (mut level, mut done, mut step) = (0u32, 0u32, 0usize);
+    let steps = (o.max_strain / o.strain_increment).ceil() as usize;
+    let mut peak: f64 = 0.0;
+    while step < steps {
+        let pieces = 1u32 << level;
+        let h = dt / pieces as f64;
+        let axial = -o.rate * (t + h);
+        let (b, f, s, info) = match lateral_solve(
+            m,
+            h,
+            &f_n,
+            &state,
+            &mut trial,
+            axial,
+            lat + (lat - lat_prev),
+        ) {
+            Ok(v) => v,
+            Err(_) if level < 20 => {
+                level += 1;
+                done *= 2;
+                continue;
+            }
+            Err(e) => panic!("reference loop: {e}"),
+        };
+        if info.reliability == Reliability::Unreliable && level < 20 {
+            let cut = (1.0 / info.pnewdt.max(0.1)).log2().ceil().max(1.0) as u32;
+            level += cut;
+            done <<= cut;
+            continue;
+        }
+        state.copy_from_slice(&trial);
+        (f_n, lat_prev, lat, t) = (f, lat, b, t + h);
+        done += 1;
+        if done == pieces {
+            (step, level, done) = (step + 1, 0, 0);
+        } else if done % 2 == 0 && level > 0 {
+            level -= 1;
+            done /= 2;
+        }
+        peak = peak.max(-s[0]);
+        if i_failed.is_some_and(|i| state[i] != 0.0) || -s[0] < o.stop_fraction * peak {
+            break;
+        }
+    }
+    peak
+}
+
+#[test]
+fn c_harness_passes_and_reproduces_the_rust_driver() {
+    let dir = root().join("tests/c");
+    let exe = build_c("tr_harness", &[dir.join("harness.c")], Link::Shared);
+    let out = run_checked(program(&exe), "the C harness");
+    let text = String::from_utf8_lossy(&out.stdout).into_owned();
+    print!("{text}");
+    let last = text
+        .lines()
+        .rev()
+        .find(|l| l.contains(" passed, "))
+        .expect("summary line");
+    let nums: Vec<usize> = last
+        .split(|c: char| !c.is_ascii_digit())
+        .filter(|s| !s.is_empty())
+        .map(|s| s.parse().unwrap())
+        .collect();
+    assert_eq!(nums.len(), 2, "summary `{last}`");
+    assert!(nums[0] > 100 && nums[1] == 0, "C harness: {last}");
+
+    // The C driver and the same algorithm in Rust over the Rust API: the ABI adds nothing.
+    let c_peak = value(&text, "uniaxial_peak_pa");
+    let m = Material::new(Params::preset("basalt").unwrap()).unwrap();
+    let rust_peak = reference_uniaxial_peak(&m, &uniaxial_options());
+    println!(
+        "uniaxial-stress peak: C driver {c_peak:.9e} Pa, same loop in Rust {rust_peak:.9e} Pa"
+    );
+    assert!(
+        (c_peak / rust_peak - 1.0).abs() < 1e-9,
+        "C driver peak {c_peak:e} Pa differs from the same loop in Rust, {rust_peak:e} Pa"
+    );
+    // The library's own driver. Near the peak one increment's damage is very sensitive to
+    // the lateral strain (MODEL_SPEC 23.5: long wings run away inside one increment), so two
+    // drivers that hold the lateral stress at zero by different iterations and step cuts
+    // agree on the peak to a few per cent, not to round-off.
+    if let Some(driver_peak) = driver_uniaxial_peak() {
+        let rel = (c_peak / driver_peak - 1.0).abs();
+        println!("uniaxial-stress peak: driver::run_point {driver_peak:.9e} Pa (relative difference {rel:.2e})");
+        assert!(
+            rel < 0.05,
+            "C driver peak {c_peak:e} Pa differs from driver::run_point {driver_peak:e} Pa by {rel:e}"
+        );
+    } else {
+        println!("driver::run_point is not implemented yet: compared with the Rust loop only");
+    }
+}
+
+#[test]
+fn c_example_single_point_driver_runs() {
+    let exe = build_c(
+        "single_point",
+        &[root().join("c_examples/single_point.c")],
+        Link::Static,
+    );
+    let out = stdout_of(&exe, "c_examples/single_point");
+    print!("{out}");
+    // Uniaxial strain of basalt at 0.1 % compression: below any damage threshold (spec 23.3),
+    // so the axial stress is the undamaged P-wave modulus times the strain, to first order.
+    let p = Params::preset("basalt").unwrap();
+    let m_modulus = p.bulk_modulus() + 4.0 / 3.0 * p.shear_modulus();
+    let s11 = value(&out, "sigma11_pa");
+    assert!(
+        (s11 / (-1e-3 * m_modulus) - 1.0).abs() < 0.01,
+        "sigma11 = {s11:e}"
+    );
+    assert_eq!(value(&out, "damage"), 0.0);
+}
+
+#[test]
+fn fortran_umat_example_runs() {
+    let Ok(gf) = which("gfortran") else {
+        println!("SKIPPED: gfortran is not installed (apt-get install gfortran); the Fortran umat_ example was not built");
+        return;
+    };
+    let exe = artifacts().work.join("umat_driver");
+    let mut cmd = Command::new(gf);
+    cmd.arg("-std=f2008")
+        .arg("-Wall")
+        .arg(root().join("c_examples/umat_driver.f90"))
+        .arg("-o")
+        .arg(&exe)
+        .args(link_args(Link::Shared));
+    run_checked(cmd, "compiling c_examples/umat_driver.f90");
+    let out = stdout_of(&exe, "c_examples/umat_driver");
+    print!("{out}");
+    // Same uniaxial strain as the C example: the P-wave modulus to first order, and the
+    // DDSDDE diagonal is K + 4G/3 of the undamaged material at rest.
+    let p = Params::preset("basalt").unwrap();
+    let m_modulus = p.bulk_modulus() + 4.0 / 3.0 * p.shear_modulus();
+    let s11 = value(&out, "sigma11_pa");
+    assert!(
+        (s11 / (-1e-3 * m_modulus) - 1.0).abs() < 0.01,
+        "sigma11 = {s11:e}"
+    );
+    let d11 = value(&out, "ddsdde11_pa");
+    assert!(
+        (d11 / m_modulus - 1.0).abs() < 0.02,
+        "DDSDDE(1,1) = {d11:e}"
+    );
+    assert!(value(&out, "temperature_k") > p.initial_temperature());
+}
+
+fn which(prog: &str) -> Result<PathBuf, ()> {
+    let path = std::env::var_os("PATH").ok_or(())?;
+    std::env::split_paths(&path)
+        .map(|d| d.join(prog))
+        .find(|p| p.is_file())
+        .ok_or(())
+}
