@@ -365,7 +365,8 @@ fn overlaps(a: *const f64, a_len: usize, b: *const f64, b_len: usize) -> bool {
         return false;
     }
     let (a0, b0) = (a as usize, b as usize);
-    let (a1, b1) = (a0 + a_len * size_of::<f64>(), b0 + b_len * size_of::<f64>());
+    let end = |p: usize, n: usize| p.saturating_add(n.saturating_mul(size_of::<f64>()));
+    let (a1, b1) = (end(a0, a_len), end(b0, b_len));
     a0 < b1 && b0 < a1
 }
 
@@ -1013,6 +1014,23 @@ pub unsafe extern "C" fn tr_material_update_batch(
         if overlaps(stress.data, stress.len, state.data, state.len) {
             return Err(fail(TR_ERR_INVALID_ARGUMENT, "stress overlaps state"));
         }
+        if !infos.is_null() {
+            // In doubles, rounded up: the reports must not share memory with any array.
+            let words = n
+                .saturating_mul(size_of::<TrStepInfo>())
+                .div_ceil(size_of::<f64>());
+            let arrays = [
+                ("f0", f0.data, f0.len),
+                ("f1", f1.data, f1.len),
+                ("stress", stress.data.cast_const(), stress.len),
+                ("state", state.data.cast_const(), state.len),
+            ];
+            for (w, p, l) in arrays {
+                if overlaps(infos.cast::<f64>(), words, p, l) {
+                    return Err(fail(TR_ERR_INVALID_ARGUMENT, format!("infos overlaps {w}")));
+                }
+            }
+        }
         if n == 0 {
             return Ok(None);
         }
@@ -1200,6 +1218,7 @@ mod tests {
             assert_eq!(name(i).as_deref(), Some(def.name));
             // SAFETY: static NUL-terminated strings.
             let unit = unsafe { CStr::from_ptr(tr_prop_unit(i)) }.to_str().unwrap();
+            // SAFETY: as above.
             let desc = unsafe { CStr::from_ptr(tr_prop_description(i)) }
                 .to_str()
                 .unwrap();

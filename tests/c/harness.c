@@ -703,6 +703,10 @@ static void test_batch(void) {
             CHECK(rc == TR_ERR_INVALID_ARGUMENT && strstr(msg, "overlap") != NULL,
                   "stress overlapping state: %s", msg);
         }
+        rc = tr_material_update_batch(m, dt, NB, a, b, s, x, (TrStepInfo *)(void *)state, &rep,
+                                      msg, sizeof msg);
+        CHECK(rc == TR_ERR_INVALID_ARGUMENT && strstr(msg, "infos overlaps state") != NULL,
+              "infos overlapping state: %s", msg);
         rc = tr_material_update_batch(m, NAN, NB, a, b, s, x, NULL, &rep, msg, sizeof msg);
         CHECK(rc == TR_ERR_NON_FINITE && strstr(msg, "dt") != NULL, "NaN dt: %s", msg);
         rc = tr_material_update_batch(m, -1.0, NB, a, b, s, x, infos, &rep, msg, sizeof msg);
