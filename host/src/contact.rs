@@ -4,17 +4,21 @@
 //! velocity removed and its tangential relative velocity reduced by Coulomb friction.
 //!
 //! For field f with velocity v_f, centre-of-mass velocity v_cm = Σ m_g v_g / Σ m_g and outward
-//! normal n_f = (Σ_{g≠f} ∇m_g − ∇m_f)/|·|: with Δv = v_f − v_cm and Δv_n = Δv·n_f > 0
+//! normal n_f = (g_f − Σ_{g≠f} g_g)/|·|, where g_f = Σ_p m_p ∇S_ip (which points out of the
+//! body: the nodal shape function grows toward its node, away from the particles): with Δv = v_f − v_cm and Δv_n = Δv·n_f > 0
 //! (approaching), v_f ← v_f − Δv_n n_f − min(μ, |Δv_t|/Δv_n) Δv_n t, t = Δv_t/|Δv_t|.
 //! With two fields the normals are exactly opposite, so the corrections conserve momentum.
-//! No slip is μ = ∞ (v_f ← v_cm while approaching).
+//! No slip is μ = ∞ (v_f ← v_cm while approaching). Contact acts on the updated velocities v*,
+//! as in the original method.
 
 use rayon::prelude::*;
 
-use crate::grid::{NodeRec, Nodes, F, M, P};
+use crate::grid::{NodeRec, Nodes, F, M};
 use crate::scene::ContactKind;
 
-/// Applies contact to the nodal velocities v (slot P) and v* (slot F).
+/// Applies contact to the updated nodal velocities v* (slot F). The start-of-step velocities v
+/// (slot P) stay as interpolated, so the FLIP increment v* − v carries the contact impulse
+/// to the particles.
 pub fn exchange(nodes: &mut Nodes, mass_eps: f64, kind: ContactKind) {
     let nf = nodes.nfields;
     let mu = match kind {
@@ -29,7 +33,6 @@ pub fn exchange(nodes: &mut Nodes, mass_eps: f64, kind: ContactKind) {
             for (r, g) in recs.chunks_mut(nf).zip(gms.chunks(nf)) {
                 let occupied = r.iter().filter(|x| x[M] > mass_eps).count();
                 if occupied >= 2 {
-                    node(r, g, mass_eps, mu, P);
                     node(r, g, mass_eps, mu, F);
                 }
             }
@@ -55,9 +58,9 @@ fn node(r: &mut [NodeRec], g: &[[f64; 4]], mass_eps: f64, mu: f64, slot: usize) 
             continue;
         }
         let mut n = [
-            gsum[0] - 2.0 * gm[0],
-            gsum[1] - 2.0 * gm[1],
-            gsum[2] - 2.0 * gm[2],
+            2.0 * gm[0] - gsum[0],
+            2.0 * gm[1] - gsum[1],
+            2.0 * gm[2] - gsum[2],
         ];
         let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
         if !(len > 0.0) {

@@ -12,7 +12,7 @@ pub enum Face {
     /// Symmetry plane (roller): the grid is mirrored about the face; normal velocity zero on
     /// the face, tangential free.
     Symmetric,
-    /// Fixed wall: zero velocity on the face and ghost nodes.
+    /// Fixed wall (no slip): zero velocity on the face; the grid is mirrored antisymmetrically.
     Fixed,
 }
 
@@ -103,14 +103,16 @@ impl Nodes {
     }
 }
 
-/// Mirrors the ghost layers of every symmetric face into the interior (before the grid
-/// update): the contribution at ghost node −1 is added to node +1 with its normal component
-/// reflected, and node 0's normal momentum and force are zeroed. Makes a half model behave as
-/// the full model mirrored about the face.
+/// Folds the ghost layer of every symmetric or fixed face into the interior (before the grid
+/// update): the contribution at ghost node −1 is added to node +1 reflected — the normal
+/// component flipped for a symmetric face (mirror image), every component flipped for a fixed
+/// face (antisymmetric image, a no-slip wall). A half model then behaves as the full model
+/// mirrored about the face.
 pub fn fold_symmetric(grid: &Grid, nodes: &mut Nodes) {
     let nf = nodes.nfields;
     for_each_face_pair(grid, |axis, ghost, mirror, face| {
-        if grid.faces[axis][face] != Face::Symmetric {
+        let kind = grid.faces[axis][face];
+        if kind == Face::Free {
             return;
         }
         for f in 0..nf {
@@ -118,7 +120,7 @@ pub fn fold_symmetric(grid: &Grid, nodes: &mut Nodes) {
             let r = &mut nodes.rec[mirror * nf + f];
             r[M] += g[M];
             for d in 0..3 {
-                let sgn = if d == axis { -1.0 } else { 1.0 };
+                let sgn = if d == axis || kind == Face::Fixed { -1.0 } else { 1.0 };
                 r[P + d] += sgn * g[P + d];
                 r[F + d] += sgn * g[F + d];
             }
@@ -126,7 +128,7 @@ pub fn fold_symmetric(grid: &Grid, nodes: &mut Nodes) {
                 let gg = nodes.grad_m[ghost * nf + f];
                 let rr = &mut nodes.grad_m[mirror * nf + f];
                 for d in 0..3 {
-                    let sgn = if d == axis { -1.0 } else { 1.0 };
+                    let sgn = if d == axis || kind == Face::Fixed { -1.0 } else { 1.0 };
                     rr[d] += sgn * gg[d];
                 }
             }
@@ -135,8 +137,10 @@ pub fn fold_symmetric(grid: &Grid, nodes: &mut Nodes) {
 }
 
 /// Applies the face conditions to the nodal velocities v (slot P) and v* (slot F) after the
-/// grid update: symmetric faces zero the normal component on the face and mirror the ghost
-/// node from node +1; fixed faces zero the velocity on the face and ghost nodes.
+/// grid update: symmetric faces zero the normal component on the face node and mirror the
+/// ghost node from node +1; fixed faces zero the velocity on the face node and make the ghost
+/// node the antisymmetric image of node +1. (These are the exact values of the mirrored full
+/// problem, for v as well as v*.)
 pub fn apply_faces(grid: &Grid, nodes: &mut Nodes) {
     let nf = nodes.nfields;
     let st = grid.strides();
@@ -164,12 +168,17 @@ pub fn apply_faces(grid: &Grid, nodes: &mut Nodes) {
                             rg[F + axis] = -src[F + axis];
                         }
                         Face::Fixed => {
-                            for idx in [g, o] {
-                                let r = &mut nodes.rec[idx * nf + f];
-                                for d in 0..3 {
-                                    r[P + d] = 0.0;
-                                    r[F + d] = 0.0;
-                                }
+                            let src = nodes.rec[m * nf + f];
+                            let rec_on = &mut nodes.rec[o * nf + f];
+                            for d in 0..3 {
+                                rec_on[P + d] = 0.0;
+                                rec_on[F + d] = 0.0;
+                            }
+                            let rg = &mut nodes.rec[g * nf + f];
+                            *rg = src;
+                            for d in 0..3 {
+                                rg[P + d] = -src[P + d];
+                                rg[F + d] = -src[F + d];
                             }
                         }
                         Face::Free => {}

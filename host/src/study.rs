@@ -1,0 +1,344 @@
+//! `brittle study`: what accuracy costs in time, for the single material point.
+//!
+//! For each numerical choice (bins and binning rule, damage tolerance, interaction, driver
+//! step) the peak uniaxial-stress strength and the damage history are compared with a
+//! converged reference, and the cost is measured as wall time per run and per update. The
+//! report (`accuracy.md`) tabulates error against cost, plots it on log axes with the Pareto
+//! front marked, and recommends the cheapest settings for 1 %, 5 % and 10 % error.
+
+use std::fmt::Write as _;
+use std::path::Path as FsPath;
+use std::time::Instant;
+
+use plotters::prelude::*;
+use tonge_ramesh::driver::{run_point, DriverOptions, Path, PointResult};
+use tonge_ramesh::{Material, Params};
+
+/// One setting of the study: the parameter overrides and the driver step.
+#[derive(Clone, Debug)]
+pub struct Setting {
+    /// Which choice this setting belongs to (one curve per family).
+    pub family: String,
+    /// Short label, e.g. `bins=20`.
+    pub label: String,
+    /// Property overrides applied to the preset.
+    pub sets: Vec<(&'static str, f64)>,
+    /// Driver strain increment.
+    pub strain_increment: f64,
+}
+
+/// The measured outcome of one setting at one (preset, rate).
+#[derive(Clone, Debug)]
+pub struct Sample {
+    /// The setting.
+    pub setting: Setting,
+    /// Preset name.
+    pub preset: &'static str,
+    /// Axial strain rate [1/s].
+    pub rate: f64,
+    /// Relative error of the peak strength against the reference.
+    pub peak_error: f64,
+    /// Largest absolute damage difference against the reference up to the reference peak.
+    pub damage_error: f64,
+    /// Wall time of the run [s] (median of the repeats).
+    pub wall_s: f64,
+    /// Wall time per material update [s].
+    pub per_update_s: f64,
+    /// Peak strength [Pa].
+    pub peak_pa: f64,
+}
+
+const DEFAULT_STEP: f64 = 2e-5;
+
+fn settings(quick: bool) -> Vec<Setting> {
+    let mut v = Vec::new();
+    let s = |family: &str, label: String, sets: Vec<(&'static str, f64)>, step: f64| Setting {
+        family: family.into(),
+        label,
+        sets,
+        strain_increment: step,
+    };
+    let bins: &[usize] = if quick { &[1, 2, 5, 10, 20, 40] } else { &[1, 2, 5, 10, 20, 40, 80] };
+    for (rule, name) in [(1.0, "log"), (0.0, "uniform"), (2.0, "midpoint")] {
+        if quick && rule == 0.0 {
+            continue;
+        }
+        for &n in bins {
+            v.push(s(
+                &format!("bins ({name})"),
+                format!("{name} bins={n}"),
+                vec![("num_bins", n as f64), ("bin_rule", rule)],
+                DEFAULT_STEP,
+            ));
+        }
+    }
+    let tols: &[f64] = if quick { &[1e-2, 1e-3, 1e-4] } else { &[1e-2, 1e-3, 1e-4, 1e-5] };
+    for &t in tols {
+        v.push(s("damage tolerance", format!("tol_D={t:.0e}"), vec![("damage_tolerance", t)], DEFAULT_STEP));
+    }
+    for (m, name) in [(2.0, "on"), (1.0, "off")] {
+        v.push(s("interaction", format!("interaction {name}"), vec![("damage_model", m)], DEFAULT_STEP));
+    }
+    let steps: &[f64] = if quick { &[1e-4, 4e-5, 2e-5] } else { &[2e-4, 1e-4, 4e-5, 2e-5, 1e-5] };
+    for &h in steps {
+        v.push(s("driver step", format!("de={h:.0e}"), vec![], h));
+    }
+    v
+}
+
+fn run(preset: &str, rate: f64, sets: &[(&str, f64)], step: f64) -> Result<(PointResult, f64), String> {
+    let mut p = Params::preset(preset).ok_or_else(|| format!("unknown preset {preset}"))?;
+    for &(k, x) in sets {
+        p.set(k, x).map_err(|e| e.to_string())?;
+    }
+    let m = Material::new(p).map_err(|e| e.to_string())?;
+    let opts = DriverOptions { rate, strain_increment: step, record_every: 1, ..Default::default() };
+    let t = Instant::now();
+    let r = run_point(&m, &Path::UniaxialStress, &opts).map_err(|e| e.to_string())?;
+    Ok((r, t.elapsed().as_secs_f64()))
+}
+
+/// Damage at axial strain `e` by linear interpolation of a curve.
+fn damage_at(r: &PointResult, e: f64) -> f64 {
+    let c = &r.curve;
+    match c.iter().position(|p| p.strain >= e) {
+        None => c.last().map_or(0.0, |p| p.damage),
+        Some(0) => c[0].damage,
+        Some(i) => {
+            let (a, b) = (&c[i - 1], &c[i]);
+            let w = if b.strain > a.strain { (e - a.strain) / (b.strain - a.strain) } else { 1.0 };
+            a.damage + w * (b.damage - a.damage)
+        }
+    }
+}
+
+fn damage_error(r: &PointResult, reference: &PointResult) -> f64 {
+    let end = reference.strain_at_peak;
+    (1..=200)
+        .map(|k| {
+            let e = end * k as f64 / 200.0;
+            (damage_at(r, e) - damage_at(reference, e)).abs()
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Runs the single-point study and writes `accuracy.md` and its plots into `out`.
+pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
+    std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    let rates: Vec<f64> = vec![1.0, 1e3, 1e4];
+    let presets: [&'static str; 2] = ["basalt", "pyrex"];
+    // Converged reference: many bins, tight tolerances, small driver steps.
+    let reference_sets: Vec<(&str, f64)> = if quick {
+        vec![("num_bins", 80.0), ("damage_tolerance", 1e-5), ("length_tolerance", 0.05)]
+    } else {
+        vec![("num_bins", 160.0), ("damage_tolerance", 1e-6), ("length_tolerance", 0.02)]
+    };
+    let reference_step = if quick { 1e-5 } else { 5e-6 };
+    let repeats = if quick { 1 } else { 3 };
+    let all = settings(quick);
+    let mut jobs: Vec<(&'static str, f64, Option<usize>)> = Vec::new();
+    for &p in &presets {
+        for &r in &rates {
+            jobs.push((p, r, None));
+            for i in 0..all.len() {
+                jobs.push((p, r, Some(i)));
+            }
+        }
+    }
+    let started = Instant::now();
+    let results: Vec<Result<(PointResult, f64), String>> = {
+        use rayon::prelude::*;
+        jobs.par_iter()
+            .map(|&(p, r, i)| {
+                let (sets, step) = match i {
+                    None => (reference_sets.clone(), reference_step),
+                    Some(i) => (all[i].sets.clone(), all[i].strain_increment),
+                };
+                let mut best: Option<(PointResult, f64)> = None;
+                let mut times = Vec::new();
+                for _ in 0..repeats {
+                    let (res, t) = run(p, r, &sets, step)?;
+                    times.push(t);
+                    best = Some((res, 0.0));
+                }
+                times.sort_by(f64::total_cmp);
+                let (res, _) = best.unwrap();
+                Ok((res, times[times.len() / 2]))
+            })
+            .collect()
+    };
+    let mut samples = Vec::new();
+    let mut references = Vec::new();
+    for (k, &(p, r, i)) in jobs.iter().enumerate() {
+        let (res, wall) = results[k].clone().map_err(|e| format!("{p} at {r:e} 1/s: {e}"))?;
+        match i {
+            None => references.push((p, r, res, wall)),
+            Some(i) => {
+                let (_, _, reference, _) = references
+                    .iter()
+                    .find(|(rp, rr, _, _)| *rp == p && *rr == r)
+                    .expect("reference precedes its settings");
+                samples.push(Sample {
+                    setting: all[i].clone(),
+                    preset: p,
+                    rate: r,
+                    peak_error: (res.peak_stress_pa - reference.peak_stress_pa).abs()
+                        / reference.peak_stress_pa,
+                    damage_error: damage_error(&res, reference),
+                    wall_s: wall,
+                    per_update_s: wall / res.updates.max(1) as f64,
+                    peak_pa: res.peak_stress_pa,
+                });
+            }
+        }
+    }
+    let mut md = String::new();
+    let cmd = if quick { "brittle study --quick" } else { "brittle study" };
+    writeln!(md, "# Accuracy against cost\n\nGenerated by `{cmd} --out {}`; do not edit by hand.\n", out.display()).unwrap();
+    writeln!(
+        md,
+        "## Single material point\n\nEach setting changes one choice from the library default \
+         (20 exact-mass logarithmic bins, tol_D = 1e-4, tol_l = 0.1, interaction on) and drives \
+         one point in uniaxial stress (`tonge_ramesh::driver::run_point`, strain increment 2e-5 \
+         unless the setting changes it) to past its peak. Errors are against a converged \
+         reference ({}, strain increment {reference_step:.0e}): the relative error of the peak \
+         compressive strength, and the largest absolute difference of the damage history up to \
+         the reference's peak strain. Cost is the wall time of the run ({} of {repeats} \
+         repeat{}) on one core of this machine, and the wall time per material update \
+         (Newton iterations of the driver included).\n",
+        reference_sets.iter().map(|(k, v)| format!("{k} = {v}")).collect::<Vec<_>>().join(", "),
+        if repeats > 1 { "median" } else { "one" },
+        if repeats > 1 { "s" } else { "" },
+    )
+    .unwrap();
+    writeln!(md, "References:\n").unwrap();
+    writeln!(md, "| preset | rate 1/s | peak strength | damage at peak | wall s |").unwrap();
+    writeln!(md, "|---|---:|---:|---:|---:|").unwrap();
+    for (p, r, res, wall) in &references {
+        writeln!(md, "| {p} | {r:.0e} | {:.1} MPa | {:.4} | {wall:.2} |", res.peak_stress_pa / 1e6, res.damage_at_peak).unwrap();
+    }
+    writeln!(md).unwrap();
+    for &p in &presets {
+        for &r in &rates {
+            let file = format!("accuracy-{p}-{r:.0e}.png");
+            let sel: Vec<&Sample> = samples.iter().filter(|s| s.preset == p && s.rate == r).collect();
+            plot_error_cost(&out.join(&file), &format!("{p}, {r:.0e} 1/s: peak-strength error vs cost"), &sel)?;
+            writeln!(md, "### {p} at {r:.0e} 1/s\n\n![{p} {r:.0e}]({file})\n").unwrap();
+            writeln!(md, "| setting | peak error | damage error | wall s | µs/update | Pareto |").unwrap();
+            writeln!(md, "|---|---:|---:|---:|---:|:---:|").unwrap();
+            let front = pareto(&sel);
+            for (k, s) in sel.iter().enumerate() {
+                writeln!(
+                    md,
+                    "| {} | {:.2e} | {:.2e} | {:.3} | {:.2} | {} |",
+                    s.setting.label,
+                    s.peak_error,
+                    s.damage_error,
+                    s.wall_s,
+                    s.per_update_s * 1e6,
+                    if front.contains(&k) { "●" } else { "" }
+                )
+                .unwrap();
+            }
+            writeln!(md).unwrap();
+        }
+    }
+    writeln!(md, "## Recommendation\n\nThe cheapest single setting whose peak-strength error stays within the target at every rate of a preset (cost: the largest wall time over the rates):\n").unwrap();
+    writeln!(md, "| preset | target | cheapest setting | worst error | cost s |").unwrap();
+    writeln!(md, "|---|---:|---|---:|---:|").unwrap();
+    for &p in &presets {
+        for target in [0.01, 0.05, 0.10] {
+            let mut best: Option<(String, f64, f64)> = None;
+            for st in &all {
+                let sel: Vec<&Sample> = samples.iter().filter(|s| s.preset == p && s.setting.label == st.label).collect();
+                let worst = sel.iter().map(|s| s.peak_error).fold(0.0, f64::max);
+                let cost = sel.iter().map(|s| s.wall_s).fold(0.0, f64::max);
+                if worst <= target && best.as_ref().is_none_or(|b| cost < b.2) {
+                    best = Some((st.label.clone(), worst, cost));
+                }
+            }
+            match best {
+                Some((l, e, c)) => writeln!(md, "| {p} | {:.0} % | {l} | {e:.2e} | {c:.3} |", target * 100.0).unwrap(),
+                None => writeln!(md, "| {p} | {:.0} % | none of the settings | – | – |", target * 100.0).unwrap(),
+            }
+        }
+    }
+    writeln!(md, "\nStudy wall time: {:.0} s.", started.elapsed().as_secs_f64()).unwrap();
+    std::fs::write(out.join("accuracy.md"), md).map_err(|e| format!("cannot write accuracy.md: {e}"))?;
+    Ok(samples)
+}
+
+/// Indices of the samples on the Pareto front (no other sample is both cheaper and more
+/// accurate).
+fn pareto(s: &[&Sample]) -> Vec<usize> {
+    (0..s.len())
+        .filter(|&i| {
+            !s.iter().enumerate().any(|(j, o)| {
+                j != i
+                    && o.wall_s <= s[i].wall_s
+                    && o.peak_error <= s[i].peak_error
+                    && (o.wall_s < s[i].wall_s || o.peak_error < s[i].peak_error)
+            })
+        })
+        .collect()
+}
+
+fn plot_error_cost(path: &FsPath, title: &str, s: &[&Sample]) -> Result<(), String> {
+    let e = |x: &dyn std::fmt::Display| x.to_string();
+    let floor = 1e-6;
+    let err = |x: &Sample| x.peak_error.max(floor);
+    let (tmin, tmax) = s.iter().fold((f64::INFINITY, 0.0f64), |(a, b), x| (a.min(x.wall_s), b.max(x.wall_s)));
+    let emax = s.iter().map(|x| err(x)).fold(floor, f64::max);
+    let root = BitMapBackend::new(path, (900, 600)).into_drawing_area();
+    root.fill(&WHITE).map_err(|x| e(&x))?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 22))
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d(
+            (tmin * 0.7..tmax * 1.4).log_scale(),
+            (floor * 0.7..emax * 2.0).log_scale(),
+        )
+        .map_err(|x| e(&x))?;
+    chart
+        .configure_mesh()
+        .x_desc("wall time per run [s]")
+        .y_desc("relative error of peak strength")
+        .y_label_formatter(&|v| format!("{v:.0e}"))
+        .x_label_formatter(&|v| format!("{v:.0e}"))
+        .draw()
+        .map_err(|x| e(&x))?;
+    let mut families: Vec<&str> = s.iter().map(|x| x.setting.family.as_str()).collect();
+    families.dedup();
+    families.sort_unstable();
+    families.dedup();
+    for (k, fam) in families.iter().enumerate() {
+        let color = Palette99::pick(k).to_rgba();
+        let pts: Vec<(f64, f64)> = s.iter().filter(|x| x.setting.family == *fam).map(|x| (x.wall_s, err(x))).collect();
+        chart
+            .draw_series(LineSeries::new(pts.clone(), color.stroke_width(2)))
+            .map_err(|x| e(&x))?
+            .label(*fam)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2)));
+        chart.draw_series(pts.iter().map(|&p| Circle::new(p, 4, color.filled()))).map_err(|x| e(&x))?;
+    }
+    let front = pareto(s);
+    let mut fp: Vec<(f64, f64)> = front.iter().map(|&i| (s[i].wall_s, err(s[i]))).collect();
+    fp.sort_by(|a, b| a.0.total_cmp(&b.0));
+    chart
+        .draw_series(LineSeries::new(fp.clone(), BLACK.stroke_width(1)))
+        .map_err(|x| e(&x))?
+        .label("Pareto front")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK));
+    chart.draw_series(fp.iter().map(|&p| Cross::new(p, 7, BLACK.stroke_width(2)))).map_err(|x| e(&x))?;
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperRight)
+        .draw()
+        .map_err(|x| e(&x))?;
+    root.present().map_err(|x| e(&x))?;
+    Ok(())
+}

@@ -1,0 +1,86 @@
+//! A free–free bar in uniaxial strain (one cell thick, symmetric faces on y and z) started in
+//! its first mode, v(x, 0) = v0 cos(πx/L), vibrates with the analytic period T = 2L/c_L,
+//! c_L = sqrt((K0 + 4/3 G0)/rho0) (elastic basalt: damage off, linear EOS, no heating).
+//! Tolerance: 1 % (the issue's requirement; GIMP dispersion at 50 cells per bar is ~1e-4).
+
+mod common;
+
+use std::f64::consts::PI;
+
+const L: f64 = 0.1;
+const H: f64 = L / 50.0;
+
+fn scene() -> String {
+    format!(
+        r#"
+[grid]
+min = [{xmin}, 0.0, 0.0]
+max = [{xmax}, {h}, {h}]
+cell_size = {h}
+ppc = 8
+[boundary]
+y_min = "symmetric"
+y_max = "symmetric"
+z_min = "symmetric"
+z_max = "symmetric"
+[time]
+end = 1.0
+cfl = 0.3
+[viscosity]
+enabled = false
+[materials.rock]
+preset = "basalt"
+damage = "off"
+eos = "linear"
+heating = false
+[[bodies]]
+material = "rock"
+shape = "box"
+min = [0.0, 0.0, 0.0]
+max = [{L}, {h}, {h}]
+"#,
+        xmin = -3.0 * H,
+        xmax = L + 3.0 * H,
+        h = H,
+    )
+}
+
+#[test]
+fn first_mode_period_within_one_percent() {
+    let mut sim = common::sim(&scene());
+    let v0 = 0.5; // m/s: strain amplitude v0/c ~ 1e-4
+    for i in 0..sim.particles.len() {
+        let x = sim.particles.x[i][0];
+        sim.particles.v[i] = [v0 * (PI * x / L).cos(), 0.0, 0.0];
+    }
+    sim.refresh().unwrap();
+    let p = sim.materials[0].params().clone();
+    let c = common::c_l(p.density(), p.bulk_sound_speed(), p.shear_modulus());
+    let period = 2.0 * L / c;
+    // Momentum of the left half ∝ cos(2πt/T): find its sign changes.
+    let left = |sim: &brittle::sim::Simulation| {
+        common::momentum(sim, |i| sim.particles.x[i][0] < L / 2.0)[0]
+    };
+    let mut crossings = Vec::new();
+    let (mut t_prev, mut p_prev) = (sim.time, left(&sim));
+    while sim.time < 1.6 * period {
+        sim.step().unwrap();
+        let pl = left(&sim);
+        if pl.signum() != p_prev.signum() {
+            crossings.push(t_prev + (sim.time - t_prev) * p_prev / (p_prev - pl));
+        }
+        (t_prev, p_prev) = (sim.time, pl);
+    }
+    assert!(crossings.len() >= 3, "expected 3 zero crossings, got {crossings:?}");
+    // Crossings at T/4, 3T/4, 5T/4.
+    let measured = crossings[2] - crossings[0];
+    let err = (measured - period).abs() / period;
+    eprintln!("bar period: measured {measured:.6e} s, analytic {period:.6e} s, error {:.4} %", 100.0 * err);
+    assert!(
+        err < 0.01,
+        "period {measured:.6e} s vs analytic 2L/c_L = {period:.6e} s (error {:.3} %)",
+        100.0 * err
+    );
+    let quarter = (crossings[0] - period / 4.0).abs() / period;
+    assert!(quarter < 0.01, "first crossing at {:.6e}, expected T/4 = {:.6e}", crossings[0], period / 4.0);
+}
