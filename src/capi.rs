@@ -1254,6 +1254,27 @@ mod tests {
     }
 
     #[test]
+    fn every_core_error_kind_maps_to_its_own_code() {
+        let kinds = [
+            (UpdateErrorKind::InvalidArgument, TR_ERR_INVALID_ARGUMENT),
+            (UpdateErrorKind::NonFinite, TR_ERR_NON_FINITE),
+            (UpdateErrorKind::NonPhysical, TR_ERR_NON_PHYSICAL),
+            (UpdateErrorKind::Integration, TR_ERR_INTEGRATION),
+        ];
+        for (kind, code) in kinds {
+            assert_eq!(code_of(kind), code);
+            let info = error_info(code, 0.5, "what went wrong");
+            assert_eq!(info.status, code as c_int);
+            // SAFETY: error_info NUL-terminates the message.
+            let text = unsafe { CStr::from_ptr(info.message.as_ptr()) };
+            assert_eq!(text.to_str().unwrap(), "what went wrong");
+        }
+        // A smaller step helps only where the physics or the integration failed.
+        assert_eq!(fail_pnewdt(TR_ERR_INTEGRATION), 0.5);
+        assert_eq!(fail_pnewdt(TR_ERR_WRONG_SIZE), 1.0);
+    }
+
+    #[test]
     fn overlap_detection() {
         let v = [0.0f64; 10];
         let p = v.as_ptr();
