@@ -94,6 +94,28 @@ fn err(kind: UpdateErrorKind, message: String) -> UpdateError {
     }
 }
 
+/// Hazard H-22: the end-of-increment results must be finite before anything is written.
+/// Finite but extreme input (e.g. a volume-preserving F whose F Fᵀ exceeds the f64 range)
+/// can overflow; that is an error naming the quantity and value, never a NaN in the state.
+fn check_finite_output(sig: &Voigt, named: &[(&str, f64)]) -> Result<(), UpdateError> {
+    if let Some(k) = sig.iter().position(|v| !v.is_finite()) {
+        return Err(err(
+            UpdateErrorKind::NonPhysical,
+            format!(
+                "stress component {k} is not finite ({:e}): the deformation is beyond the range the model can represent",
+                sig[k]
+            ),
+        ));
+    }
+    if let Some((name, v)) = named.iter().find(|(_, v)| !v.is_finite()) {
+        return Err(err(
+            UpdateErrorKind::NonPhysical,
+            format!("end-of-increment {name} is not finite ({v:e})"),
+        ));
+    }
+    Ok(())
+}
+
 /// Paper eq. (7): K_I = F_w/√(π(l + 0.27s)) + σ^e_22 √(π(l + s sin φ)), with
 /// F_w = max(0, `wedge`).
 #[inline]
@@ -653,6 +675,7 @@ impl Material {
 
         if self.effects.damage == DamageModel::Off {
             let (sig, eos, tr) = self.stress(f1, theta_1, 0.0, false);
+            check_finite_output(&sig, &[("temperature", theta_1)])?;
             self.finish(&mut info, j_1, &eos, tr, 0.0, false);
             if let Some(i) = self.layout.temperature {
                 state[i] = theta_1;
@@ -825,6 +848,20 @@ impl Material {
             self.finish(&mut info, j_1, &eos, tr, d_end, failed);
             info.dissipated_energy = dissipated;
 
+            let w_d = state[i_w] + dissipated;
+            check_finite_output(
+                &sig,
+                &[
+                    ("temperature", theta_1),
+                    ("damage", d_end),
+                    ("dissipated_energy", w_d),
+                    (
+                        "wing length",
+                        l.iter().copied().find(|v| !v.is_finite()).unwrap_or(0.0),
+                    ),
+                ],
+            )?;
+
             // Commit (nothing above wrote the caller's buffers).
             if let Some(i) = self.layout.temperature {
                 state[i] = theta_1;
@@ -834,7 +871,7 @@ impl Material {
             if d_end > self.d_c {
                 state[i_loc] = 1.0;
             }
-            state[i_w] += dissipated;
+            state[i_w] = w_d;
             state[i_l..i_l + nb].copy_from_slice(l);
             *stress = sig;
             Ok(info)
