@@ -842,8 +842,12 @@ impl Material {
             };
             if failed && !was_failed {
                 info.failed_now = true;
-                dissipated += self.stored_energy(&eos, tr, d_end, false)
-                    - self.stored_energy(&eos, tr, d_end, true);
+                // §23.2: the energy released at failure is W(F, D_fail) − W_failed(F). An
+                // unreliable sub-step (§22.5 step 5.7) can overshoot D_fail, where κ* and κ_G
+                // are negative (H-21) and W(F, D) would make the dissipation negative.
+                let d_w = d_end.min(self.d_fail);
+                dissipated += self.stored_energy(&eos, tr, d_w, false)
+                    - self.stored_energy(&eos, tr, d_w, true);
             }
             self.finish(&mut info, j_1, &eos, tr, d_end, failed);
             info.dissipated_energy = dissipated;
