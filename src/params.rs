@@ -345,6 +345,45 @@ impl Params {
                 ));
             }
         }
+        // Spec 23.8: 0 < φ < π/2; the table's maximum is inclusive, the right angle is not
+        // admissible.
+        let phi = self.flaw_angle();
+        if phi >= std::f64::consts::FRAC_PI_2 {
+            return Err(ParamError::new(
+                "flaw_angle",
+                phi,
+                format!(
+                    "flaw_angle must be < pi/2 = {:e}, got {phi:e}",
+                    std::f64::consts::FRAC_PI_2
+                ),
+            ));
+        }
+        // Spec 22.1 items 1-3: the derived constants K0, ν0, a_p and a_G must be finite, or
+        // every stress is NaN (K0 = ρ0 C0² overflows; ν0 rounds to 0.5 when G0 << K0).
+        let k0 = self.bulk_modulus();
+        if !k0.is_finite() {
+            return Err(ParamError::new(
+                "bulk_sound_speed",
+                self.bulk_sound_speed(),
+                format!(
+                    "bulk modulus density * bulk_sound_speed^2 must be finite, got {k0:e} (density = {:e}, bulk_sound_speed = {:e})",
+                    self.density(),
+                    self.bulk_sound_speed()
+                ),
+            ));
+        }
+        let nu0 = self.poisson_ratio();
+        let (a_p, a_g) = self.degradation_slopes();
+        if !(nu0.is_finite() && a_p.is_finite() && a_g.is_finite()) {
+            return Err(ParamError::new(
+                "shear_modulus",
+                self.shear_modulus(),
+                format!(
+                    "shear_modulus = {:e} with bulk modulus {k0:e} gives a non-finite Poisson ratio or degradation slope (nu0 = {nu0:e}, a_p = {a_p:e}, a_G = {a_g:e})",
+                    self.shear_modulus()
+                ),
+            ));
+        }
         // Spec 23.8 cross-field rules.
         let (k1, k2) = (self.kappa1(), self.kappa2());
         if k2 >= k1 {
