@@ -34,7 +34,9 @@ impl BoundedPareto {
             return 0.0;
         }
         let a = self.alpha;
-        a * self.s_min.powf(a) * s.powf(-a - 1.0) / (1.0 - (self.s_min / self.s_max).powf(a))
+        // H-24: (α/s)(s_min/s)^α / (1 − (s_min/s_max)^α) with the normalisation by expm1:
+        // the literal s_min^α s^{−α−1} is 0·∞ for large α, and 1 − r^α rounds to 0 for tiny α.
+        a / s * (self.s_min / s).powf(a) / (-(a * (self.s_min / self.s_max).ln()).exp_m1())
     }
 
     /// Cumulative distribution F(s), eq. (6.2).
