@@ -33,6 +33,9 @@ pub fn exchange(nodes: &mut Nodes, mass_eps: f64, kind: ContactKind) {
             for (r, g) in recs.chunks_mut(nf).zip(gms.chunks(nf)) {
                 let occupied = r.iter().filter(|x| x[M] > mass_eps).count();
                 if occupied >= 2 {
+                    if std::env::var("BRITTLE_CONTACT_BOTH").is_ok() {
+                        node(r, g, mass_eps, mu, crate::grid::P);
+                    }
                     node(r, g, mass_eps, mu, F);
                 }
             }

@@ -5,6 +5,10 @@
 //! Velocity: v_p ← (1 − β)(v_p + Σ S_ip (v*_i − v_i)) + β Σ S_ip v*_i (β = PIC fraction);
 //! position: x_p ← x_p + dt Σ S_ip v*_i.
 //!
+//! With the MUSL scheme (Sulsky et al. 1995; Bardenhagen 2002) the velocity pass runs first,
+//! the updated particle momenta are re-mapped to the grid, and L is taken from the re-mapped
+//! velocities; USL takes L from v* in the same pass.
+//!
 //! Artificial viscosity (Uintah; MODEL_SPEC §12.3 and §23.1): with D = tr d = tr L,
 //! q = ρ (A1 |c D h| + A2 (D h)²) when D < 0, else 0, where ρ = m/(V0 J), c the particle's
 //! longitudinal wave speed from its last material update and h the cell size. q is added to
@@ -31,8 +35,23 @@ pub struct G2pConfig {
     pub cpgimp_l0: Option<f64>,
 }
 
-/// Runs G2P on every chunk in parallel; each chunk's outflow goes into its `partial`, which
-/// this phase resets.
+/// Which part of G2P a pass performs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Pass {
+    /// Update-stress-last: velocity, position, L from v*, F, viscosity, all in one pass.
+    Full,
+    /// MUSL first pass: velocity and the step's displacement (positions stay for the re-map).
+    Velocity,
+    /// MUSL second pass: L from the re-mapped velocities, F, viscosity, then positions.
+    Deformation,
+}
+
+const FULL: u8 = 0;
+const VELOCITY: u8 = 1;
+const DEFORMATION: u8 = 2;
+
+/// Runs a G2P pass on every chunk in parallel. The pass that moves particles (Full or
+/// Deformation) resets each chunk's `partial` and books there the particles leaving the grid.
 pub fn grid_to_particles(
     grid: &Grid,
     nodes: &Nodes,
@@ -40,17 +59,27 @@ pub fn grid_to_particles(
     chunks: &mut [Chunk],
     cfg: &G2pConfig,
     dt: f64,
+    pass: Pass,
 ) {
     views
         .into_par_iter()
         .zip(chunks.par_iter_mut())
         .for_each(|(mut v, c)| {
-            c.partial = Partial::default();
-            g2p_chunk(grid, nodes, &mut v, c.field, cfg, dt, &mut c.partial);
+            if pass != Pass::Velocity {
+                c.partial = Partial::default();
+            }
+            let out = &mut c.partial;
+            match pass {
+                Pass::Full => g2p_chunk::<FULL>(grid, nodes, &mut v, c.field, cfg, dt, out),
+                Pass::Velocity => g2p_chunk::<VELOCITY>(grid, nodes, &mut v, c.field, cfg, dt, out),
+                Pass::Deformation => {
+                    g2p_chunk::<DEFORMATION>(grid, nodes, &mut v, c.field, cfg, dt, out)
+                }
+            }
         });
 }
 
-fn g2p_chunk(
+fn g2p_chunk<const MODE: u8>(
     grid: &Grid,
     nodes: &Nodes,
     p: &mut View<'_>,
@@ -90,19 +119,31 @@ fn g2p_chunk(
                     let r = &nodes.rec[(row + cx) * nf + field];
                     let vs = [r[F], r[F + 1], r[F + 2]];
                     for d in 0..3 {
-                        vpic[d] += w * vs[d];
-                        dv[d] += w * (vs[d] - r[P + d]);
-                        l[3 * d] += vs[d] * g[0];
-                        l[3 * d + 1] += vs[d] * g[1];
-                        l[3 * d + 2] += vs[d] * g[2];
+                        if MODE != DEFORMATION {
+                            vpic[d] += w * vs[d];
+                            dv[d] += w * (vs[d] - r[P + d]);
+                        }
+                        if MODE != VELOCITY {
+                            l[3 * d] += vs[d] * g[0];
+                            l[3 * d + 1] += vs[d] * g[1];
+                            l[3 * d + 2] += vs[d] * g[2];
+                        }
                     }
                 }
             }
         }
-        let vel = &mut p.v[i];
+        if MODE != DEFORMATION {
+            let vel = &mut p.v[i];
+            for d in 0..3 {
+                vel[d] = (1.0 - beta) * (vel[d] + dv[d]) + beta * vpic[d];
+                p.dx[i][d] = dt * vpic[d];
+            }
+        }
+        if MODE == VELOCITY {
+            continue;
+        }
         for d in 0..3 {
-            vel[d] = (1.0 - beta) * (vel[d] + dv[d]) + beta * vpic[d];
-            p.x[i][d] += dt * vpic[d];
+            p.x[i][d] += p.dx[i][d];
         }
         // F <- (I + L dt) F
         let f0 = p.f[i];

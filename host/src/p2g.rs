@@ -89,18 +89,28 @@ pub fn stencil(grid: &Grid, x: &[f64; 3], lp: &[f64; 3]) -> Option<Stencil> {
 /// Scatters every chunk into its buffer (parallel over chunks) and adds the buffers into
 /// `nodes` in chunk order (parallel over node segments).
 pub fn particles_to_grid(grid: &Grid, particles: &Particles, chunks: &mut [Chunk], nodes: &mut Nodes) {
+    scatter_all::<true>(grid, particles, chunks, nodes);
+}
+
+/// MUSL re-map: mass and momentum of the updated particle velocities (no forces), on the
+/// shape functions of the start of the step (positions are moved after it).
+pub fn remap_momentum(grid: &Grid, particles: &Particles, chunks: &mut [Chunk], nodes: &mut Nodes) {
+    scatter_all::<false>(grid, particles, chunks, nodes);
+}
+
+fn scatter_all<const FORCES: bool>(grid: &Grid, particles: &Particles, chunks: &mut [Chunk], nodes: &mut Nodes) {
     let normals = nodes.nfields > 1;
     chunks.par_iter_mut().for_each(|c| {
         if normals {
-            scatter_chunk::<true>(grid, particles, c)
+            scatter_chunk::<true, FORCES>(grid, particles, c)
         } else {
-            scatter_chunk::<false>(grid, particles, c)
+            scatter_chunk::<false, FORCES>(grid, particles, c)
         }
     });
     reduce(chunks, nodes);
 }
 
-fn scatter_chunk<const NORMALS: bool>(grid: &Grid, p: &Particles, c: &mut Chunk) {
+fn scatter_chunk<const NORMALS: bool, const FORCES: bool>(grid: &Grid, p: &Particles, c: &mut Chunk) {
     let st = grid.strides();
     let reach = st[0] + st[1] + st[2];
     // Node range of the chunk's stencils.
@@ -168,9 +178,11 @@ fn scatter_chunk<const NORMALS: bool>(grid: &Grid, p: &Particles, c: &mut Chunk)
                     r[P] += w * mv[0];
                     r[P + 1] += w * mv[1];
                     r[P + 2] += w * mv[2];
-                    r[F] += a[0] * g[0] + a[3] * g[1] + a[4] * g[2];
-                    r[F + 1] += a[3] * g[0] + a[1] * g[1] + a[5] * g[2];
-                    r[F + 2] += a[4] * g[0] + a[5] * g[1] + a[2] * g[2];
+                    if FORCES {
+                        r[F] += a[0] * g[0] + a[3] * g[1] + a[4] * g[2];
+                        r[F + 1] += a[3] * g[0] + a[1] * g[1] + a[5] * g[2];
+                        r[F + 2] += a[4] * g[0] + a[5] * g[1] + a[2] * g[2];
+                    }
                     if NORMALS {
                         let gm = &mut c.gm[row + cx];
                         gm[0] += mp * g[0];

@@ -52,6 +52,8 @@ pub struct Particles {
     pub q: Vec<f64>,
     /// Viscous work of this step per current volume [J/m^3] (set in G2P, used for heating).
     pub q_work: Vec<f64>,
+    /// Displacement of this step (MUSL keeps it between its two G2P passes) [m].
+    pub dx: Vec<[f64; 3]>,
     /// Mass [kg].
     pub mass: Vec<f64>,
     /// Initial volume [m^3].
@@ -144,6 +146,8 @@ pub struct View<'a> {
     pub q: &'a mut [f64],
     /// Viscous work per volume this step.
     pub q_work: &'a mut [f64],
+    /// Displacement of this step.
+    pub dx: &'a mut [[f64; 3]],
     /// GIMP half-widths.
     pub lp: &'a mut [[f64; 3]],
     /// Status.
@@ -174,6 +178,7 @@ impl Particles {
         let mut states: Vec<&mut [f64]> = self.blocks.iter_mut().map(|b| &mut b.state[..]).collect();
         let (mut x, mut v, mut f, mut f_prev) = (&mut self.x[..], &mut self.v[..], &mut self.f[..], &mut self.f_prev[..]);
         let (mut stress, mut q, mut q_work, mut lp) = (&mut self.stress[..], &mut self.q[..], &mut self.q_work[..], &mut self.lp[..]);
+        let mut dx = &mut self.dx[..];
         let (mut status, mut info) = (&mut self.status[..], &mut self.info[..]);
         let (mut mass, mut vol0) = (&self.mass[..], &self.vol0[..]);
         let mut out = Vec::with_capacity(bounds.len());
@@ -194,6 +199,7 @@ impl Particles {
                 stress: take_split!(stress, n),
                 q: take_split!(q, n),
                 q_work: take_split!(q_work, n),
+                dx: take_split!(dx, n),
                 lp: take_split!(lp, n),
                 status: take_split!(status, n),
                 info: take_split!(info, n),

@@ -201,6 +201,7 @@ fn default_contact() -> String {
 #[derive(Debug, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawSolver {
+    scheme: Option<String>,
     #[serde(default)]
     pic_fraction: f64,
     #[serde(default)]
@@ -302,6 +303,17 @@ pub enum ContactKind {
     NoSlip,
 }
 
+/// Explicit step variant.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Scheme {
+    /// Update stress last: L from the updated grid velocities v* (the default).
+    Usl,
+    /// Modified USL (Sulsky et al. 1995): the updated particle momenta are re-mapped to the
+    /// grid and L is taken from those velocities; much less numerical dissipation in impacts
+    /// of elastic bodies (Bardenhagen 2002), one extra transfer per step.
+    Musl,
+}
+
 /// What the host does with a particle whose material update fails even after sub-stepping.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ErrorPolicy {
@@ -346,6 +358,8 @@ pub struct Scene {
     pub viscosity: Option<(f64, f64)>,
     /// Contact between fields.
     pub contact: ContactKind,
+    /// Step variant.
+    pub scheme: Scheme,
     /// PIC fraction β of the velocity update (0 = FLIP).
     pub pic_fraction: f64,
     /// Use XPIC(2) instead of PIC for the β part.
@@ -570,6 +584,11 @@ fn validate(raw: RawScene, source: &str, base_dir: &Path) -> Result<Scene, Strin
     if !(0.0..=1.0).contains(&s.pic_fraction) {
         return Err(e(format!("solver.pic_fraction must be in [0, 1], got {}", s.pic_fraction)));
     }
+    let scheme = match s.scheme.as_deref() {
+        None | Some("usl") => Scheme::Usl,
+        Some("musl") => Scheme::Musl,
+        Some(x) => return Err(e(format!("solver.scheme = \"{x}\": expected \"usl\" or \"musl\""))),
+    };
     let on_material_error = match s.on_material_error.as_deref() {
         None | Some("erode") => ErrorPolicy::Erode,
         Some("abort") => ErrorPolicy::Abort,
@@ -655,6 +674,7 @@ fn validate(raw: RawScene, source: &str, base_dir: &Path) -> Result<Scene, Strin
         history_every: o.history_every as u64,
         viscosity,
         contact,
+        scheme,
         pic_fraction: s.pic_fraction,
         xpic: s.xpic,
         on_material_error,

@@ -90,6 +90,7 @@ pub fn seed(scene: &Scene, materials: &[Material]) -> Result<(Particles, Vec<Str
                     p.stress.push([0.0; 6]);
                     p.q.push(0.0);
                     p.q_work.push(0.0);
+                    p.dx.push([0.0; 3]);
                     p.mass.push(m.params().density() * vol);
                     p.vol0.push(vol);
                     p.lp.push([l0; 3]);

@@ -4,6 +4,8 @@
 //! step(dt):  P2G (mass, momentum, internal force)  ->  grid update (v, v*, contact, faces)
 //!            ->  G2P (velocity, position, L, F, viscosity)  ->  material update (library batch)
 //!            ->  sums, balances, next dt
+//! MUSL:      G2P splits into velocity pass -> momentum re-map (P2G) -> grid velocities ->
+//!            deformation pass (L, F, viscosity, positions)
 //! ```
 
 use std::time::Instant;
@@ -11,12 +13,12 @@ use std::time::Instant;
 use tonge_ramesh::Material;
 
 use crate::constitutive::{update_materials, MatCtx};
-use crate::g2p::{grid_to_particles, G2pConfig};
+use crate::g2p::{grid_to_particles, G2pConfig, Pass};
 use crate::grid::{Face, Grid, Nodes};
 use crate::measure::{Balance, Partial};
-use crate::p2g::{default_chunk_size, make_chunks, particles_to_grid, Chunk};
+use crate::p2g::{default_chunk_size, make_chunks, particles_to_grid, remap_momentum, Chunk};
 use crate::particles::Particles;
-use crate::scene::Scene;
+use crate::scene::{Scene, Scheme};
 use crate::shape::ShapeKind;
 use crate::solver::{grid_update, next_dt};
 
@@ -182,13 +184,27 @@ impl Simulation {
         let t = self.lap(t, |tm| &mut tm.p2g);
         grid_update(&self.grid, &mut self.nodes, dt, self.mass_eps, self.scene.contact);
         let t = self.lap(t, |tm| &mut tm.grid);
-        let views = self.particles.views(&self.bounds);
-        grid_to_particles(&self.grid, &self.nodes, views, &mut self.chunks, &self.g2p, dt);
-        let t = self.lap(t, |tm| &mut tm.g2p);
+        let t = match self.scene.scheme {
+            Scheme::Usl => self.g2p_pass(t, dt, Pass::Full),
+            Scheme::Musl => {
+                let t = self.g2p_pass(t, dt, Pass::Velocity);
+                remap_momentum(&self.grid, &self.particles, &mut self.chunks, &mut self.nodes);
+                let t = self.lap(t, |tm| &mut tm.p2g);
+                grid_update(&self.grid, &mut self.nodes, 0.0, self.mass_eps, self.scene.contact);
+                let t = self.lap(t, |tm| &mut tm.grid);
+                self.g2p_pass(t, dt, Pass::Deformation)
+            }
+        };
         self.material_update(dt)?;
         self.lap(t, |tm| &mut tm.material);
         self.finish_step(dt);
         Ok(())
+    }
+
+    fn g2p_pass(&mut self, t: Instant, dt: f64, pass: Pass) -> Instant {
+        let views = self.particles.views(&self.bounds);
+        grid_to_particles(&self.grid, &self.nodes, views, &mut self.chunks, &self.g2p, dt, pass);
+        self.lap(t, |tm| &mut tm.g2p)
     }
 
     fn lap(&mut self, t: Instant, slot: impl Fn(&mut Timings) -> &mut f64) -> Instant {
