@@ -1,0 +1,329 @@
+//! Property tests (issue 4): random admissible deformation paths and parameters never produce
+//! a non-finite stress or state, never decrease damage, rotate correctly under a superposed
+//! rotation, and leave stress and state untouched whenever an error is returned; random
+//! malformed input never panics and either succeeds with finite output or is a clean error.
+//! Bounded: a few seconds in release mode.
+
+use proptest::prelude::*;
+use proptest::test_runner::Config;
+
+use tonge_ramesh::params::property_index;
+use tonge_ramesh::tensor::{
+    det, mat_to_voigt, mul, rotation, transpose, voigt_to_mat, Mat3, Voigt,
+};
+use tonge_ramesh::{Material, Params, Reliability};
+
+fn config(cases: u32) -> Config {
+    Config {
+        cases,
+        failure_persistence: None,
+        ..Config::default()
+    }
+}
+
+/// An admissible material: a preset with random switches, bins and flaw density.
+#[derive(Clone, Debug)]
+struct MaterialCase {
+    preset: &'static str,
+    num_bins: f64,
+    damage_model: f64,
+    bin_rule: f64,
+    log10_flaw_density: f64,
+    plane_strain: f64,
+    heating: f64,
+    failure: f64,
+    eos_model: f64,
+}
+
+impl MaterialCase {
+    fn build(&self) -> Material {
+        let mut p = Params::preset(self.preset).unwrap();
+        for (k, v) in [
+            ("num_bins", self.num_bins),
+            ("damage_model", self.damage_model),
+            ("bin_rule", self.bin_rule),
+            ("flaw_density", 10f64.powf(self.log10_flaw_density)),
+            ("plane_strain", self.plane_strain),
+            ("heating", self.heating),
+            ("failure", self.failure),
+            ("eos_model", self.eos_model),
+        ] {
+            p.set_unchecked(property_index(k).unwrap(), v);
+        }
+        Material::new(p).unwrap_or_else(|e| panic!("{self:?}: {e}"))
+    }
+}
+
+fn material_case() -> impl Strategy<Value = MaterialCase> {
+    (
+        prop_oneof![Just("basalt"), Just("pyrex")],
+        1u32..=40,
+        0u32..=2,
+        0u32..=2,
+        8.0f64..22.0,
+        0u32..=1,
+        0u32..=1,
+        0u32..=1,
+        0u32..=1,
+    )
+        .prop_map(
+            |(preset, nb, dm, br, eta, ps, heat, fail, eos)| MaterialCase {
+                preset,
+                num_bins: nb as f64,
+                damage_model: dm as f64,
+                bin_rule: br as f64,
+                log10_flaw_density: eta,
+                plane_strain: ps as f64,
+                heating: heat as f64,
+                failure: fail as f64,
+                eos_model: eos as f64,
+            },
+        )
+}
+
+/// One point of a path: principal log strains, a small shear, a rotation of the principal
+/// axes, and the increment's duration. det F = e^{e1+e2+e3} ∈ [e^-0.15, e^0.09]: inside
+/// both presets' EOS caps.
+#[derive(Clone, Debug)]
+struct PathPoint {
+    strains: [f64; 3],
+    shear: f64,
+    axis: [f64; 3],
+    angle: f64,
+    log10_dt: f64,
+}
+
+impl PathPoint {
+    fn f(&self) -> Mat3 {
+        let [a, b, c] = self.strains.map(f64::exp);
+        let u = [a, self.shear, 0.0, 0.0, b, 0.0, 0.0, 0.0, c];
+        mul(&rotation(self.axis, self.angle), &u)
+    }
+}
+
+fn path_point() -> impl Strategy<Value = PathPoint> {
+    (
+        [-0.05f64..0.03, -0.05f64..0.03, -0.05f64..0.03],
+        -0.01f64..0.01,
+        [0.1f64..1.0, -1.0f64..1.0, -1.0f64..1.0],
+        -3.2f64..3.2,
+        -10.0f64..-4.0,
+    )
+        .prop_map(|(strains, shear, axis, angle, log10_dt)| PathPoint {
+            strains,
+            shear,
+            axis,
+            angle,
+            log10_dt,
+        })
+}
+
+fn rotate(q: &Mat3, s: &Voigt) -> Voigt {
+    mat_to_voigt(&mul(&mul(q, &voigt_to_mat(s)), &transpose(q)))
+}
+
+fn bits(v: &[f64]) -> Vec<u64> {
+    v.iter().map(|x| x.to_bits()).collect()
+}
+
+proptest! {
+    #![proptest_config(config(256))]
+
+    /// Along a random admissible path, every increment either succeeds with a finite stress
+    /// and state, non-decreasing damage, irreversible failure, wings that grow by at most
+    /// C_R/α_c·dt (paper eq. 8) and the exact isentropic temperature (§23.1, 1e-12), and a
+    /// stress that rotates with a superposed rotation (1e-6 of the stress scale; the state
+    /// then agrees to 1e-6 relative) — or it fails with stress and state untouched (§22.6).
+    #[test]
+    fn random_paths_stay_finite_monotone_and_objective(
+        case in material_case(),
+        path in prop::collection::vec(path_point(), 1..12),
+        q_axis in [-1.0f64..1.0, -1.0f64..1.0, 0.1f64..1.0],
+        q_angle in -100.0f64..100.0,
+    ) {
+        let m = case.build();
+        let lay = m.layout().clone();
+        let q = rotation(q_axis, q_angle);
+        let v_max = m.limiting_crack_speed();
+        let gamma0 = m.params().gruneisen_gamma();
+        let mut state = vec![0.0; m.state_len()];
+        m.init_state(&mut state).unwrap();
+        let mut f0 = tonge_ramesh::tensor::IDENTITY;
+        let mut unreliable = 0;
+        for (i, pt) in path.iter().enumerate() {
+            let f1 = pt.f();
+            let dt = 10f64.powf(pt.log10_dt);
+            let before = state.clone();
+            let mut sig = [7.0; 6];
+            let mut rotated_state = state.clone();
+            let mut rotated_sig = [7.0; 6];
+            let res = m.update(dt, &f0, &f1, &mut sig, &mut state);
+            let res_q = m.update(dt, &mul(&q, &f0), &mul(&q, &f1), &mut rotated_sig, &mut rotated_state);
+            match res {
+                Err(e) => {
+                    prop_assert_eq!(bits(&state), bits(&before), "step {}: {}", i, e.message);
+                    prop_assert_eq!(sig, [7.0; 6]);
+                    prop_assert!(!e.message.is_empty());
+                    if res_q.is_err() {
+                        prop_assert_eq!(bits(&rotated_state), bits(&before));
+                        prop_assert_eq!(rotated_sig, [7.0; 6]);
+                    }
+                    // Keep going from the unchanged state.
+                    continue;
+                }
+                Ok(info) => {
+                    prop_assert!(sig.iter().all(|v| v.is_finite()), "step {}: {:?}", i, sig);
+                    prop_assert!(state.iter().all(|v| v.is_finite()), "step {}: {:?}", i, state);
+                    prop_assert!(info.wave_speed.is_finite() && info.wave_speed >= 0.0);
+                    prop_assert!(info.dissipated_energy.is_finite());
+                    prop_assert!(info.pnewdt > 0.0 && info.pnewdt <= 1.0);
+                    if let Some(it) = lay.temperature {
+                        let expect = before[it] * (-gamma0 * (det(&f1) - det(&f0))).exp();
+                        prop_assert!((state[it] - expect).abs() <= 1e-12 * expect);
+                    }
+                    if let Some(id) = lay.damage {
+                        prop_assert!(state[id] >= before[id], "step {}: damage decreased", i);
+                        let fl = lay.failed.unwrap();
+                        prop_assert!(state[fl] >= before[fl], "step {}: failure reverted", i);
+                        let w = lay.wing_lengths.unwrap();
+                        for k in 0..lay.num_bins {
+                            let (l0, l1) = (before[w + k], state[w + k]);
+                            prop_assert!(l1 >= l0, "step {}: wing {} shrank", i, k);
+                            prop_assert!(
+                                l1 - l0 <= v_max * dt * (1.0 + 1e-12) + 1e-15 * l0,
+                                "step {}: wing {} grew {:e} in {:e} s", i, k, l1 - l0, dt
+                            );
+                        }
+                    }
+                    // Objectivity of the stress: the end state evaluated at Q F1 (dt = 0, no
+                    // growth) carries Q σ Qᵀ (1e-6 of the stress scale).
+                    let mut st_q = state.clone();
+                    let mut sig_q = [7.0; 6];
+                    let qf1 = mul(&q, &f1);
+                    if let Err(e) = m.update(0.0, &qf1, &qf1, &mut sig_q, &mut st_q) {
+                        return Err(TestCaseError::fail(format!("step {i}: {}", e.message)));
+                    }
+                    let r = rotate(&q, &sig);
+                    let scale = sig.iter().fold(1.0f64, |a, v| a.max(v.abs()));
+                    for k in 0..6 {
+                        prop_assert!(
+                            (r[k] - sig_q[k]).abs() <= 1e-6 * scale,
+                            "step {}: component {}: {:e} vs {:e}", i, k, r[k], sig_q[k]
+                        );
+                    }
+                    // The rotated increment: an error there too is a failure; an unreliable
+                    // one (cap hit, §22.5 step 5.8) is not integrated to tolerance.
+                    let info_q = match res_q {
+                        Ok(x) => x,
+                        Err(e) => return Err(TestCaseError::fail(format!(
+                            "step {i}: rotated update failed: {}", e.message))),
+                    };
+                    if info.reliability != Reliability::Reliable
+                        || info_q.reliability != Reliability::Reliable
+                    {
+                        unreliable += 1;
+                        f0 = f1;
+                        continue;
+                    }
+                    // Adaptive sub-step sequences are sensitive to round-off, so the rotated
+                    // increment's wings agree to the integration tolerance, not to round-off:
+                    // a sub-step moves a wing by at most tol_l (l + 0.27 s) (§22.5 step 5.4),
+                    // so allow 0.3 relative plus 0.1 s_k. D = Σ w l³ follows the wings; with
+                    // equal damage the stresses agree to 1e-6.
+                    if let Some(w) = lay.wing_lengths {
+                        for k in 0..lay.num_bins {
+                            let (a, b) = (state[w + k], rotated_state[w + k]);
+                            let s_k = m.bins()[k].size;
+                            prop_assert!(
+                                (a - b).abs() <= 0.3 * a.max(b) + 0.1 * s_k,
+                                "step {}: wing {}: {:e} vs {:e} (s = {:e})", i, k, a, b, s_k
+                            );
+                        }
+                        let (a, b) = (state[lay.damage.unwrap()], rotated_state[lay.damage.unwrap()]);
+                        if a == b {
+                            let r = rotate(&q, &sig);
+                            for k in 0..6 {
+                                prop_assert!((r[k] - rotated_sig[k]).abs() <= 1e-6 * scale);
+                            }
+                        }
+                    }
+                    if let Some(it) = lay.temperature {
+                        let (a, b) = (state[it], rotated_state[it]);
+                        prop_assert!((a - b).abs() <= 1e-12 * a);
+                    }
+                }
+            }
+            f0 = f1;
+        }
+        prop_assert!(unreliable <= path.len());
+    }
+}
+
+/// A value for a malformed-input test: finite and ordinary, extreme, or non-finite.
+fn wild() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        4 => -2.0f64..2.0,
+        1 => Just(0.0),
+        1 => Just(f64::NAN),
+        1 => Just(f64::INFINITY),
+        1 => Just(f64::NEG_INFINITY),
+        1 => Just(1e300),
+        1 => Just(-1e-300),
+        1 => Just(5e-324),
+        1 => prop::num::f64::ANY,
+    ]
+}
+
+proptest! {
+    #![proptest_config(config(2048))]
+
+    /// Malformed or extreme input (F entries, state slots and dt drawn from ordinary,
+    /// extreme and non-finite values) never panics: the update either succeeds with a finite
+    /// stress and state, or returns an error with a message and pnewdt 0.5 or 1, leaving
+    /// stress and state bit-for-bit untouched (§22.6).
+    #[test]
+    fn malformed_input_is_clean_error_or_finite(
+        case in material_case(),
+        near_identity in any::<bool>(),
+        f0 in prop::array::uniform9(wild()),
+        f1 in prop::array::uniform9(wild()),
+        garbage in prop::collection::vec((0usize..64, wild()), 0..4),
+        dt in prop_oneof![Just(0.0), Just(1e-7), Just(-1e-7), Just(f64::NAN), Just(1e300), wild()],
+    ) {
+        let m = case.build();
+        let mut state = vec![0.0; m.state_len()];
+        m.init_state(&mut state).unwrap();
+        for (i, v) in garbage {
+            if !state.is_empty() {
+                let n = state.len();
+                state[i % n] = v;
+            }
+        }
+        let shift = |f: [f64; 9]| -> Mat3 {
+            if near_identity {
+                let mut g = tonge_ramesh::tensor::IDENTITY;
+                for k in 0..9 {
+                    g[k] += 0.05 * f[k];
+                }
+                g
+            } else {
+                f
+            }
+        };
+        let (f0, f1) = (shift(f0), shift(f1));
+        let before = state.clone();
+        let mut sig = [7.0; 6];
+        match m.update(dt, &f0, &f1, &mut sig, &mut state) {
+            Ok(_) => {
+                prop_assert!(sig.iter().all(|v| v.is_finite()), "{:?}", sig);
+                prop_assert!(state.iter().all(|v| v.is_finite()), "{:?}", state);
+            }
+            Err(e) => {
+                prop_assert_eq!(bits(&state), bits(&before), "{}", e.message);
+                prop_assert_eq!(sig, [7.0; 6]);
+                prop_assert!(!e.message.is_empty());
+                prop_assert!(e.pnewdt == 0.5 || e.pnewdt == 1.0);
+            }
+        }
+    }
+}
