@@ -372,6 +372,19 @@ impl Params {
                 ),
             ));
         }
+        // The reference longitudinal wave speed ((K0 + 4G0/3)/ρ0)^½ bounds the host's time
+        // step and every speed derived from it (c_s, C_R): it must be finite (ρ0 subnormal).
+        let c_l = ((k0 + 4.0 / 3.0 * self.shear_modulus()) / self.density()).sqrt();
+        if !c_l.is_finite() {
+            return Err(ParamError::new(
+                "density",
+                self.density(),
+                format!(
+                    "density = {:e} gives a non-finite wave speed ((K0 + 4 G0/3)/density)^0.5 = {c_l:e}",
+                    self.density()
+                ),
+            ));
+        }
         let nu0 = self.poisson_ratio();
         let (a_p, a_g) = self.degradation_slopes();
         if !(nu0.is_finite() && a_p.is_finite() && a_g.is_finite()) {
