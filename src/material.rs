@@ -175,6 +175,9 @@ struct Eval {
     eos: EosPoint,
     tr_bbar: f64,
     sig: Voigt,
+    /// Wedging drive τ + μ min(σ_n, 0) and σ^e_22 of the evaluation.
+    drive: f64,
+    se22: f64,
 }
 
 /// An immutable Tonge–Ramesh material: parameters, switches, bins and derived constants.
@@ -217,6 +220,8 @@ pub struct Material {
     root_pi_sin_phi: f64,
     /// Use the exact shortcuts (on by default; off only to prove they change nothing).
     growth_shortcut: bool,
+    /// Integrator 1: wings stop at their K_I = K_IC equilibrium inside a sub-step.
+    equilibrium_limited: bool,
 }
 
 impl Material {
@@ -293,6 +298,7 @@ impl Material {
             inv_root_027pi: 1.0 / (0.27 * std::f64::consts::PI).sqrt(),
             root_pi_sin_phi: (std::f64::consts::PI * phi.sin()).sqrt(),
             growth_shortcut: true,
+            equilibrium_limited: params.integrator() == 1,
             params,
         })
     }
@@ -458,13 +464,13 @@ impl Material {
 
     /// Dissipation per unit damage increment (§22.5 step 5.6, §23.2).
     #[inline]
-    fn dissipation_rate(&self, ev: &Eval, d: f64) -> f64 {
-        let chi = if ev.eos.pressure > 0.0 && 1.0 - self.a_p * d < self.kappa1 {
+    fn dissipation_rate(&self, eos: &EosPoint, tr_bbar: f64, d: f64) -> f64 {
+        let chi = if eos.pressure > 0.0 && 1.0 - self.a_p * d < self.kappa1 {
             0.0
         } else {
             1.0
         };
-        self.a_p * chi * self.rho0 * ev.eos.energy + 0.5 * self.a_g * self.g0 * (ev.tr_bbar - 3.0)
+        self.a_p * chi * self.rho0 * eos.energy + 0.5 * self.a_g * self.g0 * (tr_bbar - 3.0)
     }
 
     /// D(l) = Σ w_k l_k³ (paper eq. 3).
@@ -594,7 +600,76 @@ impl Material {
                 *ld = self.growth_speed(k_i);
             }
         }
-        Ok(Eval { eos, tr_bbar, sig })
+        Ok(Eval {
+            eos,
+            tr_bbar,
+            sig,
+            drive,
+            se22,
+        })
+    }
+
+    /// Step 5.4 of §22.5: turns the rates in `ldot` into the sub-step's length increments
+    /// (in place) and returns the trial damage D(l′) and the length measure
+    /// max (l′ − l)/(tol_l (l + 0.27 s)). Explicit Euler l′ = min(l + h l̇, l_max); with the
+    /// equilibrium-limited integrator a wing whose explicit step would carry K_I below K_IC
+    /// stops where K_I = K_IC under the sub-step's σ^e (it cannot overshoot its equilibrium).
+    fn trial_increments(&self, h: f64, l: &[f64], ldot: &mut [f64], ev: &Eval) -> (f64, f64) {
+        let mut d_trial = 0.0;
+        let mut q_l: f64 = 0.0;
+        for ((b, &lk), ld) in self.bin_const.iter().zip(l).zip(ldot.iter_mut()) {
+            if *ld > 0.0 {
+                let mut lt = (lk + h * *ld).min(b.l_max);
+                if self.equilibrium_limited {
+                    lt = self.limit_to_equilibrium(b, lk, lt, ev);
+                }
+                q_l = q_l.max((lt - lk) / (self.tol_l * (lk + b.s027)));
+                d_trial += b.w * lt * lt * lt;
+                *ld = lt - lk;
+            } else {
+                d_trial += b.w * lk * lk * lk;
+                *ld = 0.0;
+            }
+        }
+        (d_trial, q_l)
+    }
+
+    /// The wing length in [l0, l1] where K_I = K_IC under the evaluation's σ^e, when K_I(l1)
+    /// has fallen below K_IC (K_I(l0) ≥ K_IC because the wing grows); else l1. Illinois
+    /// regula falsi on K_I(l) − K_IC to 1e-10 relative length.
+    fn limit_to_equilibrium(&self, b: &BinConst, l0: f64, l1: f64, ev: &Eval) -> f64 {
+        let k = |l: f64| {
+            stress_intensity(b.two_s * ev.drive, ev.se22, l, b.s027, b.s_sin_phi) - self.k_ic
+        };
+        let (mut a, mut c) = (l0, l1);
+        let (mut fa, mut fc) = (k(a), k(c));
+        if fc >= 0.0 || fa < 0.0 {
+            return l1;
+        }
+        let mut side = 0;
+        for _ in 0..60 {
+            let x = (a * fc - c * fa) / (fc - fa);
+            let fx = k(x);
+            if fx >= 0.0 {
+                a = x;
+                fa = fx;
+                if side == 1 {
+                    fc *= 0.5;
+                }
+                side = 1;
+            } else {
+                c = x;
+                fc = fx;
+                if side == -1 {
+                    fa *= 0.5;
+                }
+                side = -1;
+            }
+            if c - a <= 1e-10 * c.max(b.s027) {
+                break;
+            }
+        }
+        a
     }
 
     /// One increment (§22.5). `f0`, `f1`: deformation gradients at the start and end,
@@ -748,21 +823,8 @@ impl Material {
                         let f = lerp(f0, f1, xi);
                         let ev = self.growth_rates(&f, j_n, theta_n, d, l, ldot)?;
                         m += 1;
-                        // Step 5.4: trial update and error measure q.
-                        let mut d_trial = 0.0;
-                        let mut q_l: f64 = 0.0;
-                        for ((b, &lk), &ld) in self.bin_const.iter().zip(l.iter()).zip(ldot.iter())
-                        {
-                            let lt = if ld > 0.0 {
-                                (lk + h * ld).min(b.l_max)
-                            } else {
-                                lk
-                            };
-                            d_trial += b.w * lt * lt * lt;
-                            if ld > 0.0 {
-                                q_l = q_l.max((lt - lk) / (self.tol_l * (lk + b.s027)));
-                            }
-                        }
+                        // Step 5.4: trial update (ldot becomes the increments) and q.
+                        let (d_trial, q_l) = self.trial_increments(h, l, ldot, &ev);
                         let q = ((d_trial - d) / self.tol_d).max(q_l);
                         if q > 1.0 && !budget_hit {
                             if m < self.n_max {
@@ -775,12 +837,11 @@ impl Material {
                         break (ev, d_trial, last);
                     };
                     // Step 5.6: accept.
-                    dissipated += self.dissipation_rate(&ev, d) * (d_new - d).max(0.0);
+                    dissipated +=
+                        self.dissipation_rate(&ev.eos, ev.tr_bbar, d) * (d_new - d).max(0.0);
                     end_eval = (last && d_new == d && self.growth_shortcut).then_some(ev);
-                    for ((b, lk), &ld) in self.bin_const.iter().zip(l.iter_mut()).zip(ldot.iter()) {
-                        if ld > 0.0 {
-                            *lk = (*lk + h * ld).min(b.l_max);
-                        }
+                    for (lk, &dl) in l.iter_mut().zip(ldot.iter()) {
+                        *lk += dl;
                     }
                     d = self.damage_of(l);
                     t = if last { dt } else { t + h };
@@ -805,16 +866,13 @@ impl Material {
                         } else {
                             let ev = self.growth_rates(f1, j_n, theta_n, d, l, ldot)?;
                             m += 1;
-                            let hh = dt - t;
-                            for ((b, lk), &ld) in
-                                self.bin_const.iter().zip(l.iter_mut()).zip(ldot.iter())
-                            {
-                                if ld > 0.0 {
-                                    *lk = (*lk + hh * ld).min(b.l_max);
-                                }
+                            self.trial_increments(dt - t, l, ldot, &ev);
+                            for (lk, &dl) in l.iter_mut().zip(ldot.iter()) {
+                                *lk += dl;
                             }
                             let dn = self.damage_of(l);
-                            dissipated += self.dissipation_rate(&ev, d) * (dn - d).max(0.0);
+                            dissipated +=
+                                self.dissipation_rate(&ev.eos, ev.tr_bbar, d) * (dn - d).max(0.0);
                             d = dn;
                             info.substeps += 1;
                             let (ks, kg) = self.kappas(d);
@@ -937,14 +995,7 @@ impl Material {
         let j = det(f1);
         let theta = self.theta_at(j, j_n, theta_n);
         let (_, eos, tr_bbar) = self.stress(f1, theta, d0, false);
-        self.dissipation_rate(
-            &Eval {
-                eos,
-                tr_bbar,
-                sig: [0.0; 6],
-            },
-            d0,
-        ) * (d1 - d0).max(0.0)
+        self.dissipation_rate(&eos, tr_bbar, d0) * (d1 - d0).max(0.0)
     }
 
     /// Fills the report's wave speed and stored energy (§22.5 step 9, §23.7).

@@ -93,7 +93,8 @@ pub mod idx {
     pub const LENGTH_TOLERANCE: usize = 27;
     pub const MAX_EVALUATIONS: usize = 28;
     pub const PLANE_STRAIN: usize = 29;
-    pub const COUNT: usize = 30;
+    pub const INTEGRATOR: usize = 30;
+    pub const COUNT: usize = 31;
 }
 
 /// The property table: every property once, in flat-array order.
@@ -158,6 +159,8 @@ pub const PROPERTIES: [PropertyDef; idx::COUNT] = [
         "cap N_max on growth-rate evaluations per increment (spec 22.5)"),
     prop!("plane_strain", "-", 1.0, 1.0, 0.0, true, 1.0, Flag,
         "1: plane-strain compliance in the self-consistent solve, 0: plane stress (spec 7.4)"),
+    prop!("integrator", "-", 0.0, 0.0, 0.0, true, 1.0, Integer,
+        "damage integration: 0 adaptive explicit Euler (spec 22.5), 1 the same with each wing stopped at its K_I = K_IC equilibrium inside a sub-step"),
 ];
 
 /// Which equation of state gives the undamaged pressure.
@@ -385,6 +388,19 @@ impl Params {
                 ),
             ));
         }
+        // The limiting crack speed C_R/α_c (C_R < c_l) must be finite too, or wings jump to
+        // their caps in no time.
+        if self.damage_model() != DamageModel::Off && !(c_l / self.growth_alpha()).is_finite() {
+            return Err(ParamError::new(
+                "growth_alpha",
+                self.growth_alpha(),
+                format!(
+                    "growth_alpha = {:e} gives a non-finite limiting crack speed (wave speed / growth_alpha = {:e})",
+                    self.growth_alpha(),
+                    c_l / self.growth_alpha()
+                ),
+            ));
+        }
         let nu0 = self.poisson_ratio();
         let (a_p, a_g) = self.degradation_slopes();
         if !(nu0.is_finite() && a_p.is_finite() && a_g.is_finite()) {
@@ -556,6 +572,10 @@ impl Params {
     pub fn max_evaluations(&self) -> u32 {
         self.values[idx::MAX_EVALUATIONS] as u32
     }
+    /// Damage integrator: 0 explicit Euler (§22.5), 1 equilibrium-limited.
+    pub fn integrator(&self) -> u32 {
+        self.values[idx::INTEGRATOR] as u32
+    }
     /// Plane strain (true) or plane stress in the self-consistent solve.
     pub fn plane_strain(&self) -> bool {
         self.values[idx::PLANE_STRAIN] != 0.0
@@ -586,6 +606,7 @@ impl Params {
             idx::LENGTH_TOLERANCE,
             idx::MAX_EVALUATIONS,
             idx::PLANE_STRAIN,
+            idx::INTEGRATOR,
         ];
         if e.damage == DamageModel::Off {
             out.extend(damage_props.iter().map(|&i| PROPERTIES[i].name));
