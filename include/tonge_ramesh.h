@@ -439,7 +439,7 @@ int tr_debug_panic(char *msg, size_t msg_len);
  * dissipated energy / rho0; RPL, DDSDDT, DRPLDE, DRPLDT = 0; TEMP = the material's temperature
  * at the end of the increment when heating is on (the temperature lives in STATEV; TEMP and
  * DTEMP are not read); PNEWDT lowered to the step-cut factor when the increment asks for a
- * cut. STRAN, DSTRAN, TIME, PREDEF, DPRED, CMNAME, COORDS, DROT, CELENT, LAYER, KSPT, JSTEP,
+ * cut (an incoming PNEWDT that is not positive, as CalculiX's -1, counts as unset). STRAN, DSTRAN, TIME, PREDEF, DPRED, CMNAME, COORDS, DROT, CELENT, LAYER, KSPT, JSTEP,
  * KINC and SCD are not used.
  *
  * # Safety

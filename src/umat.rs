@@ -256,7 +256,7 @@ fn isotropic_stiffness(ddsdde: &mut [f64], ntens: usize, ndi: usize, k: f64, g: 
 /// dissipated energy / rho0; RPL, DDSDDT, DRPLDE, DRPLDT = 0; TEMP = the material's temperature
 /// at the end of the increment when heating is on (the temperature lives in STATEV; TEMP and
 /// DTEMP are not read); PNEWDT lowered to the step-cut factor when the increment asks for a
-/// cut. STRAN, DSTRAN, TIME, PREDEF, DPRED, CMNAME, COORDS, DROT, CELENT, LAYER, KSPT, JSTEP,
+/// cut (an incoming PNEWDT that is not positive, as CalculiX's -1, counts as unset). STRAN, DSTRAN, TIME, PREDEF, DPRED, CMNAME, COORDS, DROT, CELENT, LAYER, KSPT, JSTEP,
 /// KINC and SCD are not used.
 ///
 /// # Safety
@@ -382,7 +382,13 @@ pub unsafe extern "C" fn umat_(
     };
     if let (Some(c), false) = (cut, pnewdt.is_null()) {
         // SAFETY: non-NULL PNEWDT is valid for a read and a write (contract above).
-        unsafe { pnewdt.write_unaligned(pnewdt.read_unaligned().min(c)) };
+        unsafe {
+            // Abaqus passes a large value, CalculiX -1 ("not set"): lower a positive one,
+            // replace anything else.
+            let current = pnewdt.read_unaligned();
+            let new = if current > 0.0 { current.min(c) } else { c };
+            pnewdt.write_unaligned(new);
+        }
     }
 }
 

@@ -879,6 +879,13 @@ static void test_umat(void) {
               NULL, NULL, NULL, NULL, NULL, &ndi, &nshr, &ntens, &nstatv, cp, &nprops, NULL,
               NULL, &pnewdt, NULL, f0, f, NULL, NULL, NULL, NULL, NULL, NULL, 0);
         CHECK(pnewdt < 1.0 && s2[0] < 0, "unreliable step lowers PNEWDT: %g", pnewdt);
+        /* CalculiX passes PNEWDT = -1 ("not set"): the request must still get through. */
+        memset(x2, 0, sizeof x2);
+        pnewdt = -1.0;
+        umat_(s2, x2, d2, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, &dtime,
+              NULL, NULL, NULL, NULL, NULL, &ndi, &nshr, &ntens, &nstatv, cp, &nprops, NULL,
+              NULL, &pnewdt, NULL, f0, f, NULL, NULL, NULL, NULL, NULL, NULL, 0);
+        CHECK(pnewdt > 0.0 && pnewdt < 1.0, "PNEWDT = -1 on entry is replaced: %g", pnewdt);
     }
     tr_material_free(m);
 }
