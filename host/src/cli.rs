@@ -15,7 +15,11 @@ use crate::scene::{self, Scene};
 use crate::sim::Simulation;
 
 #[derive(Parser, Debug)]
-#[command(name = "brittle", version, about = "GIMP impact host and single-point driver for the Tonge–Ramesh brittle-damage model")]
+#[command(
+    name = "brittle",
+    version,
+    about = "GIMP impact host and single-point driver for the Tonge–Ramesh brittle-damage model"
+)]
 struct Cli {
     #[command(subcommand)]
     cmd: Cmd,
@@ -161,10 +165,32 @@ pub fn explain(scene: &Scene) -> Result<String, String> {
     }
     let (particles, warnings) = crate::seed::seed(scene, &materials)?;
     for (mi, (m, mat)) in scene.materials.iter().zip(&materials).enumerate() {
-        let count = particles.material.iter().filter(|&&x| x as usize == mi).count();
-        let _ = writeln!(s, "\nmaterial {}: {}", m.name, describe_switches(mat.params()));
-        let used: Vec<_> = scene.bodies.iter().filter(|b| scene.materials[b.material].name == m.name).map(|b| b.name.as_str()).collect();
-        let _ = writeln!(s, "  bodies: {}", if used.is_empty() { "(none)".to_string() } else { used.join(", ") });
+        let count = particles
+            .material
+            .iter()
+            .filter(|&&x| x as usize == mi)
+            .count();
+        let _ = writeln!(
+            s,
+            "\nmaterial {}: {}",
+            m.name,
+            describe_switches(mat.params())
+        );
+        let used: Vec<_> = scene
+            .bodies
+            .iter()
+            .filter(|b| scene.materials[b.material].name == m.name)
+            .map(|b| b.name.as_str())
+            .collect();
+        let _ = writeln!(
+            s,
+            "  bodies: {}",
+            if used.is_empty() {
+                "(none)".to_string()
+            } else {
+                used.join(", ")
+            }
+        );
         let _ = writeln!(s, "  particles: {count}");
         let lay = mat.layout();
         let _ = writeln!(s, "  state: {} slots", lay.len());
@@ -197,7 +223,11 @@ pub fn explain(scene: &Scene) -> Result<String, String> {
         );
         let unused = mat.params().unused_properties();
         if !unused.is_empty() {
-            let _ = writeln!(s, "  properties unused by these switches: {}", unused.join(", "));
+            let _ = writeln!(
+                s,
+                "  properties unused by these switches: {}",
+                unused.join(", ")
+            );
         }
     }
     let _ = writeln!(s, "\nparticles: {}", particles.len());
@@ -233,7 +263,10 @@ fn cmd_run(a: RunArgs) -> Result<(), String> {
         .and_then(Path::file_stem)
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "default".into());
-    let out_dir = a.out.clone().unwrap_or_else(|| PathBuf::from("out").join(&name));
+    let out_dir = a
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("out").join(&name));
     let mut sim = Simulation::new(scene)?;
     for w in &sim.warnings {
         eprintln!("{w}");
@@ -264,7 +297,10 @@ fn cmd_run(a: RunArgs) -> Result<(), String> {
         s["momentum_error"].as_f64().unwrap_or(0.0)
     );
     if sim.balance.eroded > 0 {
-        println!("warning: {} particles were eroded after failed material updates", sim.balance.eroded);
+        println!(
+            "warning: {} particles were eroded after failed material updates",
+            sim.balance.eroded
+        );
     }
     println!("outputs in {}:", r.files.dir.display());
     if let Some(p) = &r.files.pvd {
@@ -278,13 +314,17 @@ fn cmd_run(a: RunArgs) -> Result<(), String> {
     Ok(())
 }
 
-fn driver_material(material: &str, sets: &[String]) -> Result<(matspec::MaterialSpec, Material), String> {
+fn driver_material(
+    material: &str,
+    sets: &[String],
+) -> Result<(matspec::MaterialSpec, Material), String> {
     let mut spec = matspec::from_arg(material)?;
     matspec::apply_sets(&mut spec, sets)?;
     for w in spec.unused_warnings("--material") {
         eprintln!("{w}");
     }
-    let m = Material::new(spec.params.clone()).map_err(|e| format!("--material {material}: {}", e.message))?;
+    let m = Material::new(spec.params.clone())
+        .map_err(|e| format!("--material {material}: {}", e.message))?;
     Ok((spec, m))
 }
 
@@ -336,7 +376,10 @@ fn cmd_point(a: PointArgs) -> Result<(), String> {
     if let Some(c) = &a.csv {
         let write = || -> std::io::Result<()> {
             let mut w = std::io::BufWriter::new(std::fs::File::create(c)?);
-            writeln!(w, "time_s,strain,s11_pa,s22_pa,s33_pa,s12_pa,s13_pa,s23_pa,damage,temperature_k")?;
+            writeln!(
+                w,
+                "time_s,strain,s11_pa,s22_pa,s33_pa,s12_pa,s13_pa,s23_pa,damage,temperature_k"
+            )?;
             for p in &r.curve {
                 let s = p.stress;
                 writeln!(
@@ -357,7 +400,10 @@ fn cmd_calibrate(a: CalibrateArgs) -> Result<(), String> {
         return Err(format!("--rate must be > 0, got {}", a.rate));
     }
     if !(a.target_strength.is_finite() && a.target_strength > 0.0) {
-        return Err(format!("--target-strength must be > 0, got {}", a.target_strength));
+        return Err(format!(
+            "--target-strength must be > 0, got {}",
+            a.target_strength
+        ));
     }
     let (spec, _) = driver_material(&a.material, &a.set)?;
     let opts = DriverOptions {
@@ -365,7 +411,8 @@ fn cmd_calibrate(a: CalibrateArgs) -> Result<(), String> {
         ..DriverOptions::default()
     };
     let t = Instant::now();
-    let c = calibrate(&spec.params, a.target_strength, &opts).map_err(|e| format!("calibration: {e}"))?;
+    let c = calibrate(&spec.params, a.target_strength, &opts)
+        .map_err(|e| format!("calibration: {e}"))?;
     let wall = t.elapsed().as_secs_f64();
     println!(
         "flaw_density = {:.6e} 1/m^3 gives strength_pa = {:.6e} Pa ({} driver runs, {:.2} s)",

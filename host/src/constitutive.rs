@@ -155,6 +155,7 @@ fn update_chunk(
                     continue;
                 }
                 out.retried += 1;
+                let t0 = std::time::Instant::now();
                 let state = &mut v.state[k * ns..(k + 1) * ns];
                 if unreliable {
                     // keep == true here: only damage produces unreliable steps
@@ -166,7 +167,9 @@ fn update_chunk(
                 } else {
                     2
                 };
-                match retry(m, dt, &v.f_prev[k], &v.f[k], &mut v.stress[k], state, first) {
+                let result = retry(m, dt, &v.f_prev[k], &v.f[k], &mut v.stress[k], state, first);
+                out.retry_s += t0.elapsed().as_secs_f64();
+                match result {
                     Ok(info) => v.info[k] = info,
                     Err(error) => match policy {
                         ErrorPolicy::Abort => {
@@ -224,7 +227,11 @@ fn retry(
         let mut ok = true;
         for s in 0..k {
             let fa = lerp(f0, f1, s as f64 / k as f64);
-            let fb = if s + 1 == k { *f1 } else { lerp(f0, f1, (s + 1) as f64 / k as f64) };
+            let fb = if s + 1 == k {
+                *f1
+            } else {
+                lerp(f0, f1, (s + 1) as f64 / k as f64)
+            };
             let mut inf = [crate::particles::blank_info()];
             let rep = update_batch(
                 m,
@@ -254,7 +261,11 @@ fn retry(
         if ok {
             info.dissipated_energy = dissipated;
             info.pnewdt = info.pnewdt.min(1.0 / k as f64);
-            info.reliability = if reliable { Reliability::Reliable } else { Reliability::Unreliable };
+            info.reliability = if reliable {
+                Reliability::Reliable
+            } else {
+                Reliability::Unreliable
+            };
             best = Some((info, work.clone(), sig));
             if reliable {
                 break;

@@ -79,7 +79,11 @@ fn node(r: &mut [NodeRec], g: &[[f64; 4]], mass_eps: f64, mu: f64, slot: usize) 
         }
         let vt = [dv[0] - dn * n[0], dv[1] - dn * n[1], dv[2] - dn * n[2]];
         let vt_len = (vt[0] * vt[0] + vt[1] * vt[1] + vt[2] * vt[2]).sqrt();
-        let ratio = if vt_len > 0.0 { (mu * dn).min(vt_len) / vt_len } else { 0.0 };
+        let ratio = if vt_len > 0.0 {
+            (mu * dn).min(vt_len) / vt_len
+        } else {
+            0.0
+        };
         for d in 0..3 {
             x[slot + d] -= dn * n[d] + ratio * vt[d];
         }

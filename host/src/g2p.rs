@@ -5,6 +5,9 @@
 //! Velocity: v_p ← (1 − β)(v_p + Σ S_ip (v*_i − v_i)) + β Σ S_ip v*_i (β = PIC fraction);
 //! position: x_p ← x_p + dt Σ S_ip v*_i.
 //!
+//! With XPIC(2) (Hammerquist & Nairn 2017) the β part uses Σ S_ip (v^x_i + v*_i − v_i) with
+//! v^x = 2 v − S S+ v, which damps the grid null-space noise without PIC's dissipation.
+//!
 //! With the MUSL scheme (Sulsky et al. 1995; Bardenhagen 2002) the velocity pass runs first,
 //! the updated particle momenta are re-mapped to the grid, and L is taken from the re-mapped
 //! velocities; USL takes L from v* in the same pass.
@@ -20,7 +23,7 @@ use rayon::prelude::*;
 
 use crate::grid::{Grid, Nodes, F, P};
 use crate::measure::Partial;
-use crate::p2g::{stencil, Chunk};
+use crate::p2g::{in_grid, stencil, Chunk};
 use crate::particles::{det3, Status, View};
 use crate::shape::cpgimp_half_width;
 
@@ -52,6 +55,7 @@ const DEFORMATION: u8 = 2;
 
 /// Runs a G2P pass on every chunk in parallel. The pass that moves particles (Full or
 /// Deformation) resets each chunk's `partial` and books there the particles leaving the grid.
+#[allow(clippy::too_many_arguments)]
 pub fn grid_to_particles(
     grid: &Grid,
     nodes: &Nodes,
@@ -60,6 +64,7 @@ pub fn grid_to_particles(
     cfg: &G2pConfig,
     dt: f64,
     pass: Pass,
+    xpic: Option<&Nodes>,
 ) {
     views
         .into_par_iter()
@@ -69,19 +74,70 @@ pub fn grid_to_particles(
                 c.partial = Partial::default();
             }
             let out = &mut c.partial;
+            let (n, x, f) = (nodes, xpic, c.field);
             match pass {
-                Pass::Full => g2p_chunk::<FULL>(grid, nodes, &mut v, c.field, cfg, dt, out),
-                Pass::Velocity => g2p_chunk::<VELOCITY>(grid, nodes, &mut v, c.field, cfg, dt, out),
-                Pass::Deformation => {
-                    g2p_chunk::<DEFORMATION>(grid, nodes, &mut v, c.field, cfg, dt, out)
-                }
+                Pass::Full => g2p_chunk::<FULL>(grid, n, x, &mut v, f, cfg, dt, out),
+                Pass::Velocity => g2p_chunk::<VELOCITY>(grid, n, x, &mut v, f, cfg, dt, out),
+                Pass::Deformation => g2p_chunk::<DEFORMATION>(grid, n, x, &mut v, f, cfg, dt, out),
             }
         });
 }
 
+/// XPIC(2) (Hammerquist & Nairn 2017): projects the grid velocities v^n to the particles,
+/// u_p = Σ S_ip v_i, the first half of the extra S S+ smoothing.
+pub fn project_velocity(grid: &Grid, nodes: &Nodes, views: Vec<View<'_>>, chunks: &[Chunk]) {
+    let st = grid.strides();
+    let nf = nodes.nfields;
+    views
+        .into_par_iter()
+        .zip(chunks.par_iter())
+        .for_each(|(p, c)| {
+            for i in 0..p.x.len() {
+                if p.status[i] != Status::Active {
+                    continue;
+                }
+                let Some(s) = stencil(grid, &p.x[i], &p.lp[i]) else {
+                    continue;
+                };
+                let base = grid.index([s.ax[0].base, s.ax[1].base, s.ax[2].base]);
+                let mut u = [0.0; 3];
+                for cz in 0..3 {
+                    for cy in 0..3 {
+                        let row = base + cz * st[2] + cy * st[1];
+                        let wyz = s.ax[1].w[cy] * s.ax[2].w[cz];
+                        for cx in 0..3 {
+                            let w = s.ax[0].w[cx] * wyz;
+                            let r = &nodes.rec[(row + cx) * nf + c.field];
+                            for d in 0..3 {
+                                u[d] += w * r[P + d];
+                            }
+                        }
+                    }
+                }
+                p.u[i] = u;
+            }
+        });
+}
+
+/// XPIC(2) node velocities v^x = 2 v − S S+ v, written into `xnodes`' v* slot; `xnodes`
+/// holds S S+ v (from the projected momenta) in its v slot.
+pub fn xpic_velocity(nodes: &Nodes, xnodes: &mut Nodes) {
+    xnodes
+        .rec
+        .par_iter_mut()
+        .zip(nodes.rec.par_iter())
+        .for_each(|(x, r)| {
+            for d in 0..3 {
+                x[F + d] = 2.0 * r[P + d] - x[P + d];
+            }
+        });
+}
+
+#[allow(clippy::too_many_arguments)]
 fn g2p_chunk<const MODE: u8>(
     grid: &Grid,
     nodes: &Nodes,
+    xpic: Option<&Nodes>,
     p: &mut View<'_>,
     field: usize,
     cfg: &G2pConfig,
@@ -113,10 +169,11 @@ fn g2p_chunk<const MODE: u8>(
                 let wyz = ay.w[cy] * az.w[cz];
                 let gy = ay.dw[cy] * az.w[cz];
                 let gz = ay.w[cy] * az.dw[cz];
+                let recs = &nodes.rec[row * nf..(row + 3) * nf];
                 for cx in 0..3 {
                     let w = ax.w[cx] * wyz;
                     let g = [ax.dw[cx] * wyz, ax.w[cx] * gy, ax.w[cx] * gz];
-                    let r = &nodes.rec[(row + cx) * nf + field];
+                    let r = &recs[cx * nf + field];
                     let vs = [r[F], r[F + 1], r[F + 2]];
                     for d in 0..3 {
                         if MODE != DEFORMATION {
@@ -133,9 +190,27 @@ fn g2p_chunk<const MODE: u8>(
             }
         }
         if MODE != DEFORMATION {
+            // PIC part: Σ S v* (PIC) or Σ S (v^x + v* − v) (XPIC)
+            let mut pic = vpic;
+            if let Some(xn) = xpic {
+                pic = dv;
+                for cz in 0..3 {
+                    for cy in 0..3 {
+                        let row = base + cz * st[2] + cy * st[1];
+                        let wyz = ay.w[cy] * az.w[cz];
+                        for cx in 0..3 {
+                            let w = ax.w[cx] * wyz;
+                            let r = &xn.rec[(row + cx) * nf + field];
+                            for d in 0..3 {
+                                pic[d] += w * r[F + d];
+                            }
+                        }
+                    }
+                }
+            }
             let vel = &mut p.v[i];
             for d in 0..3 {
-                vel[d] = (1.0 - beta) * (vel[d] + dv[d]) + beta * vpic[d];
+                vel[d] = (1.0 - beta) * (vel[d] + dv[d]) + beta * pic[d];
                 p.dx[i][d] = dt * vpic[d];
             }
         }
@@ -174,7 +249,7 @@ fn g2p_chunk<const MODE: u8>(
         if let Some(l0) = cfg.cpgimp_l0 {
             p.lp[i] = cpgimp_half_width(l0, f1);
         }
-        if stencil(grid, &p.x[i], &p.lp[i]).is_none() {
+        if !in_grid(grid, &p.x[i]) {
             p.status[i] = Status::Left;
             book_outflow(out, p.mass[i], &p.v[i], p.info[i].stored_energy);
             out.left += 1;

@@ -98,7 +98,11 @@ impl Nodes {
         Nodes {
             nfields,
             rec: vec![[0.0; 8]; n * nfields],
-            grad_m: if nfields > 1 { vec![[0.0; 4]; n * nfields] } else { Vec::new() },
+            grad_m: if nfields > 1 {
+                vec![[0.0; 4]; n * nfields]
+            } else {
+                Vec::new()
+            },
         }
     }
 }
@@ -120,7 +124,11 @@ pub fn fold_symmetric(grid: &Grid, nodes: &mut Nodes) {
             let r = &mut nodes.rec[mirror * nf + f];
             r[M] += g[M];
             for d in 0..3 {
-                let sgn = if d == axis || kind == Face::Fixed { -1.0 } else { 1.0 };
+                let sgn = if d == axis || kind == Face::Fixed {
+                    -1.0
+                } else {
+                    1.0
+                };
                 r[P + d] += sgn * g[P + d];
                 r[F + d] += sgn * g[F + d];
             }
@@ -128,7 +136,11 @@ pub fn fold_symmetric(grid: &Grid, nodes: &mut Nodes) {
                 let gg = nodes.grad_m[ghost * nf + f];
                 let rr = &mut nodes.grad_m[mirror * nf + f];
                 for d in 0..3 {
-                    let sgn = if d == axis || kind == Face::Fixed { -1.0 } else { 1.0 };
+                    let sgn = if d == axis || kind == Face::Fixed {
+                        -1.0
+                    } else {
+                        1.0
+                    };
                     rr[d] += sgn * gg[d];
                 }
             }
@@ -152,9 +164,17 @@ pub fn apply_faces(grid: &Grid, nodes: &mut Nodes) {
             }
             let n = grid.dims[axis];
             // storage layers: ghost, face, mirror (+1 inside)
-            let (ghost, on, mirror) = if face == 0 { (0, 1, 2) } else { (n - 1, n - 2, n - 3) };
+            let (ghost, on, mirror) = if face == 0 {
+                (0, 1, 2)
+            } else {
+                (n - 1, n - 2, n - 3)
+            };
             for_each_in_layer(grid, axis, |base| {
-                let (g, o, m) = (base + ghost * st[axis], base + on * st[axis], base + mirror * st[axis]);
+                let (g, o, m) = (
+                    base + ghost * st[axis],
+                    base + on * st[axis],
+                    base + mirror * st[axis],
+                );
                 for f in 0..nf {
                     match kind {
                         Face::Symmetric => {
@@ -197,7 +217,12 @@ fn for_each_face_pair(grid: &Grid, mut f: impl FnMut(usize, usize, usize, usize)
         for face in 0..2 {
             let (ghost, mirror) = if face == 0 { (0, 2) } else { (n - 1, n - 3) };
             for_each_in_layer(grid, axis, |base| {
-                f(axis, base + ghost * st[axis], base + mirror * st[axis], face)
+                f(
+                    axis,
+                    base + ghost * st[axis],
+                    base + mirror * st[axis],
+                    face,
+                )
             });
         }
     }

@@ -7,6 +7,10 @@
 //! [`constitutive`] (library update, shock heating), with [`measure`] keeping the balances.
 //! Scenes are TOML ([`scene`]); outputs are VTU/PVD, CSV and JSON ([`output`]).
 #![warn(missing_docs)]
+// Index loops over the fixed 3-, 6- and 9-component arrays read as the formulas they implement.
+#![allow(clippy::needless_range_loop)]
+// `!(x > 0.0)` is used on purpose: it also rejects NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod cli;
 pub mod constitutive;

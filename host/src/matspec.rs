@@ -122,7 +122,10 @@ pub fn from_table(
     let has_preset = table.contains_key("preset");
     if let Some(v) = table.get("file") {
         if !allow_file {
-            return Err(format!("{}: a parameter file cannot name another file", key("file")));
+            return Err(format!(
+                "{}: a parameter file cannot name another file",
+                key("file")
+            ));
         }
         let file = as_str(v, &key("file"))?;
         let full = base_dir.join(file);
@@ -159,7 +162,9 @@ pub fn from_table(
                     }
                 };
                 if table.contains_key("damage_model") {
-                    return Err(format!("{path}: give either `damage` or `damage_model`, not both"));
+                    return Err(format!(
+                        "{path}: give either `damage` or `damage_model`, not both"
+                    ));
                 }
                 set("damage_model", model, &mut spec.explicit);
             }
@@ -176,7 +181,9 @@ pub fn from_table(
                     }
                 };
                 if table.contains_key("eos_model") {
-                    return Err(format!("{path}: give either `eos` or `eos_model`, not both"));
+                    return Err(format!(
+                        "{path}: give either `eos` or `eos_model`, not both"
+                    ));
                 }
                 set("eos_model", model, &mut spec.explicit);
             }
@@ -194,7 +201,8 @@ pub fn from_table(
             }
         }
     }
-    p.validate().map_err(|e| format!("{path}.{}: {}", e.field, e.message))?;
+    p.validate()
+        .map_err(|e| format!("{path}.{}: {}", e.field, e.message))?;
     spec.params = p;
     Ok(spec)
 }
@@ -221,8 +229,8 @@ fn merge(base: MaterialSpec, file: MaterialSpec, table_has_preset: bool) -> Mate
 pub fn load_file(path: &Path) -> Result<MaterialSpec, String> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| format!("cannot read parameter file {}: {e}", path.display()))?;
-    let table: toml::Table = toml::from_str(&text)
-        .map_err(|e| format!("parameter file {}: {e}", path.display()))?;
+    let table: toml::Table =
+        toml::from_str(&text).map_err(|e| format!("parameter file {}: {e}", path.display()))?;
     let mut table = table;
     if !table.contains_key("preset") {
         // a file without a preset starts from basalt only if it names every property
@@ -275,7 +283,11 @@ pub fn apply_sets(spec: &mut MaterialSpec, sets: &[String]) -> Result<(), String
         let Some(i) = property_index(name) else {
             return Err(format!(
                 "--set {s}: unknown property `{name}`; expected one of {}",
-                PROPERTIES.iter().map(|d| d.name).collect::<Vec<_>>().join(", ")
+                PROPERTIES
+                    .iter()
+                    .map(|d| d.name)
+                    .collect::<Vec<_>>()
+                    .join(", ")
             ));
         };
         let v: f64 = match value {

@@ -59,6 +59,8 @@ pub struct Partial {
     pub eroded: usize,
     /// Particles that left the grid this step.
     pub left: usize,
+    /// Wall time spent re-running points in sub-increments (summed over threads) [s].
+    pub retry_s: f64,
 }
 
 impl Default for Partial {
@@ -81,6 +83,7 @@ impl Default for Partial {
             retried: 0,
             eroded: 0,
             left: 0,
+            retry_s: 0.0,
         }
     }
 }
@@ -107,6 +110,7 @@ impl Partial {
         self.retried += o.retried;
         self.eroded += o.eroded;
         self.left += o.left;
+        self.retry_s += o.retry_s;
     }
 }
 
@@ -143,6 +147,8 @@ pub struct Balance {
     pub retried: usize,
     /// Cumulative unreliable updates.
     pub unreliable: usize,
+    /// Cumulative time in sub-stepped retries (summed over threads) [s].
+    pub retry_s: f64,
     /// Total energy at the start [J].
     pub initial_total: f64,
     /// Momentum at the start [kg m/s].
@@ -175,6 +181,7 @@ impl Balance {
             left: 0,
             retried: 0,
             unreliable: 0,
+            retry_s: 0.0,
             initial_total: 0.0,
             initial_momentum: p.momentum,
             momentum_scale: if pm > 0.0 { pm } else { total_mass * max_speed },
@@ -204,12 +211,14 @@ impl Balance {
         self.left += p.left;
         self.retried += p.retried;
         self.unreliable += p.unreliable;
+        self.retry_s += p.retry_s;
         self.max_kinetic = self.max_kinetic.max(p.kinetic);
     }
 
     /// kinetic + internal + dissipated + viscous − heat + outflow [J].
     pub fn total(&self) -> f64 {
-        self.kinetic + self.internal + self.dissipated + self.viscous - self.heat + self.outflow_energy
+        self.kinetic + self.internal + self.dissipated + self.viscous - self.heat
+            + self.outflow_energy
     }
 
     /// Relative change of the total energy.

@@ -21,8 +21,16 @@ pub fn base64(data: &[u8]) -> String {
         let n = (u32::from(b[0]) << 16) | (u32::from(b[1]) << 8) | u32::from(b[2]);
         out.push(B64[(n >> 18) as usize & 63] as char);
         out.push(B64[(n >> 12) as usize & 63] as char);
-        out.push(if c.len() > 1 { B64[(n >> 6) as usize & 63] as char } else { '=' });
-        out.push(if c.len() > 2 { B64[n as usize & 63] as char } else { '=' });
+        out.push(if c.len() > 1 {
+            B64[(n >> 6) as usize & 63] as char
+        } else {
+            '='
+        });
+        out.push(if c.len() > 2 {
+            B64[n as usize & 63] as char
+        } else {
+            '='
+        });
     }
     out
 }
@@ -81,7 +89,13 @@ impl Values {
     }
 }
 
-fn data_array(w: &mut impl Write, name: &str, ncomp: usize, vals: &Values, b64: bool) -> io::Result<()> {
+fn data_array(
+    w: &mut impl Write,
+    name: &str,
+    ncomp: usize,
+    vals: &Values,
+    b64: bool,
+) -> io::Result<()> {
     let fmt = if b64 { "binary" } else { "ascii" };
     writeln!(
         w,
@@ -102,7 +116,9 @@ fn data_array(w: &mut impl Write, name: &str, ncomp: usize, vals: &Values, b64: 
 /// Writes the active particles to a VTU file.
 pub fn write_vtu(path: &Path, sim: &Simulation, b64: bool) -> io::Result<()> {
     let p = &sim.particles;
-    let idx: Vec<usize> = (0..p.len()).filter(|&i| p.status[i] == Status::Active).collect();
+    let idx: Vec<usize> = (0..p.len())
+        .filter(|&i| p.status[i] == Status::Active)
+        .collect();
     let n = idx.len();
     // per-particle slot lookups
     let mut damage = vec![0f32; n];
@@ -141,11 +157,26 @@ pub fn write_vtu(path: &Path, sim: &Simulation, b64: bool) -> io::Result<()> {
     data_array(&mut w, "position", 3, &pts, b64)?;
     writeln!(w, "</Points>")?;
     writeln!(w, "<Cells>")?;
-    data_array(&mut w, "connectivity", 1, &Values::I64((0..n as i64).collect()), b64)?;
-    data_array(&mut w, "offsets", 1, &Values::I64((1..=n as i64).collect()), b64)?;
+    data_array(
+        &mut w,
+        "connectivity",
+        1,
+        &Values::I64((0..n as i64).collect()),
+        b64,
+    )?;
+    data_array(
+        &mut w,
+        "offsets",
+        1,
+        &Values::I64((1..=n as i64).collect()),
+        b64,
+    )?;
     data_array(&mut w, "types", 1, &Values::U8(vec![1u8; n]), b64)?;
     writeln!(w, "</Cells>")?;
-    writeln!(w, "<PointData Vectors=\"velocity\" Tensors=\"stress\" Scalars=\"damage\">")?;
+    writeln!(
+        w,
+        "<PointData Vectors=\"velocity\" Tensors=\"stress\" Scalars=\"damage\">"
+    )?;
     let vel = Values::F32(idx.iter().flat_map(|&i| p.v[i].map(|x| x as f32)).collect());
     data_array(&mut w, "velocity", 3, &vel, b64)?;
     // ParaView symmetric-tensor order XX, YY, ZZ, XY, YZ, XZ
@@ -167,13 +198,31 @@ pub fn write_vtu(path: &Path, sim: &Simulation, b64: bool) -> io::Result<()> {
             .collect(),
     );
     data_array(&mut w, "pressure", 1, &pressure, b64)?;
-    data_array(&mut w, "viscosity", 1, &Values::F32(idx.iter().map(|&i| p.q[i] as f32).collect()), b64)?;
+    data_array(
+        &mut w,
+        "viscosity",
+        1,
+        &Values::F32(idx.iter().map(|&i| p.q[i] as f32).collect()),
+        b64,
+    )?;
     data_array(&mut w, "damage", 1, &Values::F32(damage), b64)?;
     if any_temperature {
         data_array(&mut w, "temperature", 1, &Values::F32(temperature), b64)?;
     }
-    data_array(&mut w, "material", 1, &Values::I32(idx.iter().map(|&i| p.material[i] as i32).collect()), b64)?;
-    data_array(&mut w, "body", 1, &Values::I32(idx.iter().map(|&i| p.body[i] as i32).collect()), b64)?;
+    data_array(
+        &mut w,
+        "material",
+        1,
+        &Values::I32(idx.iter().map(|&i| p.material[i] as i32).collect()),
+        b64,
+    )?;
+    data_array(
+        &mut w,
+        "body",
+        1,
+        &Values::I32(idx.iter().map(|&i| p.body[i] as i32).collect()),
+        b64,
+    )?;
     data_array(&mut w, "failed", 1, &Values::U8(failed), b64)?;
     writeln!(w, "</PointData>")?;
     writeln!(w, "</Piece>")?;
@@ -194,10 +243,16 @@ impl Series {
     pub fn write(&self, path: &Path) -> io::Result<()> {
         let mut w = BufWriter::new(File::create(path)?);
         writeln!(w, "<?xml version=\"1.0\"?>")?;
-        writeln!(w, "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">")?;
+        writeln!(
+            w,
+            "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">"
+        )?;
         writeln!(w, "<Collection>")?;
         for (t, f) in &self.frames {
-            writeln!(w, "<DataSet timestep=\"{t:e}\" group=\"\" part=\"0\" file=\"{f}\"/>")?;
+            writeln!(
+                w,
+                "<DataSet timestep=\"{t:e}\" group=\"\" part=\"0\" file=\"{f}\"/>"
+            )?;
         }
         writeln!(w, "</Collection>")?;
         writeln!(w, "</VTKFile>")?;
@@ -270,8 +325,27 @@ pub struct OutputFiles {
     pub summary: PathBuf,
 }
 
-/// The JSON summary of a run.
-pub fn summary(sim: &Simulation, wall_s: f64, threads: usize, files: &OutputFiles) -> serde_json::Value {
+/// CPU time of this process so far, user + system, all threads [s] (getrusage).
+pub fn process_cpu_seconds() -> f64 {
+    // SAFETY: getrusage writes into the zero-initialised struct we own; RUSAGE_SELF is valid.
+    unsafe {
+        let mut u: libc::rusage = std::mem::zeroed();
+        if libc::getrusage(libc::RUSAGE_SELF, &mut u) != 0 {
+            return f64::NAN;
+        }
+        let tv = |t: libc::timeval| t.tv_sec as f64 + t.tv_usec as f64 * 1e-6;
+        tv(u.ru_utime) + tv(u.ru_stime)
+    }
+}
+
+/// The JSON summary of a run. `cpu_s` is the CPU time (all threads) of the time loop.
+pub fn summary(
+    sim: &Simulation,
+    wall_s: f64,
+    cpu_s: f64,
+    threads: usize,
+    files: &OutputFiles,
+) -> serde_json::Value {
     let b = &sim.balance;
     let t = &sim.timings;
     let materials: Vec<_> = sim
@@ -301,6 +375,8 @@ pub fn summary(sim: &Simulation, wall_s: f64, threads: usize, files: &OutputFile
         "particle_steps": sim.particle_steps,
         "particle_steps_per_s": if step_wall > 0.0 { sim.particle_steps as f64 / step_wall } else { 0.0 },
         "particle_steps_per_s_wall": if wall_s > 0.0 { sim.particle_steps as f64 / wall_s } else { 0.0 },
+        "cpu_s": cpu_s,
+        "particle_steps_per_cpu_s": if cpu_s > 0.0 { sim.particle_steps as f64 / cpu_s } else { 0.0 },
         "energy_error": b.energy_error(),
         "momentum_error": b.momentum_error(),
         "energy_j": {
@@ -327,7 +403,9 @@ pub fn summary(sim: &Simulation, wall_s: f64, threads: usize, files: &OutputFile
             "p2g": t.p2g,
             "grid": t.grid,
             "g2p": t.g2p,
+            "xpic": t.xpic,
             "material": t.material,
+            "material_retries_thread_s": b.retry_s,
             "output": t.output,
         },
         "materials": materials,

@@ -15,7 +15,7 @@ use rayon::prelude::*;
 use crate::grid::{Grid, NodeRec, Nodes, F, M, P};
 use crate::measure::Partial;
 use crate::particles::{det3, Particles, Status};
-use crate::shape::{Axis, Stencil};
+use crate::shape::{nearest_node, Axis, Stencil};
 
 /// Nodes per reduction segment.
 const SEGMENT: usize = 2048;
@@ -74,6 +74,12 @@ pub fn default_chunk_size(n: usize) -> usize {
     (n / 64).clamp(256, 16384)
 }
 
+/// Whether a particle at `x` has its whole stencil inside the grid.
+#[inline(always)]
+pub fn in_grid(grid: &Grid, x: &[f64; 3]) -> bool {
+    (0..3).all(|d| nearest_node((x[d] - grid.origin[d]) / grid.h, grid.dims[d] - 1).is_some())
+}
+
 /// The stencil of a particle at `x` with half-widths `lp` (cell units); None outside the grid.
 #[inline(always)]
 pub fn stencil(grid: &Grid, x: &[f64; 3], lp: &[f64; 3]) -> Option<Stencil> {
@@ -88,29 +94,55 @@ pub fn stencil(grid: &Grid, x: &[f64; 3], lp: &[f64; 3]) -> Option<Stencil> {
 
 /// Scatters every chunk into its buffer (parallel over chunks) and adds the buffers into
 /// `nodes` in chunk order (parallel over node segments).
-pub fn particles_to_grid(grid: &Grid, particles: &Particles, chunks: &mut [Chunk], nodes: &mut Nodes) {
-    scatter_all::<true>(grid, particles, chunks, nodes);
+pub fn particles_to_grid(
+    grid: &Grid,
+    particles: &Particles,
+    chunks: &mut [Chunk],
+    nodes: &mut Nodes,
+) {
+    scatter_all::<true>(grid, particles, &particles.v, chunks, nodes);
 }
 
 /// MUSL re-map: mass and momentum of the updated particle velocities (no forces), on the
 /// shape functions of the start of the step (positions are moved after it).
 pub fn remap_momentum(grid: &Grid, particles: &Particles, chunks: &mut [Chunk], nodes: &mut Nodes) {
-    scatter_all::<false>(grid, particles, chunks, nodes);
+    scatter_all::<false>(grid, particles, &particles.v, chunks, nodes);
 }
 
-fn scatter_all<const FORCES: bool>(grid: &Grid, particles: &Particles, chunks: &mut [Chunk], nodes: &mut Nodes) {
+/// XPIC: mass and momentum of the projected velocities u_p = S+ v (no forces).
+pub fn scatter_projected(
+    grid: &Grid,
+    particles: &Particles,
+    chunks: &mut [Chunk],
+    nodes: &mut Nodes,
+) {
+    scatter_all::<false>(grid, particles, &particles.u, chunks, nodes);
+}
+
+fn scatter_all<const FORCES: bool>(
+    grid: &Grid,
+    particles: &Particles,
+    vel: &[[f64; 3]],
+    chunks: &mut [Chunk],
+    nodes: &mut Nodes,
+) {
     let normals = nodes.nfields > 1;
     chunks.par_iter_mut().for_each(|c| {
         if normals {
-            scatter_chunk::<true, FORCES>(grid, particles, c)
+            scatter_chunk::<true, FORCES>(grid, particles, vel, c)
         } else {
-            scatter_chunk::<false, FORCES>(grid, particles, c)
+            scatter_chunk::<false, FORCES>(grid, particles, vel, c)
         }
     });
     reduce(chunks, nodes);
 }
 
-fn scatter_chunk<const NORMALS: bool, const FORCES: bool>(grid: &Grid, p: &Particles, c: &mut Chunk) {
+fn scatter_chunk<const NORMALS: bool, const FORCES: bool>(
+    grid: &Grid,
+    p: &Particles,
+    vel: &[[f64; 3]],
+    c: &mut Chunk,
+) {
     let st = grid.strides();
     let reach = st[0] + st[1] + st[2];
     // Node range of the chunk's stencils.
@@ -121,8 +153,10 @@ fn scatter_chunk<const NORMALS: bool, const FORCES: bool>(grid: &Grid, p: &Parti
         }
         let mut centre = 0;
         for d in 0..3 {
-            let xi = ((p.x[i][d] - grid.origin[d]) / grid.h).round();
-            centre += (xi as usize + 1) * st[d];
+            let xi = (p.x[i][d] - grid.origin[d]) / grid.h;
+            // active particles are inside the grid (G2P deactivates the others)
+            let n = nearest_node(xi, grid.dims[d] - 1).unwrap_or(0);
+            centre += (n + 1) * st[d];
         }
         lo = lo.min(centre - reach);
         hi = hi.max(centre + reach + 1);
@@ -161,7 +195,7 @@ fn scatter_chunk<const NORMALS: bool, const FORCES: bool>(grid: &Grid, p: &Parti
             -vol * sig[4],
             -vol * sig[5],
         ];
-        let mv = [mp * p.v[i][0], mp * p.v[i][1], mp * p.v[i][2]];
+        let mv = [mp * vel[i][0], mp * vel[i][1], mp * vel[i][2]];
         let base = grid.index([s.ax[0].base, s.ax[1].base, s.ax[2].base]) - lo;
         let [ax, ay, az] = &s.ax;
         for cz in 0..3 {
@@ -170,10 +204,11 @@ fn scatter_chunk<const NORMALS: bool, const FORCES: bool>(grid: &Grid, p: &Parti
                 let wyz = ay.w[cy] * az.w[cz];
                 let gy = ay.dw[cy] * az.w[cz];
                 let gz = ay.w[cy] * az.dw[cz];
+                let recs = &mut c.acc[row..row + 3];
                 for cx in 0..3 {
                     let w = ax.w[cx] * wyz;
                     let g = [ax.dw[cx] * wyz, ax.w[cx] * gy, ax.w[cx] * gz];
-                    let r = &mut c.acc[row + cx];
+                    let r = &mut recs[cx];
                     r[M] += w * mp;
                     r[P] += w * mv[0];
                     r[P + 1] += w * mv[1];

@@ -54,6 +54,8 @@ pub struct Particles {
     pub q_work: Vec<f64>,
     /// Displacement of this step (MUSL keeps it between its two G2P passes) [m].
     pub dx: Vec<[f64; 3]>,
+    /// XPIC: the grid velocity projected to the particle, S+ v [m/s].
+    pub u: Vec<[f64; 3]>,
     /// Mass [kg].
     pub mass: Vec<f64>,
     /// Initial volume [m^3].
@@ -148,6 +150,8 @@ pub struct View<'a> {
     pub q_work: &'a mut [f64],
     /// Displacement of this step.
     pub dx: &'a mut [[f64; 3]],
+    /// XPIC projected velocity.
+    pub u: &'a mut [[f64; 3]],
     /// GIMP half-widths.
     pub lp: &'a mut [[f64; 3]],
     /// Status.
@@ -175,10 +179,22 @@ impl Particles {
     /// which must cover the particles in order with each range inside its block.
     pub fn views(&mut self, bounds: &[(usize, usize, usize)]) -> Vec<View<'_>> {
         let lens: Vec<usize> = self.blocks.iter().map(|b| b.state_len).collect();
-        let mut states: Vec<&mut [f64]> = self.blocks.iter_mut().map(|b| &mut b.state[..]).collect();
-        let (mut x, mut v, mut f, mut f_prev) = (&mut self.x[..], &mut self.v[..], &mut self.f[..], &mut self.f_prev[..]);
-        let (mut stress, mut q, mut q_work, mut lp) = (&mut self.stress[..], &mut self.q[..], &mut self.q_work[..], &mut self.lp[..]);
+        let mut states: Vec<&mut [f64]> =
+            self.blocks.iter_mut().map(|b| &mut b.state[..]).collect();
+        let (mut x, mut v, mut f, mut f_prev) = (
+            &mut self.x[..],
+            &mut self.v[..],
+            &mut self.f[..],
+            &mut self.f_prev[..],
+        );
+        let (mut stress, mut q, mut q_work, mut lp) = (
+            &mut self.stress[..],
+            &mut self.q[..],
+            &mut self.q_work[..],
+            &mut self.lp[..],
+        );
         let mut dx = &mut self.dx[..];
+        let mut u = &mut self.u[..];
         let (mut status, mut info) = (&mut self.status[..], &mut self.info[..]);
         let (mut mass, mut vol0) = (&self.mass[..], &self.vol0[..]);
         let mut out = Vec::with_capacity(bounds.len());
@@ -200,6 +216,7 @@ impl Particles {
                 q: take_split!(q, n),
                 q_work: take_split!(q_work, n),
                 dx: take_split!(dx, n),
+                u: take_split!(u, n),
                 lp: take_split!(lp, n),
                 status: take_split!(status, n),
                 info: take_split!(info, n),

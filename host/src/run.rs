@@ -33,7 +33,8 @@ pub struct RunResult {
 /// Runs `sim` to its end time, writing outputs into `opts.out_dir`.
 pub fn run(sim: &mut Simulation, opts: &RunOptions) -> Result<RunResult, String> {
     let dir = &opts.out_dir;
-    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create --out {}: {e}", dir.display()))?;
+    std::fs::create_dir_all(dir)
+        .map_err(|e| format!("cannot create --out {}: {e}", dir.display()))?;
     let io = |what: &str, e: std::io::Error| format!("writing {what} in {}: {e}", dir.display());
     let files = OutputFiles {
         dir: dir.clone(),
@@ -65,6 +66,7 @@ pub fn run(sim: &mut Simulation, opts: &RunOptions) -> Result<RunResult, String>
             .expect("valid template"),
     );
     let start = Instant::now();
+    let cpu0 = crate::output::process_cpu_seconds();
     let mut last_draw = Instant::now();
     let (mut last_ps, mut last_t) = (0u64, start);
     let every = sim.scene.output_every;
@@ -78,7 +80,7 @@ pub fn run(sim: &mut Simulation, opts: &RunOptions) -> Result<RunResult, String>
                 sim.steps, sim.time
             ));
         }
-        if sim.steps % sim.scene.history_every == 0 {
+        if sim.steps.is_multiple_of(sim.scene.history_every) {
             history.row(sim).map_err(|e| io("history.csv", e))?;
         }
         if every > 0.0 && sim.time >= next_frame * (1.0 - 1e-9) {
@@ -107,16 +109,18 @@ pub fn run(sim: &mut Simulation, opts: &RunOptions) -> Result<RunResult, String>
     if last_frame_step != sim.steps {
         frame(sim, &mut series)?;
     }
-    if sim.steps % sim.scene.history_every != 0 {
+    if !sim.steps.is_multiple_of(sim.scene.history_every) {
         history.row(sim).map_err(|e| io("history.csv", e))?;
     }
     history.flush().map_err(|e| io("history.csv", e))?;
     let wall = start.elapsed().as_secs_f64();
-    let s = summary(sim, wall, opts.threads, &files);
+    let cpu = crate::output::process_cpu_seconds() - cpu0;
+    let s = summary(sim, wall, cpu, opts.threads, &files);
     let text = serde_json::to_string_pretty(&s).expect("serialisable summary");
     std::fs::write(&files.summary, &text).map_err(|e| io("summary.json", e))?;
     if let Some(j) = &opts.json {
-        std::fs::write(j, &text).map_err(|e| format!("cannot write --json {}: {e}", j.display()))?;
+        std::fs::write(j, &text)
+            .map_err(|e| format!("cannot write --json {}: {e}", j.display()))?;
     }
     Ok(RunResult { summary: s, files })
 }

@@ -362,7 +362,7 @@ pub struct Scene {
     pub scheme: Scheme,
     /// PIC fraction β of the velocity update (0 = FLIP).
     pub pic_fraction: f64,
-    /// Use XPIC(2) instead of PIC for the β part.
+    /// Use XPIC(2) instead of PIC for the β part (needs pic_fraction > 0).
     pub xpic: bool,
     /// Failed-update policy.
     pub on_material_error: ErrorPolicy,
@@ -403,7 +403,12 @@ pub fn apply_set(doc: &mut toml::Table, assignment: &str) -> Result<(), String> 
     set_in_table(doc, &segs, 0, value).map_err(|m| format!("--set {assignment}: {m}"))
 }
 
-fn set_in_table(t: &mut toml::Table, segs: &[&str], i: usize, value: toml::Value) -> Result<(), String> {
+fn set_in_table(
+    t: &mut toml::Table,
+    segs: &[&str],
+    i: usize,
+    value: toml::Value,
+) -> Result<(), String> {
     let seg = segs[i];
     if i + 1 == segs.len() {
         t.insert(seg.to_string(), value);
@@ -415,7 +420,12 @@ fn set_in_table(t: &mut toml::Table, segs: &[&str], i: usize, value: toml::Value
     set_in_value(next, segs, i + 1, value)
 }
 
-fn set_in_value(v: &mut toml::Value, segs: &[&str], i: usize, value: toml::Value) -> Result<(), String> {
+fn set_in_value(
+    v: &mut toml::Value,
+    segs: &[&str],
+    i: usize,
+    value: toml::Value,
+) -> Result<(), String> {
     let here = segs[..i].join(".");
     match v {
         toml::Value::Table(t) => set_in_table(t, segs, i, value),
@@ -446,11 +456,12 @@ pub fn load(text: &str, source: &str, base_dir: &Path, sets: &[String]) -> Resul
     for s in sets {
         apply_set(&mut doc, s)?;
     }
-    let raw: RawScene = serde_path_to_error::deserialize(toml::Value::Table(doc))
-        .map_err(|e| {
-            let path = e.path().to_string();
-            format!("{source}: {path}: {}", e.into_inner())
-        })?;
+    let raw: RawScene = serde_path_to_error::deserialize(toml::Value::Table(doc)).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner().to_string();
+        let msg = inner.split("\nin `").next().unwrap_or(&inner).trim_end();
+        format!("{source}: {path}: {msg}")
+    })?;
     validate(raw, source, base_dir)
 }
 
@@ -458,13 +469,21 @@ pub fn load(text: &str, source: &str, base_dir: &Path, sets: &[String]) -> Resul
 pub fn load_file(path: &Path, sets: &[String]) -> Result<Scene, String> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| format!("cannot read scene {}: {e}", path.display()))?;
-    let dir = path.parent().map(Path::to_path_buf).unwrap_or_else(|| PathBuf::from("."));
+    let dir = path
+        .parent()
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| PathBuf::from("."));
     load(&text, &path.display().to_string(), &dir, sets)
 }
 
 /// The built-in default scene with overrides.
 pub fn load_default(sets: &[String]) -> Result<Scene, String> {
-    load(DEFAULT_SCENE, "built-in default scene", Path::new("."), sets)
+    load(
+        DEFAULT_SCENE,
+        "built-in default scene",
+        Path::new("."),
+        sets,
+    )
 }
 
 fn finite_vec(v: &[f64; 3], key: &str) -> Result<(), String> {
@@ -493,7 +512,10 @@ fn validate(raw: RawScene, source: &str, base_dir: &Path) -> Result<Scene, Strin
     finite_vec(&g.min, "grid.min").map_err(e)?;
     finite_vec(&g.max, "grid.max").map_err(e)?;
     if !(g.cell_size > 0.0 && g.cell_size.is_finite()) {
-        return Err(e(format!("grid.cell_size must be > 0, got {}", g.cell_size)));
+        return Err(e(format!(
+            "grid.cell_size must be > 0, got {}",
+            g.cell_size
+        )));
     }
     let mut ncell = [0usize; 3];
     for d in 0..3 {
@@ -527,13 +549,26 @@ fn validate(raw: RawScene, source: &str, base_dir: &Path) -> Result<Scene, Strin
     let shape = match g.shape.as_str() {
         "ugimp" => ShapeKind::Ugimp,
         "cpgimp" => ShapeKind::Cpgimp,
-        s => return Err(e(format!("grid.shape = \"{s}\": expected \"ugimp\" or \"cpgimp\""))),
+        s => {
+            return Err(e(format!(
+                "grid.shape = \"{s}\": expected \"ugimp\" or \"cpgimp\""
+            )))
+        }
     };
     let b = &raw.boundary;
     let faces = [
-        [face(&b.x_min, "x_min").map_err(e)?, face(&b.x_max, "x_max").map_err(e)?],
-        [face(&b.y_min, "y_min").map_err(e)?, face(&b.y_max, "y_max").map_err(e)?],
-        [face(&b.z_min, "z_min").map_err(e)?, face(&b.z_max, "z_max").map_err(e)?],
+        [
+            face(&b.x_min, "x_min").map_err(e)?,
+            face(&b.x_max, "x_max").map_err(e)?,
+        ],
+        [
+            face(&b.y_min, "y_min").map_err(e)?,
+            face(&b.y_max, "y_max").map_err(e)?,
+        ],
+        [
+            face(&b.z_min, "z_min").map_err(e)?,
+            face(&b.z_max, "z_max").map_err(e)?,
+        ],
     ];
     // time
     let t = &raw.time;
@@ -556,10 +591,17 @@ fn validate(raw: RawScene, source: &str, base_dir: &Path) -> Result<Scene, Strin
     let vtu_base64 = match o.format.as_str() {
         "base64" | "binary" => true,
         "ascii" => false,
-        s => return Err(e(format!("output.format = \"{s}\": expected \"base64\" or \"ascii\""))),
+        s => {
+            return Err(e(format!(
+                "output.format = \"{s}\": expected \"base64\" or \"ascii\""
+            )))
+        }
     };
     if o.history_every < 1 {
-        return Err(e(format!("output.history_every must be >= 1, got {}", o.history_every)));
+        return Err(e(format!(
+            "output.history_every must be >= 1, got {}",
+            o.history_every
+        )));
     }
     // viscosity
     let v = &raw.viscosity;
@@ -572,22 +614,36 @@ fn validate(raw: RawScene, source: &str, base_dir: &Path) -> Result<Scene, Strin
     // contact
     let c = &raw.contact;
     if !(c.friction >= 0.0 && c.friction.is_finite()) {
-        return Err(e(format!("contact.friction must be >= 0, got {}", c.friction)));
+        return Err(e(format!(
+            "contact.friction must be >= 0, got {}",
+            c.friction
+        )));
     }
     let contact = match c.kind.as_str() {
         "friction" => ContactKind::Friction(c.friction),
         "no-slip" => ContactKind::NoSlip,
-        s => return Err(e(format!("contact.kind = \"{s}\": expected \"friction\" or \"no-slip\""))),
+        s => {
+            return Err(e(format!(
+                "contact.kind = \"{s}\": expected \"friction\" or \"no-slip\""
+            )))
+        }
     };
     // solver
     let s = &raw.solver;
     if !(0.0..=1.0).contains(&s.pic_fraction) {
-        return Err(e(format!("solver.pic_fraction must be in [0, 1], got {}", s.pic_fraction)));
+        return Err(e(format!(
+            "solver.pic_fraction must be in [0, 1], got {}",
+            s.pic_fraction
+        )));
     }
     let scheme = match s.scheme.as_deref() {
         None | Some("usl") => Scheme::Usl,
         Some("musl") => Scheme::Musl,
-        Some(x) => return Err(e(format!("solver.scheme = \"{x}\": expected \"usl\" or \"musl\""))),
+        Some(x) => {
+            return Err(e(format!(
+                "solver.scheme = \"{x}\": expected \"usl\" or \"musl\""
+            )))
+        }
     };
     let on_material_error = match s.on_material_error.as_deref() {
         None | Some("erode") => ErrorPolicy::Erode,
@@ -601,14 +657,25 @@ fn validate(raw: RawScene, source: &str, base_dir: &Path) -> Result<Scene, Strin
     let chunk = match s.chunk {
         None => None,
         Some(n) if (16..=1 << 24).contains(&n) => Some(n as usize),
-        Some(n) => return Err(e(format!("solver.chunk must be in [16, 16777216], got {n}"))),
+        Some(n) => {
+            return Err(e(format!(
+                "solver.chunk must be in [16, 16777216], got {n}"
+            )))
+        }
     };
+    let mut warnings = Vec::new();
+    if s.xpic && s.pic_fraction == 0.0 {
+        warnings.push(
+            "warning: solver.xpic = true has no effect with solver.pic_fraction = 0".to_string(),
+        );
+    }
     // materials
     if raw.materials.is_empty() {
-        return Err(e("materials: at least one [materials.NAME] table is needed".into()));
+        return Err(e(
+            "materials: at least one [materials.NAME] table is needed".into(),
+        ));
     }
     let mut materials = Vec::new();
-    let mut warnings = Vec::new();
     for (name, table) in &raw.materials {
         let path = format!("materials.{name}");
         let spec = matspec::from_table(table, &path, base_dir, true).map_err(e)?;
@@ -636,7 +703,11 @@ fn validate(raw: RawScene, source: &str, base_dir: &Path) -> Result<Scene, Strin
                     key("material"),
                     rb.material,
                     rb.material,
-                    materials.iter().map(|m| m.name.as_str()).collect::<Vec<_>>().join(", ")
+                    materials
+                        .iter()
+                        .map(|m| m.name.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
                 ))
             })?;
         finite_vec(&rb.velocity, &key("velocity")).map_err(e)?;
@@ -690,7 +761,11 @@ fn body_geometry(rb: &RawBody, key: &dyn Fn(&str) -> String) -> Result<Geometry,
     let unused = |names: &[(&str, bool)]| -> Result<(), String> {
         for (n, present) in names {
             if *present {
-                return Err(format!("{} is not used by shape = \"{}\"", key(n), rb.shape));
+                return Err(format!(
+                    "{} is not used by shape = \"{}\"",
+                    key(n),
+                    rb.shape
+                ));
             }
         }
         Ok(())
@@ -704,7 +779,10 @@ fn body_geometry(rb: &RawBody, key: &dyn Fn(&str) -> String) -> Result<Geometry,
         if size.iter().all(|&s| s > 0.0) {
             Ok(())
         } else {
-            Err(format!("{} must be > 0 on every axis, got {size:?}", key("size")))
+            Err(format!(
+                "{} must be > 0 on every axis, got {size:?}",
+                key("size")
+            ))
         }
     };
     match rb.shape.as_str() {
@@ -742,7 +820,11 @@ fn body_geometry(rb: &RawBody, key: &dyn Fn(&str) -> String) -> Result<Geometry,
             Ok(Geometry::Box { min, max })
         }
         "half-box" => {
-            unused(&[("radius", rb.radius.is_some()), ("min", rb.min.is_some()), ("max", rb.max.is_some())])?;
+            unused(&[
+                ("radius", rb.radius.is_some()),
+                ("min", rb.min.is_some()),
+                ("max", rb.max.is_some()),
+            ])?;
             let c = need(rb.center, "center")?;
             let s = need(rb.size, "size")?;
             positive_size(s)?;
@@ -786,7 +868,10 @@ fn body_geometry(rb: &RawBody, key: &dyn Fn(&str) -> String) -> Result<Geometry,
             if !(r > 0.0 && r.is_finite()) {
                 return Err(format!("{} must be > 0, got {r}", key("radius")));
             }
-            Ok(Geometry::Sphere { center: c, radius: r })
+            Ok(Geometry::Sphere {
+                center: c,
+                radius: r,
+            })
         }
         s => Err(format!(
             "{} = \"{s}\": expected \"box\", \"half-box\" or \"sphere\"",

@@ -24,7 +24,9 @@ pub fn seed(scene: &Scene, materials: &[Material]) -> Result<(Particles, Vec<Str
         let mut range = [(0usize, 0usize); 3];
         for d in 0..3 {
             let a = ((lo[d] - scene.origin[d]) / hp - 0.5).floor().max(0.0);
-            let b = ((hi[d] - scene.origin[d]) / hp + 0.5).ceil().min(dims[d] as f64);
+            let b = ((hi[d] - scene.origin[d]) / hp + 0.5)
+                .ceil()
+                .min(dims[d] as f64);
             range[d] = (a as usize, (b.max(a)) as usize);
         }
         let mut list = Vec::new();
@@ -59,10 +61,16 @@ pub fn seed(scene: &Scene, materials: &[Material]) -> Result<(Particles, Vec<Str
     }
     let total_particles: usize = lists.iter().map(Vec::len).sum();
     if total_particles == 0 {
-        return Err(format!("{}: no body has particles inside the grid", scene.source));
+        return Err(format!(
+            "{}: no body has particles inside the grid",
+            scene.source
+        ));
     }
     if total_particles > u32::MAX as usize {
-        return Err(format!("{}: too many particles ({total_particles})", scene.source));
+        return Err(format!(
+            "{}: too many particles ({total_particles})",
+            scene.source
+        ));
     }
     let mut p = Particles::default();
     let vol = hp * hp * hp;
@@ -91,6 +99,7 @@ pub fn seed(scene: &Scene, materials: &[Material]) -> Result<(Particles, Vec<Str
                     p.q.push(0.0);
                     p.q_work.push(0.0);
                     p.dx.push([0.0; 3]);
+                    p.u.push([0.0; 3]);
                     p.mass.push(m.params().density() * vol);
                     p.vol0.push(vol);
                     p.lp.push([l0; 3]);

@@ -60,12 +60,8 @@ impl Axis {
     /// Returns `None` when the stencil would leave the nodes `0..=max_node` (storage).
     #[inline(always)]
     pub fn new(xi: f64, l: f64, inv_h: f64, max_node: usize) -> Option<Axis> {
-        let nf = xi.round();
-        // nearest node n (grid index) must satisfy 0 <= n <= max_node - 2 (storage n+1 +- 1)
-        if !(nf >= 0.0 && nf <= (max_node as f64) - 2.0) {
-            return None;
-        }
-        let n = nf as usize;
+        let n = nearest_node(xi, max_node)?;
+        let nf = n as f64;
         let mut ax = Axis {
             base: n, // storage index of grid node n - 1
             w: [0.0; 3],
@@ -78,6 +74,19 @@ impl Axis {
             ax.dw[k] = d * inv_h;
         }
         Some(ax)
+    }
+}
+
+/// Nearest grid node n = round(xi) when its stencil n − 1 ..= n + 1 lies inside the storage
+/// nodes 0..=max_node (storage index n + 1 ± 1), else None (also for NaN). Truncation after
+/// the range check instead of `f64::round`, which is a library call on baseline x86-64.
+#[inline(always)]
+pub fn nearest_node(xi: f64, max_node: usize) -> Option<usize> {
+    let u = xi + 0.5;
+    if u >= 0.0 && u < (max_node as f64) - 1.0 {
+        Some(u as usize)
+    } else {
+        None
     }
 }
 
@@ -96,7 +105,11 @@ impl Stencil {
         let wyz = y.w[b] * z.w[c];
         (
             x.w[a] * wyz,
-            [x.dw[a] * wyz, x.w[a] * y.dw[b] * z.w[c], x.w[a] * y.w[b] * z.dw[c]],
+            [
+                x.dw[a] * wyz,
+                x.w[a] * y.dw[b] * z.w[c],
+                x.w[a] * y.w[b] * z.dw[c],
+            ],
         )
     }
 }

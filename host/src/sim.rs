@@ -13,10 +13,12 @@ use std::time::Instant;
 use tonge_ramesh::Material;
 
 use crate::constitutive::{update_materials, MatCtx};
-use crate::g2p::{grid_to_particles, G2pConfig, Pass};
+use crate::g2p::{grid_to_particles, project_velocity, xpic_velocity, G2pConfig, Pass};
 use crate::grid::{Face, Grid, Nodes};
 use crate::measure::{Balance, Partial};
-use crate::p2g::{default_chunk_size, make_chunks, particles_to_grid, remap_momentum, Chunk};
+use crate::p2g::{
+    default_chunk_size, make_chunks, particles_to_grid, remap_momentum, scatter_projected, Chunk,
+};
 use crate::particles::Particles;
 use crate::scene::{Scene, Scheme};
 use crate::shape::ShapeKind;
@@ -31,6 +33,8 @@ pub struct Timings {
     pub grid: f64,
     /// Grid-to-particle transfer.
     pub g2p: f64,
+    /// XPIC smoothing (projection and re-scatter).
+    pub xpic: f64,
     /// Material update (library batch calls), heating, sums.
     pub material: f64,
     /// Output writing.
@@ -47,6 +51,8 @@ pub struct Simulation {
     pub grid: Grid,
     /// Nodal arrays.
     pub nodes: Nodes,
+    /// XPIC nodal arrays (with `solver.xpic` and a PIC fraction > 0).
+    pub xnodes: Option<Nodes>,
     /// Particles.
     pub particles: Particles,
     /// Library materials, in scene order.
@@ -101,13 +107,18 @@ impl Simulation {
         let grid = Grid::new(scene.origin, scene.cell_size, scene.ncell, scene.faces);
         let (particles, mut warnings) = crate::seed::seed(&scene, &materials)?;
         warnings.splice(0..0, scene.warnings.iter().cloned());
-        let chunk = scene.chunk.unwrap_or_else(|| default_chunk_size(particles.len()));
+        let chunk = scene
+            .chunk
+            .unwrap_or_else(|| default_chunk_size(particles.len()));
         let chunks = make_chunks(&particles, chunk);
         let bounds = chunks.iter().map(|c| (c.start, c.end, c.block)).collect();
         let nodes = Nodes::new(grid.num_nodes(), scene.fields.len());
+        let xnodes = (scene.xpic && scene.pic_fraction > 0.0)
+            .then(|| Nodes::new(grid.num_nodes(), scene.fields.len()));
         let min_mass = particles.mass.iter().cloned().fold(f64::INFINITY, f64::min);
         let any_fixed = scene.faces.iter().flatten().any(|f| *f == Face::Fixed);
-        let free_axes = [0, 1, 2].map(|d| !any_fixed && scene.faces[d].iter().all(|f| *f == Face::Free));
+        let free_axes =
+            [0, 1, 2].map(|d| !any_fixed && scene.faces[d].iter().all(|f| *f == Face::Free));
         let max_reference_speed = materials
             .iter()
             .map(|m| m.reference_wave_speed())
@@ -120,6 +131,7 @@ impl Simulation {
         let mut sim = Simulation {
             grid,
             nodes,
+            xnodes,
             particles,
             materials,
             chunks,
@@ -180,17 +192,40 @@ impl Simulation {
         let dt = self.dt;
         self.particle_steps += self.active as u64;
         let t = Instant::now();
-        particles_to_grid(&self.grid, &self.particles, &mut self.chunks, &mut self.nodes);
+        particles_to_grid(
+            &self.grid,
+            &self.particles,
+            &mut self.chunks,
+            &mut self.nodes,
+        );
         let t = self.lap(t, |tm| &mut tm.p2g);
-        grid_update(&self.grid, &mut self.nodes, dt, self.mass_eps, self.scene.contact);
+        grid_update(
+            &self.grid,
+            &mut self.nodes,
+            dt,
+            self.mass_eps,
+            self.scene.contact,
+        );
         let t = self.lap(t, |tm| &mut tm.grid);
+        let t = self.xpic(t);
         let t = match self.scene.scheme {
             Scheme::Usl => self.g2p_pass(t, dt, Pass::Full),
             Scheme::Musl => {
                 let t = self.g2p_pass(t, dt, Pass::Velocity);
-                remap_momentum(&self.grid, &self.particles, &mut self.chunks, &mut self.nodes);
+                remap_momentum(
+                    &self.grid,
+                    &self.particles,
+                    &mut self.chunks,
+                    &mut self.nodes,
+                );
                 let t = self.lap(t, |tm| &mut tm.p2g);
-                grid_update(&self.grid, &mut self.nodes, 0.0, self.mass_eps, self.scene.contact);
+                grid_update(
+                    &self.grid,
+                    &mut self.nodes,
+                    0.0,
+                    self.mass_eps,
+                    self.scene.contact,
+                );
                 let t = self.lap(t, |tm| &mut tm.grid);
                 self.g2p_pass(t, dt, Pass::Deformation)
             }
@@ -203,8 +238,32 @@ impl Simulation {
 
     fn g2p_pass(&mut self, t: Instant, dt: f64, pass: Pass) -> Instant {
         let views = self.particles.views(&self.bounds);
-        grid_to_particles(&self.grid, &self.nodes, views, &mut self.chunks, &self.g2p, dt, pass);
+        let xpic = self.xnodes.as_ref();
+        grid_to_particles(
+            &self.grid,
+            &self.nodes,
+            views,
+            &mut self.chunks,
+            &self.g2p,
+            dt,
+            pass,
+            xpic,
+        );
         self.lap(t, |tm| &mut tm.g2p)
+    }
+
+    /// XPIC(2) smoothing of the start-of-step grid velocities (only with `solver.xpic`).
+    fn xpic(&mut self, t: Instant) -> Instant {
+        let Some(mut xn) = self.xnodes.take() else {
+            return t;
+        };
+        let views = self.particles.views(&self.bounds);
+        project_velocity(&self.grid, &self.nodes, views, &self.chunks);
+        scatter_projected(&self.grid, &self.particles, &mut self.chunks, &mut xn);
+        grid_update(&self.grid, &mut xn, 0.0, self.mass_eps, self.scene.contact);
+        xpic_velocity(&self.nodes, &mut xn);
+        self.xnodes = Some(xn);
+        self.lap(t, |tm| &mut tm.xpic)
     }
 
     fn lap(&mut self, t: Instant, slot: impl Fn(&mut Timings) -> &mut f64) -> Instant {
@@ -258,7 +317,11 @@ impl Simulation {
     }
 
     fn compute_dt(&self, p: &Partial, dt_last: f64) -> f64 {
-        let speed = if p.max_speed > 0.0 { p.max_speed } else { self.max_reference_speed };
+        let speed = if p.max_speed > 0.0 {
+            p.max_speed
+        } else {
+            self.max_reference_speed
+        };
         next_dt(
             self.scene.cfl,
             self.grid.h,

@@ -39,7 +39,14 @@ pub fn grid_update(grid: &Grid, nodes: &mut Nodes, dt: f64, mass_eps: f64, conta
 
 /// CFL time step: dt = cfl h / max over particles of (c_p + |v_p|), reduced by the largest
 /// step-cut request of the last update (dt_next ≤ pnewdt dt_last), capped by the time left.
-pub fn next_dt(cfl: f64, h: f64, max_speed: f64, min_pnewdt: f64, dt_last: f64, time_left: f64) -> f64 {
+pub fn next_dt(
+    cfl: f64,
+    h: f64,
+    max_speed: f64,
+    min_pnewdt: f64,
+    dt_last: f64,
+    time_left: f64,
+) -> f64 {
     let mut dt = cfl * h / max_speed;
     if min_pnewdt < 1.0 && dt_last > 0.0 {
         dt = dt.min(min_pnewdt.max(0.01) * dt_last);

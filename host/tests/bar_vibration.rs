@@ -2,6 +2,7 @@
 //! its first mode, v(x, 0) = v0 cos(πx/L), vibrates with the analytic period T = 2L/c_L,
 //! c_L = sqrt((K0 + 4/3 G0)/rho0) (elastic basalt: damage off, linear EOS, no heating).
 //! Tolerance: 1 % (the issue's requirement; GIMP dispersion at 50 cells per bar is ~1e-4).
+#![allow(clippy::needless_range_loop)]
 
 mod common;
 
@@ -11,8 +12,13 @@ const L: f64 = 0.1;
 const H: f64 = L / 50.0;
 
 fn scene() -> String {
+    scene_with("")
+}
+
+fn scene_with(solver: &str) -> String {
     format!(
         r#"
+{solver}
 [grid]
 min = [{xmin}, 0.0, 0.0]
 max = [{xmax}, {h}, {h}]
@@ -45,15 +51,47 @@ max = [{L}, {h}, {h}]
     )
 }
 
-#[test]
-fn first_mode_period_within_one_percent() {
-    let mut sim = common::sim(&scene());
+fn started(text: &str) -> brittle::sim::Simulation {
+    let mut sim = common::sim(text);
     let v0 = 0.5; // m/s: strain amplitude v0/c ~ 1e-4
     for i in 0..sim.particles.len() {
         let x = sim.particles.x[i][0];
         sim.particles.v[i] = [v0 * (PI * x / L).cos(), 0.0, 0.0];
     }
     sim.refresh().unwrap();
+    sim
+}
+
+/// Energy lost over one period with the whole velocity update taken from the grid (β = 1).
+fn loss_over_one_period(xpic: bool) -> f64 {
+    let solver = format!("[solver]\npic_fraction = 1.0\nxpic = {xpic}\n");
+    let mut sim = started(&scene_with(&solver));
+    let p = sim.materials[0].params().clone();
+    let period = 2.0 * L / common::c_l(p.density(), p.bulk_sound_speed(), p.shear_modulus());
+    let e0 = sim.balance.total();
+    common::advance(&mut sim, period);
+    (e0 - sim.balance.total()) / e0
+}
+
+/// PIC (β = 1) damps the resolved first mode through its grid projection; XPIC(2) removes
+/// the damping of resolved modes to second order (Hammerquist & Nairn 2017): it must lose
+/// less than a fifth of PIC's energy over a period, and PIC must visibly damp (> 0.1 %).
+#[test]
+fn xpic_damps_the_resolved_mode_much_less_than_pic() {
+    let pic = loss_over_one_period(false);
+    let xpic = loss_over_one_period(true);
+    eprintln!(
+        "bar energy loss over one period: PIC {:.4} %, XPIC(2) {:.4} %",
+        100.0 * pic,
+        100.0 * xpic
+    );
+    assert!(pic > 1e-3, "PIC loss {pic}");
+    assert!(xpic.abs() < 0.2 * pic, "XPIC loss {xpic} vs PIC {pic}");
+}
+
+#[test]
+fn first_mode_period_within_one_percent() {
+    let mut sim = started(&scene());
     let p = sim.materials[0].params().clone();
     let c = common::c_l(p.density(), p.bulk_sound_speed(), p.shear_modulus());
     let period = 2.0 * L / c;
@@ -71,16 +109,27 @@ fn first_mode_period_within_one_percent() {
         }
         (t_prev, p_prev) = (sim.time, pl);
     }
-    assert!(crossings.len() >= 3, "expected 3 zero crossings, got {crossings:?}");
+    assert!(
+        crossings.len() >= 3,
+        "expected 3 zero crossings, got {crossings:?}"
+    );
     // Crossings at T/4, 3T/4, 5T/4.
     let measured = crossings[2] - crossings[0];
     let err = (measured - period).abs() / period;
-    eprintln!("bar period: measured {measured:.6e} s, analytic {period:.6e} s, error {:.4} %", 100.0 * err);
+    eprintln!(
+        "bar period: measured {measured:.6e} s, analytic {period:.6e} s, error {:.4} %",
+        100.0 * err
+    );
     assert!(
         err < 0.01,
         "period {measured:.6e} s vs analytic 2L/c_L = {period:.6e} s (error {:.3} %)",
         100.0 * err
     );
     let quarter = (crossings[0] - period / 4.0).abs() / period;
-    assert!(quarter < 0.01, "first crossing at {:.6e}, expected T/4 = {:.6e}", crossings[0], period / 4.0);
+    assert!(
+        quarter < 0.01,
+        "first crossing at {:.6e}, expected T/4 = {:.6e}",
+        crossings[0],
+        period / 4.0
+    );
 }

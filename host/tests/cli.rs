@@ -1,5 +1,6 @@
 //! The command line: `brittle run` writes VTU/PVD, CSV and the JSON summary with the keys the
 //! issue names; `--explain` describes the materials; errors name the flag or key.
+#![allow(clippy::needless_range_loop)]
 
 use std::process::Command;
 
@@ -47,12 +48,34 @@ fn run_writes_outputs_and_summary_keys() {
     let out = dir.join("out");
     let json = dir.join("summary-copy.json");
     let o = brittle()
-        .args(["run", scene.to_str().unwrap(), "--out", out.to_str().unwrap(), "--json", json.to_str().unwrap(), "--threads", "2", "--quiet", "--set", "time.cfl=0.25"])
+        .args([
+            "run",
+            scene.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--json",
+            json.to_str().unwrap(),
+            "--threads",
+            "2",
+            "--quiet",
+            "--set",
+            "time.cfl=0.25",
+        ])
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
-    for k in ["steps", "particles", "end_time_s", "wall_s", "particle_steps_per_s", "energy_error", "momentum_error", "timings_s"] {
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    for k in [
+        "steps",
+        "particles",
+        "end_time_s",
+        "wall_s",
+        "particle_steps_per_s",
+        "energy_error",
+        "momentum_error",
+        "timings_s",
+    ] {
         assert!(s.get(k).is_some(), "summary lacks {k}");
     }
     assert!((s["end_time_s"].as_f64().unwrap() - 0.3e-6).abs() < 1e-15);
@@ -62,12 +85,30 @@ fn run_writes_outputs_and_summary_keys() {
     let pvd = std::fs::read_to_string(out.join("particles.pvd")).unwrap();
     assert!(pvd.matches("<DataSet").count() >= 4, "{pvd}");
     let vtu = std::fs::read_to_string(out.join("particles_00001.vtu")).unwrap();
-    for name in ["velocity", "stress", "pressure", "damage", "temperature", "material", "failed"] {
-        assert!(vtu.contains(&format!("Name=\"{name}\"")), "VTU lacks {name}");
+    for name in [
+        "velocity",
+        "stress",
+        "pressure",
+        "damage",
+        "temperature",
+        "material",
+        "failed",
+    ] {
+        assert!(
+            vtu.contains(&format!("Name=\"{name}\"")),
+            "VTU lacks {name}"
+        );
     }
     let hist = std::fs::read_to_string(out.join("history.csv")).unwrap();
     let header = hist.lines().next().unwrap();
-    for c in ["kinetic_j", "internal_j", "dissipated_j", "viscous_j", "momentum_x", "dt_s"] {
+    for c in [
+        "kinetic_j",
+        "internal_j",
+        "dissipated_j",
+        "viscous_j",
+        "momentum_x",
+        "dt_s",
+    ] {
         assert!(header.contains(c), "history lacks {c}");
     }
     std::fs::remove_dir_all(&dir).ok();
@@ -78,27 +119,59 @@ fn explain_lists_switches_slots_and_bytes() {
     let o = brittle().args(["run", "--explain"]).output().unwrap();
     assert!(o.status.success());
     let t = String::from_utf8_lossy(&o.stdout);
-    for p in ["material glass", "material rock", "damage = interaction", "temperature [K]", "wing_length_0", "bytes per particle"] {
+    for p in [
+        "material glass",
+        "material rock",
+        "damage = interaction",
+        "temperature [K]",
+        "wing_length_0",
+        "bytes per particle",
+    ] {
         assert!(t.contains(p), "--explain lacks `{p}`:\n{t}");
     }
-    let o = brittle().args(["run", "--explain", "--set", "materials.glass.damage=off", "--set", "materials.glass.heating=false"]).output().unwrap();
+    let o = brittle()
+        .args([
+            "run",
+            "--explain",
+            "--set",
+            "materials.glass.damage=off",
+            "--set",
+            "materials.glass.heating=false",
+        ])
+        .output()
+        .unwrap();
     let t = String::from_utf8_lossy(&o.stdout);
-    assert!(t.contains("material glass: damage = off, eos = mie-gruneisen, heating = false"), "{t}");
+    assert!(
+        t.contains("material glass: damage = off, eos = mie-gruneisen, heating = false"),
+        "{t}"
+    );
     assert!(t.contains("state: 0 slots"), "{t}");
 }
 
 #[test]
 fn errors_name_the_key() {
-    let o = brittle().args(["run", "--set", "grid.cell_size=abc", "--explain"]).output().unwrap();
+    let o = brittle()
+        .args(["run", "--set", "grid.cell_size=abc", "--explain"])
+        .output()
+        .unwrap();
     assert!(!o.status.success());
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(e.contains("grid.cell_size"), "{e}");
-    let o = brittle().args(["run", "/nonexistent/scene.toml"]).output().unwrap();
+    let o = brittle()
+        .args(["run", "/nonexistent/scene.toml"])
+        .output()
+        .unwrap();
     assert!(String::from_utf8_lossy(&o.stderr).contains("/nonexistent/scene.toml"));
-    let o = brittle().args(["point", "--material", "granite"]).output().unwrap();
+    let o = brittle()
+        .args(["point", "--material", "granite"])
+        .output()
+        .unwrap();
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("--material granite"));
-    let o = brittle().args(["point", "--material", "basalt", "--set", "flaw_densty=1"]).output().unwrap();
+    let o = brittle()
+        .args(["point", "--material", "basalt", "--set", "flaw_densty=1"])
+        .output()
+        .unwrap();
     assert!(String::from_utf8_lossy(&o.stderr).contains("flaw_densty"));
 }
 
@@ -109,12 +182,33 @@ fn point_writes_json_keys() {
     let json = dir.join("p.json");
     let csv = dir.join("c.csv");
     let o = brittle()
-        .args(["point", "--material", "basalt", "--path", "uniaxial-stress", "--rate", "1", "--json", json.to_str().unwrap(), "--csv", csv.to_str().unwrap()])
+        .args([
+            "point",
+            "--material",
+            "basalt",
+            "--path",
+            "uniaxial-stress",
+            "--rate",
+            "1",
+            "--json",
+            json.to_str().unwrap(),
+            "--csv",
+            csv.to_str().unwrap(),
+        ])
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let s: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
-    for k in ["peak_stress_pa", "strain_at_peak", "damage_at_peak", "final_damage", "failed", "updates", "wall_s"] {
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    for k in [
+        "peak_stress_pa",
+        "strain_at_peak",
+        "damage_at_peak",
+        "final_damage",
+        "failed",
+        "updates",
+        "wall_s",
+    ] {
         assert!(s.get(k).is_some(), "point JSON lacks {k}");
     }
     // basalt's quasi-static strength is of the order of the paper's 450 MPa

@@ -13,6 +13,7 @@
 //!   is loose and checked with MUSL, which removes the larger update-stress-last dissipation.
 //! - The total energy (kinetic + stored) does not grow by more than 5 % and loses less than
 //!   25 % (MUSL).
+#![allow(clippy::needless_range_loop)]
 
 mod common;
 
@@ -111,7 +112,9 @@ fn collide(scheme: &str, t_end: f64) -> Outcome {
         }
     }
     assert_eq!(sim.active, n0, "no particle may leave the grid");
-    let mass: f64 = (0..sim.particles.len()).map(|i| sim.particles.mass[i]).sum();
+    let mass: f64 = (0..sim.particles.len())
+        .map(|i| sim.particles.mass[i])
+        .sum();
     assert_eq!(mass, mass0, "mass");
     assert!(worst_p < 1e-10, "momentum error {worst_p:e}");
     let (va, vb) = (cm_velocity(&sim, 0)[0], cm_velocity(&sim, 1)[0]);
@@ -132,9 +135,22 @@ fn collide(scheme: &str, t_end: f64) -> Outcome {
 fn disks_exchange_momentum_conserving_mass_and_momentum() {
     let o = collide("musl", T_END);
     assert!(o.separated, "the disks did not separate");
-    assert!(o.vb > o.va, "struck disk slower than the striker: {} vs {}", o.vb, o.va);
-    assert!(o.vb / V > 0.7, "struck disk carries {:.3} of the momentum", o.vb / V);
-    assert!(o.drift < 0.05 && o.drift > -0.25, "energy drift {}", o.drift);
+    assert!(
+        o.vb > o.va,
+        "struck disk slower than the striker: {} vs {}",
+        o.vb,
+        o.va
+    );
+    assert!(
+        o.vb / V > 0.7,
+        "struck disk carries {:.3} of the momentum",
+        o.vb / V
+    );
+    assert!(
+        o.drift < 0.05 && o.drift > -0.25,
+        "energy drift {}",
+        o.drift
+    );
 }
 
 #[test]

@@ -8,6 +8,7 @@
 //! The incident pulse is a right-going simple wave in the Pyrex: axial strain
 //! ε(x) = −ε0 (1 + cos(π(x − x0)/w))/2 for |x − x0| < w, velocity v = −c1 ε, set through F
 //! and v and made consistent by a dt = 0 update.
+#![allow(clippy::needless_range_loop)]
 
 mod common;
 
@@ -106,8 +107,14 @@ fn transmission_and_reflection_follow_impedance_ratios() {
     // Stop a little later, before the reflected pulse meets the free end at x = 0 and before
     // the transmitted one reaches x = END.
     let t_end = (SPLIT - (X0 - W)) / c1 + 2.0e-6;
-    assert!(t_end < (SPLIT - W - 1e-3) / c1 + (SPLIT - 0.0) / c1, "reflected pulse still in the glass");
-    assert!((SPLIT - (X0 + W)) / c1 + (END - SPLIT) / c2 > t_end, "transmitted pulse still in the rock");
+    assert!(
+        t_end < (SPLIT - W - 1e-3) / c1 + (SPLIT - 0.0) / c1,
+        "reflected pulse still in the glass"
+    );
+    assert!(
+        (SPLIT - (X0 + W)) / c1 + (END - SPLIT) / c2 > t_end,
+        "transmitted pulse still in the rock"
+    );
     common::advance(&mut sim, t_end);
     let p_t = common::momentum(&sim, |i| x_ref[i] >= SPLIT)[0];
     let p_r = common::momentum(&sim, |i| x_ref[i] < SPLIT)[0];
@@ -123,7 +130,10 @@ fn transmission_and_reflection_follow_impedance_ratios() {
         s_r / s_incident
     );
     let close = |got: f64, want: f64, what: &str| {
-        assert!((got - want).abs() < 0.05 * want.abs(), "{what}: {got:.5} vs {want:.5} (5 %)");
+        assert!(
+            (got - want).abs() < 0.05 * want.abs(),
+            "{what}: {got:.5} vs {want:.5} (5 %)"
+        );
     };
     close(p_t / p_incident, t, "transmitted momentum ratio");
     close(-p_r / p_incident, r, "reflected momentum ratio");

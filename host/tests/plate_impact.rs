@@ -12,6 +12,7 @@
 //! Measurements: the shock position is where the target's velocity first exceeds u_p/2
 //! (scanning from the free far end), at two times; U_s is its speed. u_p and P are means over
 //! the target particles between 1 mm behind the impact face and 1.5 mm behind the shock.
+#![allow(clippy::needless_range_loop)]
 
 mod common;
 
@@ -96,7 +97,10 @@ fn plateau(sim: &Simulation, a: f64, b: f64) -> (f64, f64) {
             pr += -(s[0] + s[1] + s[2]) / 3.0;
         }
     }
-    assert!(n > 20.0, "plateau region [{a}, {b}] holds too few particles");
+    assert!(
+        n > 20.0,
+        "plateau region [{a}, {b}] holds too few particles"
+    );
     (u / n, pr / n)
 }
 
@@ -104,7 +108,11 @@ fn plateau(sim: &Simulation, a: f64, b: f64) -> (f64, f64) {
 fn rankine_hugoniot_jump_within_three_percent() {
     let mut sim = common::sim(&scene());
     let params = sim.materials[0].params().clone();
-    let (rho0, c0, s) = (params.density(), params.bulk_sound_speed(), params.hugoniot_slope());
+    let (rho0, c0, s) = (
+        params.density(),
+        params.bulk_sound_speed(),
+        params.hugoniot_slope(),
+    );
     let up_expected = V / 2.0;
     let (t1, t2) = (1.0e-6, 2.5e-6);
     common::advance(&mut sim, t1);
@@ -120,12 +128,21 @@ fn rankine_hugoniot_jump_within_three_percent() {
         pressure,
         rho0 * us_hugoniot * up
     );
-    assert!((up - up_expected).abs() / up_expected < 0.03, "u_p = {up} vs V/2 = {up_expected}");
+    assert!(
+        (up - up_expected).abs() / up_expected < 0.03,
+        "u_p = {up} vs V/2 = {up_expected}"
+    );
     assert!(
         (us - us_hugoniot).abs() / us_hugoniot < 0.03,
         "U_s = {us} vs C0 + S u_p = {us_hugoniot}"
     );
-    assert!((pressure - p_jump).abs() / p_jump < 0.03, "P = {pressure} vs rho0 U_s u_p = {p_jump}");
+    assert!(
+        (pressure - p_jump).abs() / p_jump < 0.03,
+        "P = {pressure} vs rho0 U_s u_p = {p_jump}"
+    );
     let p_h = rho0 * us_hugoniot * up;
-    assert!((pressure - p_h).abs() / p_h < 0.03, "P = {pressure} vs Hugoniot {p_h}");
+    assert!(
+        (pressure - p_h).abs() / p_h < 0.03,
+        "P = {pressure} vs Hugoniot {p_h}"
+    );
 }

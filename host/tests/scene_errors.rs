@@ -1,4 +1,5 @@
 //! Every mistake a user can make in a scene gives a message naming the key and the value.
+#![allow(clippy::needless_range_loop)]
 
 use std::path::Path;
 
@@ -43,51 +44,130 @@ fn base_scene_and_default_scene_load() {
 
 #[test]
 fn unknown_keys_are_named() {
-    has(&err(BASE, &["grid.cel_size=0.002"]), &["grid", "cel_size", "unknown field"]);
+    has(
+        &err(BASE, &["grid.cel_size=0.002"]),
+        &["grid", "cel_size", "unknown field"],
+    );
     has(&err(BASE, &["tiem.end=1"]), &["tiem", "unknown field"]);
-    has(&err(BASE, &["bodies.0.radiuss=1"]), &["bodies[0]", "radiuss"]);
+    has(
+        &err(BASE, &["bodies.0.radiuss=1"]),
+        &["bodies[0]", "radiuss"],
+    );
 }
 
 #[test]
 fn bad_values_are_named_with_the_value() {
     has(&err(BASE, &["time.cfl=2"]), &["time.cfl", "(0, 1]", "2"]);
-    has(&err(BASE, &["grid.cell_size=-1"]), &["grid.cell_size", "-1"]);
-    has(&err(BASE, &["grid.ppc=6"]), &["grid.ppc = 6", "1, 8, 27 or 64"]);
-    has(&err(BASE, &["grid.shape=gimp"]), &["grid.shape = \"gimp\"", "ugimp", "cpgimp"]);
-    has(&err(BASE, &["boundary.x_min=wall"]), &["boundary.x_min = \"wall\"", "symmetric"]);
-    has(&err(BASE, &["grid.cell_size=fast"]), &["grid.cell_size", "fast"]);
-    has(&err(BASE, &["solver.scheme=rk4"]), &["solver.scheme = \"rk4\""]);
-    has(&err(BASE, &["contact.friction=-0.1"]), &["contact.friction", "-0.1"]);
+    has(
+        &err(BASE, &["grid.cell_size=-1"]),
+        &["grid.cell_size", "-1"],
+    );
+    has(
+        &err(BASE, &["grid.ppc=6"]),
+        &["grid.ppc = 6", "1, 8, 27 or 64"],
+    );
+    has(
+        &err(BASE, &["grid.shape=gimp"]),
+        &["grid.shape = \"gimp\"", "ugimp", "cpgimp"],
+    );
+    has(
+        &err(BASE, &["boundary.x_min=wall"]),
+        &["boundary.x_min = \"wall\"", "symmetric"],
+    );
+    has(
+        &err(BASE, &["grid.cell_size=fast"]),
+        &["grid.cell_size", "fast"],
+    );
+    has(
+        &err(BASE, &["solver.scheme=rk4"]),
+        &["solver.scheme = \"rk4\""],
+    );
+    has(
+        &err(BASE, &["contact.friction=-0.1"]),
+        &["contact.friction", "-0.1"],
+    );
 }
 
 #[test]
 fn material_mistakes_are_named() {
-    has(&err(BASE, &["materials.glass.preset=glass"]), &["materials.glass.preset", "glass", "basalt, pyrex"]);
-    has(&err(BASE, &["materials.glass.damage=full"]), &["materials.glass.damage = \"full\"", "interaction"]);
-    has(&err(BASE, &["materials.glass.eos=ideal-gas"]), &["materials.glass.eos", "mie-gruneisen"]);
-    has(&err(BASE, &["materials.glass.flaw_densty=1e13"]), &["materials.glass.flaw_densty", "unknown key", "flaw_density"]);
-    has(&err(BASE, &["materials.glass.density=-5"]), &["materials.glass.density", "-5"]);
-    has(&err(BASE, &["materials.glass.heating=maybe"]), &["materials.glass.heating", "maybe"]);
-    has(&err(BASE, &["bodies.0.material=steel"]), &["bodies[0].material = \"steel\"", "glass"]);
-    has(&err(BASE, &["materials.glass.file=missing.toml"]), &["materials.glass.file", "missing.toml"]);
+    has(
+        &err(BASE, &["materials.glass.preset=glass"]),
+        &["materials.glass.preset", "glass", "basalt, pyrex"],
+    );
+    has(
+        &err(BASE, &["materials.glass.damage=full"]),
+        &["materials.glass.damage = \"full\"", "interaction"],
+    );
+    has(
+        &err(BASE, &["materials.glass.eos=ideal-gas"]),
+        &["materials.glass.eos", "mie-gruneisen"],
+    );
+    has(
+        &err(BASE, &["materials.glass.flaw_densty=1e13"]),
+        &["materials.glass.flaw_densty", "unknown key", "flaw_density"],
+    );
+    has(
+        &err(BASE, &["materials.glass.density=-5"]),
+        &["materials.glass.density", "-5"],
+    );
+    has(
+        &err(BASE, &["materials.glass.heating=maybe"]),
+        &["materials.glass.heating", "maybe"],
+    );
+    has(
+        &err(BASE, &["bodies.0.material=steel"]),
+        &["bodies[0].material = \"steel\"", "glass"],
+    );
+    has(
+        &err(BASE, &["materials.glass.file=missing.toml"]),
+        &["materials.glass.file", "missing.toml"],
+    );
 }
 
 #[test]
 fn body_geometry_mistakes_are_named() {
-    has(&err(BASE, &["bodies.0.shape=sphere"]), &["bodies[0].min", "not used by shape = \"sphere\""]);
-    has(&err(BASE, &["bodies.0.shape=cone"]), &["bodies[0].shape = \"cone\""]);
-    has(&err(BASE, &["bodies.0.max=[0.0, 0.005, 0.005]"]), &["bodies[0].max[0]", "bodies[0].min[0]"]);
-    has(&err(BASE, &["bodies.3.velocity=[0,0,1]"]), &["bodies", "index 3 out of range"]);
+    has(
+        &err(BASE, &["bodies.0.shape=sphere"]),
+        &["bodies[0].min", "not used by shape = \"sphere\""],
+    );
+    has(
+        &err(BASE, &["bodies.0.shape=cone"]),
+        &["bodies[0].shape = \"cone\""],
+    );
+    has(
+        &err(BASE, &["bodies.0.max=[0.0, 0.005, 0.005]"]),
+        &["bodies[0].max[0]", "bodies[0].min[0]"],
+    );
+    has(
+        &err(BASE, &["bodies.3.velocity=[0,0,1]"]),
+        &["bodies", "index 3 out of range"],
+    );
 }
 
 #[test]
 fn set_overrides_apply() {
-    let s = load(BASE, "s.toml", Path::new("."), &["grid.cell_size=0.002".into(), "materials.glass.flaw_density=1e13".into(), "materials.glass.damage=off".into()]).unwrap();
+    let s = load(
+        BASE,
+        "s.toml",
+        Path::new("."),
+        &[
+            "grid.cell_size=0.002".into(),
+            "materials.glass.flaw_density=1e13".into(),
+            "materials.glass.damage=off".into(),
+        ],
+    )
+    .unwrap();
     assert_eq!(s.cell_size, 0.002);
     assert_eq!(s.ncell, [5, 5, 5]);
     let p = &s.materials[0].spec.params;
     assert_eq!(p.flaw_density(), 1e13);
     assert_eq!(p.damage_model(), tonge_ramesh::DamageModel::Off);
     // flaw_density is unused with damage off: a warning names it
-    assert!(s.warnings.iter().any(|w| w.contains("materials.glass.flaw_density")), "{:?}", s.warnings);
+    assert!(
+        s.warnings
+            .iter()
+            .any(|w| w.contains("materials.glass.flaw_density")),
+        "{:?}",
+        s.warnings
+    );
 }

@@ -1,6 +1,7 @@
 //! Identities of the GIMP shape functions: partition of unity, linear reproduction and
 //! gradients summing to zero (with Σ x_i ∇S_i = I), for uGIMP and cpGIMP half-widths, in 1-D
 //! and through the 27-node stencil. Tolerance: 1e-13 (round-off).
+#![allow(clippy::needless_range_loop)]
 
 use brittle::shape::{gimp_1d, Axis, Stencil};
 
@@ -24,11 +25,26 @@ fn one_dimensional_identities() {
             let lin: f64 = (0..3).map(|k| ax.w[k] * (n0 + k as f64)).sum();
             let gsum: f64 = ax.dw.iter().sum();
             let glin: f64 = (0..3).map(|k| ax.dw[k] * (n0 + k as f64)).sum();
-            assert!((sum - 1.0).abs() < 1e-13, "partition of unity: l = {l}, xi = {xi}, sum = {sum}");
-            assert!((lin - xi).abs() < 1e-12, "linear reproduction: l = {l}, xi = {xi}, got {lin}");
-            assert!(gsum.abs() < 1e-13, "gradient sum: l = {l}, xi = {xi}, got {gsum}");
-            assert!((glin - 1.0).abs() < 1e-12, "gradient of x: l = {l}, xi = {xi}, got {glin}");
-            assert!(ax.w.iter().all(|&w| (0.0..=1.0).contains(&w)), "weights in [0, 1]");
+            assert!(
+                (sum - 1.0).abs() < 1e-13,
+                "partition of unity: l = {l}, xi = {xi}, sum = {sum}"
+            );
+            assert!(
+                (lin - xi).abs() < 1e-12,
+                "linear reproduction: l = {l}, xi = {xi}, got {lin}"
+            );
+            assert!(
+                gsum.abs() < 1e-13,
+                "gradient sum: l = {l}, xi = {xi}, got {gsum}"
+            );
+            assert!(
+                (glin - 1.0).abs() < 1e-12,
+                "gradient of x: l = {l}, xi = {xi}, got {glin}"
+            );
+            assert!(
+                ax.w.iter().all(|&w| (0.0..=1.0).contains(&w)),
+                "weights in [0, 1]"
+            );
         }
     }
 }
@@ -62,7 +78,11 @@ fn stencil_identities_in_3d() {
     let mut seed = 12345u64;
     let h = 0.002;
     for _ in 0..500 {
-        let xi = [2.0 + 5.0 * rng(&mut seed), 2.0 + 5.0 * rng(&mut seed), 2.0 + 5.0 * rng(&mut seed)];
+        let xi = [
+            2.0 + 5.0 * rng(&mut seed),
+            2.0 + 5.0 * rng(&mut seed),
+            2.0 + 5.0 * rng(&mut seed),
+        ];
         let l = [0.05 + 0.45 * rng(&mut seed), 0.25, 0.5];
         let mut st = Stencil::default();
         for d in 0..3 {
@@ -94,7 +114,10 @@ fn stencil_identities_in_3d() {
         }
         assert!((sum - 1.0).abs() < 1e-13);
         for d in 0..3 {
-            assert!((lin[d] - xi[d] * h).abs() < 1e-15, "linear reproduction axis {d}");
+            assert!(
+                (lin[d] - xi[d] * h).abs() < 1e-15,
+                "linear reproduction axis {d}"
+            );
             assert!(gsum[d].abs() < 1e-10, "gradient sum axis {d}: {}", gsum[d]);
             for e in 0..3 {
                 let want = if d == e { 1.0 } else { 0.0 };

@@ -3,6 +3,7 @@
 //! of 1 and 2 threads gives bit-for-bit identical particle positions, velocities, deformation
 //! gradients, stresses and library states, for both step schemes. P2G sums are formed per
 //! fixed particle chunk and reduced in chunk order; every other reduction is per chunk too.
+#![allow(clippy::needless_range_loop)]
 
 mod common;
 
@@ -72,7 +73,11 @@ fn run(threads: usize, scheme: &str) -> Simulation {
 fn compare(scheme: &str) {
     let a = run(1, scheme);
     let b = run(2, scheme);
-    assert!(a.chunks.len() > 4, "the test needs several chunks, got {}", a.chunks.len());
+    assert!(
+        a.chunks.len() > 4,
+        "the test needs several chunks, got {}",
+        a.chunks.len()
+    );
     assert_eq!(a.steps, b.steps);
     assert_eq!(a.time.to_bits(), b.time.to_bits(), "simulated time");
     let (pa, pb) = (&a.particles, &b.particles);
@@ -83,7 +88,11 @@ fn compare(scheme: &str) {
     for (ba, bb) in pa.blocks.iter().zip(&pb.blocks) {
         assert_eq!(ba.state, bb.state, "library state ({scheme})");
     }
-    assert_eq!(a.balance.total().to_bits(), b.balance.total().to_bits(), "energy sum");
+    assert_eq!(
+        a.balance.total().to_bits(),
+        b.balance.total().to_bits(),
+        "energy sum"
+    );
     // the run must have done something: impact stresses and some damage
     let max_stress = pa.stress.iter().map(|s| s[2].abs()).fold(0.0, f64::max);
     assert!(max_stress > 1e8, "impact stress {max_stress}");

@@ -30,8 +30,8 @@ pub fn momentum(sim: &Simulation, pick: impl Fn(usize) -> bool) -> [f64; 3] {
     let mut out = [0.0; 3];
     for i in 0..p.len() {
         if p.status[i] == brittle::particles::Status::Active && pick(i) {
-            for d in 0..3 {
-                out[d] += p.mass[i] * p.v[i][d];
+            for (o, v) in out.iter_mut().zip(p.v[i]) {
+                *o += p.mass[i] * v;
             }
         }
     }
