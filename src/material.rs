@@ -827,8 +827,12 @@ impl Material {
                         let (d_trial, q_l) = self.trial_increments(h, l, ldot, &ev);
                         let q = ((d_trial - d) / self.tol_d).max(q_l);
                         if q > 1.0 && !budget_hit {
-                            if m < self.n_max {
-                                h *= (0.9 / q).max(0.1);
+                            let h_cut = h * (0.9 / q).max(0.1);
+                            // H-17: a cut that no longer advances t (h underflows, e.g. for
+                            // a subnormal dt) would then be accepted with q = 0 for ever;
+                            // treat it like an exhausted budget.
+                            if m < self.n_max && t + h_cut > t {
+                                h = h_cut;
                                 continue;
                             }
                             budget_hit = true;
