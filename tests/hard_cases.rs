@@ -1121,8 +1121,12 @@ fn out_of_range_parameters_are_named() {
     assert!(msg("critical_damage", 0.3).starts_with(
         "critical_damage must be < the failure damage (1 - kappa2)/max(a_p, a_G) = 0.289"
     ));
-    let e = Params::from_props(&[1.0; 29]).unwrap_err();
-    assert_eq!(e.message, "props must hold 30 values, got 29");
+    let n = PROPERTIES.len();
+    let e = Params::from_props(&vec![1.0; n - 1]).unwrap_err();
+    assert_eq!(
+        e.message,
+        format!("props must hold {n} values, got {}", n - 1)
+    );
 }
 
 /// §23.8: 0 < φ < π/2. Regression (fixed): the table's inclusive maximum accepted φ = π/2.
@@ -1176,4 +1180,53 @@ fn regression_overflowing_derived_constants_accepted() {
             assert!(e.message.starts_with(&format!("{named} ")) || e.message.contains(named));
         }
     }
+}
+
+/// Regression (fuzz finding, fixed): a subnormal density (1.36e-320 > 0) was accepted and
+/// every update reported an infinite wave speed to the host's CFL; it is rejected by name.
+#[test]
+fn regression_subnormal_density_gave_infinite_wave_speed() {
+    let mut p = Params::preset("basalt").unwrap();
+    let e = p.set("density", 1.3597e-320).unwrap_err();
+    assert_eq!(e.field, "density");
+    assert!(
+        e.message
+            .starts_with("density = 1.3597e-320 gives a non-finite wave speed"),
+        "{}",
+        e.message
+    );
+    // A tiny but representable density is still a valid (if odd) material with finite speeds.
+    p.set("density", 1e-290).unwrap();
+    let m = Material::new(p).unwrap();
+    let mut st = fresh(&m);
+    let (_, info) = step(&m, 1e-7, &IDENTITY, &IDENTITY, &mut st);
+    assert!(info.wave_speed.is_finite());
+}
+
+/// Regression (fuzz finding, fixed): with a subnormal dt the sub-step cut of §22.5 step 5.5
+/// underflowed to h = 0, which was then accepted with q = 0 and repeated for ever (a hang;
+/// reproduced here with the admissible length_tolerance = 5e-324). A cut that cannot advance
+/// t now counts as an exhausted budget: the increment ends, unreliable, with a finite state.
+/// The fuzzed input had growth_alpha = 5e-324 (C_R/α_c = ∞), which is now rejected.
+#[test]
+fn regression_subnormal_dt_hung_the_sub_step_loop() {
+    let m = material("basalt", &[("length_tolerance", 5e-324), ("num_bins", 3.0)]);
+    let f1 = [
+        1.0, 0.0640625, -0.0515625, 0.1796875, 0.921875, 0.0, 0.0, 0.0, 1.0,
+    ];
+    for dt in [5.83e-322, 5e-324, 1e-310] {
+        let mut st = fresh(&m);
+        let (_, info) = step(&m, dt, &IDENTITY, &f1, &mut st);
+        assert!(info.pnewdt > 0.0 && info.pnewdt <= 1.0, "{info:?}");
+    }
+    let e = Params::preset("basalt")
+        .unwrap()
+        .set("growth_alpha", 5e-324)
+        .unwrap_err();
+    assert!(
+        e.message
+            .starts_with("growth_alpha = 5e-324 gives a non-finite limiting crack speed"),
+        "{}",
+        e.message
+    );
 }
