@@ -21,7 +21,19 @@ fn damaging_point(m: &Material) -> (Vec<f64>, [f64; 9], [f64; 9], f64) {
     let rate = 1e4;
     let de = 2e-5;
     let dt = de / rate;
-    let f = |e: f64| [(-e).exp(), 0.0, 0.0, 0.0, (0.26 * e).exp(), 0.0, 0.0, 0.0, (0.26 * e).exp()];
+    let f = |e: f64| {
+        [
+            (-e).exp(),
+            0.0,
+            0.0,
+            0.0,
+            (0.26 * e).exp(),
+            0.0,
+            0.0,
+            0.0,
+            (0.26 * e).exp(),
+        ]
+    };
     let mut e = 0.0;
     let mut sig = [0.0; 6];
     let d_slot = m.layout().damage;
@@ -60,7 +72,10 @@ fn bench_update(c: &mut Criterion) {
     for (label, sets) in [
         ("full_model_20_bins", vec![]),
         ("damage_off", vec![("damage_model", 0.0)]),
-        ("damage_off_heating_off", vec![("damage_model", 0.0), ("heating", 0.0)]),
+        (
+            "damage_off_heating_off",
+            vec![("damage_model", 0.0), ("heating", 0.0)],
+        ),
         ("heating_off", vec![("heating", 0.0)]),
     ] {
         let m = material(&sets);
@@ -84,7 +99,10 @@ fn bench_update(c: &mut Criterion) {
     let mut g = c.benchmark_group("batch_100k");
     g.sample_size(10);
     let n = 100_000;
-    for (label, sets) in [("damage_off", vec![("damage_model", 0.0)]), ("full_model", vec![])] {
+    for (label, sets) in [
+        ("damage_off", vec![("damage_model", 0.0)]),
+        ("full_model", vec![]),
+    ] {
         let m = material(&sets);
         let ns = m.state_len();
         let mut one = vec![0.0; ns];
@@ -101,19 +119,49 @@ fn bench_update(c: &mut Criterion) {
         g.bench_function(format!("{label}_point_major"), |b| {
             b.iter(|| {
                 st.copy_from_slice(&st0);
-                update_batch(&m, 1e-8, n, &f0s, Strides::point_major(9), &f1s, Strides::point_major(9),
-                    &mut sig, Strides::point_major(6), &mut st, Strides::point_major(ns), None).unwrap()
+                update_batch(
+                    &m,
+                    1e-8,
+                    n,
+                    &f0s,
+                    Strides::point_major(9),
+                    &f1s,
+                    Strides::point_major(9),
+                    &mut sig,
+                    Strides::point_major(6),
+                    &mut st,
+                    Strides::point_major(ns),
+                    None,
+                )
+                .unwrap()
             })
         });
         // Component-major.
-        let cm = |v: &[f64], k: usize| -> Vec<f64> { (0..k).flat_map(|c| (0..n).map(move |p| v[p * k + c])).collect() };
+        let cm = |v: &[f64], k: usize| -> Vec<f64> {
+            (0..k)
+                .flat_map(|c| (0..n).map(move |p| v[p * k + c]))
+                .collect()
+        };
         let (f0c, f1c, st0c) = (cm(&f0s, 9), cm(&f1s, 9), cm(&st0, ns));
         let mut stc = st0c.clone();
         g.bench_function(format!("{label}_component_major"), |b| {
             b.iter(|| {
                 stc.copy_from_slice(&st0c);
-                update_batch(&m, 1e-8, n, &f0c, Strides::component_major(n), &f1c, Strides::component_major(n),
-                    &mut sig, Strides::component_major(n), &mut stc, Strides::component_major(n), None).unwrap()
+                update_batch(
+                    &m,
+                    1e-8,
+                    n,
+                    &f0c,
+                    Strides::component_major(n),
+                    &f1c,
+                    Strides::component_major(n),
+                    &mut sig,
+                    Strides::component_major(n),
+                    &mut stc,
+                    Strides::component_major(n),
+                    None,
+                )
+                .unwrap()
             })
         });
     }

@@ -237,8 +237,9 @@ fn solve_small(a: &mut [[f64; 6]; 6], b: &mut [f64; 6], n: usize) -> bool {
         b.swap(c, p);
         for r in c + 1..n {
             let f = a[r][c] / a[c][c];
-            for k in c..n {
-                a[r][k] -= f * a[c][k];
+            let pivot_row = a[c];
+            for (x, &p) in a[r][c..n].iter_mut().zip(&pivot_row[c..n]) {
+                *x -= f * p;
             }
             b[r] -= f * b[c];
         }

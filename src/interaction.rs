@@ -262,9 +262,9 @@ fn solve4(a: &mut [[C64; 5]; 4]) -> Option<[C64; 4]> {
         let inv = a[col][col].inv();
         for row in col + 1..4 {
             let f = a[row][col] * inv;
-            for k in col..5 {
-                let t = a[col][k];
-                a[row][k] -= f * t;
+            let pivot_row = a[col];
+            for (x, &t) in a[row][col..].iter_mut().zip(&pivot_row[col..]) {
+                *x -= f * t;
             }
         }
     }
@@ -298,7 +298,8 @@ mod tests {
     /// §17.8, PTR-verified self-consistent stresses for basalt.
     #[test]
     fn self_consistent_stress_matches_spec_17_8() {
-        let cases: [(f64, [f64; 2], [f64; 2], [f64; 2]); 5] = [
+        type Case = (f64, [f64; 2], [f64; 2], [f64; 2]);
+        let cases: [Case; 5] = [
             (
                 0.001,
                 [-999.9247702, 0.1211745594],

@@ -486,7 +486,7 @@ impl Material {
     /// Checks an evaluation point's kinematics (§22.5 step 1, §22.3 e item 1).
     fn check_kinematics(&self, f: &Mat3, what: &str) -> Result<f64, UpdateError> {
         let j = det(f);
-        if !(j > 0.0) {
+        if j.is_nan() || j <= 0.0 {
             return Err(err(
                 UpdateErrorKind::NonPhysical,
                 format!("det F must be > 0 at {what}, got {j:e}"),
@@ -723,7 +723,7 @@ impl Material {
         let theta_n = match self.layout.temperature {
             Some(i) => {
                 let th = state[i];
-                if !(th > 0.0) {
+                if th.is_nan() || th <= 0.0 {
                     return Err(err(
                         UpdateErrorKind::NonPhysical,
                         format!("temperature must be > 0 K, got {th:e}"),
