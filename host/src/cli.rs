@@ -135,11 +135,13 @@ fn load_scene(a: &RunArgs) -> Result<Scene, String> {
     }
 }
 
-/// Host arrays per particle [bytes] (x, v, F, F_prev, stress, q, q work, mass, V0, lp, ids,
-/// status, step report).
+/// Host arrays per particle [bytes]: x, v, F, F_prev, stress, q, q work, step displacement,
+/// XPIC velocity, mass, V0, GIMP half-widths (f64), body and material ids (u16), status (u8)
+/// and the last step report.
 pub fn host_bytes_per_particle() -> usize {
     use std::mem::size_of;
-    8 * (3 + 3 + 9 + 9 + 6 + 1 + 1 + 1 + 1 + 3) + 2 + 2 + 1 + size_of::<tonge_ramesh::StepInfo>()
+    let f64s = 3 + 3 + 9 + 9 + 6 + 1 + 1 + 3 + 3 + 1 + 1 + 3;
+    8 * f64s + 2 + 2 + 1 + size_of::<tonge_ramesh::StepInfo>()
 }
 
 /// The `--explain` text for a scene.

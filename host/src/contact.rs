@@ -18,28 +18,40 @@ use crate::scene::ContactKind;
 
 /// Applies contact to the updated nodal velocities v* (slot F). The start-of-step velocities v
 /// (slot P) stay as interpolated, so the FLIP increment v* − v carries the contact impulse
-/// to the particles.
-pub fn exchange(nodes: &mut Nodes, mass_eps: f64, kind: ContactKind) {
+/// to the particles. Returns the nodal kinetic energy the corrections removed [J] (summed per
+/// fixed node segment, then in order: independent of the thread count).
+pub fn exchange(nodes: &mut Nodes, mass_eps: f64, kind: ContactKind) -> f64 {
     let nf = nodes.nfields;
     let mu = match kind {
         ContactKind::Friction(mu) => mu,
         ContactKind::NoSlip => f64::INFINITY,
     };
-    nodes
+    let ke = |r: &[NodeRec]| -> f64 {
+        r.iter()
+            .map(|x| 0.5 * x[M] * (x[F] * x[F] + x[F + 1] * x[F + 1] + x[F + 2] * x[F + 2]))
+            .sum()
+    };
+    let lost: Vec<f64> = nodes
         .rec
         .par_chunks_mut(nf * 1024)
         .zip(nodes.grad_m.par_chunks(nf * 1024))
-        .for_each(|(recs, gms)| {
+        .map(|(recs, gms)| {
+            let mut lost = 0.0;
             for (r, g) in recs.chunks_mut(nf).zip(gms.chunks(nf)) {
                 let occupied = r.iter().filter(|x| x[M] > mass_eps).count();
                 if occupied >= 2 {
+                    let before = ke(r);
                     if std::env::var("BRITTLE_CONTACT_BOTH").is_ok() {
                         node(r, g, mass_eps, mu, crate::grid::P);
                     }
                     node(r, g, mass_eps, mu, F);
+                    lost += before - ke(r);
                 }
             }
-        });
+            lost
+        })
+        .collect();
+    lost.iter().sum()
 }
 
 fn node(r: &mut [NodeRec], g: &[[f64; 4]], mass_eps: f64, mu: f64, slot: usize) {

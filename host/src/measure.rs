@@ -15,7 +15,9 @@
 //! total = kinetic + internal + dissipated + viscous − heat + outflow, and `energy_error` is
 //! its relative change from the start, against the initial total (or the largest kinetic
 //! energy seen when that is zero). Energy dissipated by inelastic grid contact is not in the
-//! total: it shows as a negative error, and is estimated separately.
+//! total: it shows as a negative error. It is estimated separately as the nodal kinetic
+//! energy the contact corrections remove (`contact`), and `energy_error_with_contact` adds
+//! that estimate back.
 //!
 //! Momentum: Σ m v of the active particles plus outflow. Components normal to a fixed or
 //! symmetric face are constrained (the face exerts reactions) and are left out of
@@ -149,6 +151,9 @@ pub struct Balance {
     pub unreliable: usize,
     /// Cumulative time in sub-stepped retries (summed over threads) [s].
     pub retry_s: f64,
+    /// Cumulative nodal kinetic energy removed by grid contact [J] (an estimate of the energy
+    /// the inelastic contact dissipates; not part of `total`).
+    pub contact: f64,
     /// Total energy at the start [J].
     pub initial_total: f64,
     /// Momentum at the start [kg m/s].
@@ -182,6 +187,7 @@ impl Balance {
             retried: 0,
             unreliable: 0,
             retry_s: 0.0,
+            contact: 0.0,
             initial_total: 0.0,
             initial_momentum: p.momentum,
             momentum_scale: if pm > 0.0 { pm } else { total_mass * max_speed },
@@ -229,6 +235,16 @@ impl Balance {
             self.max_kinetic.max(f64::MIN_POSITIVE)
         };
         (self.total() - self.initial_total) / scale
+    }
+
+    /// Relative change of total + contact loss.
+    pub fn energy_error_with_contact(&self) -> f64 {
+        let scale = if self.initial_total.abs() > 0.0 {
+            self.initial_total.abs()
+        } else {
+            self.max_kinetic.max(f64::MIN_POSITIVE)
+        };
+        (self.total() + self.contact - self.initial_total) / scale
     }
 
     /// Momentum including outflow [kg m/s].

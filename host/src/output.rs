@@ -266,7 +266,7 @@ pub struct History {
 }
 
 /// Columns of the history CSV.
-pub const HISTORY_COLUMNS: &str = "time_s,step,dt_s,kinetic_j,internal_j,dissipated_j,viscous_j,heat_j,outflow_j,total_j,energy_error,momentum_x,momentum_y,momentum_z,momentum_error,active,failed,max_damage,eroded,left_grid";
+pub const HISTORY_COLUMNS: &str = "time_s,step,dt_s,kinetic_j,internal_j,dissipated_j,viscous_j,heat_j,outflow_j,total_j,energy_error,contact_dissipated_j,momentum_x,momentum_y,momentum_z,momentum_error,active,failed,max_damage,eroded,left_grid";
 
 impl History {
     /// Creates the file and writes the header.
@@ -282,7 +282,7 @@ impl History {
         let p = b.total_momentum();
         writeln!(
             self.w,
-            "{:e},{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{},{},{:e},{},{}",
+            "{:e},{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{},{},{:e},{},{}",
             sim.time,
             sim.steps,
             sim.last_dt,
@@ -294,6 +294,7 @@ impl History {
             b.outflow_energy,
             b.total(),
             b.energy_error(),
+            b.contact,
             p[0],
             p[1],
             p[2],
@@ -378,6 +379,7 @@ pub fn summary(
         "cpu_s": cpu_s,
         "particle_steps_per_cpu_s": if cpu_s > 0.0 { sim.particle_steps as f64 / cpu_s } else { 0.0 },
         "energy_error": b.energy_error(),
+        "energy_error_with_contact": b.energy_error_with_contact(),
         "momentum_error": b.momentum_error(),
         "energy_j": {
             "kinetic": b.kinetic,
@@ -386,6 +388,7 @@ pub fn summary(
             "viscous": b.viscous,
             "heat": b.heat,
             "outflow": b.outflow_energy,
+            "contact_dissipated": b.contact,
             "total": b.total(),
             "initial_total": b.initial_total,
         },

@@ -76,6 +76,8 @@ pub struct Simulation {
     pub timings: Timings,
     /// Particle updates performed (active particles summed over steps).
     pub particle_steps: u64,
+    /// Nodal kinetic energy removed by contact in the last step [J].
+    contact_loss: f64,
     /// Active particles.
     pub active: usize,
     mass_eps: f64,
@@ -144,6 +146,7 @@ impl Simulation {
             last: Partial::default(),
             timings: Timings::default(),
             particle_steps: 0,
+            contact_loss: 0.0,
             active: 0,
             mass_eps: 1e-12 * min_mass,
             g2p,
@@ -199,7 +202,7 @@ impl Simulation {
             &mut self.nodes,
         );
         let t = self.lap(t, |tm| &mut tm.p2g);
-        grid_update(
+        self.contact_loss = grid_update(
             &self.grid,
             &mut self.nodes,
             dt,
@@ -335,6 +338,7 @@ impl Simulation {
     fn finish_step(&mut self, dt: f64) {
         let p = self.sum_partials();
         self.balance.step(&p);
+        self.balance.contact += self.contact_loss;
         self.active -= p.left + p.eroded;
         self.last = p;
         self.time += dt;

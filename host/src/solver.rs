@@ -12,7 +12,14 @@ const SEGMENT: usize = 4096;
 
 /// Grid update of one step (explicit Euler on the nodal momentum). Nodes with mass at or
 /// below `mass_eps` get zero velocity (they carry no momentum a particle could receive).
-pub fn grid_update(grid: &Grid, nodes: &mut Nodes, dt: f64, mass_eps: f64, contact: ContactKind) {
+/// Returns the nodal kinetic energy removed by contact [J].
+pub fn grid_update(
+    grid: &Grid,
+    nodes: &mut Nodes,
+    dt: f64,
+    mass_eps: f64,
+    contact: ContactKind,
+) -> f64 {
     fold_symmetric(grid, nodes);
     nodes.rec.par_chunks_mut(SEGMENT).for_each(|recs| {
         for r in recs {
@@ -31,10 +38,13 @@ pub fn grid_update(grid: &Grid, nodes: &mut Nodes, dt: f64, mass_eps: f64, conta
             }
         }
     });
-    if nodes.nfields > 1 {
-        contact::exchange(nodes, mass_eps, contact);
-    }
+    let lost = if nodes.nfields > 1 {
+        contact::exchange(nodes, mass_eps, contact)
+    } else {
+        0.0
+    };
     apply_faces(grid, nodes);
+    lost
 }
 
 /// CFL time step: dt = cfl h / max over particles of (c_p + |v_p|), reduced by the largest

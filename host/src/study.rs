@@ -76,6 +76,9 @@ fn settings(quick: bool) -> Vec<Setting> {
     for &t in tols {
         v.push(s("damage tolerance", format!("tol_D={t:.0e}"), vec![("damage_tolerance", t)], DEFAULT_STEP));
     }
+    for (i, name) in [(0.0, "explicit"), (1.0, "equilibrium-limited")] {
+        v.push(s("integrator", format!("integrator {name}"), vec![("integrator", i)], DEFAULT_STEP));
+    }
     for (m, name) in [(2.0, "on"), (1.0, "off")] {
         v.push(s("interaction", format!("interaction {name}"), vec![("damage_model", m)], DEFAULT_STEP));
     }
