@@ -94,8 +94,9 @@ fn err(kind: UpdateErrorKind, message: String) -> UpdateError {
     }
 }
 
-/// Hazard H-22: the end-of-increment results must be finite before anything is written.
-/// Finite but extreme input (e.g. a volume-preserving F whose F Fᵀ exceeds the f64 range)
+/// Hazard H-22: the end-of-increment results (and the report's wave speed and stored energy)
+/// must be finite before anything is written. Finite but extreme input (e.g. a
+/// volume-preserving F whose F Fᵀ exceeds the f64 range, or J ~ 1e151 with the linear EOS)
 /// can overflow; that is an error naming the quantity and value, never a NaN in the state.
 fn check_finite_output(sig: &Voigt, named: &[(&str, f64)]) -> Result<(), UpdateError> {
     if let Some(k) = sig.iter().position(|v| !v.is_finite()) {
@@ -750,8 +751,15 @@ impl Material {
 
         if self.effects.damage == DamageModel::Off {
             let (sig, eos, tr) = self.stress(f1, theta_1, 0.0, false);
-            check_finite_output(&sig, &[("temperature", theta_1)])?;
             self.finish(&mut info, j_1, &eos, tr, 0.0, false);
+            check_finite_output(
+                &sig,
+                &[
+                    ("temperature", theta_1),
+                    ("wave speed", info.wave_speed),
+                    ("stored energy", info.stored_energy),
+                ],
+            )?;
             if let Some(i) = self.layout.temperature {
                 state[i] = theta_1;
             }
@@ -919,6 +927,8 @@ impl Material {
                 &sig,
                 &[
                     ("temperature", theta_1),
+                    ("wave speed", info.wave_speed),
+                    ("stored energy", info.stored_energy),
                     ("damage", d_end),
                     ("dissipated_energy", w_d),
                     (
