@@ -1230,3 +1230,39 @@ fn regression_subnormal_dt_hung_the_sub_step_loop() {
         e.message
     );
 }
+
+/// Regression (fuzz finding, fixed): with the linear EOS (no compression cap, no tension
+/// limit) an absurd expansion (one F entry 3.6e151) gave a finite stress but an infinite
+/// wave speed in the report, which would stall a host's CFL. The report's wave speed and
+/// stored energy are now part of the finiteness check: a named error, nothing written.
+#[test]
+fn regression_infinite_wave_speed_from_absurd_expansion() {
+    for model in [0.0, 2.0] {
+        let m = material("pyrex", &[("eos_model", 0.0), ("damage_model", model)]);
+        let f1 = [
+            1.5707963267948966,
+            1.5707963267948966,
+            0.934,
+            1.5707963267948966,
+            -7.432250757642487e-8,
+            1.5707963267948966,
+            3.592676507865972e151,
+            0.9576032806985737,
+            2.2250738585072014e-308,
+        ];
+        let mut st = fresh(&m);
+        let before = st.clone();
+        let mut sig = [7.0; 6];
+        match m.update(0.0, &IDENTITY, &f1, &mut sig, &mut st) {
+            Ok(info) => {
+                assert_finite(&sig, &st);
+                assert!(info.wave_speed.is_finite() && info.stored_energy.is_finite());
+            }
+            Err(e) => {
+                assert_eq!(st, before);
+                assert_eq!(sig, [7.0; 6]);
+                assert!(e.message.contains("not finite"), "{}", e.message);
+            }
+        }
+    }
+}
