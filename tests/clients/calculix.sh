@@ -247,7 +247,7 @@ for job in element cube; do
   run "$EXT_CCX" "$job" || continue
   table "$job"
   compare "$job"
-  check "$job: elastic range matches the driver" "$(le "$(val "$job" elastic_rel)" 2e-3)" \
+  check "$job: elastic range matches the driver" "$(le "$(val "$job" elastic_rel)" 1e-5)" \
     "max relative difference $(val "$job" elastic_rel)"
   check "$job: damaging range matches the driver" "$(le "$(val "$job" damage_rel)" 2e-3)" \
     "max relative difference $(val "$job" damage_rel)"
