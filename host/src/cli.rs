@@ -33,6 +33,18 @@ enum Cmd {
     Point(PointArgs),
     /// Find the flaw density giving a target uniaxial compressive strength.
     Calibrate(CalibrateArgs),
+    /// Measure what accuracy costs in time and write accuracy.md with its plots.
+    Study(StudyArgs),
+}
+
+#[derive(Args, Debug)]
+struct StudyArgs {
+    /// Fewer settings and a cheaper reference (a few minutes).
+    #[arg(long)]
+    quick: bool,
+    /// Output folder for accuracy.md and the PNG plots.
+    #[arg(long, default_value = "docs")]
+    out: PathBuf,
 }
 
 #[derive(Args, Debug)]
@@ -118,6 +130,9 @@ pub fn main() -> i32 {
         Cmd::Run(a) => cmd_run(a),
         Cmd::Point(a) => cmd_point(a),
         Cmd::Calibrate(a) => cmd_calibrate(a),
+        Cmd::Study(a) => crate::study::run_study(a.quick, &a.out).map(|s| {
+            println!("wrote {} ({} samples)", a.out.join("accuracy.md").display(), s.len())
+        }),
     };
     match result {
         Ok(()) => 0,

@@ -81,7 +81,7 @@ pub fn update_materials(
     let results: Vec<Result<(), Failure>> = views
         .into_par_iter()
         .zip(chunks.par_iter_mut())
-        .map(|(mut v, c)| update_chunk(&mut v, &block_ctx[c.block], policy, dt, c))
+        .map(|(v, c)| update_chunk(v, &block_ctx[c.block], policy, dt, c))
         .collect();
     results.into_iter().collect()
 }
@@ -96,16 +96,19 @@ const TEMPERATURE_FLOOR: f64 = 1.0;
 /// Largest number of sub-increments of a retried point.
 const MAX_SUBSTEPS: usize = 64;
 
+/// Particles per parallel work unit of the material phase: damage makes the cost of a point
+/// vary by orders of magnitude, so chunks are split finer than for the transfers. The sums
+/// of the units are added in order (deterministic).
+const SUB_BLOCK: usize = 128;
+
 fn update_chunk(
-    v: &mut View<'_>,
+    mut v: View<'_>,
     ctx: &MatCtx<'_>,
     policy: ErrorPolicy,
     dt: f64,
     c: &mut Chunk,
 ) -> Result<(), Failure> {
-    let m = ctx.material;
-    let ns = m.state_len();
-    let n = v.x.len();
+    let ns = ctx.material.state_len();
     // Unreliable updates are redone from the start-of-step values: keep a copy.
     let keep = ctx.damage.is_some();
     if keep {
@@ -115,7 +118,55 @@ fn update_chunk(
         c.scratch_stress.extend_from_slice(v.stress);
     }
     c.eroded_note = None;
-    let out = &mut c.partial;
+    if v.x.len() <= SUB_BLOCK {
+        let scratch = keep.then_some((&c.scratch_state[..], &c.scratch_stress[..]));
+        return update_sub(
+            &mut v,
+            ctx,
+            policy,
+            dt,
+            scratch,
+            &mut c.partial,
+            &mut c.eroded_note,
+        );
+    }
+    let (sst, sss) = (&c.scratch_state, &c.scratch_stress);
+    let results: Vec<_> = v
+        .split(SUB_BLOCK, ns)
+        .into_par_iter()
+        .enumerate()
+        .map(|(k, mut sv)| {
+            let scratch = keep.then(|| (&sst[k * SUB_BLOCK * ns..], &sss[k * SUB_BLOCK..]));
+            let mut part = Partial::default();
+            let mut note = None;
+            update_sub(&mut sv, ctx, policy, dt, scratch, &mut part, &mut note)
+                .map(|_| (part, note))
+        })
+        .collect();
+    for r in results {
+        let (part, note) = r?;
+        c.partial.add(&part);
+        if c.eroded_note.is_none() {
+            c.eroded_note = note;
+        }
+    }
+    Ok(())
+}
+
+/// Updates the active particles of one work unit. `scratch` holds the start-of-step state and
+/// stresses of these particles (materials with damage).
+fn update_sub(
+    v: &mut View<'_>,
+    ctx: &MatCtx<'_>,
+    policy: ErrorPolicy,
+    dt: f64,
+    scratch: Option<(&[f64], &[[f64; 6]])>,
+    out: &mut Partial,
+    note: &mut Option<(usize, String)>,
+) -> Result<(), Failure> {
+    let m = ctx.material;
+    let ns = m.state_len();
+    let n = v.x.len();
     let mut i = 0;
     while i < n {
         if v.status[i] != Status::Active {
@@ -158,9 +209,10 @@ fn update_chunk(
                 let t0 = std::time::Instant::now();
                 let state = &mut v.state[k * ns..(k + 1) * ns];
                 if unreliable {
-                    // keep == true here: only damage produces unreliable steps
-                    state.copy_from_slice(&c.scratch_state[k * ns..(k + 1) * ns]);
-                    v.stress[k] = c.scratch_stress[k];
+                    // only damage produces unreliable steps, and then the copy exists
+                    let (sst, sss) = scratch.expect("start-of-step copy with damage on");
+                    state.copy_from_slice(&sst[k * ns..(k + 1) * ns]);
+                    v.stress[k] = sss[k];
                 }
                 let first = if unreliable {
                     ((1.0 / v.info[k].pnewdt.max(1.0 / MAX_SUBSTEPS as f64)).ceil() as usize).max(2)
@@ -185,8 +237,8 @@ fn update_chunk(
                             v.stress[k] = [0.0; 6];
                             v.q[k] = 0.0;
                             out.eroded += 1;
-                            if c.eroded_note.is_none() {
-                                c.eroded_note = Some((v.start + k, error.message));
+                            if note.is_none() {
+                                *note = Some((v.start + k, error.message));
                             }
                         }
                     },

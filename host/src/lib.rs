@@ -28,3 +28,4 @@ pub mod seed;
 pub mod shape;
 pub mod sim;
 pub mod solver;
+pub mod study;

@@ -229,3 +229,75 @@ impl Particles {
         out
     }
 }
+
+impl<'a> View<'a> {
+    /// Splits the view into consecutive views of at most `size` particles; `ns` is the state
+    /// length per particle.
+    pub fn split(self, size: usize, ns: usize) -> Vec<View<'a>> {
+        let mut out = Vec::with_capacity(self.x.len().div_ceil(size.max(1)));
+        let mut rest = self;
+        while !rest.x.is_empty() {
+            let k = size.min(rest.x.len());
+            let (a, b) = rest.split_at(k, ns);
+            out.push(a);
+            rest = b;
+        }
+        out
+    }
+
+    fn split_at(self, k: usize, ns: usize) -> (View<'a>, View<'a>) {
+        let (x0, x1) = self.x.split_at_mut(k);
+        let (v0, v1) = self.v.split_at_mut(k);
+        let (f0, f1) = self.f.split_at_mut(k);
+        let (fp0, fp1) = self.f_prev.split_at_mut(k);
+        let (s0, s1) = self.stress.split_at_mut(k);
+        let (q0, q1) = self.q.split_at_mut(k);
+        let (w0, w1) = self.q_work.split_at_mut(k);
+        let (d0, d1) = self.dx.split_at_mut(k);
+        let (u0, u1) = self.u.split_at_mut(k);
+        let (l0, l1) = self.lp.split_at_mut(k);
+        let (st0, st1) = self.status.split_at_mut(k);
+        let (i0, i1) = self.info.split_at_mut(k);
+        let (y0, y1) = self.state.split_at_mut(k * ns);
+        let (m0, m1) = self.mass.split_at(k);
+        let (o0, o1) = self.vol0.split_at(k);
+        (
+            View {
+                start: self.start,
+                x: x0,
+                v: v0,
+                f: f0,
+                f_prev: fp0,
+                stress: s0,
+                q: q0,
+                q_work: w0,
+                dx: d0,
+                u: u0,
+                lp: l0,
+                status: st0,
+                info: i0,
+                state: y0,
+                mass: m0,
+                vol0: o0,
+            },
+            View {
+                start: self.start + k,
+                x: x1,
+                v: v1,
+                f: f1,
+                f_prev: fp1,
+                stress: s1,
+                q: q1,
+                q_work: w1,
+                dx: d1,
+                u: u1,
+                lp: l1,
+                status: st1,
+                info: i1,
+                state: y1,
+                mass: m1,
+                vol0: o1,
+            },
+        )
+    }
+}

@@ -58,7 +58,11 @@ fn settings(quick: bool) -> Vec<Setting> {
         sets,
         strain_increment: step,
     };
-    let bins: &[usize] = if quick { &[1, 2, 5, 10, 20, 40] } else { &[1, 2, 5, 10, 20, 40, 80] };
+    let bins: &[usize] = if quick {
+        &[1, 2, 5, 10, 20, 40]
+    } else {
+        &[1, 2, 5, 10, 20, 40, 80]
+    };
     for (rule, name) in [(1.0, "log"), (0.0, "uniform"), (2.0, "midpoint")] {
         if quick && rule == 0.0 {
             continue;
@@ -72,30 +76,63 @@ fn settings(quick: bool) -> Vec<Setting> {
             ));
         }
     }
-    let tols: &[f64] = if quick { &[1e-2, 1e-3, 1e-4] } else { &[1e-2, 1e-3, 1e-4, 1e-5] };
+    let tols: &[f64] = if quick {
+        &[1e-2, 1e-3, 1e-4]
+    } else {
+        &[1e-2, 1e-3, 1e-4, 1e-5]
+    };
     for &t in tols {
-        v.push(s("damage tolerance", format!("tol_D={t:.0e}"), vec![("damage_tolerance", t)], DEFAULT_STEP));
+        v.push(s(
+            "damage tolerance",
+            format!("tol_D={t:.0e}"),
+            vec![("damage_tolerance", t)],
+            DEFAULT_STEP,
+        ));
     }
     for (i, name) in [(0.0, "explicit"), (1.0, "equilibrium-limited")] {
-        v.push(s("integrator", format!("integrator {name}"), vec![("integrator", i)], DEFAULT_STEP));
+        v.push(s(
+            "integrator",
+            format!("integrator {name}"),
+            vec![("integrator", i)],
+            DEFAULT_STEP,
+        ));
     }
     for (m, name) in [(2.0, "on"), (1.0, "off")] {
-        v.push(s("interaction", format!("interaction {name}"), vec![("damage_model", m)], DEFAULT_STEP));
+        v.push(s(
+            "interaction",
+            format!("interaction {name}"),
+            vec![("damage_model", m)],
+            DEFAULT_STEP,
+        ));
     }
-    let steps: &[f64] = if quick { &[1e-4, 4e-5, 2e-5] } else { &[2e-4, 1e-4, 4e-5, 2e-5, 1e-5] };
+    let steps: &[f64] = if quick {
+        &[1e-4, 4e-5, 2e-5]
+    } else {
+        &[2e-4, 1e-4, 4e-5, 2e-5, 1e-5]
+    };
     for &h in steps {
         v.push(s("driver step", format!("de={h:.0e}"), vec![], h));
     }
     v
 }
 
-fn run(preset: &str, rate: f64, sets: &[(&str, f64)], step: f64) -> Result<(PointResult, f64), String> {
+fn run(
+    preset: &str,
+    rate: f64,
+    sets: &[(&str, f64)],
+    step: f64,
+) -> Result<(PointResult, f64), String> {
     let mut p = Params::preset(preset).ok_or_else(|| format!("unknown preset {preset}"))?;
     for &(k, x) in sets {
         p.set(k, x).map_err(|e| e.to_string())?;
     }
     let m = Material::new(p).map_err(|e| e.to_string())?;
-    let opts = DriverOptions { rate, strain_increment: step, record_every: 1, ..Default::default() };
+    let opts = DriverOptions {
+        rate,
+        strain_increment: step,
+        record_every: 1,
+        ..Default::default()
+    };
     let t = Instant::now();
     let r = run_point(&m, &Path::UniaxialStress, &opts).map_err(|e| e.to_string())?;
     Ok((r, t.elapsed().as_secs_f64()))
@@ -109,7 +146,11 @@ fn damage_at(r: &PointResult, e: f64) -> f64 {
         Some(0) => c[0].damage,
         Some(i) => {
             let (a, b) = (&c[i - 1], &c[i]);
-            let w = if b.strain > a.strain { (e - a.strain) / (b.strain - a.strain) } else { 1.0 };
+            let w = if b.strain > a.strain {
+                (e - a.strain) / (b.strain - a.strain)
+            } else {
+                1.0
+            };
             a.damage + w * (b.damage - a.damage)
         }
     }
@@ -132,9 +173,17 @@ pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
     let presets: [&'static str; 2] = ["basalt", "pyrex"];
     // Converged reference: many bins, tight tolerances, small driver steps.
     let reference_sets: Vec<(&str, f64)> = if quick {
-        vec![("num_bins", 80.0), ("damage_tolerance", 1e-5), ("length_tolerance", 0.05)]
+        vec![
+            ("num_bins", 80.0),
+            ("damage_tolerance", 1e-5),
+            ("length_tolerance", 0.05),
+        ]
     } else {
-        vec![("num_bins", 160.0), ("damage_tolerance", 1e-6), ("length_tolerance", 0.02)]
+        vec![
+            ("num_bins", 160.0),
+            ("damage_tolerance", 1e-6),
+            ("length_tolerance", 0.02),
+        ]
     };
     let reference_step = if quick { 1e-5 } else { 5e-6 };
     let repeats = if quick { 1 } else { 3 };
@@ -173,7 +222,9 @@ pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
     let mut samples = Vec::new();
     let mut references = Vec::new();
     for (k, &(p, r, i)) in jobs.iter().enumerate() {
-        let (res, wall) = results[k].clone().map_err(|e| format!("{p} at {r:e} 1/s: {e}"))?;
+        let (res, wall) = results[k]
+            .clone()
+            .map_err(|e| format!("{p} at {r:e} 1/s: {e}"))?;
         match i {
             None => references.push((p, r, res, wall)),
             Some(i) => {
@@ -196,8 +247,17 @@ pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
         }
     }
     let mut md = String::new();
-    let cmd = if quick { "brittle study --quick" } else { "brittle study" };
-    writeln!(md, "# Accuracy against cost\n\nGenerated by `{cmd} --out {}`; do not edit by hand.\n", out.display()).unwrap();
+    let cmd = if quick {
+        "brittle study --quick"
+    } else {
+        "brittle study"
+    };
+    writeln!(
+        md,
+        "# Accuracy against cost\n\nGenerated by `{cmd} --out {}`; do not edit by hand.\n",
+        out.display()
+    )
+    .unwrap();
     writeln!(
         md,
         "## Single material point\n\nEach setting changes one choice from the library default \
@@ -209,25 +269,50 @@ pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
          the reference's peak strain. Cost is the wall time of the run ({} of {repeats} \
          repeat{}) on one core of this machine, and the wall time per material update \
          (Newton iterations of the driver included).\n",
-        reference_sets.iter().map(|(k, v)| format!("{k} = {v}")).collect::<Vec<_>>().join(", "),
+        reference_sets
+            .iter()
+            .map(|(k, v)| format!("{k} = {v}"))
+            .collect::<Vec<_>>()
+            .join(", "),
         if repeats > 1 { "median" } else { "one" },
         if repeats > 1 { "s" } else { "" },
     )
     .unwrap();
     writeln!(md, "References:\n").unwrap();
-    writeln!(md, "| preset | rate 1/s | peak strength | damage at peak | wall s |").unwrap();
+    writeln!(
+        md,
+        "| preset | rate 1/s | peak strength | damage at peak | wall s |"
+    )
+    .unwrap();
     writeln!(md, "|---|---:|---:|---:|---:|").unwrap();
     for (p, r, res, wall) in &references {
-        writeln!(md, "| {p} | {r:.0e} | {:.1} MPa | {:.4} | {wall:.2} |", res.peak_stress_pa / 1e6, res.damage_at_peak).unwrap();
+        writeln!(
+            md,
+            "| {p} | {r:.0e} | {:.1} MPa | {:.4} | {wall:.2} |",
+            res.peak_stress_pa / 1e6,
+            res.damage_at_peak
+        )
+        .unwrap();
     }
     writeln!(md).unwrap();
     for &p in &presets {
         for &r in &rates {
             let file = format!("accuracy-{p}-{r:.0e}.png");
-            let sel: Vec<&Sample> = samples.iter().filter(|s| s.preset == p && s.rate == r).collect();
-            plot_error_cost(&out.join(&file), &format!("{p}, {r:.0e} 1/s: peak-strength error vs cost"), &sel)?;
+            let sel: Vec<&Sample> = samples
+                .iter()
+                .filter(|s| s.preset == p && s.rate == r)
+                .collect();
+            plot_error_cost(
+                &out.join(&file),
+                &format!("{p}, {r:.0e} 1/s: peak-strength error vs cost"),
+                &sel,
+            )?;
             writeln!(md, "### {p} at {r:.0e} 1/s\n\n![{p} {r:.0e}]({file})\n").unwrap();
-            writeln!(md, "| setting | peak error | damage error | wall s | µs/update | Pareto |").unwrap();
+            writeln!(
+                md,
+                "| setting | peak error | damage error | wall s | µs/update | Pareto |"
+            )
+            .unwrap();
             writeln!(md, "|---|---:|---:|---:|---:|:---:|").unwrap();
             let front = pareto(&sel);
             for (k, s) in sel.iter().enumerate() {
@@ -247,13 +332,20 @@ pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
         }
     }
     writeln!(md, "## Recommendation\n\nThe cheapest single setting whose peak-strength error stays within the target at every rate of a preset (cost: the largest wall time over the rates):\n").unwrap();
-    writeln!(md, "| preset | target | cheapest setting | worst error | cost s |").unwrap();
+    writeln!(
+        md,
+        "| preset | target | cheapest setting | worst error | cost s |"
+    )
+    .unwrap();
     writeln!(md, "|---|---:|---|---:|---:|").unwrap();
     for &p in &presets {
         for target in [0.01, 0.05, 0.10] {
             let mut best: Option<(String, f64, f64)> = None;
             for st in &all {
-                let sel: Vec<&Sample> = samples.iter().filter(|s| s.preset == p && s.setting.label == st.label).collect();
+                let sel: Vec<&Sample> = samples
+                    .iter()
+                    .filter(|s| s.preset == p && s.setting.label == st.label)
+                    .collect();
                 let worst = sel.iter().map(|s| s.peak_error).fold(0.0, f64::max);
                 let cost = sel.iter().map(|s| s.wall_s).fold(0.0, f64::max);
                 if worst <= target && best.as_ref().is_none_or(|b| cost < b.2) {
@@ -261,13 +353,29 @@ pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
                 }
             }
             match best {
-                Some((l, e, c)) => writeln!(md, "| {p} | {:.0} % | {l} | {e:.2e} | {c:.3} |", target * 100.0).unwrap(),
-                None => writeln!(md, "| {p} | {:.0} % | none of the settings | – | – |", target * 100.0).unwrap(),
+                Some((l, e, c)) => writeln!(
+                    md,
+                    "| {p} | {:.0} % | {l} | {e:.2e} | {c:.3} |",
+                    target * 100.0
+                )
+                .unwrap(),
+                None => writeln!(
+                    md,
+                    "| {p} | {:.0} % | none of the settings | – | – |",
+                    target * 100.0
+                )
+                .unwrap(),
             }
         }
     }
-    writeln!(md, "\nStudy wall time: {:.0} s.", started.elapsed().as_secs_f64()).unwrap();
-    std::fs::write(out.join("accuracy.md"), md).map_err(|e| format!("cannot write accuracy.md: {e}"))?;
+    writeln!(
+        md,
+        "\nStudy wall time: {:.0} s.",
+        started.elapsed().as_secs_f64()
+    )
+    .unwrap();
+    std::fs::write(out.join("accuracy.md"), md)
+        .map_err(|e| format!("cannot write accuracy.md: {e}"))?;
     Ok(samples)
 }
 
@@ -290,7 +398,9 @@ fn plot_error_cost(path: &FsPath, title: &str, s: &[&Sample]) -> Result<(), Stri
     let e = |x: &dyn std::fmt::Display| x.to_string();
     let floor = 1e-6;
     let err = |x: &Sample| x.peak_error.max(floor);
-    let (tmin, tmax) = s.iter().fold((f64::INFINITY, 0.0f64), |(a, b), x| (a.min(x.wall_s), b.max(x.wall_s)));
+    let (tmin, tmax) = s.iter().fold((f64::INFINITY, 0.0f64), |(a, b), x| {
+        (a.min(x.wall_s), b.max(x.wall_s))
+    });
     let emax = s.iter().map(|x| err(x)).fold(floor, f64::max);
     let root = BitMapBackend::new(path, (900, 600)).into_drawing_area();
     root.fill(&WHITE).map_err(|x| e(&x))?;
@@ -318,13 +428,21 @@ fn plot_error_cost(path: &FsPath, title: &str, s: &[&Sample]) -> Result<(), Stri
     families.dedup();
     for (k, fam) in families.iter().enumerate() {
         let color = Palette99::pick(k).to_rgba();
-        let pts: Vec<(f64, f64)> = s.iter().filter(|x| x.setting.family == *fam).map(|x| (x.wall_s, err(x))).collect();
+        let pts: Vec<(f64, f64)> = s
+            .iter()
+            .filter(|x| x.setting.family == *fam)
+            .map(|x| (x.wall_s, err(x)))
+            .collect();
         chart
             .draw_series(LineSeries::new(pts.clone(), color.stroke_width(2)))
             .map_err(|x| e(&x))?
             .label(*fam)
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2)));
-        chart.draw_series(pts.iter().map(|&p| Circle::new(p, 4, color.filled()))).map_err(|x| e(&x))?;
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
+            });
+        chart
+            .draw_series(pts.iter().map(|&p| Circle::new(p, 4, color.filled())))
+            .map_err(|x| e(&x))?;
     }
     let front = pareto(s);
     let mut fp: Vec<(f64, f64)> = front.iter().map(|&i| (s[i].wall_s, err(s[i]))).collect();
@@ -334,7 +452,9 @@ fn plot_error_cost(path: &FsPath, title: &str, s: &[&Sample]) -> Result<(), Stri
         .map_err(|x| e(&x))?
         .label("Pareto front")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK));
-    chart.draw_series(fp.iter().map(|&p| Cross::new(p, 7, BLACK.stroke_width(2)))).map_err(|x| e(&x))?;
+    chart
+        .draw_series(fp.iter().map(|&p| Cross::new(p, 7, BLACK.stroke_width(2))))
+        .map_err(|x| e(&x))?;
     chart
         .configure_series_labels()
         .background_style(WHITE.mix(0.85))
