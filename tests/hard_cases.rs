@@ -1240,12 +1240,12 @@ fn regression_infinite_wave_speed_from_absurd_expansion() {
     for model in [0.0, 2.0] {
         let m = material("pyrex", &[("eos_model", 0.0), ("damage_model", model)]);
         let f1 = [
-            1.5707963267948966,
-            1.5707963267948966,
+            FRAC_PI_2,
+            FRAC_PI_2,
             0.934,
-            1.5707963267948966,
+            FRAC_PI_2,
             -7.432250757642487e-8,
-            1.5707963267948966,
+            FRAC_PI_2,
             3.592676507865972e151,
             0.9576032806985737,
             2.2250738585072014e-308,
