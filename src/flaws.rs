@@ -52,6 +52,21 @@ impl BoundedPareto {
         (-(a * (self.s_min / s).ln()).exp_m1()) / (-(a * (self.s_min / self.s_max).ln()).exp_m1())
     }
 
+    /// Probability mass F(hi) − F(lo) of [lo, hi], written without the cancellation of two
+    /// CDF values near 1 (the largest bins): (s_min/lo)^α (1 − (lo/hi)^α)/(1 − (s_min/s_max)^α).
+    pub fn mass(&self, lo: f64, hi: f64) -> f64 {
+        let (lo, hi) = (lo.max(self.s_min), hi.min(self.s_max));
+        if hi <= lo {
+            return 0.0;
+        }
+        let a = self.alpha;
+        // ln(x/y) as ln1p((x − y)/y): exact differences of close sizes (Sterbenz) keep the
+        // logarithms accurate when the bin or the whole distribution is narrow.
+        let ln_ratio = |x: f64, y: f64| ((x - y) / y).ln_1p();
+        (a * ln_ratio(self.s_min, lo)).exp() * (-(a * ln_ratio(lo, hi)).exp_m1())
+            / (-(a * ln_ratio(self.s_min, self.s_max)).exp_m1())
+    }
+
     /// n-th raw moment of the distribution restricted to [a, b], eq. (6.4), with the α = n
     /// special case evaluated in a form that is continuous across it (H-24).
     pub fn moment(&self, n: f64, a: f64, b: f64) -> f64 {
@@ -108,7 +123,7 @@ pub fn build_bins(p: &Params) -> Vec<FlawBin> {
             for k in 0..n {
                 let (hi, lo) = (edge(k), edge(k + 1));
                 // (6.7): w_k = η [F(e_k) − F(e_{k+1})], s_k = M3(e_{k+1}, e_k)^{1/3}
-                let w = eta * (dist.cdf(hi) - dist.cdf(lo));
+                let w = eta * dist.mass(lo, hi);
                 let s = dist.moment(3.0, lo, hi).cbrt();
                 bins.push(FlawBin {
                     density: w,

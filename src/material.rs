@@ -388,13 +388,36 @@ impl Material {
     /// Degradation factors κ*, κ_G (paper eqs. 4–5).
     #[inline]
     fn kappas(&self, d: f64) -> (f64, f64) {
-        (1.0 - self.a_p * d, 1.0 - self.a_g * d)
+        (self.kappa_star(d), self.kappa_g(d))
+    }
+
+    /// κ* = 1 − a_p D (paper eq. 5); floored at κ2 when failure is switched off, so that a
+    /// point that cannot fail keeps a residual stiffness instead of a negative one (H-21).
+    #[inline]
+    fn kappa_star(&self, d: f64) -> f64 {
+        let k = 1.0 - self.a_p * d;
+        if self.effects.failure {
+            k
+        } else {
+            k.max(self.kappa2)
+        }
+    }
+
+    /// κ_G = 1 − a_G D (paper eq. 4), floored like [`Material::kappa_star`].
+    #[inline]
+    fn kappa_g(&self, d: f64) -> f64 {
+        let k = 1.0 - self.a_g * d;
+        if self.effects.failure {
+            k
+        } else {
+            k.max(self.kappa2)
+        }
     }
 
     /// κ_p (paper eq. 6).
     #[inline]
     fn kappa_p(&self, d: f64, p0: f64) -> f64 {
-        let ks = 1.0 - self.a_p * d;
+        let ks = self.kappa_star(d);
         if p0 > 0.0 {
             ks.max(self.kappa1)
         } else {
@@ -429,7 +452,7 @@ impl Material {
             return ([-p, -p, -p, 0.0, 0.0, 0.0], eos, tr);
         }
         let kp = self.kappa_p(d, p0);
-        let kg = 1.0 - self.a_g * d;
+        let kg = self.kappa_g(d);
         let mu = kg * self.g0 / j;
         let m = tr / 3.0;
         let p = kp * p0;
@@ -459,14 +482,14 @@ impl Material {
             }
         } else {
             self.kappa_p(d, p0) * self.rho0 * eos.energy
-                + 0.5 * (1.0 - self.a_g * d) * self.g0 * (tr_bbar - 3.0)
+                + 0.5 * self.kappa_g(d) * self.g0 * (tr_bbar - 3.0)
         }
     }
 
     /// Dissipation per unit damage increment (§22.5 step 5.6, §23.2).
     #[inline]
     fn dissipation_rate(&self, eos: &EosPoint, tr_bbar: f64, d: f64) -> f64 {
-        let chi = if eos.pressure > 0.0 && 1.0 - self.a_p * d < self.kappa1 {
+        let chi = if eos.pressure > 0.0 && self.kappa_star(d) < self.kappa1 {
             0.0
         } else {
             1.0
@@ -1024,7 +1047,7 @@ impl Material {
             }
         } else {
             let kp = self.kappa_p(d, eos.pressure);
-            let kg = 1.0 - self.a_g * d;
+            let kg = self.kappa_g(d);
             (j * kp * kt + 4.0 / 3.0 * kg * self.g0 * (tr / 3.0) / j) / rho
         };
         info.wave_speed = c2.max(0.0).sqrt();

@@ -198,20 +198,20 @@ fn isentropic_heating_and_pressure() {
 }
 
 /// Objectivity: a superposed rotation Q (F → Q F) rotates the stress (σ → Q σ Qᵀ) and leaves
-/// every scalar state slot unchanged, along a damaging path. Tolerances: 1e-6 of the stress;
-/// 1e-5 relative (1e-11 absolute) on the state, because at the growth onset K_I − K_IC is
-/// itself a round-off-sized number.
+/// every scalar state slot unchanged. Checked increment by increment along a damaging path:
+/// both updates start from the same state, so the comparison is of one increment. Tolerances:
+/// state 1e-5 relative plus 1e-12 absolute, stress 1e-6 of its magnitude, because at the growth
+/// onset K_I − K_IC is itself round-off sized and the adaptive sub-steps amplify it; a
+/// non-objective formula would differ at order one.
 #[test]
 fn superposed_rotation_is_objective() {
     let m = material("basalt", &[]);
     let q = rotation([0.3, -1.0, 0.7], 1.234);
     let mut s_a = vec![0.0; m.state_len()];
-    let mut s_b = s_a.clone();
     m.init_state(&mut s_a).unwrap();
-    m.init_state(&mut s_b).unwrap();
-    let (mut fa0, mut fb0) = (IDENTITY, q);
-    let mut damage_seen = 0.0;
-    for step in 1..=400 {
+    let mut fa0 = IDENTITY;
+    let mut grew = 0;
+    for step in 1..=700 {
         let e = -2.5e-5 * step as f64;
         let fa1 = [
             e.exp(),
@@ -224,7 +224,9 @@ fn superposed_rotation_is_objective() {
             0.0,
             (-0.26 * e).exp(),
         ];
-        let fb1 = mul(&q, &fa1);
+        let (fb0, fb1) = (mul(&q, &fa0), mul(&q, &fa1));
+        let mut s_b = s_a.clone();
+        let d_before = s_a[m.layout().damage.unwrap()];
         let (mut sa, mut sb) = ([0.0; 6], [0.0; 6]);
         m.update(1e-8, &fa0, &fa1, &mut sa, &mut s_a).unwrap();
         m.update(1e-8, &fb0, &fb1, &mut sb, &mut s_b).unwrap();
@@ -238,17 +240,21 @@ fn superposed_rotation_is_objective() {
         }
         for (k, (a, b)) in s_a.iter().zip(&s_b).enumerate() {
             assert!(
-                (a - b).abs() <= 1e-5 * a.abs() + 1e-11,
+                (a - b).abs() <= 1e-5 * a.abs() + 1e-12,
                 "state slot {k} differs at step {step}: {a:e} vs {b:e}"
             );
         }
+        if s_a[m.layout().damage.unwrap()] > d_before {
+            grew += 1;
+        }
+        if s_a[m.layout().failed.unwrap()] != 0.0 {
+            break;
+        }
         fa0 = fa1;
-        fb0 = fb1;
-        damage_seen = s_a[m.layout().damage.unwrap()];
     }
     assert!(
-        damage_seen > 0.0,
-        "the path must grow damage to test the damage part"
+        grew > 20,
+        "the path must grow damage in many increments ({grew})"
     );
 }
 
