@@ -17,6 +17,9 @@ use crate::tensor::{det, extreme_eigenvalues, left_cauchy_green, lerp, Mat3, Voi
 /// per update).
 const STACK_BINS: usize = 64;
 
+/// Lowest temperature the isentropic update writes [K] (reached only by expansions J ≫ 1).
+pub const THETA_FLOOR: f64 = 1.0;
+
 /// Whether a successful increment met its accuracy targets.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Reliability {
@@ -414,6 +417,12 @@ impl Material {
         }
     }
 
+    /// Degradation factor κ_p of the pressure at damage `d` and undamaged pressure `p0`
+    /// (paper eq. 6): what multiplies P0 in the stress of an unfailed point.
+    pub fn pressure_degradation(&self, d: f64, p0: f64) -> f64 {
+        self.kappa_p(d, p0)
+    }
+
     /// κ_p (paper eq. 6).
     #[inline]
     fn kappa_p(&self, d: f64, p0: f64) -> f64 {
@@ -658,6 +667,44 @@ impl Material {
         (d_trial, q_l)
     }
 
+    /// Adds the sub-step's increments `dl` to `l` and returns the new damage. An increment
+    /// accepted without the tolerance test (the evaluation cap, §22.5 steps 5.5 and 5.8) can
+    /// jump past D_fail; it is then scaled by the s in [0, 1] with D(l + s dl) = D_fail
+    /// (D is increasing in s; bisection to 1e-12), and the second value is true.
+    fn apply_increments(&self, l: &mut [f64], dl: &[f64], d0: f64) -> (f64, bool) {
+        let d_at = |s: f64, l: &[f64]| -> f64 {
+            self.bin_const
+                .iter()
+                .zip(l)
+                .zip(dl)
+                .map(|((b, &lk), &x)| {
+                    let y = lk + s * x;
+                    b.w * y * y * y
+                })
+                .sum()
+        };
+        let d1 = d_at(1.0, l);
+        if d1 <= self.d_fail || d0 >= self.d_fail {
+            for (lk, &x) in l.iter_mut().zip(dl) {
+                *lk += x;
+            }
+            return (self.damage_of(l), d1 > self.d_fail);
+        }
+        let (mut lo, mut hi) = (0.0, 1.0);
+        while hi - lo > 1e-12 {
+            let mid = 0.5 * (lo + hi);
+            if d_at(mid, l) < self.d_fail {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        for (lk, &x) in l.iter_mut().zip(dl) {
+            *lk += hi * x;
+        }
+        (self.damage_of(l), true)
+    }
+
     /// The wing length in [l0, l1] where K_I = K_IC under the evaluation's σ^e, when K_I(l1)
     /// has fallen below K_IC (K_I(l0) ≥ K_IC because the wing grows); else l1. Illinois
     /// regula falsi on K_I(l) − K_IC to 1e-10 relative length.
@@ -758,7 +805,9 @@ impl Material {
             None => self.theta0,
         };
         // Step 2: temperature, exact isentrope (§23.1).
-        let theta_1 = self.theta_at(j_1, j_n, theta_n);
+        // Floored at THETA_FLOOR so that debris expanding without bound (J ≫ 1 in a failed
+        // point) never cools to 0 K, which the next increment would reject.
+        let theta_1 = self.theta_at(j_1, j_n, theta_n).max(THETA_FLOOR);
 
         let mut info = StepInfo {
             reliability: Reliability::Reliable,
@@ -848,7 +897,7 @@ impl Material {
                         (dt - t).min(2.0 * h_p)
                     };
                     first = false;
-                    let (ev, d_new, last) = loop {
+                    let (ev, last) = loop {
                         let last = h >= dt - t;
                         let xi = if last { 1.0 } else { (t + h) / dt };
                         let f = lerp(f0, f1, xi);
@@ -869,16 +918,20 @@ impl Material {
                             budget_hit = true;
                             t_c = t;
                         }
-                        break (ev, d_trial, last);
+                        break (ev, last);
                     };
-                    // Step 5.6: accept.
+                    // Step 5.6: accept (never past D_fail, see apply_increments).
+                    let (d_acc, hit_fail) = self.apply_increments(l, ldot, d);
                     dissipated +=
-                        self.dissipation_rate(&ev.eos, ev.tr_bbar, d) * (d_new - d).max(0.0);
-                    end_eval = (last && d_new == d && self.growth_shortcut).then_some(ev);
-                    for (lk, &dl) in l.iter_mut().zip(ldot.iter()) {
-                        *lk += dl;
+                        self.dissipation_rate(&ev.eos, ev.tr_bbar, d) * (d_acc - d).max(0.0);
+                    end_eval = (last && d_acc == d && self.growth_shortcut).then_some(ev);
+                    d = d_acc;
+                    if hit_fail {
+                        d_at_fail = Some(self.d_fail);
+                        failed = self.effects.failure;
+                        info.substeps += 1;
+                        break;
                     }
-                    d = self.damage_of(l);
                     t = if last { dt } else { t + h };
                     h_p = h;
                     info.substeps += 1;
@@ -902,13 +955,14 @@ impl Material {
                             let ev = self.growth_rates(f1, j_n, theta_n, d, l, ldot)?;
                             m += 1;
                             self.trial_increments(dt - t, l, ldot, &ev);
-                            for (lk, &dl) in l.iter_mut().zip(ldot.iter()) {
-                                *lk += dl;
-                            }
-                            let dn = self.damage_of(l);
+                            let (dn, hit_fail) = self.apply_increments(l, ldot, d);
                             dissipated +=
                                 self.dissipation_rate(&ev.eos, ev.tr_bbar, d) * (dn - d).max(0.0);
                             d = dn;
+                            if hit_fail {
+                                d_at_fail = Some(self.d_fail);
+                                failed = self.effects.failure;
+                            }
                             info.substeps += 1;
                             let (ks, kg) = self.kappas(d);
                             if self.effects.failure && ks.min(kg) < self.kappa2 {

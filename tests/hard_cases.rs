@@ -567,10 +567,11 @@ fn absurd_dt_terminates_finite() {
     }
 }
 
-/// Regression (fixed): an unreliable sub-step that overshoots D_fail (§22.5 step 5.7) made
+/// Regression (fixed): an unreliable sub-step that overshot D_fail (§22.5 step 5.7) made
 /// the failure energy W(F, D) − W_failed(F) negative (κ_G < 0 past D_fail), so the increment
 /// reported negative dissipation and the accumulated dissipated_energy slot decreased. §23.2
-/// releases W(F, D_fail) − W_failed(F) ≥ 0.
+/// releases W(F, D_fail) − W_failed(F) ≥ 0. Increments accepted without the tolerance test
+/// are now also scaled back to end exactly at D_fail (no overshoot, host report D = 8.6).
 #[test]
 fn regression_negative_dissipation_after_failure_overshoot() {
     for (n_max, dt) in [(1.0, 1e-5), (1000.0, 1e300)] {
@@ -578,9 +579,10 @@ fn regression_negative_dissipation_after_failure_overshoot() {
         let mut st = fresh(&m);
         let (_, info) = step(&m, dt, &IDENTITY, &compress(0.02), &mut st);
         assert!(info.failed_now);
+        let d = damage(&m, &st);
         assert!(
-            damage(&m, &st) > m.failure_damage(),
-            "the case must overshoot D_fail"
+            (d - m.failure_damage()).abs() <= 1e-9 * m.failure_damage(),
+            "the failing increment must stop at D_fail, got D = {d}"
         );
         assert!(info.dissipated_energy >= 0.0, "{info:?}");
         assert!(st[slot(&m, "dissipated_energy")] >= 0.0);
