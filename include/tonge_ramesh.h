@@ -389,6 +389,10 @@ int tr_material_update(const struct TrMaterial *m,
  * Each array has its own strides, so point-major and component-major layouts both work
  * without copies; the writable arrays must not overlap each other or `f0`/`f1`.
  *
+ * Writable arrays must give every point and component its own element (points as blocks of
+ * components, or components as blocks of points); read-only arrays may share (a point
+ * stride of 0 gives every point the same F).
+ *
  * Every point that can be updated is updated; a point that cannot is left untouched (stress
  * and state) and the others go on. `infos` (NULL or `n` entries) receives each point's
  * report, errors included. `report` (may be NULL) receives the worst status, counts, the

@@ -898,6 +898,19 @@ fn strided_len(what: &str, len: usize, n: usize, ncomp: usize, st: Strides) -> R
     }
 }
 
+/// True when every (point, component) of a writable array has its own element: the points
+/// are blocks of components (point stride >= ncomp x component stride) or the components are
+/// blocks of points (component stride >= n x point stride). Other layouts are refused.
+fn distinct(n: usize, ncomp: usize, st: Strides) -> bool {
+    let (p, c) = (st.point, st.component);
+    match (n, ncomp) {
+        (0, _) | (_, 0) | (1, 1) => true,
+        (1, _) => c >= 1,
+        (_, 1) => p >= 1,
+        _ => (c >= 1 && p >= ncomp.saturating_mul(c)) || (p >= 1 && c >= n.saturating_mul(p)),
+    }
+}
+
 fn strides(p: usize, c: usize) -> Strides {
     Strides {
         point: p,
@@ -927,6 +940,10 @@ fn merge(total: &mut TrBatchReport, r: &BatchReport, start: usize, n: usize) {
 /// point; `stress`: 6 (Voigt 11, 22, 33, 12, 13, 23); `state`: `tr_material_state_len(m)`.
 /// Each array has its own strides, so point-major and component-major layouts both work
 /// without copies; the writable arrays must not overlap each other or `f0`/`f1`.
+///
+/// Writable arrays must give every point and component its own element (points as blocks of
+/// components, or components as blocks of points); read-only arrays may share (a point
+/// stride of 0 gives every point the same F).
 ///
 /// Every point that can be updated is updated; a point that cannot is left untouched (stress
 /// and state) and the others go on. `infos` (NULL or `n` entries) receives each point's
@@ -987,6 +1004,18 @@ pub unsafe extern "C" fn tr_material_update_batch(
         ] {
             check_ptr(p, len, what, n == 0 || ncomp == 0)?;
             strided_len(what, len, n, ncomp, s)?;
+        }
+        for (what, ncomp, a) in [("stress", 6, &stress), ("state", ns, &state)] {
+            let s = st(a);
+            if !distinct(n, ncomp, s) {
+                return Err(fail(
+                    TR_ERR_INVALID_ARGUMENT,
+                    format!(
+                        "{what}: strides ({}, {}) make {n} points x {ncomp} components share memory",
+                        s.point, s.component
+                    ),
+                ));
+            }
         }
         if !infos.is_null() && !infos.is_aligned() {
             return Err(fail(
@@ -1272,6 +1301,19 @@ mod tests {
         // A smaller step helps only where the physics or the integration failed.
         assert_eq!(fail_pnewdt(TR_ERR_INTEGRATION), 0.5);
         assert_eq!(fail_pnewdt(TR_ERR_WRONG_SIZE), 1.0);
+    }
+
+    #[test]
+    fn writable_layouts_must_not_alias() {
+        let s = |p, c| Strides {
+            point: p,
+            component: c,
+        };
+        assert!(distinct(5, 6, s(6, 1)) && distinct(5, 6, s(1, 5)) && distinct(5, 6, s(8, 1)));
+        assert!(!distinct(5, 6, s(3, 1)) && !distinct(5, 6, s(0, 1)) && !distinct(5, 6, s(1, 4)));
+        assert!(distinct(1, 6, s(0, 1)) && !distinct(1, 6, s(0, 0)));
+        assert!(distinct(4, 1, s(1, 0)) && !distinct(4, 1, s(0, 7)));
+        assert!(distinct(0, 6, s(0, 0)) && distinct(3, 0, s(0, 0)));
     }
 
     #[test]

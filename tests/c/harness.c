@@ -698,6 +698,13 @@ static void test_batch(void) {
             CHECK(rc == TR_ERR_NULL_POINTER, "NULL material");
         }
         {
+            TrStridedMut ss = s;
+            ss.point_stride = 3; /* points would share stress components */
+            rc = tr_material_update_batch(m, dt, NB, a, b, ss, x, NULL, &rep, msg, sizeof msg);
+            CHECK(rc == TR_ERR_INVALID_ARGUMENT && strstr(msg, "share memory") != NULL,
+                  "aliasing stress strides: %s", msg);
+        }
+        {
             TrStridedMut ss = {state + 1, 6 * NB, 6, 1};
             rc = tr_material_update_batch(m, dt, NB, a, b, ss, x, NULL, &rep, msg, sizeof msg);
             CHECK(rc == TR_ERR_INVALID_ARGUMENT && strstr(msg, "overlap") != NULL,
