@@ -168,5 +168,75 @@ fn bench_update(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench_update);
+/// C ABI call overhead: the same elastic (damage off) update through `tr_material_update`
+/// and through `Material::update`.
+fn bench_abi(c: &mut Criterion) {
+    use tonge_ramesh::capi::{tr_material_free, tr_material_new, tr_material_update, TrStepInfo};
+    let mut p = Params::preset("basalt").unwrap();
+    p.set("damage_model", 0.0).unwrap();
+    let props = p.to_props();
+    let m = Material::new(p).unwrap();
+    let mut handle = std::ptr::null_mut();
+    // SAFETY: valid props array and out pointer; no message buffer.
+    let rc = unsafe {
+        tr_material_new(
+            props.as_ptr(),
+            props.len(),
+            &mut handle,
+            std::ptr::null_mut(),
+            0,
+        )
+    };
+    assert_eq!(rc, 0);
+    let f0 = tonge_ramesh::tensor::IDENTITY;
+    let mut f1 = f0;
+    f1[0] = 0.9995;
+    let mut state = vec![0.0; m.state_len()];
+    m.init_state(&mut state).unwrap();
+    let mut sig = [0.0; 6];
+    let mut g = c.benchmark_group("abi_overhead");
+    g.bench_function("rust_update", |b| {
+        b.iter(|| black_box(m.update(1e-8, &f0, &f1, &mut sig, &mut state).unwrap()))
+    });
+    g.bench_function("c_update_no_info", |b| {
+        b.iter(|| {
+            // SAFETY: live handle, arrays of the documented sizes, NULL info.
+            black_box(unsafe {
+                tr_material_update(
+                    handle,
+                    1e-8,
+                    f0.as_ptr(),
+                    f1.as_ptr(),
+                    sig.as_mut_ptr(),
+                    state.as_mut_ptr(),
+                    state.len(),
+                    std::ptr::null_mut(),
+                )
+            })
+        })
+    });
+    let mut info = std::mem::MaybeUninit::<TrStepInfo>::uninit();
+    g.bench_function("c_update_with_info", |b| {
+        b.iter(|| {
+            // SAFETY: as above, with a writable info struct.
+            black_box(unsafe {
+                tr_material_update(
+                    handle,
+                    1e-8,
+                    f0.as_ptr(),
+                    f1.as_ptr(),
+                    sig.as_mut_ptr(),
+                    state.as_mut_ptr(),
+                    state.len(),
+                    info.as_mut_ptr(),
+                )
+            })
+        })
+    });
+    g.finish();
+    // SAFETY: handle from tr_material_new, freed once.
+    unsafe { tr_material_free(handle) };
+}
+
+criterion_group!(benches, bench_update, bench_abi);
 criterion_main!(benches);
