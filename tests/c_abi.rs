@@ -177,6 +177,14 @@ fn stdout_of(exe: &Path, what: &str) -> String {
     String::from_utf8_lossy(&out.stdout).into_owned()
 }
 
+/// The numbers printed on every `key = a b ...` line.
+fn values(out: &str, key: &str) -> Vec<Vec<f64>> {
+    out.lines()
+        .filter_map(|l| l.strip_prefix(key).and_then(|r| r.trim().strip_prefix('=')))
+        .map(|r| r.split_whitespace().map(|x| x.parse().unwrap()).collect())
+        .collect()
+}
+
 /// The value printed on a `key = value` line.
 fn value(out: &str, key: &str) -> f64 {
     out.lines()
@@ -250,12 +258,12 @@ fn uniaxial_options() -> DriverOptions {
     DriverOptions::default()
 }
 
-/// Peak compressive stress of basalt in uniaxial stress from `tonge_ramesh::driver::run_point`,
-/// or `None` while it is not implemented.
-fn driver_uniaxial_peak() -> Option<f64> {
+/// Basalt in uniaxial stress from `tonge_ramesh::driver::run_point`, or `None` while it is
+/// not implemented.
+fn driver_uniaxial() -> Option<tonge_ramesh::driver::PointResult> {
     let m = Material::new(Params::preset("basalt").unwrap()).unwrap();
     match run_point(&m, &LoadPath::UniaxialStress, &uniaxial_options()) {
-        Ok(r) => Some(r.peak_stress_pa),
+        Ok(r) => Some(r),
         Err(e) if e.to_string().contains("not yet implemented") => None,
         Err(e) => panic!("run_point failed: {e}"),
     }
@@ -422,15 +430,40 @@ fn c_harness_passes_and_reproduces_the_rust_driver() {
         (c_peak / rust_peak - 1.0).abs() < 1e-9,
         "C driver peak {c_peak:e} Pa differs from the same loop in Rust, {rust_peak:e} Pa"
     );
-    // The library's own driver. Near the peak one increment's damage is very sensitive to
-    // the lateral strain (MODEL_SPEC 23.5: long wings run away inside one increment), so two
-    // drivers that hold the lateral stress at zero by different iterations and step cuts
-    // agree on the peak to a few per cent, not to round-off.
-    if let Some(driver_peak) = driver_uniaxial_peak() {
+    // The library's own driver. Up to 0.5 % strain the curves agree closely. Near the peak
+    // one increment's damage jumps with the lateral strain (MODEL_SPEC 23.5: long wings run
+    // away inside one increment; the lateral stress changes by ~2 % of the axial between
+    // lateral strains 1e-15 apart), no lateral strain zeroes it, and each driver steps over
+    // the jump in its own way (this one closes a bracket on it, run_point accepts its best
+    // Newton iterate), so the peaks agree to several per cent, not to round-off.
+    if let Some(r) = driver_uniaxial() {
+        // The curves up to 0.5 % strain, where damage grows but no increment jumps yet.
+        let curve: Vec<(f64, f64)> = r.curve.iter().map(|p| (p.strain, -p.stress[0])).collect();
+        let at = |e: f64| {
+            let i = curve.iter().position(|p| p.0 >= e)?;
+            let (a, b) = (curve[i.checked_sub(1)?], curve[i]);
+            Some(a.1 + (b.1 - a.1) * (e - a.0) / (b.0 - a.0))
+        };
+        let mut worst: f64 = 0.0;
+        for (e, s) in values(&text, "uniaxial_curve").iter().map(|v| (v[0], v[1])) {
+            if e <= 5e-3 {
+                if let Some(d) = at(e) {
+                    worst = worst.max((s / d - 1.0).abs());
+                }
+            }
+        }
+        let driver_peak = r.peak_stress_pa;
         let rel = (c_peak / driver_peak - 1.0).abs();
-        println!("uniaxial-stress peak: driver::run_point {driver_peak:.9e} Pa (relative difference {rel:.2e})");
+        println!(
+            "uniaxial-stress: driver::run_point peak {driver_peak:.9e} Pa (relative difference {rel:.2e}); \
+             curves to 0.5 % strain within {worst:.2e}"
+        );
         assert!(
-            rel < 0.05,
+            worst < 2e-3,
+            "C driver curve differs from driver::run_point by {worst:e}"
+        );
+        assert!(
+            rel < 0.1,
             "C driver peak {c_peak:e} Pa differs from driver::run_point {driver_peak:e} Pa by {rel:e}"
         );
     } else {

@@ -1114,6 +1114,7 @@ static Uniaxial uniaxial_stress(const TrMaterial *m, double rate, double de, dou
             level--;
             done /= 2;
         }
+        if (done == 0 && step % 10 == 0) printf("uniaxial_curve = %.17g %.17g\n", -axial, -s[0]);
         if (u.steps == 0) u.first_slope = s[0] / axial;
         u.steps++;
         if (-s[0] > u.peak) {
