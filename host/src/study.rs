@@ -169,7 +169,13 @@ fn damage_error(r: &PointResult, reference: &PointResult) -> f64 {
 /// Runs the single-point study and writes `accuracy.md` and its plots into `out`.
 pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
     std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
-    let rates: Vec<f64> = vec![1.0, 1e3, 1e4];
+    // --quick leaves out the quasi-static rate, whose explicit damage integration is the
+    // costliest (every increment is limited by the crack-relaxation time).
+    let rates: Vec<f64> = if quick {
+        vec![1e3, 1e4]
+    } else {
+        vec![1.0, 1e3, 1e4]
+    };
     let presets: [&'static str; 2] = ["basalt", "pyrex"];
     // Converged reference: many bins, tight tolerances, small driver steps.
     let reference_sets: Vec<(&str, f64)> = if quick {

@@ -1,0 +1,59 @@
+//! `brittle study --quick`: the report has its sections and plots, and the peak-strength
+//! error falls as the number of bins grows.
+
+use brittle::study::run_study;
+
+#[test]
+fn quick_study_report_and_bin_convergence() {
+    let out = std::env::temp_dir().join(format!("brittle-study-{}", std::process::id()));
+    let samples = run_study(true, &out).expect("quick study runs");
+    let md = std::fs::read_to_string(out.join("accuracy.md")).unwrap();
+    for section in [
+        "# Accuracy against cost",
+        "References:",
+        "## Recommendation",
+        "| setting | peak error |",
+    ] {
+        assert!(md.contains(section), "accuracy.md lacks `{section}`");
+    }
+    for p in ["basalt", "pyrex"] {
+        for r in ["1e3", "1e4"] {
+            let png = out.join(format!("accuracy-{p}-{r}.png"));
+            assert!(
+                std::fs::metadata(&png)
+                    .map(|m| m.len() > 1000)
+                    .unwrap_or(false),
+                "{png:?}"
+            );
+        }
+    }
+    // Error against the converged reference falls with the number of (logarithmic) bins.
+    for p in ["basalt", "pyrex"] {
+        for rate in [1e3, 1e4] {
+            let err = |n: usize| {
+                samples
+                    .iter()
+                    .find(|s| {
+                        s.preset == p
+                            && s.rate == rate
+                            && s.setting.label == format!("log bins={n}")
+                    })
+                    .map(|s| s.peak_error)
+                    .unwrap()
+            };
+            assert!(
+                err(1) > err(5) && err(5) > err(20),
+                "{p} {rate:e}: {} {} {}",
+                err(1),
+                err(5),
+                err(20)
+            );
+            assert!(
+                err(20) < 0.02,
+                "{p} {rate:e}: 20 bins within 2 % of the reference, got {}",
+                err(20)
+            );
+        }
+    }
+    std::fs::remove_dir_all(&out).ok();
+}
