@@ -15,8 +15,10 @@
 pub mod cli;
 pub mod constitutive;
 pub mod contact;
+pub mod figures;
 pub mod g2p;
 pub mod grid;
+pub mod impact;
 pub mod matspec;
 pub mod measure;
 pub mod output;

@@ -56,6 +56,10 @@ pub fn run(sim: &mut Simulation, opts: &RunOptions) -> Result<RunResult, String>
     };
     frame(sim, &mut series)?;
     history.row(sim).map_err(|e| io("history.csv", e))?;
+    let mut impact = crate::impact::ImpactTracker::new(sim);
+    if let Some(t) = impact.as_mut() {
+        t.observe(sim);
+    }
     let bar = if opts.progress {
         ProgressBar::with_draw_target(Some(1000), ProgressDrawTarget::stderr_with_hz(4))
     } else {
@@ -82,6 +86,9 @@ pub fn run(sim: &mut Simulation, opts: &RunOptions) -> Result<RunResult, String>
         }
         if sim.steps.is_multiple_of(sim.scene.history_every) {
             history.row(sim).map_err(|e| io("history.csv", e))?;
+        }
+        if let Some(t) = impact.as_mut() {
+            t.observe(sim);
         }
         if every > 0.0 && sim.time >= next_frame * (1.0 - 1e-9) {
             frame(sim, &mut series)?;
@@ -115,7 +122,12 @@ pub fn run(sim: &mut Simulation, opts: &RunOptions) -> Result<RunResult, String>
     history.flush().map_err(|e| io("history.csv", e))?;
     let wall = start.elapsed().as_secs_f64();
     let cpu = crate::output::process_cpu_seconds() - cpu0;
-    let s = summary(sim, wall, cpu, opts.threads, &files);
+    let mut s = summary(sim, wall, cpu, opts.threads, &files);
+    if let Some(t) = impact.as_mut() {
+        t.measure(sim);
+        let written = t.write_outputs(sim, dir)?;
+        t.add_to_summary(&mut s, &written);
+    }
     let text = serde_json::to_string_pretty(&s).expect("serialisable summary");
     std::fs::write(&files.summary, &text).map_err(|e| io("summary.json", e))?;
     if let Some(j) = &opts.json {

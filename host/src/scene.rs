@@ -67,6 +67,8 @@ struct RawScene {
     contact: RawContact,
     #[serde(default)]
     solver: RawSolver,
+    /// Impact measurements (`crate::impact`), read after the bodies.
+    impact: Option<toml::Table>,
     materials: BTreeMap<String, toml::Table>,
     bodies: Vec<RawBody>,
 }
@@ -376,6 +378,8 @@ pub struct Scene {
     pub bodies: Vec<Body>,
     /// Warnings found while reading (unused properties).
     pub warnings: Vec<String>,
+    /// Impact measurements (`[impact]` table), see [`crate::impact`].
+    pub impact: Option<crate::impact::ImpactSpec>,
 }
 
 /// Parses a `--set` value: a TOML value (number, boolean, array, quoted string) or, failing
@@ -728,6 +732,8 @@ fn validate(raw: RawScene, source: &str, base_dir: &Path) -> Result<Scene, Strin
             velocity: rb.velocity,
         });
     }
+    let impact = crate::impact::ImpactSpec::from_table(raw.impact.as_ref(), &bodies, &materials)
+        .map_err(e)?;
     Ok(Scene {
         source: source.to_string(),
         origin: g.min,
@@ -754,6 +760,7 @@ fn validate(raw: RawScene, source: &str, base_dir: &Path) -> Result<Scene, Strin
         fields,
         bodies,
         warnings,
+        impact,
     })
 }
 

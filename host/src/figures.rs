@@ -1,0 +1,402 @@
+//! PNG figures of the impact runs (plotters): the damage field on the symmetry plane at the
+//! end time (like the paper's Fig. 2), the damage-front position against time with the P- and
+//! S-wave lines (like its Fig. 3), and crater size against cell size.
+
+use std::path::Path;
+
+use plotters::prelude::*;
+
+use crate::impact::{ImpactRecord, ImpactTracker, PlanePoint, WaveSpeeds};
+
+fn err(x: impl std::fmt::Display) -> String {
+    format!("plot: {x}")
+}
+
+/// Blue (0) → cyan → yellow → red (1), the "jet" map of the paper's damage plots.
+pub fn jet(t: f64) -> RGBColor {
+    let t = if t.is_finite() {
+        t.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let c = |x: f64| (255.0 * (1.5 - x.abs()).clamp(0.0, 1.0)) as u8;
+    RGBColor(c(4.0 * t - 3.0), c(4.0 * t - 2.0), c(4.0 * t - 1.0))
+}
+
+/// One panel of the damage figure.
+#[derive(Clone, Debug)]
+pub struct PlanePanel {
+    /// Caption.
+    pub title: String,
+    /// Particles of the plane layer.
+    pub points: Vec<PlanePoint>,
+    /// Particle spacing [m] (the side of each drawn square).
+    pub spacing: f64,
+    /// Name of the lateral axis ("y").
+    pub lateral_axis: String,
+}
+
+/// The damage field on the symmetry plane: each particle of the layer next to the plane is a
+/// square of the particle spacing at its current position, coloured by damage from 0 to
+/// `scale`; projectile particles grey. Panels side by side with one colour bar.
+pub fn damage_planes(path: &Path, panels: &[PlanePanel], scale: f64) -> Result<(), String> {
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for p in panels {
+        for q in &p.points {
+            let s = 0.5 * p.spacing;
+            lo[0] = lo[0].min(q.lateral - s);
+            hi[0] = hi[0].max(q.lateral + s);
+            lo[1] = lo[1].min(q.height - s);
+            hi[1] = hi[1].max(q.height + s);
+        }
+    }
+    if !lo[0].is_finite() {
+        (lo, hi) = ([-0.01, -0.01], [0.01, 0.01]);
+    }
+    let mm = |x: f64| x * 1e3;
+    let (pw, ph) = (520u32, 560u32);
+    let bar = 110u32;
+    let n = panels.len().max(1) as u32;
+    let root = BitMapBackend::new(path, (pw * n + bar, ph)).into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    let (left, right) = root.split_horizontally(pw * n);
+    let areas = left.split_evenly((1, n as usize));
+    for (panel, area) in panels.iter().zip(&areas) {
+        let mut chart = ChartBuilder::on(area)
+            .caption(&panel.title, ("sans-serif", 18))
+            .margin(10)
+            .x_label_area_size(40)
+            .y_label_area_size(50)
+            .build_cartesian_2d(mm(lo[0])..mm(hi[0]), mm(lo[1])..mm(hi[1]))
+            .map_err(err)?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc(format!("{} [mm]", panel.lateral_axis))
+            .y_desc("height above the top face [mm]")
+            .draw()
+            .map_err(err)?;
+        let s = 0.5 * panel.spacing;
+        chart
+            .draw_series(panel.points.iter().map(|q| {
+                let colour = if q.target {
+                    jet(q.damage / scale)
+                } else {
+                    RGBColor(140, 140, 140)
+                };
+                Rectangle::new(
+                    [
+                        (mm(q.lateral - s), mm(q.height - s)),
+                        (mm(q.lateral + s), mm(q.height + s)),
+                    ],
+                    colour.filled(),
+                )
+            }))
+            .map_err(err)?;
+    }
+    let mut cb = ChartBuilder::on(&right)
+        .margin_top(40)
+        .margin_bottom(50)
+        .margin_right(10)
+        .y_label_area_size(45)
+        .caption("damage", ("sans-serif", 16))
+        .build_cartesian_2d(0.0..1.0, 0.0..scale)
+        .map_err(err)?;
+    cb.configure_mesh()
+        .disable_mesh()
+        .disable_x_axis()
+        .y_label_formatter(&|v| format!("{v:.2}"))
+        .draw()
+        .map_err(err)?;
+    let steps = 100;
+    cb.draw_series((0..steps).map(|k| {
+        let a = scale * k as f64 / steps as f64;
+        let b = scale * (k + 1) as f64 / steps as f64;
+        Rectangle::new([(0.0, a), (1.0, b)], jet((a + b) / (2.0 * scale)).filled())
+    }))
+    .map_err(err)?;
+    root.present().map_err(err)?;
+    Ok(())
+}
+
+/// Damage-front history of one run, times after impact.
+#[derive(Clone, Debug, Default)]
+pub struct FrontRun {
+    /// Legend prefix, e.g. "2.2 km/s".
+    pub label: String,
+    /// Time after impact [s].
+    pub t: Vec<f64>,
+    /// Damage front in basalt [m] (None when not measured).
+    pub basalt: Option<Vec<f64>>,
+    /// Damage front in glass [m].
+    pub glass: Option<Vec<f64>>,
+}
+
+impl FrontRun {
+    /// From measurements, with the impact time `t_impact`; `basalt` / `glass` say which
+    /// fronts were measured. Points before the impact are left out.
+    pub fn from_records(
+        label: &str,
+        records: &[ImpactRecord],
+        t_impact: f64,
+        basalt: bool,
+        glass: bool,
+    ) -> FrontRun {
+        let r: Vec<&ImpactRecord> = records.iter().filter(|r| r.time >= t_impact).collect();
+        FrontRun {
+            label: label.to_string(),
+            t: r.iter().map(|r| r.time - t_impact).collect(),
+            basalt: basalt.then(|| r.iter().map(|r| r.front_basalt).collect()),
+            glass: glass.then(|| r.iter().map(|r| r.front_glass).collect()),
+        }
+    }
+
+    /// From a tracker's measurements.
+    pub fn from_tracker(t: &ImpactTracker, label: &str) -> FrontRun {
+        FrontRun::from_records(
+            label,
+            &t.records,
+            t.spec.geometry.t_impact,
+            t.spec.basalt.is_some(),
+            t.spec.glass.is_some(),
+        )
+    }
+}
+
+const RUN_COLOURS: [RGBColor; 4] = [
+    RGBColor(200, 30, 30),
+    RGBColor(30, 60, 200),
+    RGBColor(20, 140, 40),
+    RGBColor(150, 60, 160),
+];
+
+/// Damage-front position against time after impact for each run (basalt solid, glass dashed),
+/// with the P-wave (solid) and S-wave (dashed) lines of each material (black: glass, grey:
+/// basalt), clipped at `max_distance` (the farthest target point) [m].
+pub fn fronts(
+    path: &Path,
+    runs: &[FrontRun],
+    waves: &[WaveSpeeds],
+    max_distance: f64,
+) -> Result<(), String> {
+    let us = |t: f64| t * 1e6;
+    let mm = |x: f64| x * 1e3;
+    let t_end = runs
+        .iter()
+        .flat_map(|r| r.t.last().copied())
+        .fold(1e-6, f64::max);
+    let y_max = mm(max_distance.max(1e-3)) * 1.05;
+    let root = BitMapBackend::new(path, (900, 600)).into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            "damage front (D >= threshold) and wave positions from the impact point",
+            ("sans-serif", 20),
+        )
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..us(t_end), 0.0..y_max)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc("time after impact [us]")
+        .y_desc("distance from the impact point [mm]")
+        .draw()
+        .map_err(err)?;
+    for w in waves {
+        let colour = if w.label == "glass" {
+            RGBColor(0, 0, 0)
+        } else {
+            RGBColor(130, 130, 130)
+        };
+        for (kind, c) in [("P", w.p), ("S", w.s)] {
+            let t_hit = (y_max / 1e3 / c).min(t_end);
+            let pts = vec![(0.0, 0.0), (us(t_hit), mm(c * t_hit))];
+            let label = format!("{kind}-wave, {} ({c:.0} m/s)", w.label);
+            let style = colour.stroke_width(1);
+            if kind == "P" {
+                chart
+                    .draw_series(LineSeries::new(pts, style))
+                    .map_err(err)?
+                    .label(label)
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], style));
+            } else {
+                chart
+                    .draw_series(DashedLineSeries::new(pts, 6, 4, style))
+                    .map_err(err)?
+                    .label(label)
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 6, y)], style));
+            }
+        }
+    }
+    for (k, r) in runs.iter().enumerate() {
+        let colour = RUN_COLOURS[k % RUN_COLOURS.len()];
+        if let Some(b) = &r.basalt {
+            let pts: Vec<(f64, f64)> = r.t.iter().zip(b).map(|(&t, &x)| (us(t), mm(x))).collect();
+            let style = colour.stroke_width(2);
+            chart
+                .draw_series(LineSeries::new(pts, style))
+                .map_err(err)?
+                .label(format!("{}: basalt", r.label))
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], style));
+        }
+        if let Some(g) = &r.glass {
+            let pts: Vec<(f64, f64)> = r.t.iter().zip(g).map(|(&t, &x)| (us(t), mm(x))).collect();
+            let style = colour.stroke_width(2);
+            chart
+                .draw_series(DashedLineSeries::new(pts, 8, 5, style))
+                .map_err(err)?
+                .label(format!("{}: glass", r.label))
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 8, y)], style));
+        }
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::LowerRight)
+        .draw()
+        .map_err(err)?;
+    root.present().map_err(err)?;
+    Ok(())
+}
+
+/// One line of the convergence figure: a value against cell size.
+#[derive(Clone, Debug)]
+pub struct ConvergenceLine {
+    /// Legend label.
+    pub label: String,
+    /// (cell size [m], value [m]).
+    pub points: Vec<(f64, f64)>,
+    /// The paper's simulated value [m] (a horizontal line in the same colour).
+    pub paper: Option<f64>,
+}
+
+/// Crater depth and diameter against cell size, with the paper's simulated values as
+/// horizontal dotted lines.
+pub fn convergence(path: &Path, lines: &[ConvergenceLine]) -> Result<(), String> {
+    let mm = |x: f64| x * 1e3;
+    let (mut hmax, mut vmax) = (0.0f64, 1e-3f64);
+    for l in lines {
+        for &(h, v) in &l.points {
+            hmax = hmax.max(h);
+            vmax = vmax.max(v);
+        }
+        if let Some(p) = l.paper {
+            vmax = vmax.max(p);
+        }
+    }
+    if !(hmax > 0.0) {
+        hmax = 2e-3;
+    }
+    let root = BitMapBackend::new(path, (800, 520)).into_drawing_area();
+    root.fill(&WHITE).map_err(err)?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption("crater size against cell size", ("sans-serif", 20))
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..mm(hmax) * 1.1, 0.0..mm(vmax) * 1.15)
+        .map_err(err)?;
+    chart
+        .configure_mesh()
+        .x_desc("cell size h [mm]")
+        .y_desc("[mm]")
+        .draw()
+        .map_err(err)?;
+    for (k, l) in lines.iter().enumerate() {
+        let colour = RUN_COLOURS[k % RUN_COLOURS.len()];
+        let style = colour.stroke_width(2);
+        let pts: Vec<(f64, f64)> = l.points.iter().map(|&(h, v)| (mm(h), mm(v))).collect();
+        chart
+            .draw_series(LineSeries::new(pts.clone(), style))
+            .map_err(err)?
+            .label(l.label.clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], style));
+        chart
+            .draw_series(pts.iter().map(|&p| Circle::new(p, 4, colour.filled())))
+            .map_err(err)?;
+        if let Some(p) = l.paper {
+            let thin = colour.stroke_width(1);
+            chart
+                .draw_series(DashedLineSeries::new(
+                    vec![(0.0, mm(p)), (mm(hmax) * 1.1, mm(p))],
+                    2,
+                    4,
+                    thin,
+                ))
+                .map_err(err)?;
+        }
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::LowerRight)
+        .draw()
+        .map_err(err)?;
+    root.present().map_err(err)?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn jet_ends_and_middle() {
+        assert_eq!(jet(0.0), RGBColor(0, 0, 127));
+        assert_eq!(jet(1.0), RGBColor(127, 0, 0));
+        assert_eq!(jet(0.5), RGBColor(127, 255, 127));
+        assert_eq!(jet(f64::NAN), jet(0.0));
+        assert_eq!(jet(2.0), jet(1.0));
+    }
+
+    #[test]
+    fn figures_write_pngs() {
+        let dir = std::env::temp_dir().join(format!("brittle-figures-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let pts: Vec<PlanePoint> = (0..400)
+            .map(|k| PlanePoint {
+                lateral: 0.001 * (k % 20) as f64 - 0.01,
+                height: -0.001 * (k / 20) as f64,
+                damage: 0.3 * (k % 20) as f64 / 20.0,
+                failed: false,
+                target: k > 3,
+            })
+            .collect();
+        let panel = PlanePanel {
+            title: "test".into(),
+            points: pts,
+            spacing: 0.001,
+            lateral_axis: "y".into(),
+        };
+        let p = dir.join("plane.png");
+        damage_planes(&p, &[panel.clone(), panel], 0.3).unwrap();
+        assert!(std::fs::metadata(&p).unwrap().len() > 1000);
+        let run = FrontRun {
+            label: "run".into(),
+            t: vec![0.0, 1e-6, 2e-6],
+            basalt: Some(vec![0.0, 0.002, 0.004]),
+            glass: Some(vec![0.0, 0.003, 0.006]),
+        };
+        let waves = [WaveSpeeds {
+            label: "glass",
+            p: 6000.0,
+            s: 3500.0,
+        }];
+        let f = dir.join("fronts.png");
+        fronts(&f, &[run], &waves, 0.1).unwrap();
+        assert!(std::fs::metadata(&f).unwrap().len() > 1000);
+        let c = dir.join("conv.png");
+        let line = ConvergenceLine {
+            label: "depth".into(),
+            points: vec![(0.004, 0.01), (0.002, 0.012)],
+            paper: Some(0.008),
+        };
+        convergence(&c, &[line]).unwrap();
+        assert!(std::fs::metadata(&c).unwrap().len() > 1000);
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+}
