@@ -35,6 +35,8 @@ enum Cmd {
     Calibrate(CalibrateArgs),
     /// Measure what accuracy costs in time and write accuracy.md with its plots.
     Study(StudyArgs),
+    /// Write a generated report: `brittle report impact` (the paper's impacts, impact.md).
+    Report(crate::report::ReportArgs),
 }
 
 #[derive(Args, Debug)]
@@ -130,6 +132,7 @@ pub fn main() -> i32 {
         Cmd::Run(a) => cmd_run(a),
         Cmd::Point(a) => cmd_point(a),
         Cmd::Calibrate(a) => cmd_calibrate(a),
+        Cmd::Report(a) => crate::report::cmd_report(a),
         Cmd::Study(a) => crate::study::run_study(a.quick, &a.out).map(|s| {
             println!("wrote {} ({} samples)", a.out.join("accuracy.md").display(), s.len())
         }),

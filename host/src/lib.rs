@@ -24,6 +24,7 @@ pub mod measure;
 pub mod output;
 pub mod p2g;
 pub mod particles;
+pub mod report;
 pub mod run;
 pub mod scene;
 pub mod seed;

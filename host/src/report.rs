@@ -1,0 +1,850 @@
+//! `brittle report impact`: runs the paper's two impacts (`scenes/impact-1.0kms.toml`,
+//! `scenes/impact-2.2kms.toml`) at several resolutions, or reads the outputs of earlier runs,
+//! and writes `impact.md` with its figures: the damage field on the symmetry plane (like the
+//! paper's Fig. 2), the damage fronts with the P- and S-wave lines (like Fig. 3), crater size
+//! against the paper's simulated and experimental values, and a convergence table with the
+//! wall time and particle count of each run.
+//!
+//! Resolutions run coarse to fine, both speeds at each, within a time budget: before each run
+//! its wall time is estimated from the same speed's previous run as w (h_prev/h)^4 (particles
+//! ∝ h^-3, steps ∝ h^-1 at a fixed CFL number); a run that would end past the budget is skipped
+//! and the report says so with the estimate.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use clap::{Args, Subcommand};
+
+use crate::figures::{self, ConvergenceLine, FrontRun, PlanePanel};
+use crate::impact::{read_history_csv, read_plane_csv, ImpactRecord, PlanePoint, WaveSpeeds};
+use crate::run::{run, RunOptions};
+use crate::sim::Simulation;
+
+/// `brittle report ...`
+#[derive(Args, Debug)]
+pub struct ReportArgs {
+    #[command(subcommand)]
+    what: ReportWhat,
+}
+
+#[derive(Subcommand, Debug)]
+enum ReportWhat {
+    /// The paper's 1.0 and 2.2 km/s impacts: run them (or read earlier outputs) and write
+    /// impact.md with its figures.
+    Impact(ImpactArgs),
+}
+
+#[derive(Args, Debug)]
+struct ImpactArgs {
+    /// Folder for impact.md and the PNG figures.
+    #[arg(long, default_value = "docs")]
+    out: PathBuf,
+    /// Folder holding impact-1.0kms.toml and impact-2.2kms.toml.
+    #[arg(long, default_value = "scenes")]
+    scenes: PathBuf,
+    /// Folder for the runs' outputs (one sub-folder per speed and resolution).
+    #[arg(long, default_value = "out/impact-report")]
+    runs: PathBuf,
+    /// Cell sizes [m], comma separated, run coarse to fine.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "0.005,0.004,0.003125,0.0025,0.002"
+    )]
+    cells: Vec<f64>,
+    /// Particles per cell (1, 8, 27 or 64).
+    #[arg(long, default_value_t = 8)]
+    ppc: u32,
+    /// Wall-time budget for the runs [s].
+    #[arg(long, default_value_t = 1500.0)]
+    budget: f64,
+    /// Read the outputs of earlier runs where they exist instead of running again.
+    #[arg(long)]
+    reuse: bool,
+    /// Worker threads [default: all cores].
+    #[arg(long)]
+    threads: Option<usize>,
+}
+
+/// One of the paper's impacts with its published values.
+#[derive(Clone, Copy, Debug)]
+pub struct Case {
+    /// Label, e.g. "2.2 km/s".
+    pub label: &'static str,
+    /// Scene file name.
+    pub file: &'static str,
+    /// Folder-name key.
+    pub key: &'static str,
+    /// The paper's simulated end time after impact [s] (§4).
+    pub end_after_impact: f64,
+    /// The paper's simulated crater depth and diameter [m] (§4; 1 mm cells, 8 per cell).
+    pub paper_sim: (f64, f64),
+    /// The experiments' crater depth and diameter [m] (§4).
+    pub experiment: (f64, f64),
+}
+
+/// The paper's two impacts (seed paper §4: "For the impact at 1.0 km/s the crater depth at the
+/// end of the simulation (52 µs) was 8 mm with a diameter of 21 mm. This compares to a crater
+/// depth of 3.9 mm and diameter of 20 mm in the experiments. ... 2.2 km/s ... 21 mm ... 29 mm
+/// at 77 µs. The experimental crater depth was 9.0 mm with a crater diameter of 33 mm").
+pub const CASES: [Case; 2] = [
+    Case {
+        label: "1.0 km/s",
+        file: "impact-1.0kms.toml",
+        key: "1.0kms",
+        end_after_impact: 52e-6,
+        paper_sim: (8e-3, 21e-3),
+        experiment: (3.9e-3, 20e-3),
+    },
+    Case {
+        label: "2.2 km/s",
+        file: "impact-2.2kms.toml",
+        key: "2.2kms",
+        end_after_impact: 77e-6,
+        paper_sim: (21e-3, 29e-3),
+        experiment: (9.0e-3, 33e-3),
+    },
+];
+
+/// Entry point of `brittle report`.
+pub fn cmd_report(a: ReportArgs) -> Result<(), String> {
+    match a.what {
+        ReportWhat::Impact(o) => {
+            if let Some(n) = o.threads {
+                if n == 0 {
+                    return Err("--threads must be >= 1, got 0".into());
+                }
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(n)
+                    .build_global()
+                    .map_err(|e| format!("--threads {n}: {e}"))?;
+            }
+            let opts = ImpactReport {
+                out: o.out,
+                scenes: o.scenes,
+                runs: o.runs,
+                cells: o.cells,
+                ppc: o.ppc,
+                budget_s: o.budget,
+                reuse: o.reuse,
+            };
+            let md = impact_report(&opts)?;
+            println!("wrote {}", md.display());
+            Ok(())
+        }
+    }
+}
+
+/// Options of the impact report.
+#[derive(Clone, Debug)]
+pub struct ImpactReport {
+    /// Folder for impact.md and the figures.
+    pub out: PathBuf,
+    /// Folder of the scene files.
+    pub scenes: PathBuf,
+    /// Folder for the runs' outputs.
+    pub runs: PathBuf,
+    /// Cell sizes [m].
+    pub cells: Vec<f64>,
+    /// Particles per cell.
+    pub ppc: u32,
+    /// Wall-time budget [s].
+    pub budget_s: f64,
+    /// Read earlier outputs where present.
+    pub reuse: bool,
+}
+
+/// A finished (or re-read) run.
+#[derive(Clone, Debug)]
+pub struct Outcome {
+    /// Index into [`CASES`].
+    pub case: usize,
+    /// Cell size [m].
+    pub cell: f64,
+    /// Particles per cell.
+    pub ppc: u32,
+    /// The run's JSON summary.
+    pub summary: serde_json::Value,
+    /// Impact measurements.
+    pub records: Vec<ImpactRecord>,
+    /// Symmetry-plane layer at the end.
+    pub plane: Vec<PlanePoint>,
+    /// Read from an earlier run rather than run now.
+    pub reused: bool,
+}
+
+impl Outcome {
+    fn f(&self, key: &str) -> f64 {
+        self.summary[key].as_f64().unwrap_or(f64::NAN)
+    }
+    fn impact(&self, key: &str) -> f64 {
+        self.summary["impact"][key].as_f64().unwrap_or(f64::NAN)
+    }
+    fn t_impact(&self) -> f64 {
+        self.impact("t_impact_s")
+    }
+    fn waves(&self) -> Vec<WaveSpeeds> {
+        let mut v = Vec::new();
+        for label in ["basalt", "glass"] {
+            let w = &self.summary["impact"]["waves"][label];
+            if let (Some(p), Some(s)) = (
+                w["p_wave_speed_m_per_s"].as_f64(),
+                w["s_wave_speed_m_per_s"].as_f64(),
+            ) {
+                v.push(WaveSpeeds { label, p, s });
+            }
+        }
+        v
+    }
+    fn last(&self) -> ImpactRecord {
+        self.records.last().copied().unwrap_or_default()
+    }
+}
+
+/// A run skipped for the budget.
+#[derive(Clone, Debug)]
+pub struct Skipped {
+    /// Index into [`CASES`].
+    pub case: usize,
+    /// Cell size [m].
+    pub cell: f64,
+    /// Estimated wall time [s].
+    pub estimate_s: f64,
+}
+
+fn run_dir(runs: &Path, case: &Case, cell: f64, ppc: u32) -> PathBuf {
+    runs.join(format!("{}-h{}mm-ppc{}", case.key, cell * 1e3, ppc))
+}
+
+fn read_outcome(
+    dir: &Path,
+    case: usize,
+    cell: f64,
+    ppc: u32,
+    reused: bool,
+) -> Result<Outcome, String> {
+    let sp = dir.join("summary.json");
+    let text =
+        std::fs::read_to_string(&sp).map_err(|e| format!("cannot read {}: {e}", sp.display()))?;
+    let summary: serde_json::Value =
+        serde_json::from_str(&text).map_err(|e| format!("{}: {e}", sp.display()))?;
+    if summary.get("crater_depth_m").is_none() {
+        return Err(format!(
+            "{}: no crater_depth_m (not an impact run)",
+            sp.display()
+        ));
+    }
+    let records = read_history_csv(&dir.join("impact.csv"))?;
+    let plane = read_plane_csv(&dir.join("impact_plane.csv"))?;
+    Ok(Outcome {
+        case,
+        cell,
+        ppc,
+        summary,
+        records,
+        plane,
+        reused,
+    })
+}
+
+fn run_case(o: &ImpactReport, case: usize, cell: f64) -> Result<Outcome, String> {
+    let c = &CASES[case];
+    let dir = run_dir(&o.runs, c, cell, o.ppc);
+    let sets = vec![
+        format!("grid.cell_size={cell}"),
+        format!("grid.ppc={}", o.ppc),
+        "output.vtu=false".to_string(),
+    ];
+    let scene = crate::scene::load_file(&o.scenes.join(c.file), &sets)?;
+    if scene.impact.is_none() {
+        return Err(format!(
+            "{}: no [impact] table",
+            o.scenes.join(c.file).display()
+        ));
+    }
+    let mut sim = Simulation::new(scene)?;
+    let opts = RunOptions {
+        out_dir: dir.clone(),
+        progress: false,
+        json: None,
+        threads: rayon::current_num_threads(),
+    };
+    run(&mut sim, &opts)?;
+    read_outcome(&dir, case, cell, o.ppc, false)
+}
+
+/// Runs (or reads) the impacts and writes `impact.md` and its figures; returns the path.
+pub fn impact_report(o: &ImpactReport) -> Result<PathBuf, String> {
+    if o.cells.is_empty() {
+        return Err("--cells: give at least one cell size".into());
+    }
+    for &h in &o.cells {
+        if !(h > 0.0 && h.is_finite()) {
+            return Err(format!("--cells: a cell size must be > 0, got {h}"));
+        }
+    }
+    std::fs::create_dir_all(&o.out)
+        .map_err(|e| format!("cannot create --out {}: {e}", o.out.display()))?;
+    let mut cells = o.cells.clone();
+    cells.sort_by(|a, b| b.total_cmp(a));
+    cells.dedup();
+    let start = Instant::now();
+    let mut done: Vec<Outcome> = Vec::new();
+    let mut skipped: Vec<Skipped> = Vec::new();
+    for &cell in &cells {
+        // the 2.2 km/s impact first: it is the one the paper's Fig. 3 shows
+        for case in [1, 0] {
+            let c = &CASES[case];
+            let dir = run_dir(&o.runs, c, cell, o.ppc);
+            if o.reuse && dir.join("summary.json").exists() {
+                match read_outcome(&dir, case, cell, o.ppc, true) {
+                    Ok(r) => {
+                        eprintln!(
+                            "{} at h = {} mm: read {}",
+                            c.label,
+                            cell * 1e3,
+                            dir.display()
+                        );
+                        done.push(r);
+                        continue;
+                    }
+                    Err(e) => eprintln!("{e}; running it again"),
+                }
+            }
+            let prev = done.iter().rev().find(|r| r.case == case);
+            let estimate = prev.map(|p| p.f("wall_s") * (p.cell / cell).powi(4));
+            let elapsed = start.elapsed().as_secs_f64();
+            if let Some(e) = estimate {
+                if elapsed + e > o.budget_s {
+                    eprintln!(
+                        "{} at h = {} mm: skipped, estimated {:.0} s with {:.0} s of the {:.0} s budget left",
+                        c.label,
+                        cell * 1e3,
+                        e,
+                        o.budget_s - elapsed,
+                        o.budget_s
+                    );
+                    skipped.push(Skipped {
+                        case,
+                        cell,
+                        estimate_s: e,
+                    });
+                    continue;
+                }
+            }
+            eprintln!(
+                "{} at h = {} mm, {} per cell: running{} ...",
+                c.label,
+                cell * 1e3,
+                o.ppc,
+                estimate
+                    .map(|e| format!(" (estimated {e:.0} s)"))
+                    .unwrap_or_default()
+            );
+            let r = run_case(o, case, cell)?;
+            eprintln!(
+                "  {} particles, {} steps, wall {:.1} s",
+                r.summary["particles"],
+                r.summary["steps"],
+                r.f("wall_s")
+            );
+            done.push(r);
+        }
+    }
+    let total = start.elapsed().as_secs_f64();
+    write_report(o, &done, &skipped, total)
+}
+
+fn finest(done: &[Outcome], case: usize) -> Option<&Outcome> {
+    done.iter()
+        .filter(|r| r.case == case)
+        .min_by(|a, b| a.cell.total_cmp(&b.cell))
+}
+
+fn mm(x: f64) -> String {
+    if x.is_finite() {
+        format!("{:.1}", x * 1e3)
+    } else {
+        "–".into()
+    }
+}
+
+/// Time after impact until which `front` stays ahead of c (t − t_impact), the last such
+/// time [s] (None when it never is).
+fn ahead_until(r: &Outcome, front: impl Fn(&ImpactRecord) -> f64, c: f64) -> Option<f64> {
+    let t0 = r.t_impact();
+    r.records
+        .iter()
+        .filter(|x| x.time > t0 && front(x) > c * (x.time - t0))
+        .map(|x| x.time - t0)
+        .fold(None, |a: Option<f64>, t| Some(a.map_or(t, |a| a.max(t))))
+}
+
+const DEFINITIONS: &str = "\
+- **Impact axis and point.** The projectile moves along −z; the impact axis is the line through
+  the sphere's centre along its velocity, the impact point P = (0, 0, 50 mm) is where it pierces
+  the target's top face z = 50 mm: the first contact point of the undiscretised sphere, reached
+  at t_impact = gap / speed = 0.5 µs in both scenes. Depth below the top face d(X) = 50 mm − z,
+  radius from the axis r(X) = (x² + y²)^½.
+- **Crater material**: target particles that have failed (library state `failed` = 1, or eroded
+  by the host after a failed update) or were ejected (current position above the top face), and
+  that are connected to the impact site — a flood fill over the initial particle lattice (6
+  neighbours) from the crater particles whose initial position lies within one cell h of P.
+  Positions below are initial positions X.
+- **Crater depth** (`crater_depth_m`) = max over crater particles with r(X) ≤ h of
+  d(X) + h_p/2; **crater diameter** (`crater_diameter_m`) = 2 max over crater particles with
+  d(X) ≤ h of (r(X) + h_p/2), with h_p = h/2 the particle spacing for 8 particles per cell: the
+  crater reaches the far edge of the particle's initial sub-cell.
+- **Cavity depth** (`cavity_depth_m`, the open hole; current positions x) = min over the active
+  target particles with r(x) ≤ h and d(x) ≥ 0 of d(x) − h_p/2. Failed material stays in place in
+  MPM unless it is pushed away, so the cavity is smaller than the failed zone.
+- **Damage front** in basalt or glass (`damage_front_basalt_m`, `damage_front_glass_m`) =
+  max |X − P| over the target particles of that material with damage D ≥ 0.1 (the critical
+  damage D_c of Table 1), on initial positions: ejecta do not stretch it, and since damage is
+  irreversible (paper eq. 10) it never decreases. The projectile (also Pyrex) is not counted.
+- **Wave positions**: c (t − t_impact) with each material's undamaged longitudinal speed
+  c_L = ((K0 + 4/3 G0)/ρ0)^½, K0 = ρ0 C0² (`Material::reference_wave_speed`) and shear speed
+  c_s = (G0/ρ0)^½.
+";
+
+fn write_report(
+    o: &ImpactReport,
+    done: &[Outcome],
+    skipped: &[Skipped],
+    total_s: f64,
+) -> Result<PathBuf, String> {
+    let mut md = String::new();
+    let w = &mut md;
+    let cells: Vec<String> = o.cells.iter().map(|h| format!("{h}")).collect();
+    let _ = writeln!(
+        w,
+        "# The paper's impact experiments: crater, damage and damage fronts\n"
+    );
+    let _ = writeln!(
+        w,
+        "Generated by `brittle report impact --out {} --cells {} --ppc {} --budget {}{}` \
+         (the scenes in `{}`, the runs' outputs in `{}`). Do not edit by hand.\n",
+        o.out.display(),
+        cells.join(","),
+        o.ppc,
+        o.budget_s,
+        if o.reuse { " --reuse" } else { "" },
+        o.scenes.display(),
+        o.runs.display()
+    );
+    let threads = done
+        .first()
+        .and_then(|r| r.summary["threads"].as_u64())
+        .unwrap_or(0);
+    let _ = writeln!(
+        w,
+        "Tonge & Ramesh, sections 3–4: a Pyrex sphere 6.5 mm in diameter hits a 100 mm cube made of \
+         a Pyrex half-cube bonded to a basalt half-cube, centred on the glass–basalt interface, the \
+         cube floating in space, at 1.0 and 2.2 km/s; Table 1 materials (presets `pyrex` and \
+         `basalt`, interaction damage, Mie–Grüneisen EOS, heating, failure), the projectile made of \
+         the same Pyrex. Half model: the plane x = 0 contains the impact axis and is normal to the \
+         interface y = 0 (glass y < 0, basalt y > 0); it is a symmetric (roller) face, every other \
+         face is free. Frictionless contact between projectile and target. The runs end 52 and 77 µs \
+         after impact, the paper's end times. The paper used 1 mm cells with 8 particles per cell.\n"
+    );
+    let _ = writeln!(
+        w,
+        "Scenes: `scenes/impact-1.0kms.toml`, `scenes/impact-2.2kms.toml`; a run is \
+         `brittle run scenes/impact-2.2kms.toml --set grid.cell_size=0.0025 --set grid.ppc=8`, \
+         which writes `impact.csv` (the history below), `impact_plane.csv`, `impact_damage.png`, \
+         `impact_fronts.png` and the summary keys `crater_depth_m`, `crater_diameter_m`, \
+         `damage_front_basalt_m`, `damage_front_glass_m`.\n"
+    );
+    let _ = writeln!(w, "## Definitions\n\n{DEFINITIONS}");
+
+    // figures from the finest run of each speed
+    let fin: Vec<&Outcome> = (0..CASES.len()).filter_map(|c| finest(done, c)).collect();
+    if fin.is_empty() {
+        return Err("no run finished: nothing to report".into());
+    }
+    // colour scale: the largest damage at failure D_fail of the two presets
+    let d_fail: Vec<f64> = ["basalt", "pyrex"]
+        .iter()
+        .filter_map(|n| tonge_ramesh::Params::preset(n))
+        .filter_map(|p| tonge_ramesh::Material::new(p).ok())
+        .map(|m| m.failure_damage())
+        .collect();
+    let scale = d_fail.iter().copied().fold(0.0, f64::max);
+    let scale = if scale > 0.0 { scale } else { 0.3 };
+    let panels: Vec<PlanePanel> = fin
+        .iter()
+        .map(|r| PlanePanel {
+            title: format!(
+                "{}, h = {} mm, t = {:.0} us after impact",
+                CASES[r.case].label,
+                r.cell * 1e3,
+                (r.f("end_time_s") - r.t_impact()) * 1e6
+            ),
+            points: r.plane.clone(),
+            spacing: r.impact("particle_spacing_m"),
+            lateral_axis: "y (glass < 0 < basalt)".into(),
+        })
+        .collect();
+    figures::damage_planes(&o.out.join("impact-damage.png"), &panels, scale)?;
+    let runs: Vec<FrontRun> = fin
+        .iter()
+        .map(|r| {
+            FrontRun::from_records(
+                &format!("{}, h = {} mm", CASES[r.case].label, r.cell * 1e3),
+                &r.records,
+                r.t_impact(),
+                true,
+                true,
+            )
+        })
+        .collect();
+    let max_d = ((50e-3f64).powi(2) * 2.0 + (100e-3f64).powi(2)).sqrt();
+    figures::fronts(
+        &o.out.join("impact-fronts.png"),
+        &runs,
+        &fin[0].waves(),
+        max_d,
+    )?;
+    let mut lines = Vec::new();
+    for (case, c) in CASES.iter().enumerate() {
+        let pts: Vec<&Outcome> = done.iter().filter(|r| r.case == case).collect();
+        if pts.is_empty() {
+            continue;
+        }
+        lines.push(ConvergenceLine {
+            label: format!("{} crater depth", c.label),
+            points: pts
+                .iter()
+                .map(|r| (r.cell, r.last().crater.depth))
+                .collect(),
+            paper: Some(c.paper_sim.0),
+        });
+        lines.push(ConvergenceLine {
+            label: format!("{} crater diameter", c.label),
+            points: pts
+                .iter()
+                .map(|r| (r.cell, r.last().crater.diameter))
+                .collect(),
+            paper: Some(c.paper_sim.1),
+        });
+    }
+    figures::convergence(&o.out.join("impact-convergence.png"), &lines)?;
+
+    let _ = writeln!(w, "## Final damage on the symmetry plane (cf. Fig. 2)\n");
+    let _ = writeln!(
+        w,
+        "![damage on the symmetry plane](impact-damage.png)\n\n\
+         The particles of the layer next to the symmetry plane x = 0 at their current positions at \
+         the end, coloured by damage D from 0 (blue) to {scale:.3} (red), the larger damage at \
+         failure D_fail of the two materials ({}); the projectile is grey. Finest resolution run \
+         of each speed.\n",
+        d_fail
+            .iter()
+            .zip(["basalt", "Pyrex"])
+            .map(|(d, n)| format!("{n} {d:.3}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    let _ = writeln!(w, "## Damage fronts against time (cf. Fig. 3)\n");
+    let _ = writeln!(
+        w,
+        "![damage fronts](impact-fronts.png)\n\n\
+         Damage front (D ≥ 0.1) in the basalt (solid) and the glass (dashed) against time after \
+         impact, with the P-wave (solid) and S-wave (dashed) positions of the glass (black) and \
+         the basalt (grey), clipped at the farthest point of the cube ({:.0} mm). The paper's \
+         experimental front (2.2 km/s, seen through the glass) is only available as its figure \
+         and is not reproduced here.\n",
+        max_d * 1e3
+    );
+    for r in &fin {
+        let c = &CASES[r.case];
+        let l = r.last();
+        let waves = r.waves();
+        let speed = |label: &str| waves.iter().find(|w| w.label == label).cloned();
+        let _ = write!(
+            w,
+            "- {} (h = {} mm): at the end the front is {} mm in the basalt and {} mm in the glass",
+            c.label,
+            r.cell * 1e3,
+            mm(l.front_basalt),
+            mm(l.front_glass)
+        );
+        if let (Some(b), Some(g)) = (speed("basalt"), speed("glass")) {
+            let sb = ahead_until(r, |x| x.front_basalt, b.s);
+            let sg = ahead_until(r, |x| x.front_glass, g.s);
+            let pb = ahead_until(r, |x| x.front_basalt, b.p);
+            let pg = ahead_until(r, |x| x.front_glass, g.p);
+            let t = |x: Option<f64>| match x {
+                Some(t) => format!("until {:.1} µs", t * 1e6),
+                None => "never".into(),
+            };
+            let _ = write!(
+                w,
+                "; the basalt front is ahead of the basalt S-wave {} and of its P-wave {}; \
+                 the glass front is ahead of the glass S-wave {} and of its P-wave {}",
+                t(sb),
+                t(pb),
+                t(sg),
+                t(pg)
+            );
+        }
+        let _ = writeln!(w, ".");
+    }
+    let _ = writeln!(
+        w,
+        "\nThe paper (§4) finds the glass front the largest and faster than the basalt front, and at \
+         early times for 2.2 km/s a damage zone faster than the shear wave in either material.\n"
+    );
+    let lead = fin
+        .iter()
+        .map(|r| {
+            let cl = r.waves().iter().map(|w| w.p).fold(0.0, f64::max);
+            let t0 = r.t_impact();
+            r.records
+                .iter()
+                .map(|x| (x.front_basalt.max(x.front_glass) - cl * (x.time - t0).max(0.0)) / r.cell)
+                .fold(f64::NEG_INFINITY, f64::max)
+        })
+        .fold(f64::NEG_INFINITY, f64::max);
+    if lead > 0.0 {
+        let _ = writeln!(
+            w,
+            "Early on the fronts lead the faster P-wave line c_L (t − t_impact) by up to {lead:.1} \
+             cells: grid contact acts once the stencils overlap, about one cell before the surfaces \
+             touch, and the waves leave from the whole contact patch (radius up to the projectile's \
+             3.25 mm), not from P alone. `host/tests/impact.rs` bounds the fronts by \
+             c_L (t − t0) + R_p + h from the first contact t0.\n"
+        );
+    }
+
+    let _ = writeln!(w, "## Crater against the paper\n");
+    let _ = writeln!(
+        w,
+        "| impact | end (after impact) | run: h | crater depth | crater diameter | cavity depth | paper simulation (1 mm): depth | diameter | experiment: depth | diameter |\n\
+         |---|---|---|---|---|---|---|---|---|---|"
+    );
+    for r in &fin {
+        let c = &CASES[r.case];
+        let l = r.last();
+        let _ = writeln!(
+            w,
+            "| {} | {:.0} µs | {} mm | {} mm | {} mm | {} mm | {} mm | {} mm | {} mm | {} mm |",
+            c.label,
+            (r.f("end_time_s") - r.t_impact()) * 1e6,
+            r.cell * 1e3,
+            mm(l.crater.depth),
+            mm(l.crater.diameter),
+            mm(l.cavity_depth),
+            mm(c.paper_sim.0),
+            mm(c.paper_sim.1),
+            mm(c.experiment.0),
+            mm(c.experiment.1)
+        );
+    }
+    let _ = writeln!(
+        w,
+        "\nThe paper does not say how it measured its simulated craters; the crater here is the \
+         failed-or-ejected zone connected to the impact site (see Definitions), and the cavity \
+         depth is the depth of the hole left on the axis.\n"
+    );
+
+    let _ = writeln!(w, "## Convergence\n");
+    let _ = writeln!(
+        w,
+        "![crater against cell size](impact-convergence.png)\n\n\
+         Crater depth and diameter against cell size; dotted: the paper's simulated values (1 mm \
+         cells).\n"
+    );
+    let _ = writeln!(
+        w,
+        "| impact | h [mm] | per cell | particles | steps | wall [s] | CPU [s] | crater depth [mm] | crater diameter [mm] | cavity depth [mm] | front basalt [mm] | front glass [mm] | energy error | contact loss / E0 | projectile mass / sphere |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+    );
+    let mut rows: Vec<&Outcome> = done.iter().collect();
+    rows.sort_by(|a, b| a.case.cmp(&b.case).then(b.cell.total_cmp(&a.cell)));
+    for r in &rows {
+        let l = r.last();
+        let e0 = r.summary["energy_j"]["initial_total"]
+            .as_f64()
+            .unwrap_or(f64::NAN);
+        let contact = r.summary["energy_j"]["contact_dissipated"]
+            .as_f64()
+            .unwrap_or(f64::NAN);
+        let _ = writeln!(
+            w,
+            "| {} | {} | {} | {} | {} | {:.1}{} | {:.1} | {} | {} | {} | {} | {} | {:.3} | {:.3} | {:.3} |",
+            CASES[r.case].label,
+            r.cell * 1e3,
+            r.ppc,
+            r.summary["particles"],
+            r.summary["steps"],
+            r.f("wall_s"),
+            if r.reused { " (earlier run)" } else { "" },
+            r.f("cpu_s"),
+            mm(l.crater.depth),
+            mm(l.crater.diameter),
+            mm(l.cavity_depth),
+            mm(l.front_basalt),
+            mm(l.front_glass),
+            r.f("energy_error"),
+            contact / e0,
+            r.impact("projectile_mass_kg") / r.impact("projectile_exact_mass_kg")
+        );
+    }
+    let _ = writeln!(
+        w,
+        "\nWall and CPU time of the time loop on {threads} threads (all runs of this report: {:.0} s \
+         wall in total, budget {:.0} s). The energy error is the relative change of the total \
+         energy (kinetic + stored + dissipated + viscous − heat + outflow), which does not count \
+         the kinetic energy removed by the inelastic grid contact (its estimate is the next \
+         column). The projectile's particle mass differs from the sphere's because its 6.5 mm \
+         diameter spans only a few particle spacings.\n",
+        total_s,
+        o.budget_s
+    );
+    let negative_viscous: Vec<String> = rows
+        .iter()
+        .filter(|r| {
+            r.summary["energy_j"]["viscous"]
+                .as_f64()
+                .is_some_and(|v| v < 0.0)
+        })
+        .map(|r| format!("{} at h = {} mm", CASES[r.case].label, r.cell * 1e3))
+        .collect();
+    if !negative_viscous.is_empty() {
+        let _ = writeln!(
+            w,
+            "The host books a negative artificial-viscosity work in {} (viscosity work should only \
+             dissipate), which accounts for part of the energy error beyond the contact loss.\n",
+            negative_viscous.join(", ")
+        );
+    }
+    for case in 0..CASES.len() {
+        let mut pts: Vec<&Outcome> = done.iter().filter(|r| r.case == case).collect();
+        pts.sort_by(|a, b| b.cell.total_cmp(&a.cell));
+        if pts.len() >= 2 {
+            let (a, b) = (pts[pts.len() - 2], pts[pts.len() - 1]);
+            let rel = |x: f64, y: f64| {
+                if x != 0.0 {
+                    100.0 * (y - x) / x
+                } else {
+                    f64::NAN
+                }
+            };
+            let _ = writeln!(
+                w,
+                "- {}: from h = {} to {} mm the crater depth changes by {:+.0} %, its diameter by \
+                 {:+.0} %, the basalt front by {:+.0} % and the glass front by {:+.0} %.",
+                CASES[case].label,
+                a.cell * 1e3,
+                b.cell * 1e3,
+                rel(a.last().crater.depth, b.last().crater.depth),
+                rel(a.last().crater.diameter, b.last().crater.diameter),
+                rel(a.last().front_basalt, b.last().front_basalt),
+                rel(a.last().front_glass, b.last().front_glass)
+            );
+        }
+    }
+    let _ = writeln!(w);
+    if !skipped.is_empty() {
+        let _ = writeln!(w, "### Resolutions that did not fit\n");
+        for s in skipped {
+            let _ = writeln!(
+                w,
+                "- {} at h = {} mm: skipped, estimated {:.0} s ({:.1} min) wall from the same speed's \
+                 previous run scaled by (h_prev/h)^4.",
+                CASES[s.case].label,
+                s.cell * 1e3,
+                s.estimate_s,
+                s.estimate_s / 60.0
+            );
+        }
+        let _ = writeln!(w);
+    }
+    // the paper's 1 mm resolution
+    if let Some(r) = fin.iter().copied().max_by(|a, b| a.case.cmp(&b.case)) {
+        if r.cell > 1e-3 * (1.0 + 1e-9) {
+            let est = r.f("wall_s") * (r.cell / 1e-3).powi(4);
+            let parts = r.summary["particles"].as_f64().unwrap_or(0.0) * (r.cell / 1e-3).powi(3);
+            let _ = writeln!(
+                w,
+                "The paper's resolution, 1 mm cells with 8 particles per cell, was not run: for {} it \
+                 would take about {:.1} million particles and, by the same scaling from h = {} mm, \
+                 about {:.1} h of wall time here.\n",
+                CASES[r.case].label,
+                parts * 1e-6,
+                r.cell * 1e3,
+                est / 3600.0
+            );
+        }
+    }
+    let _ = writeln!(
+        w,
+        "## History files\n\n`impact.csv` of each run (in `{}`): time_s, time_after_impact_s, \
+         crater_depth_m, crater_diameter_m, crater_particles, damage_front_basalt_m, \
+         damage_front_glass_m, p_wave_basalt_m, s_wave_basalt_m, p_wave_glass_m, s_wave_glass_m, \
+         damaged_basalt, damaged_glass, failed_target, cavity_depth_m; one row every 0.5 µs and at \
+         the end.",
+        o.runs.display()
+    );
+    let path = o.out.join("impact.md");
+    std::fs::write(&path, md).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    Ok(path)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cases_hold_the_papers_values() {
+        // seed paper §4
+        assert_eq!(CASES[0].paper_sim, (8e-3, 21e-3));
+        assert_eq!(CASES[0].experiment, (3.9e-3, 20e-3));
+        assert_eq!(CASES[1].paper_sim, (21e-3, 29e-3));
+        assert_eq!(CASES[1].experiment, (9.0e-3, 33e-3));
+        assert_eq!(
+            (CASES[0].end_after_impact, CASES[1].end_after_impact),
+            (52e-6, 77e-6)
+        );
+    }
+
+    #[test]
+    fn scenes_end_at_the_papers_times_after_impact() {
+        let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenes");
+        for c in &CASES {
+            let s = crate::scene::load_file(&dir.join(c.file), &[]).unwrap();
+            let g = s.impact.as_ref().unwrap().geometry.clone();
+            assert!(
+                (s.end_time - g.t_impact - c.end_after_impact).abs() < 1e-12,
+                "{}: end {} impact {}",
+                c.file,
+                s.end_time,
+                g.t_impact
+            );
+            // the sphere of the paper: 6.5 mm in diameter
+            assert!((g.projectile_radius - 3.25e-3).abs() < 1e-12);
+            let v: f64 = c.label.trim_end_matches(" km/s").parse().unwrap();
+            assert!((g.speed - 1e3 * v).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn errors_name_the_option() {
+        let o = ImpactReport {
+            out: std::env::temp_dir().join("brittle-report-test"),
+            scenes: PathBuf::from("nowhere"),
+            runs: std::env::temp_dir().join("brittle-report-test-runs"),
+            cells: vec![-1.0],
+            ppc: 8,
+            budget_s: 1.0,
+            reuse: false,
+        };
+        assert!(impact_report(&o)
+            .unwrap_err()
+            .contains("--cells: a cell size must be > 0, got -1"));
+        let o = ImpactReport { cells: vec![], ..o };
+        assert!(impact_report(&o).unwrap_err().contains("--cells"));
+    }
+}
