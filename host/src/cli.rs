@@ -37,6 +37,8 @@ enum Cmd {
     Study(StudyArgs),
     /// Write a generated report: `brittle report impact` (the paper's impacts, impact.md).
     Report(crate::report::ReportArgs),
+    /// Measure what each physics switch costs and changes and write effects.md.
+    Effects(crate::effects::EffectsArgs),
 }
 
 #[derive(Args, Debug)]
@@ -73,6 +75,10 @@ struct RunArgs {
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
+    /// Measurement switch: run with the library's exact shortcuts off (same results, more
+    /// time), to time what they save.
+    #[arg(long, hide = true)]
+    no_shortcuts: bool,
     /// Print the built-in default scene and exit.
     #[arg(long)]
     print_default: bool,
@@ -133,6 +139,7 @@ pub fn main() -> i32 {
         Cmd::Point(a) => cmd_point(a),
         Cmd::Calibrate(a) => cmd_calibrate(a),
         Cmd::Report(a) => crate::report::cmd_report(a),
+        Cmd::Effects(a) => crate::effects::cmd_effects(a),
         Cmd::Study(a) => crate::study::run_study(a.quick, &a.out).map(|s| {
             println!("wrote {} ({} samples)", a.out.join("accuracy.md").display(), s.len())
         }),
@@ -153,20 +160,22 @@ fn load_scene(a: &RunArgs) -> Result<Scene, String> {
     }
 }
 
-/// Host arrays per particle [bytes]: x, v, F, F_prev, stress, q, q work, step displacement,
-/// XPIC velocity, mass, V0, GIMP half-widths (f64), body and material ids (u16), status (u8)
-/// and the last step report.
-pub fn host_bytes_per_particle() -> usize {
-    use std::mem::size_of;
-    let f64s = 3 + 3 + 9 + 9 + 6 + 1 + 1 + 3 + 3 + 1 + 1 + 3;
-    8 * f64s + 2 + 2 + 1 + size_of::<tonge_ramesh::StepInfo>()
+/// Bytes per particle of the material phase's start-of-step copy (state and stress), kept
+/// for the retries of materials with damage only.
+pub fn retry_copy_bytes_per_particle(m: &Material) -> usize {
+    if m.layout().damage.is_some() {
+        8 * m.state_len() + std::mem::size_of::<[f64; 6]>()
+    } else {
+        0
+    }
 }
 
-/// The `--explain` text for a scene.
+/// The `--explain` text for a scene. The bytes per particle are those the run allocates: the
+/// host arrays the scene needs (measured on the seeded particles), the material's state and,
+/// with damage, the retry copy.
 pub fn explain(scene: &Scene) -> Result<String, String> {
     let mut s = String::new();
     use std::fmt::Write as _;
-    let host = host_bytes_per_particle();
     let _ = writeln!(s, "scene: {}", scene.source);
     let _ = writeln!(
         s,
@@ -184,6 +193,17 @@ pub fn explain(scene: &Scene) -> Result<String, String> {
         materials.push(mat);
     }
     let (particles, warnings) = crate::seed::seed(scene, &materials)?;
+    let host = particles.host_bytes_per_particle();
+    let optional = particles.optional_arrays();
+    let _ = writeln!(
+        s,
+        "host arrays: {host} bytes per particle (optional arrays allocated: {})",
+        if optional.is_empty() {
+            "none".to_string()
+        } else {
+            optional.join(", ")
+        }
+    );
     for (mi, (m, mat)) in scene.materials.iter().zip(&materials).enumerate() {
         let count = particles
             .material
@@ -234,11 +254,13 @@ pub fn explain(scene: &Scene) -> Result<String, String> {
             let _ = writeln!(s, "    {} [{}]: {}", slot.name, slot.unit, slot.description);
         }
         let state_bytes = 8 * lay.len();
+        let retry = retry_copy_bytes_per_particle(mat);
         let _ = writeln!(
             s,
-            "  bytes per particle: {} ({} state + {} host arrays)",
-            state_bytes + host,
+            "  bytes per particle: {} ({} state + {} retry copy + {} host arrays)",
+            state_bytes + retry + host,
             state_bytes,
+            retry,
             host
         );
         let unused = mat.params().unused_properties();
@@ -288,6 +310,9 @@ fn cmd_run(a: RunArgs) -> Result<(), String> {
         .clone()
         .unwrap_or_else(|| PathBuf::from("out").join(&name));
     let mut sim = Simulation::new(scene)?;
+    if a.no_shortcuts {
+        sim.set_exact_shortcuts(false);
+    }
     for w in &sim.warnings {
         eprintln!("{w}");
     }

@@ -235,7 +235,9 @@ fn update_sub(
                             book_outflow(out, v.mass[k], &v.v[k], v.info[k].stored_energy);
                             v.status[k] = Status::Eroded;
                             v.stress[k] = [0.0; 6];
-                            v.q[k] = 0.0;
+                            if let Some(q) = v.q.get_mut(k) {
+                                *q = 0.0;
+                            }
                             out.eroded += 1;
                             if note.is_none() {
                                 *note = Some((v.start + k, error.message));
@@ -365,7 +367,8 @@ fn sums(v: &mut View<'_>, ctx: &MatCtx<'_>, out: &mut Partial) {
         let info = &v.info[k];
         let m = v.mass[k];
         let jac = det3(&v.f[k]);
-        let w = v.q_work[k];
+        // viscous work (no array, and no heating from it, when the viscosity is off)
+        let w = v.q_work.get(k).copied().unwrap_or(0.0);
         if let Some(ti) = ctx.temperature {
             // Workaround: the isentrope θ_n exp(−Γ0 ΔJ) underflows to 0 K for failed points
             // that expand without bound (J ≫ 1), which the next update rejects.

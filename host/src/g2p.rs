@@ -211,14 +211,21 @@ fn g2p_chunk<const MODE: u8>(
             let vel = &mut p.v[i];
             for d in 0..3 {
                 vel[d] = (1.0 - beta) * (vel[d] + dv[d]) + beta * pic[d];
-                p.dx[i][d] = dt * vpic[d];
+            }
+            if MODE == VELOCITY {
+                // MUSL keeps the displacement for its deformation pass
+                p.dx[i] = vpic.map(|x| dt * x);
+                continue;
             }
         }
-        if MODE == VELOCITY {
-            continue;
-        }
+        // the displacement of this step: from this pass (USL) or the velocity pass (MUSL)
+        let step = if MODE == FULL {
+            vpic.map(|x| dt * x)
+        } else {
+            p.dx[i]
+        };
         for d in 0..3 {
-            p.x[i][d] += p.dx[i][d];
+            p.x[i][d] += step[d];
         }
         // F <- (I + L dt) F
         let f0 = p.f[i];
@@ -230,10 +237,11 @@ fn g2p_chunk<const MODE: u8>(
                     + dt * (l[3 * r] * f0[c] + l[3 * r + 1] * f0[3 + c] + l[3 * r + 2] * f0[6 + c]);
             }
         }
-        let tr_d = l[0] + l[4] + l[8];
-        p.q_work[i] = -p.q[i] * tr_d * dt;
-        p.q[i] = match cfg.viscosity {
-            Some((a1, a2)) if tr_d < 0.0 => {
+        // artificial viscosity: q and q_work are allocated only when it is on
+        if let Some((a1, a2)) = cfg.viscosity {
+            let tr_d = l[0] + l[4] + l[8];
+            p.q_work[i] = -p.q[i] * tr_d * dt;
+            p.q[i] = if tr_d < 0.0 {
                 let j = det3(f1);
                 if j > 0.0 {
                     let rho = p.mass[i] / (p.vol0[i] * j);
@@ -243,9 +251,10 @@ fn g2p_chunk<const MODE: u8>(
                 } else {
                     0.0
                 }
-            }
-            _ => 0.0,
-        };
+            } else {
+                0.0
+            };
+        }
         if let Some(l0) = cfg.cpgimp_l0 {
             p.lp[i] = cpgimp_half_width(l0, f1);
         }

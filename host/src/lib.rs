@@ -15,6 +15,7 @@
 pub mod cli;
 pub mod constitutive;
 pub mod contact;
+pub mod effects;
 pub mod figures;
 pub mod g2p;
 pub mod grid;

@@ -120,16 +120,22 @@ pub fn write_vtu(path: &Path, sim: &Simulation, b64: bool) -> io::Result<()> {
         .filter(|&i| p.status[i] == Status::Active)
         .collect();
     let n = idx.len();
-    // per-particle slot lookups
-    let mut damage = vec![0f32; n];
-    let mut temperature = vec![0f32; n];
-    let mut failed = vec![0u8; n];
-    let mut any_temperature = false;
+    // fields only some physics has: written when some material (or the viscosity) has them
+    let (mut any_temperature, mut any_damage) = (false, false);
     for blk in &p.blocks {
         let lay = sim.materials[blk.material].layout();
         any_temperature |= lay.temperature.is_some();
+        any_damage |= lay.damage.is_some();
     }
+    let any_viscosity = !p.q.is_empty();
+    // per-particle slot lookups
+    let mut damage = vec![0f32; if any_damage { n } else { 0 }];
+    let mut temperature = vec![0f32; if any_temperature { n } else { 0 }];
+    let mut failed = vec![0u8; if any_damage { n } else { 0 }];
     for (k, &i) in idx.iter().enumerate() {
+        if !(any_damage || any_temperature) {
+            break;
+        }
         let (b, off) = p.block_of(i);
         let blk = &p.blocks[b];
         let lay = sim.materials[blk.material].layout();
@@ -175,7 +181,8 @@ pub fn write_vtu(path: &Path, sim: &Simulation, b64: bool) -> io::Result<()> {
     writeln!(w, "</Cells>")?;
     writeln!(
         w,
-        "<PointData Vectors=\"velocity\" Tensors=\"stress\" Scalars=\"damage\">"
+        "<PointData Vectors=\"velocity\" Tensors=\"stress\" Scalars=\"{}\">",
+        if any_damage { "damage" } else { "pressure" }
     )?;
     let vel = Values::F32(idx.iter().flat_map(|&i| p.v[i].map(|x| x as f32)).collect());
     data_array(&mut w, "velocity", 3, &vel, b64)?;
@@ -193,19 +200,23 @@ pub fn write_vtu(path: &Path, sim: &Simulation, b64: bool) -> io::Result<()> {
         idx.iter()
             .map(|&i| {
                 let s = p.stress[i];
-                (-(s[0] + s[1] + s[2]) / 3.0 + p.q[i]) as f32
+                (-(s[0] + s[1] + s[2]) / 3.0 + p.viscosity(i)) as f32
             })
             .collect(),
     );
     data_array(&mut w, "pressure", 1, &pressure, b64)?;
-    data_array(
-        &mut w,
-        "viscosity",
-        1,
-        &Values::F32(idx.iter().map(|&i| p.q[i] as f32).collect()),
-        b64,
-    )?;
-    data_array(&mut w, "damage", 1, &Values::F32(damage), b64)?;
+    if any_viscosity {
+        data_array(
+            &mut w,
+            "viscosity",
+            1,
+            &Values::F32(idx.iter().map(|&i| p.q[i] as f32).collect()),
+            b64,
+        )?;
+    }
+    if any_damage {
+        data_array(&mut w, "damage", 1, &Values::F32(damage), b64)?;
+    }
     if any_temperature {
         data_array(&mut w, "temperature", 1, &Values::F32(temperature), b64)?;
     }
@@ -223,7 +234,9 @@ pub fn write_vtu(path: &Path, sim: &Simulation, b64: bool) -> io::Result<()> {
         &Values::I32(idx.iter().map(|&i| p.body[i] as i32).collect()),
         b64,
     )?;
-    data_array(&mut w, "failed", 1, &Values::U8(failed), b64)?;
+    if any_damage {
+        data_array(&mut w, "failed", 1, &Values::U8(failed), b64)?;
+    }
     writeln!(w, "</PointData>")?;
     writeln!(w, "</Piece>")?;
     writeln!(w, "</UnstructuredGrid>")?;
@@ -401,6 +414,8 @@ pub fn summary(
         "retried_updates": b.retried,
         "unreliable_updates": b.unreliable,
         "last_dt_s": sim.last_dt,
+        "exact_shortcuts": sim.exact_shortcuts,
+        "host_bytes_per_particle": sim.particles.host_bytes_per_particle(),
         "timings_s": {
             "setup": t.setup,
             "p2g": t.p2g,

@@ -185,7 +185,7 @@ fn scatter_chunk<const NORMALS: bool, const FORCES: bool>(
         let mp = p.mass[i];
         let vol = p.vol0[i] * det3(&p.f[i]);
         let sig = p.stress[i];
-        let q = p.q[i];
+        let q = p.viscosity(i);
         // −V (σ − q I): the force on node i is this tensor times ∇S.
         let a = [
             -vol * (sig[0] - q),

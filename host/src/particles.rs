@@ -35,7 +35,31 @@ pub struct MaterialBlock {
     pub state_len: usize,
 }
 
-/// All particles.
+/// Which of the optional per-particle arrays a scene needs; the others stay empty (length 0)
+/// and the work on them is skipped.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Needs {
+    /// Artificial viscosity on: `q` and `q_work`.
+    pub viscosity: bool,
+    /// MUSL: `dx`, the step's displacement kept between the two G2P passes.
+    pub step_displacement: bool,
+    /// XPIC(2) blend (`solver.xpic` with a PIC fraction > 0): `u`.
+    pub xpic: bool,
+}
+
+impl Needs {
+    /// What `scene` needs.
+    pub fn of(scene: &crate::scene::Scene) -> Needs {
+        Needs {
+            viscosity: scene.viscosity.is_some(),
+            step_displacement: scene.scheme == crate::scene::Scheme::Musl,
+            xpic: scene.xpic && scene.pic_fraction > 0.0,
+        }
+    }
+}
+
+/// All particles. `q`, `q_work`, `dx` and `u` are allocated only when [`Needs`] says so and
+/// are empty otherwise; read `q` through [`Particles::viscosity`].
 #[derive(Clone, Debug, Default)]
 pub struct Particles {
     /// Position [m].
@@ -48,13 +72,16 @@ pub struct Particles {
     pub f_prev: Vec<[f64; 9]>,
     /// Cauchy stress from the material, Voigt 11, 22, 33, 12, 13, 23 [Pa], tension positive.
     pub stress: Vec<[f64; 6]>,
-    /// Artificial bulk viscosity q [Pa] (compression positive, added to the pressure).
+    /// Artificial bulk viscosity q [Pa] (compression positive, added to the pressure); empty
+    /// when the viscosity is off.
     pub q: Vec<f64>,
-    /// Viscous work of this step per current volume [J/m^3] (set in G2P, used for heating).
+    /// Viscous work of this step per current volume [J/m^3] (set in G2P, used for heating);
+    /// empty when the viscosity is off.
     pub q_work: Vec<f64>,
-    /// Displacement of this step (MUSL keeps it between its two G2P passes) [m].
+    /// Displacement of this step (MUSL keeps it between its two G2P passes) [m]; empty with
+    /// USL.
     pub dx: Vec<[f64; 3]>,
-    /// XPIC: the grid velocity projected to the particle, S+ v [m/s].
+    /// XPIC: the grid velocity projected to the particle, S+ v [m/s]; empty without XPIC.
     pub u: Vec<[f64; 3]>,
     /// Mass [kg].
     pub mass: Vec<f64>,
@@ -72,6 +99,8 @@ pub struct Particles {
     pub info: Vec<StepInfo>,
     /// Material blocks in particle order.
     pub blocks: Vec<MaterialBlock>,
+    /// The optional arrays allocated.
+    pub needs: Needs,
 }
 
 impl Particles {
@@ -105,6 +134,54 @@ impl Particles {
         let (b, i) = self.block_of(p);
         let blk = &self.blocks[b];
         &blk.state[i * blk.state_len..(i + 1) * blk.state_len]
+    }
+
+    /// Artificial viscosity q of particle `p` [Pa]; 0 when the viscosity is off.
+    #[inline(always)]
+    pub fn viscosity(&self, p: usize) -> f64 {
+        self.q.get(p).copied().unwrap_or(0.0)
+    }
+
+    /// Bytes per particle of the host's per-particle arrays as allocated (the library state
+    /// and the material phase's retry copy are not included).
+    pub fn host_bytes_per_particle(&self) -> usize {
+        use std::mem::size_of_val;
+        let n = self.len();
+        if n == 0 {
+            return 0;
+        }
+        let total = size_of_val(&self.x[..])
+            + size_of_val(&self.v[..])
+            + size_of_val(&self.f[..])
+            + size_of_val(&self.f_prev[..])
+            + size_of_val(&self.stress[..])
+            + size_of_val(&self.q[..])
+            + size_of_val(&self.q_work[..])
+            + size_of_val(&self.dx[..])
+            + size_of_val(&self.u[..])
+            + size_of_val(&self.mass[..])
+            + size_of_val(&self.vol0[..])
+            + size_of_val(&self.lp[..])
+            + size_of_val(&self.body[..])
+            + size_of_val(&self.material[..])
+            + size_of_val(&self.status[..])
+            + size_of_val(&self.info[..]);
+        total / n
+    }
+
+    /// Names of the optional arrays allocated, for `--explain`.
+    pub fn optional_arrays(&self) -> Vec<&'static str> {
+        let mut v = Vec::new();
+        if !self.q.is_empty() {
+            v.push("q, q_work (artificial viscosity)");
+        }
+        if !self.dx.is_empty() {
+            v.push("dx (MUSL)");
+        }
+        if !self.u.is_empty() {
+            v.push("u (XPIC)");
+        }
+        v
     }
 }
 
@@ -144,13 +221,13 @@ pub struct View<'a> {
     pub f_prev: &'a mut [[f64; 9]],
     /// Stresses.
     pub stress: &'a mut [[f64; 6]],
-    /// Artificial viscosity.
+    /// Artificial viscosity (empty when off).
     pub q: &'a mut [f64],
-    /// Viscous work per volume this step.
+    /// Viscous work per volume this step (empty when the viscosity is off).
     pub q_work: &'a mut [f64],
-    /// Displacement of this step.
+    /// Displacement of this step (empty with USL).
     pub dx: &'a mut [[f64; 3]],
-    /// XPIC projected velocity.
+    /// XPIC projected velocity (empty without XPIC).
     pub u: &'a mut [[f64; 3]],
     /// GIMP half-widths.
     pub lp: &'a mut [[f64; 3]],
@@ -169,6 +246,20 @@ pub struct View<'a> {
 macro_rules! take_split {
     ($slot:expr, $n:expr) => {{
         let (a, b) = std::mem::take(&mut $slot).split_at_mut($n);
+        $slot = b;
+        a
+    }};
+}
+
+/// Splits `s` at `k`, or into two empty slices when `s` is an unallocated optional array.
+fn split_opt<T>(s: &mut [T], k: usize) -> (&mut [T], &mut [T]) {
+    let k = if s.is_empty() { 0 } else { k };
+    s.split_at_mut(k)
+}
+
+macro_rules! take_split_opt {
+    ($slot:expr, $n:expr) => {{
+        let (a, b) = split_opt(std::mem::take(&mut $slot), $n);
         $slot = b;
         a
     }};
@@ -213,10 +304,10 @@ impl Particles {
                 f: take_split!(f, n),
                 f_prev: take_split!(f_prev, n),
                 stress: take_split!(stress, n),
-                q: take_split!(q, n),
-                q_work: take_split!(q_work, n),
-                dx: take_split!(dx, n),
-                u: take_split!(u, n),
+                q: take_split_opt!(q, n),
+                q_work: take_split_opt!(q_work, n),
+                dx: take_split_opt!(dx, n),
+                u: take_split_opt!(u, n),
                 lp: take_split!(lp, n),
                 status: take_split!(status, n),
                 info: take_split!(info, n),
@@ -251,10 +342,10 @@ impl<'a> View<'a> {
         let (f0, f1) = self.f.split_at_mut(k);
         let (fp0, fp1) = self.f_prev.split_at_mut(k);
         let (s0, s1) = self.stress.split_at_mut(k);
-        let (q0, q1) = self.q.split_at_mut(k);
-        let (w0, w1) = self.q_work.split_at_mut(k);
-        let (d0, d1) = self.dx.split_at_mut(k);
-        let (u0, u1) = self.u.split_at_mut(k);
+        let (q0, q1) = split_opt(self.q, k);
+        let (w0, w1) = split_opt(self.q_work, k);
+        let (d0, d1) = split_opt(self.dx, k);
+        let (u0, u1) = split_opt(self.u, k);
         let (l0, l1) = self.lp.split_at_mut(k);
         let (st0, st1) = self.status.split_at_mut(k);
         let (i0, i1) = self.info.split_at_mut(k);

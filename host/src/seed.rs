@@ -4,12 +4,13 @@
 
 use tonge_ramesh::Material;
 
-use crate::particles::{blank_info, MaterialBlock, Particles, Status};
+use crate::particles::{blank_info, MaterialBlock, Needs, Particles, Status};
 use crate::scene::Scene;
 
 const IDENTITY: [f64; 9] = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
 
 /// Seeds the particles of `scene` for the built `materials` (same order as the scene's).
+/// The optional arrays are allocated only when the scene needs them ([`Needs::of`]).
 /// Returns the particles and warnings (bodies with no particles).
 pub fn seed(scene: &Scene, materials: &[Material]) -> Result<(Particles, Vec<String>), String> {
     let n = scene.per_axis;
@@ -72,7 +73,11 @@ pub fn seed(scene: &Scene, materials: &[Material]) -> Result<(Particles, Vec<Str
             scene.source
         ));
     }
-    let mut p = Particles::default();
+    let needs = Needs::of(scene);
+    let mut p = Particles {
+        needs,
+        ..Particles::default()
+    };
     let vol = hp * hp * hp;
     let l0 = 0.5 / n as f64;
     for field in 0..scene.fields.len() {
@@ -96,10 +101,16 @@ pub fn seed(scene: &Scene, materials: &[Material]) -> Result<(Particles, Vec<Str
                     p.f.push(IDENTITY);
                     p.f_prev.push(IDENTITY);
                     p.stress.push([0.0; 6]);
-                    p.q.push(0.0);
-                    p.q_work.push(0.0);
-                    p.dx.push([0.0; 3]);
-                    p.u.push([0.0; 3]);
+                    if needs.viscosity {
+                        p.q.push(0.0);
+                        p.q_work.push(0.0);
+                    }
+                    if needs.step_displacement {
+                        p.dx.push([0.0; 3]);
+                    }
+                    if needs.xpic {
+                        p.u.push([0.0; 3]);
+                    }
                     p.mass.push(m.params().density() * vol);
                     p.vol0.push(vol);
                     p.lp.push([l0; 3]);

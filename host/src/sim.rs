@@ -87,6 +87,8 @@ pub struct Simulation {
     /// first erosions).
     pub warnings: Vec<String>,
     erosion_notes: usize,
+    /// The library's exact shortcuts are in use (the default; see [`Self::set_exact_shortcuts`]).
+    pub exact_shortcuts: bool,
 }
 
 /// Erosions reported individually (the summary counts all).
@@ -153,6 +155,7 @@ impl Simulation {
             max_reference_speed,
             warnings,
             erosion_notes: 0,
+            exact_shortcuts: true,
             scene,
         };
         sim.refresh()?;
@@ -182,6 +185,16 @@ impl Simulation {
         self.last = p;
         self.dt = self.compute_dt(&p, 0.0);
         Ok(())
+    }
+
+    /// Switches the library's exact shortcuts on or off for every material. They change no
+    /// result (`tests/shortcut.rs` of the library); off is a measurement switch, to time what
+    /// they save (`brittle run --no-shortcuts`).
+    pub fn set_exact_shortcuts(&mut self, on: bool) {
+        self.exact_shortcuts = on;
+        for m in &mut self.materials {
+            *m = m.clone().with_shortcuts(on);
+        }
     }
 
     /// True when the end time or the step limit is reached.

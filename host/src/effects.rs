@@ -1,0 +1,870 @@
+//! `brittle effects`: what each physics switch costs and what it changes (issue 5), written
+//! to `effects.md` (and the raw numbers to `effects.json`).
+//!
+//! For a set of switch combinations, each applied to every material of the scene (the
+//! built-in default impact unless a scene file is given):
+//! - (a, c) the scene runs in-process without VTU output; its per-phase wall times, CPU time,
+//!   balances and measurements (energy error, largest damage, failed particles and, when the
+//!   run's summary has them, crater and damage fronts) are read from the run's JSON summary,
+//!   and the bytes per particle from the allocated arrays;
+//! - (b) the single-point update of each material is timed with `std::time::Instant` along a
+//!   fixed damaging path, median of repeats;
+//! - (d) the library's exact shortcuts are switched off
+//!   ([`Simulation::set_exact_shortcuts`]) and the scene's material phase is timed again,
+//!   on and off runs alternating, the least time of the repeats kept; the histories of the
+//!   on and off runs are compared byte for byte.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use clap::Args;
+use serde_json::{json, Value};
+use tonge_ramesh::Material;
+
+use crate::cli::retry_copy_bytes_per_particle;
+use crate::matspec::describe_switches;
+use crate::run::{run, RunOptions};
+use crate::scene::{self, Scene};
+use crate::sim::Simulation;
+
+/// End time of the default scene's runs in the report [s] (the scene itself runs 20 µs).
+pub const DEFAULT_END: f64 = 10e-6;
+
+/// Arguments of `brittle effects`.
+#[derive(Args, Debug, Clone)]
+pub struct EffectsArgs {
+    /// Scene file (TOML); without it the built-in default scene.
+    pub scene: Option<PathBuf>,
+    /// Output folder for effects.md and effects.json.
+    #[arg(long, default_value = "docs")]
+    pub out: PathBuf,
+    /// End time of every run [s] [default: 10e-6 for the built-in scene, else the scene's].
+    #[arg(long)]
+    pub end: Option<f64>,
+    /// Override a scene key (as for `brittle run`); repeatable.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// Worker threads [default: all cores].
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Increments of the single-point path.
+    #[arg(long, default_value_t = 4000)]
+    pub point_updates: usize,
+    /// Repeats of each single-point timing (the median is reported).
+    #[arg(long, default_value_t = 7)]
+    pub point_repeats: usize,
+    /// Runs of the scene with the exact shortcuts on and off each (alternating; the least
+    /// material-phase time is reported).
+    #[arg(long, default_value_t = 2)]
+    pub shortcut_repeats: usize,
+}
+
+/// One combination of switches, applied to every material of the scene.
+#[derive(Clone, Copy, Debug)]
+pub struct Combo {
+    /// Short label.
+    pub label: &'static str,
+    /// What changes from the scene's own switches.
+    pub change: &'static str,
+    /// Material-table keys and TOML values, e.g. `("damage", "\"off\"")`.
+    pub sets: &'static [(&'static str, &'static str)],
+}
+
+/// The combinations: the scene as given, each switch turned down on its own, and all off.
+pub const COMBOS: &[Combo] = &[
+    Combo {
+        label: "default",
+        change: "the scene's switches",
+        sets: &[],
+    },
+    Combo {
+        label: "no-interaction",
+        change: "damage = no-interaction",
+        sets: &[("damage", "\"no-interaction\"")],
+    },
+    Combo {
+        label: "damage-off",
+        change: "damage = off",
+        sets: &[("damage", "\"off\"")],
+    },
+    Combo {
+        label: "heating-off",
+        change: "heating = false",
+        sets: &[("heating", "false")],
+    },
+    Combo {
+        label: "failure-off",
+        change: "failure = false",
+        sets: &[("failure", "false")],
+    },
+    Combo {
+        label: "eos-linear",
+        change: "eos = linear",
+        sets: &[("eos", "\"linear\"")],
+    },
+    Combo {
+        label: "all-off",
+        change: "damage = off, heating = false, failure = false, eos = linear",
+        sets: &[
+            ("damage", "\"off\""),
+            ("heating", "false"),
+            ("failure", "false"),
+            ("eos", "\"linear\""),
+        ],
+    },
+];
+
+/// Bytes per particle of one material in a run.
+#[derive(Clone, Debug)]
+pub struct MaterialBytes {
+    /// Scene material name.
+    pub name: String,
+    /// Switches in force.
+    pub switches: String,
+    /// Library state [bytes per particle].
+    pub state: usize,
+    /// Start-of-step copy for retries (damage only) [bytes per particle].
+    pub retry_copy: usize,
+    /// Host arrays [bytes per particle].
+    pub host: usize,
+}
+
+impl MaterialBytes {
+    /// Everything per particle of this material.
+    pub fn total(&self) -> usize {
+        self.state + self.retry_copy + self.host
+    }
+}
+
+/// One run of the scene.
+#[derive(Clone, Debug)]
+pub struct SceneRun {
+    /// Index into [`COMBOS`].
+    pub combo: usize,
+    /// Exact shortcuts on.
+    pub shortcuts: bool,
+    /// The run's JSON summary.
+    pub summary: Value,
+    /// The run's history CSV (to compare runs).
+    pub history: String,
+    /// Bytes per particle per material.
+    pub bytes: Vec<MaterialBytes>,
+}
+
+impl SceneRun {
+    fn f(&self, key: &str) -> f64 {
+        self.summary[key].as_f64().unwrap_or(f64::NAN)
+    }
+    fn timing(&self, key: &str) -> f64 {
+        self.summary["timings_s"][key].as_f64().unwrap_or(0.0)
+    }
+    /// Particle updates performed.
+    pub fn particle_steps(&self) -> f64 {
+        self.f("particle_steps")
+    }
+    /// Wall time of the step phases (P2G, grid, G2P, XPIC, material) [s].
+    pub fn step_wall(&self) -> f64 {
+        ["p2g", "grid", "g2p", "xpic", "material"]
+            .iter()
+            .map(|k| self.timing(k))
+            .sum()
+    }
+    /// Wall time of the material phase [s].
+    pub fn material_wall(&self) -> f64 {
+        self.timing("material")
+    }
+}
+
+/// Timing of the single-point update of one material along the path.
+#[derive(Clone, Debug)]
+pub struct PointTiming {
+    /// Index into [`COMBOS`].
+    pub combo: usize,
+    /// Scene material name.
+    pub material: String,
+    /// Exact shortcuts on.
+    pub shortcuts: bool,
+    /// State [bytes].
+    pub state_bytes: usize,
+    /// Time per update of each repeat [s].
+    pub per_update_s: Vec<f64>,
+    /// Updates performed per repeat (fewer than the path's when an update failed).
+    pub updates: usize,
+    /// Updates that grew damage (the rest were elastic or of a failed point).
+    pub growing: usize,
+    /// Damage at the end of the path (0 without damage).
+    pub final_damage: f64,
+    /// Whether the point failed on the path.
+    pub failed: bool,
+    /// Largest compressive axial stress −σ11 on the path [Pa].
+    pub peak_stress_pa: f64,
+}
+
+impl PointTiming {
+    /// Median time per update [s].
+    pub fn median(&self) -> f64 {
+        median(&self.per_update_s)
+    }
+}
+
+fn median(v: &[f64]) -> f64 {
+    let mut s = v.to_vec();
+    s.sort_by(f64::total_cmp);
+    match s.len() {
+        0 => f64::NAN,
+        n if n % 2 == 1 => s[n / 2],
+        n => 0.5 * (s[n / 2 - 1] + s[n / 2]),
+    }
+}
+
+/// Axial strain rate of the single-point path [1/s].
+pub const POINT_RATE: f64 = 1e4;
+/// Largest axial compressive strain of the single-point path [-].
+pub const POINT_STRAIN: f64 = 0.02;
+/// Lateral stretch per unit axial compression of the path (F22 = F33 = exp(ν ε)).
+pub const POINT_LATERAL: f64 = 0.26;
+
+fn path_f(e: f64) -> [f64; 9] {
+    let lat = (POINT_LATERAL * e).exp();
+    [(-e).exp(), 0.0, 0.0, 0.0, lat, 0.0, 0.0, 0.0, lat]
+}
+
+/// Times `m` along the fixed path: F = diag(e^−ε, e^{νε}, e^{νε}), ε from 0 to
+/// [`POINT_STRAIN`] in `n` equal increments at [`POINT_RATE`], from the initial state.
+pub fn time_point(m: &Material, n: usize, repeats: usize) -> PointTiming {
+    let de = POINT_STRAIN / n as f64;
+    let dt = de / POINT_RATE;
+    let fs: Vec<[f64; 9]> = (0..=n).map(|k| path_f(k as f64 * de)).collect();
+    let mut out = PointTiming {
+        combo: 0,
+        material: String::new(),
+        shortcuts: true,
+        state_bytes: 8 * m.state_len(),
+        per_update_s: Vec::new(),
+        updates: 0,
+        growing: 0,
+        final_damage: 0.0,
+        failed: false,
+        peak_stress_pa: 0.0,
+    };
+    let mut state = vec![0.0; m.state_len()];
+    for _ in 0..repeats.max(1) {
+        m.init_state(&mut state).expect("initial state");
+        let mut sig = [0.0; 6];
+        let mut peak = 0.0f64;
+        let mut done = 0;
+        let (mut growing, mut d_last) = (0, 0.0);
+        let lay = m.layout();
+        let t0 = Instant::now();
+        for k in 0..n {
+            if m.update(dt, &fs[k], &fs[k + 1], &mut sig, &mut state)
+                .is_err()
+            {
+                break;
+            }
+            peak = peak.max(-sig[0]);
+            if let Some(i) = lay.damage {
+                growing += usize::from(state[i] > d_last);
+                d_last = state[i];
+            }
+            done += 1;
+        }
+        let el = t0.elapsed().as_secs_f64();
+        out.per_update_s.push(el / done.max(1) as f64);
+        out.updates = done;
+        out.growing = growing;
+        out.peak_stress_pa = peak;
+        out.final_damage = lay.damage.map_or(0.0, |i| state[i]);
+        out.failed = lay.failed.is_some_and(|i| state[i] != 0.0);
+    }
+    out
+}
+
+/// Impact measurements for the built-in scene when it has no `[impact]` table of its own
+/// (its bodies and materials: projectile, glass, rock = basalt).
+const DEFAULT_IMPACT: [&str; 3] = [
+    "impact.projectile=\"projectile\"",
+    "impact.basalt=\"rock\"",
+    "impact.glass=\"glass\"",
+];
+
+fn load_scene(a: &EffectsArgs, extra: &[String]) -> Result<Scene, String> {
+    let mut sets = Vec::new();
+    if a.scene.is_none() && scene::load_default(&a.set)?.impact.is_none() {
+        sets.extend(DEFAULT_IMPACT.iter().map(|s| s.to_string()));
+    }
+    sets.extend_from_slice(&a.set);
+    sets.extend_from_slice(extra);
+    let mut s = match &a.scene {
+        Some(p) => scene::load_file(p, &sets)?,
+        None => scene::load_default(&sets)?,
+    };
+    match (a.end, &a.scene) {
+        (Some(t), _) => s.end_time = t,
+        (None, None) => s.end_time = DEFAULT_END,
+        (None, Some(_)) => {}
+    }
+    s.vtu = false;
+    Ok(s)
+}
+
+fn combo_sets(base: &Scene, c: &Combo) -> Vec<String> {
+    let mut v = Vec::new();
+    for m in &base.materials {
+        for (k, val) in c.sets {
+            v.push(format!("materials.{}.{k}={val}", m.name));
+        }
+    }
+    v
+}
+
+fn run_scene(
+    a: &EffectsArgs,
+    base: &Scene,
+    combo: usize,
+    shortcuts: bool,
+    work: &Path,
+    threads: usize,
+) -> Result<SceneRun, String> {
+    let scene = load_scene(a, &combo_sets(base, &COMBOS[combo]))?;
+    let mut sim = Simulation::new(scene)?;
+    sim.set_exact_shortcuts(shortcuts);
+    let host = sim.particles.host_bytes_per_particle();
+    let bytes = sim
+        .scene
+        .materials
+        .iter()
+        .zip(&sim.materials)
+        .map(|(sm, m)| MaterialBytes {
+            name: sm.name.clone(),
+            switches: describe_switches(m.params()),
+            state: 8 * m.state_len(),
+            retry_copy: retry_copy_bytes_per_particle(m),
+            host,
+        })
+        .collect();
+    let dir = work.join(format!(
+        "{}-{}",
+        COMBOS[combo].label,
+        if shortcuts { "on" } else { "off" }
+    ));
+    let opts = RunOptions {
+        out_dir: dir.clone(),
+        progress: false,
+        json: None,
+        threads,
+    };
+    let r =
+        run(&mut sim, &opts).map_err(|e| format!("effects: run {}: {e}", COMBOS[combo].label))?;
+    let history = std::fs::read_to_string(&r.files.history)
+        .map_err(|e| format!("reading {}: {e}", r.files.history.display()))?;
+    Ok(SceneRun {
+        combo,
+        shortcuts,
+        summary: r.summary,
+        history,
+        bytes,
+    })
+}
+
+fn load_average() -> String {
+    std::fs::read_to_string("/proc/loadavg")
+        .map(|s| s.split_whitespace().take(3).collect::<Vec<_>>().join(" "))
+        .unwrap_or_else(|_| "unknown".into())
+}
+
+/// Everything measured by one `brittle effects` call.
+#[derive(Clone, Debug)]
+pub struct Measurements {
+    /// One run per combination (shortcuts on), in [`COMBOS`] order.
+    pub runs: Vec<SceneRun>,
+    /// Extra runs of the first combination for the shortcut comparison, alternating on/off
+    /// (the first "on" run is `runs[0]`).
+    pub shortcut_runs: Vec<SceneRun>,
+    /// Single-point timings, per combination and material, shortcuts on; then the first
+    /// combination with shortcuts off.
+    pub points: Vec<PointTiming>,
+    /// Load average at the start and at the end.
+    pub load: (String, String),
+    /// Wall time of the whole command [s].
+    pub wall_s: f64,
+    /// Worker threads.
+    pub threads: usize,
+}
+
+/// Runs every measurement.
+pub fn measure(a: &EffectsArgs, work: &Path) -> Result<Measurements, String> {
+    let t0 = Instant::now();
+    let load0 = load_average();
+    let threads = rayon::current_num_threads();
+    let base = load_scene(a, &[])?;
+    // (b) single point first: short, and on a quieter machine than after the runs
+    let mut points = Vec::new();
+    for (ci, c) in COMBOS.iter().enumerate() {
+        let scene = load_scene(a, &combo_sets(&base, c))?;
+        for sm in &scene.materials {
+            let m = Material::new(sm.spec.params.clone())
+                .map_err(|e| format!("materials.{}.{}: {}", sm.name, e.field, e.message))?;
+            let mut pt = time_point(&m, a.point_updates, a.point_repeats);
+            pt.combo = ci;
+            pt.material = sm.name.clone();
+            points.push(pt);
+            if ci == 0 {
+                let mut off = time_point(
+                    &m.clone().with_shortcuts(false),
+                    a.point_updates,
+                    a.point_repeats,
+                );
+                off.combo = 0;
+                off.material = sm.name.clone();
+                off.shortcuts = false;
+                points.push(off);
+            }
+        }
+    }
+    eprintln!(
+        "effects: single-point timings done ({:.1} s)",
+        t0.elapsed().as_secs_f64()
+    );
+    let total = COMBOS.len() + (2 * a.shortcut_repeats).saturating_sub(1);
+    let mut k = 0;
+    let mut step = |what: &str, r: &SceneRun| {
+        k += 1;
+        eprintln!(
+            "effects: [{k}/{total}] {what}: {} steps, material phase {:.1} s, wall {:.1} s",
+            r.summary["steps"],
+            r.material_wall(),
+            r.summary["wall_s"].as_f64().unwrap_or(0.0)
+        );
+    };
+    let mut runs = Vec::new();
+    let mut shortcut_runs = Vec::new();
+    for ci in 0..COMBOS.len() {
+        let r = run_scene(a, &base, ci, true, work, threads)?;
+        step(COMBOS[ci].label, &r);
+        runs.push(r);
+        if ci == 0 {
+            // right after the first "on" run: off, then further on/off pairs
+            for rep in 0..a.shortcut_repeats {
+                if rep > 0 {
+                    let r = run_scene(a, &base, 0, true, work, threads)?;
+                    step("default, shortcuts on", &r);
+                    shortcut_runs.push(r);
+                }
+                let r = run_scene(a, &base, 0, false, work, threads)?;
+                step("default, shortcuts off", &r);
+                shortcut_runs.push(r);
+            }
+        }
+    }
+    Ok(Measurements {
+        runs,
+        shortcut_runs,
+        points,
+        load: (load0, load_average()),
+        wall_s: t0.elapsed().as_secs_f64(),
+        threads,
+    })
+}
+
+fn us(x: f64) -> String {
+    format!("{:.3}", x * 1e6)
+}
+
+fn opt_m(v: &Value, key: &str) -> String {
+    match v.get(key).and_then(Value::as_f64) {
+        Some(x) if x.is_finite() => format!("{:.2}", x * 1e3),
+        _ => "—".into(),
+    }
+}
+
+const IMPACT_KEYS: [&str; 4] = [
+    "crater_depth_m",
+    "crater_diameter_m",
+    "damage_front_basalt_m",
+    "damage_front_glass_m",
+];
+
+/// The markdown report.
+pub fn report(a: &EffectsArgs, m: &Measurements, command: &str) -> String {
+    let mut s = String::new();
+    let r0 = &m.runs[0];
+    let sm = &r0.summary;
+    let _ = writeln!(s, "# What the physics switches cost and what they change\n");
+    let _ = writeln!(
+        s,
+        "Written by `{command}` (issue 5); every number below is that command's own output. \
+         The raw numbers are in `effects.json`.\n"
+    );
+    let _ = writeln!(
+        s,
+        "**Machine**: {} worker thread(s) on a machine with {} logical CPU(s), shared with \
+         other jobs that may have been running (load average {} at the start, {} at the end; \
+         1, 5, 15 min). Wall times on a shared machine carry noise of tens of percent; compare \
+         the ratios, and the CPU time per particle-step next to the wall time. The whole report \
+         took {:.0} s.\n",
+        m.threads,
+        std::thread::available_parallelism().map_or(0, |n| n.get()),
+        m.load.0,
+        m.load.1,
+        m.wall_s
+    );
+    let _ = writeln!(
+        s,
+        "**Scene**: {} ({} particles, {} x {} x {} cells of {} m), run to t = {:.3e} s{} \
+         without VTU output. Each combination applies its switches to every material of the \
+         scene (glass = Pyrex, rock = basalt in the built-in scene); everything else is the \
+         scene's.{}\n",
+        sm["scene"].as_str().unwrap_or("?"),
+        sm["particles"],
+        sm["cells"][0],
+        sm["cells"][1],
+        sm["cells"][2],
+        sm["cell_size_m"],
+        sm["end_time_s"].as_f64().unwrap_or(0.0),
+        if a.scene.is_none() && a.end.is_none() {
+            " (the built-in scene runs 20 µs; shortened so that the report takes minutes)"
+        } else {
+            ""
+        },
+        if a.set.is_empty() {
+            String::new()
+        } else {
+            format!(" Overrides: `{}`.", a.set.join("`, `"))
+        }
+    );
+    let _ = writeln!(s, "| combination | switches changed |");
+    let _ = writeln!(s, "|---|---|");
+    for c in COMBOS {
+        let _ = writeln!(s, "| {} | {} |", c.label, c.change);
+    }
+    let _ = writeln!(s);
+    let _ = writeln!(
+        s,
+        "Switches of the scene's materials in the `default` combination: {}.\n",
+        r0.bytes
+            .iter()
+            .map(|b| format!("{}: {}", b.name, b.switches))
+            .collect::<Vec<_>>()
+            .join("; ")
+    );
+
+    // (a)
+    let _ = writeln!(s, "## (a) Cost of the impact per particle-step\n");
+    let _ = writeln!(
+        s,
+        "Wall time of the step phases (P2G, grid, G2P, XPIC, material; the run's `timings_s`) \
+         and of the material phase alone, divided by the particle-steps (active particles \
+         summed over steps); CPU time is the process's user + system time of the time loop \
+         over all threads (`cpu_s`). Bytes per particle are those allocated: the library state, \
+         the start-of-step copy the material phase keeps for retries (materials with damage) \
+         and the host's per-particle arrays (as `brittle run --explain` prints them). \
+         `x default` is the step wall time per particle-step relative to the default.\n"
+    );
+    let names: Vec<&str> = r0.bytes.iter().map(|b| b.name.as_str()).collect();
+    let _ = writeln!(
+        s,
+        "| combination | state bytes/particle ({}) | total bytes/particle ({}) | steps | particle-steps | step wall / particle-step [µs] | x default | material phase / particle-step [µs] | CPU / particle-step [µs] | retried updates |",
+        names.join(" / "),
+        names.join(" / ")
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
+    let ref_cost = r0.step_wall() / r0.particle_steps();
+    for r in &m.runs {
+        let ps = r.particle_steps();
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} | {} | {:.2} | {} | {} | {} |",
+            COMBOS[r.combo].label,
+            r.bytes
+                .iter()
+                .map(|b| b.state.to_string())
+                .collect::<Vec<_>>()
+                .join(" / "),
+            r.bytes
+                .iter()
+                .map(|b| b.total().to_string())
+                .collect::<Vec<_>>()
+                .join(" / "),
+            r.summary["steps"],
+            r.summary["particle_steps"],
+            us(r.step_wall() / ps),
+            r.step_wall() / ps / ref_cost,
+            us(r.material_wall() / ps),
+            us(r.f("cpu_s") / ps),
+            r.summary["retried_updates"],
+        );
+    }
+    let _ = writeln!(s);
+
+    // (b)
+    let _ = writeln!(s, "## (b) Single-point update\n");
+    let _ = writeln!(
+        s,
+        "`Material::update` called in-process along one fixed damaging path: \
+         F = diag(e^-ε, e^(νε), e^(νε)) with ν = {POINT_LATERAL}, ε from 0 to {POINT_STRAIN} in \
+         {} equal increments at {POINT_RATE:e} 1/s, from the initial state, with the scene's \
+         material parameters. Each repeat times the whole path with `std::time::Instant`; the \
+         table gives the median over {} repeats of the time per update (and the range). The \
+         last columns show what the switches change on this path.\n",
+        a.point_updates, a.point_repeats
+    );
+    let _ = writeln!(
+        s,
+        "| combination | material | state bytes | median time per update [µs] | range [µs] | x default | updates | of which grew damage | damage at the end | failed | peak −σ11 [Pa] |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|");
+    let point_ref = |name: &str| {
+        m.points
+            .iter()
+            .find(|p| p.combo == 0 && p.shortcuts && p.material == name)
+            .map(PointTiming::median)
+            .unwrap_or(f64::NAN)
+    };
+    for p in m.points.iter().filter(|p| p.shortcuts) {
+        let lo = p.per_update_s.iter().cloned().fold(f64::INFINITY, f64::min);
+        let hi = p.per_update_s.iter().cloned().fold(0.0, f64::max);
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {}–{} | {:.2} | {} | {} | {:.4} | {} | {:.4e} |",
+            COMBOS[p.combo].label,
+            p.material,
+            p.state_bytes,
+            us(p.median()),
+            us(lo),
+            us(hi),
+            p.median() / point_ref(&p.material),
+            p.updates,
+            p.growing,
+            p.final_damage,
+            if p.failed { "yes" } else { "no" },
+            p.peak_stress_pa
+        );
+    }
+    let _ = writeln!(s);
+
+    // (c)
+    let _ = writeln!(s, "## (c) What each switch changes in the impact\n");
+    let have_impact = m
+        .runs
+        .iter()
+        .any(|r| IMPACT_KEYS.iter().any(|k| r.summary.get(*k).is_some()));
+    let _ = writeln!(
+        s,
+        "At the end of each run: `energy_error` (relative change of kinetic + internal + \
+         dissipated + viscous − heat + outflow; grid-contact dissipation not included), the \
+         same with the contact dissipation booked, the largest damage, the failed and eroded \
+         particles{}.\n",
+        if have_impact {
+            ", and the crater and damage fronts of the run's impact measurements \
+             (`crater_depth_m`, `crater_diameter_m`, `damage_front_basalt_m`, \
+             `damage_front_glass_m` of the summary) in mm"
+        } else {
+            "; the runs' summaries have no crater or damage-front keys (no impact measurements \
+             in this scene or host), so those columns are empty"
+        }
+    );
+    let _ = writeln!(
+        s,
+        "| combination | energy error | energy error with contact | max damage | failed particles | eroded | crater depth [mm] | crater diameter [mm] | damage front basalt [mm] | damage front glass [mm] |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
+    for r in &m.runs {
+        let v = &r.summary;
+        let _ = writeln!(
+            s,
+            "| {} | {:.3e} | {:.3e} | {:.4} | {} | {} | {} | {} | {} | {} |",
+            COMBOS[r.combo].label,
+            r.f("energy_error"),
+            r.f("energy_error_with_contact"),
+            r.f("max_damage"),
+            v["failed_particles"],
+            v["eroded_particles"],
+            opt_m(v, IMPACT_KEYS[0]),
+            opt_m(v, IMPACT_KEYS[1]),
+            opt_m(v, IMPACT_KEYS[2]),
+            opt_m(v, IMPACT_KEYS[3]),
+        );
+    }
+    let _ = writeln!(s);
+
+    // (d)
+    let _ = writeln!(s, "## (d) What the exact shortcuts save\n");
+    let _ = writeln!(
+        s,
+        "The library skips the crack-growth machinery for a point whose stress cannot make any \
+         flaw grow in the step, and reuses the last evaluation's stress; neither changes a \
+         result (`tests/shortcut.rs` checks bit-for-bit equality). `brittle run --no-shortcuts` \
+         (a measurement switch) turns them off. The `default` combination ran {} time(s) with \
+         the shortcuts on and {} time(s) off, alternating; the table gives every run's \
+         material-phase wall time (`timings_s.material`) and the least of each kind.\n",
+        1 + m.shortcut_runs.iter().filter(|r| r.shortcuts).count(),
+        m.shortcut_runs.iter().filter(|r| !r.shortcuts).count()
+    );
+    let all: Vec<&SceneRun> = std::iter::once(r0).chain(&m.shortcut_runs).collect();
+    let _ = writeln!(
+        s,
+        "| run | shortcuts | material phase [s] | material phase / particle-step [µs] | retries (thread-s) | step phases [s] |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|---|");
+    for (i, r) in all.iter().enumerate() {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {:.2} | {} | {:.2} | {:.2} |",
+            i + 1,
+            if r.shortcuts { "on" } else { "off" },
+            r.material_wall(),
+            us(r.material_wall() / r.particle_steps()),
+            r.timing("material_retries_thread_s"),
+            r.step_wall()
+        );
+    }
+    let best = |on: bool| {
+        all.iter()
+            .filter(|r| r.shortcuts == on)
+            .map(|r| r.material_wall())
+            .fold(f64::INFINITY, f64::min)
+    };
+    let (on, off) = (best(true), best(false));
+    let identical = all.iter().all(|r| r.history == r0.history);
+    let _ = writeln!(s);
+    let _ = writeln!(
+        s,
+        "Least material-phase time: {on:.2} s with the shortcuts, {off:.2} s without; they save \
+         {:.1} % of the material phase on this impact (off/on = {:.3}). Histories (energies, \
+         momentum, damage, failed particles at every step) of all on and off runs identical: \
+         **{}**.\n",
+        100.0 * (off - on) / off,
+        off / on,
+        if identical { "yes" } else { "no" }
+    );
+    let _ = writeln!(
+        s,
+        "| material | single point, median per update, on [µs] | off [µs] | off/on |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|");
+    for p in m.points.iter().filter(|p| p.combo == 0 && p.shortcuts) {
+        if let Some(q) = m
+            .points
+            .iter()
+            .find(|q| q.combo == 0 && !q.shortcuts && q.material == p.material)
+        {
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {:.3} |",
+                p.material,
+                us(p.median()),
+                us(q.median()),
+                q.median() / p.median()
+            );
+        }
+    }
+    let _ = writeln!(s);
+    let _ = writeln!(s, "## How the host follows the switches\n");
+    let _ = writeln!(
+        s,
+        "- The library state holds only the slots the switches need: no flaw, damage or failure \
+           slots with damage off, no temperature with heating off (`state bytes` above).\n\
+         - The host allocates its optional per-particle arrays only when the scene needs them: \
+           q and its work with the artificial viscosity on, the step displacement with MUSL, \
+           the projected velocity with XPIC; the material phase keeps a start-of-step copy only \
+           for materials with damage. `brittle run --explain` prints these bytes.\n\
+         - The VTU frames carry temperature only when a material heats, damage and failed only \
+           when a material has damage, viscosity only when it is on.\n\
+         - Shock heating from the viscous work is skipped for materials without temperature."
+    );
+    s
+}
+
+/// JSON of the measurements.
+pub fn to_json(m: &Measurements, command: &str) -> Value {
+    let runs: Vec<Value> = m
+        .runs
+        .iter()
+        .chain(&m.shortcut_runs)
+        .map(|r| {
+            json!({
+                "combination": COMBOS[r.combo].label,
+                "shortcuts": r.shortcuts,
+                "bytes_per_particle": r.bytes.iter().map(|b| json!({
+                    "material": b.name, "switches": b.switches, "state": b.state,
+                    "retry_copy": b.retry_copy, "host": b.host, "total": b.total(),
+                })).collect::<Vec<_>>(),
+                "summary": r.summary,
+            })
+        })
+        .collect();
+    let points: Vec<Value> = m
+        .points
+        .iter()
+        .map(|p| {
+            json!({
+                "combination": COMBOS[p.combo].label,
+                "material": p.material,
+                "shortcuts": p.shortcuts,
+                "state_bytes": p.state_bytes,
+                "per_update_s": p.per_update_s,
+                "median_per_update_s": p.median(),
+                "updates": p.updates,
+                "damage_growing_updates": p.growing,
+                "final_damage": p.final_damage,
+                "failed": p.failed,
+                "peak_stress_pa": p.peak_stress_pa,
+            })
+        })
+        .collect();
+    json!({
+        "command": command,
+        "threads": m.threads,
+        "load_average_start": m.load.0,
+        "load_average_end": m.load.1,
+        "wall_s": m.wall_s,
+        "runs": runs,
+        "points": points,
+    })
+}
+
+/// `brittle effects`: measures and writes `effects.md` and `effects.json` into `a.out`.
+pub fn cmd_effects(a: EffectsArgs) -> Result<(), String> {
+    if let Some(n) = a.threads {
+        if n == 0 {
+            return Err("--threads must be >= 1, got 0".into());
+        }
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()
+            .map_err(|e| format!("--threads {n}: {e}"))?;
+    }
+    if let Some(t) = a.end {
+        if !(t > 0.0 && t.is_finite()) {
+            return Err(format!("--end must be > 0, got {t}"));
+        }
+    }
+    if a.point_updates == 0 || a.point_repeats == 0 || a.shortcut_repeats == 0 {
+        return Err("--point-updates, --point-repeats and --shortcut-repeats must be >= 1".into());
+    }
+    std::fs::create_dir_all(&a.out)
+        .map_err(|e| format!("cannot create --out {}: {e}", a.out.display()))?;
+    let work = std::env::temp_dir().join(format!("brittle-effects-{}", std::process::id()));
+    let command = std::iter::once("brittle".to_string())
+        .chain(std::env::args().skip(1))
+        .collect::<Vec<_>>()
+        .join(" ");
+    let m = measure(&a, &work);
+    std::fs::remove_dir_all(&work).ok();
+    let m = m?;
+    let md = a.out.join("effects.md");
+    std::fs::write(&md, report(&a, &m, &command))
+        .map_err(|e| format!("cannot write {}: {e}", md.display()))?;
+    let js = a.out.join("effects.json");
+    let text = serde_json::to_string_pretty(&to_json(&m, &command)).expect("serialisable");
+    std::fs::write(&js, text).map_err(|e| format!("cannot write {}: {e}", js.display()))?;
+    println!(
+        "wrote {} and {} ({:.0} s)",
+        md.display(),
+        js.display(),
+        m.wall_s
+    );
+    Ok(())
+}

@@ -1,0 +1,76 @@
+//! `brittle effects` (issue 5) on a very coarse, very short default scene: the report has a
+//! row for every combination in each section, the state bytes follow the switches, damage
+//! off damages nothing, and the shortcut runs give identical histories.
+
+use std::process::Command;
+
+#[test]
+fn effects_report_covers_every_combination() {
+    let dir = std::env::temp_dir().join(format!("brittle-effects-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_brittle"))
+        .args([
+            "effects",
+            "--out",
+            dir.to_str().unwrap(),
+            "--end",
+            "0.2e-6",
+            "--set",
+            "grid.cell_size=0.004",
+            "--threads",
+            "2",
+            "--point-updates",
+            "300",
+            "--point-repeats",
+            "2",
+            "--shortcut-repeats",
+            "1",
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let md = std::fs::read_to_string(dir.join("effects.md")).unwrap();
+    for h in ["## (a)", "## (b)", "## (c)", "## (d)", "2 worker thread(s)"] {
+        assert!(md.contains(h), "effects.md lacks {h}");
+    }
+    let rows = |label: &str| {
+        md.lines()
+            .filter(|l| l.starts_with(&format!("| {label} |")))
+            .count()
+    };
+    for c in brittle::effects::COMBOS {
+        // combination table, (a), two materials in (b), (c)
+        assert_eq!(rows(c.label), 5, "rows of {}:\n{md}", c.label);
+    }
+    assert!(md.contains("identical: **yes**"), "{md}");
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("effects.json")).unwrap()).unwrap();
+    let runs = j["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), brittle::effects::COMBOS.len() + 1);
+    let run = |label: &str| {
+        runs.iter()
+            .find(|r| r["combination"] == label && r["shortcuts"] == true)
+            .unwrap()
+    };
+    let state = |label: &str| -> Vec<u64> {
+        run(label)["bytes_per_particle"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|b| b["state"].as_u64().unwrap())
+            .collect()
+    };
+    // temperature only without damage; nothing at all with everything off
+    assert_eq!(state("damage-off"), vec![8, 8]);
+    assert_eq!(state("all-off"), vec![0, 0]);
+    assert!(state("heating-off")[0] + 8 == state("default")[0]);
+    for label in ["damage-off", "all-off"] {
+        let s = &run(label)["summary"];
+        assert_eq!(s["max_damage"].as_f64().unwrap(), 0.0);
+        assert_eq!(s["failed_particles"].as_u64().unwrap(), 0);
+    }
+    let off = runs.iter().find(|r| r["shortcuts"] == false).unwrap();
+    assert_eq!(off["summary"]["exact_shortcuts"], false);
+    assert_eq!(run("default")["summary"]["exact_shortcuts"], true);
+    std::fs::remove_dir_all(&dir).ok();
+}
