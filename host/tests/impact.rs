@@ -82,7 +82,7 @@ fn coarse_2_2_kms_impact_holds_the_invariants() {
         );
         max_energy_error = max_energy_error.max(b.energy_error());
         max_momentum_error = max_momentum_error.max(b.momentum_error());
-        if sim.steps % 50 == 0 {
+        if sim.steps.is_multiple_of(50) {
             all_finite(&sim).unwrap();
         }
     }
