@@ -374,6 +374,43 @@ pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
             }
         }
     }
+    // The library default (20 log bins, tol_D = 1e-4) against the evidence above.
+    let default = "log bins=20";
+    let mut worst: f64 = 0.0;
+    let (mut on_front, mut cases) = (0, 0);
+    for &p in &presets {
+        for &r in &rates {
+            let sel: Vec<&Sample> = samples
+                .iter()
+                .filter(|s| s.preset == p && s.rate == r)
+                .collect();
+            let front = pareto(&sel);
+            if let Some(k) = sel.iter().position(|s| s.setting.label == default) {
+                worst = worst.max(sel[k].peak_error);
+                cases += 1;
+                on_front += front.contains(&k) as usize;
+            }
+        }
+    }
+    writeln!(
+        md,
+        "\n## Defaults\n\nThe library keeps 20 exact-mass logarithmic bins and tol_D = 1e-4 \
+         (MODEL_SPEC §22.7). Measured here: their worst peak-strength error over both presets \
+         and all rates is {:.2} %, and they lie on the Pareto front in {on_front} of {cases} \
+         (preset, rate) cases. The recommendation table gives the cheapest setting for a looser \
+         target.\n",
+        worst * 100.0
+    )
+    .unwrap();
+    if !quick {
+        impact_section(&mut md)?;
+    } else {
+        writeln!(
+            md,
+            "\n## Impact\n\nLeft out by `--quick`; `brittle study` runs it."
+        )
+        .unwrap();
+    }
     writeln!(
         md,
         "\nStudy wall time: {:.0} s.",
@@ -469,5 +506,80 @@ fn plot_error_cost(path: &FsPath, title: &str, s: &[&Sample]) -> Result<(), Stri
         .draw()
         .map_err(|x| e(&x))?;
     root.present().map_err(|x| e(&x))?;
+    Ok(())
+}
+
+/// One coarse impact run: the built-in default scene with `sets`, no VTU frames.
+fn impact_run(sets: &[String]) -> Result<serde_json::Value, String> {
+    let mut all = vec!["output.vtu=false".to_string()];
+    all.extend(sets.iter().cloned());
+    let scene = crate::scene::load_default(&all)?;
+    let mut sim = crate::sim::Simulation::new(scene)?;
+    let out = std::env::temp_dir().join(format!("brittle-study-impact-{}", std::process::id()));
+    let opts = crate::run::RunOptions {
+        out_dir: out.clone(),
+        progress: false,
+        json: None,
+        threads: rayon::current_num_threads(),
+    };
+    let r = crate::run::run(&mut sim, &opts)?;
+    std::fs::remove_dir_all(&out).ok();
+    Ok(r.summary)
+}
+
+/// The impact part: crater and damage fronts of the default scene against cell size and
+/// particles per cell (with wall time), and against bins and damage tolerance at a fixed grid.
+fn impact_section(md: &mut String) -> Result<(), String> {
+    let key =
+        |v: &serde_json::Value, k: &str| v.get(k).and_then(|x| x.as_f64()).unwrap_or(f64::NAN);
+    let both = |prop: &str, x: f64| {
+        vec![
+            format!("materials.glass.{prop}={x}"),
+            format!("materials.rock.{prop}={x}"),
+        ]
+    };
+    writeln!(
+        md,
+        "\n## Impact\n\nThe built-in default scene (a 6.5 mm Pyrex sphere at 2.2 km/s into a \
+         36 mm bonded Pyrex/basalt block, half model, 20 µs) with one choice changed at a time. \
+         Crater and damage fronts are the host's measurements (see docs/impact.md for their \
+         definitions); wall time is the whole run on all cores of this machine.\n"
+    )
+    .unwrap();
+    writeln!(md, "| setting | particles | crater depth mm | crater diameter mm | front basalt mm | front glass mm | wall s |").unwrap();
+    writeln!(md, "|---|---:|---:|---:|---:|---:|---:|").unwrap();
+    let mut cases: Vec<(String, Vec<String>)> = Vec::new();
+    for h in [0.003, 0.002, 0.0015] {
+        for ppc in [1, 8] {
+            cases.push((
+                format!("cell {:.1} mm, ppc {ppc}", h * 1e3),
+                vec![format!("grid.cell_size={h}"), format!("grid.ppc={ppc}")],
+            ));
+        }
+    }
+    for nb in [5.0, 10.0, 20.0, 40.0] {
+        let mut s = vec!["grid.cell_size=0.003".to_string()];
+        s.extend(both("num_bins", nb));
+        cases.push((format!("cell 3 mm, {nb} bins"), s));
+    }
+    for tol in [1e-2, 1e-3, 1e-4, 1e-5] {
+        let mut s = vec!["grid.cell_size=0.003".to_string()];
+        s.extend(both("damage_tolerance", tol));
+        cases.push((format!("cell 3 mm, tol_D = {tol:.0e}"), s));
+    }
+    for (label, sets) in cases {
+        let v = impact_run(&sets)?;
+        writeln!(
+            md,
+            "| {label} | {} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} |",
+            v.get("particles").and_then(|x| x.as_u64()).unwrap_or(0),
+            key(&v, "crater_depth_m") * 1e3,
+            key(&v, "crater_diameter_m") * 1e3,
+            key(&v, "damage_front_basalt_m") * 1e3,
+            key(&v, "damage_front_glass_m") * 1e3,
+            key(&v, "wall_s"),
+        )
+        .unwrap();
+    }
     Ok(())
 }
