@@ -52,7 +52,7 @@ pub struct EffectsArgs {
     #[arg(long, default_value_t = 4000)]
     pub point_updates: usize,
     /// Repeats of each single-point timing (the median is reported).
-    #[arg(long, default_value_t = 7)]
+    #[arg(long, default_value_t = 21)]
     pub point_repeats: usize,
     /// Runs of the scene with the exact shortcuts on and off each (alternating; the least
     /// material-phase time is reported).
@@ -174,6 +174,10 @@ impl SceneRun {
     pub fn material_wall(&self) -> f64 {
         self.timing("material")
     }
+    /// CPU time (all threads) of the material phase [s].
+    pub fn material_cpu(&self) -> f64 {
+        self.timing("material_cpu")
+    }
 }
 
 /// Timing of the single-point update of one material along the path.
@@ -187,8 +191,10 @@ pub struct PointTiming {
     pub shortcuts: bool,
     /// State [bytes].
     pub state_bytes: usize,
-    /// Time per update of each repeat [s].
+    /// Time per update of each repeat (`Instant`, wall) [s].
     pub per_update_s: Vec<f64>,
+    /// CPU time of the timing thread per update of each repeat [s] (no waits for a core).
+    pub cpu_per_update_s: Vec<f64>,
     /// Updates performed per repeat (fewer than the path's when an update failed).
     pub updates: usize,
     /// Updates that grew damage (the rest were elastic or of a failed point).
@@ -205,6 +211,10 @@ impl PointTiming {
     /// Median time per update [s].
     pub fn median(&self) -> f64 {
         median(&self.per_update_s)
+    }
+    /// Median thread CPU time per update [s].
+    pub fn cpu_median(&self) -> f64 {
+        median(&self.cpu_per_update_s)
     }
 }
 
@@ -230,53 +240,92 @@ fn path_f(e: f64) -> [f64; 9] {
     [(-e).exp(), 0.0, 0.0, 0.0, lat, 0.0, 0.0, 0.0, lat]
 }
 
-/// Times `m` along the fixed path: F = diag(e^−ε, e^{νε}, e^{νε}), ε from 0 to
-/// [`POINT_STRAIN`] in `n` equal increments at [`POINT_RATE`], from the initial state.
-pub fn time_point(m: &Material, n: usize, repeats: usize) -> PointTiming {
+/// The fixed path: F = diag(e^−ε, e^{νε}, e^{νε}), ε from 0 to [`POINT_STRAIN`] in `n` equal
+/// increments at [`POINT_RATE`]; returns the deformation gradients and the time increment.
+pub fn point_path(n: usize) -> (Vec<[f64; 9]>, f64) {
     let de = POINT_STRAIN / n as f64;
-    let dt = de / POINT_RATE;
-    let fs: Vec<[f64; 9]> = (0..=n).map(|k| path_f(k as f64 * de)).collect();
-    let mut out = PointTiming {
-        combo: 0,
-        material: String::new(),
-        shortcuts: true,
-        state_bytes: 8 * m.state_len(),
-        per_update_s: Vec::new(),
-        updates: 0,
-        growing: 0,
-        final_damage: 0.0,
-        failed: false,
-        peak_stress_pa: 0.0,
+    (
+        (0..=n).map(|k| path_f(k as f64 * de)).collect(),
+        de / POINT_RATE,
+    )
+}
+
+/// CPU time of the calling thread [s] (`CLOCK_THREAD_CPUTIME_ID`).
+pub fn thread_cpu_seconds() -> f64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
     };
+    // SAFETY: clock_gettime writes into the timespec we own; the clock id is valid on Linux.
+    if unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) } != 0 {
+        return f64::NAN;
+    }
+    ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
+}
+
+/// One timed pass of `m` along the path `fs` from the initial state; appends the time per
+/// update to `out.per_update_s` and records what the path did.
+fn time_pass(m: &Material, fs: &[[f64; 9]], dt: f64, out: &mut PointTiming) {
     let mut state = vec![0.0; m.state_len()];
-    for _ in 0..repeats.max(1) {
-        m.init_state(&mut state).expect("initial state");
-        let mut sig = [0.0; 6];
-        let mut peak = 0.0f64;
-        let mut done = 0;
-        let (mut growing, mut d_last) = (0, 0.0);
-        let lay = m.layout();
-        let t0 = Instant::now();
-        for k in 0..n {
-            if m.update(dt, &fs[k], &fs[k + 1], &mut sig, &mut state)
-                .is_err()
-            {
-                break;
-            }
-            peak = peak.max(-sig[0]);
-            if let Some(i) = lay.damage {
-                growing += usize::from(state[i] > d_last);
-                d_last = state[i];
-            }
-            done += 1;
+    m.init_state(&mut state).expect("initial state");
+    let lay = m.layout();
+    let mut sig = [0.0; 6];
+    let mut peak = 0.0f64;
+    let mut done = 0;
+    let (mut growing, mut d_last) = (0, 0.0);
+    let c0 = thread_cpu_seconds();
+    let t0 = Instant::now();
+    for w in fs.windows(2) {
+        if m.update(dt, &w[0], &w[1], &mut sig, &mut state).is_err() {
+            break;
         }
-        let el = t0.elapsed().as_secs_f64();
-        out.per_update_s.push(el / done.max(1) as f64);
-        out.updates = done;
-        out.growing = growing;
-        out.peak_stress_pa = peak;
-        out.final_damage = lay.damage.map_or(0.0, |i| state[i]);
-        out.failed = lay.failed.is_some_and(|i| state[i] != 0.0);
+        peak = peak.max(-sig[0]);
+        if let Some(i) = lay.damage {
+            growing += usize::from(state[i] > d_last);
+            d_last = state[i];
+        }
+        done += 1;
+    }
+    let el = t0.elapsed().as_secs_f64();
+    let cpu = thread_cpu_seconds() - c0;
+    out.per_update_s.push(el / done.max(1) as f64);
+    out.cpu_per_update_s.push(cpu / done.max(1) as f64);
+    out.updates = done;
+    out.growing = growing;
+    out.peak_stress_pa = peak;
+    out.final_damage = lay.damage.map_or(0.0, |i| state[i]);
+    out.failed = lay.failed.is_some_and(|i| state[i] != 0.0);
+}
+
+/// Times each material along the path of `n` increments, `repeats` times; the repeats go
+/// round the materials in turn, so that a burst of other work on the machine falls on all
+/// of them alike.
+pub fn time_points(
+    list: &[(&Material, usize, &str, bool)],
+    n: usize,
+    repeats: usize,
+) -> Vec<PointTiming> {
+    let (fs, dt) = point_path(n);
+    let mut out: Vec<PointTiming> = list
+        .iter()
+        .map(|&(m, combo, name, shortcuts)| PointTiming {
+            combo,
+            material: name.to_string(),
+            shortcuts,
+            state_bytes: 8 * m.state_len(),
+            per_update_s: Vec::new(),
+            cpu_per_update_s: Vec::new(),
+            updates: 0,
+            growing: 0,
+            final_damage: 0.0,
+            failed: false,
+            peak_stress_pa: 0.0,
+        })
+        .collect();
+    for _ in 0..repeats.max(1) {
+        for (o, (m, ..)) in out.iter_mut().zip(list) {
+            time_pass(m, &fs, dt, o);
+        }
     }
     out
 }
@@ -400,29 +449,24 @@ pub fn measure(a: &EffectsArgs, work: &Path) -> Result<Measurements, String> {
     let threads = rayon::current_num_threads();
     let base = load_scene(a, &[])?;
     // (b) single point first: short, and on a quieter machine than after the runs
-    let mut points = Vec::new();
+    let mut mats: Vec<(Material, usize, String, bool)> = Vec::new();
     for (ci, c) in COMBOS.iter().enumerate() {
         let scene = load_scene(a, &combo_sets(&base, c))?;
         for sm in &scene.materials {
             let m = Material::new(sm.spec.params.clone())
                 .map_err(|e| format!("materials.{}.{}: {}", sm.name, e.field, e.message))?;
-            let mut pt = time_point(&m, a.point_updates, a.point_repeats);
-            pt.combo = ci;
-            pt.material = sm.name.clone();
-            points.push(pt);
             if ci == 0 {
-                let mut off = time_point(
-                    &m.clone().with_shortcuts(false),
-                    a.point_updates,
-                    a.point_repeats,
-                );
-                off.combo = 0;
-                off.material = sm.name.clone();
-                off.shortcuts = false;
-                points.push(off);
+                let off = m.clone().with_shortcuts(false);
+                mats.push((off, 0, sm.name.clone(), false));
             }
+            mats.push((m, ci, sm.name.clone(), true));
         }
     }
+    let list: Vec<_> = mats
+        .iter()
+        .map(|(m, c, n, s)| (m, *c, n.as_str(), *s))
+        .collect();
+    let points = time_points(&list, a.point_updates, a.point_repeats);
     eprintln!(
         "effects: single-point timings done ({:.1} s)",
         t0.elapsed().as_secs_f64()
@@ -556,8 +600,8 @@ pub fn report(a: &EffectsArgs, m: &Measurements, command: &str) -> String {
         s,
         "Wall time of the step phases (P2G, grid, G2P, XPIC, material; the run's `timings_s`) \
          and of the material phase alone, divided by the particle-steps (active particles \
-         summed over steps); CPU time is the process's user + system time of the time loop \
-         over all threads (`cpu_s`). Bytes per particle are those allocated: the library state, \
+         summed over steps); CPU time is the process's user + system time over all threads, of \
+         the whole time loop (`cpu_s`) and of the material phase (`timings_s.material_cpu`). Bytes per particle are those allocated: the library state, \
          the start-of-step copy the material phase keeps for retries (materials with damage) \
          and the host's per-particle arrays (as `brittle run --explain` prints them). \
          `x default` is the step wall time per particle-step relative to the default.\n"
@@ -565,17 +609,17 @@ pub fn report(a: &EffectsArgs, m: &Measurements, command: &str) -> String {
     let names: Vec<&str> = r0.bytes.iter().map(|b| b.name.as_str()).collect();
     let _ = writeln!(
         s,
-        "| combination | state bytes/particle ({}) | total bytes/particle ({}) | steps | particle-steps | step wall / particle-step [µs] | x default | material phase / particle-step [µs] | CPU / particle-step [µs] | retried updates |",
+        "| combination | state bytes/particle ({}) | total bytes/particle ({}) | steps | particle-steps | step wall / particle-step [µs] | x default | material phase / particle-step [µs] | CPU / particle-step [µs] | material CPU / particle-step [µs] | retried updates |",
         names.join(" / "),
         names.join(" / ")
     );
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|");
     let ref_cost = r0.step_wall() / r0.particle_steps();
     for r in &m.runs {
         let ps = r.particle_steps();
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {} | {} | {:.2} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {:.2} | {} | {} | {} | {} |",
             COMBOS[r.combo].label,
             r.bytes
                 .iter()
@@ -593,6 +637,7 @@ pub fn report(a: &EffectsArgs, m: &Measurements, command: &str) -> String {
             r.step_wall() / ps / ref_cost,
             us(r.material_wall() / ps),
             us(r.f("cpu_s") / ps),
+            us(r.material_cpu() / ps),
             r.summary["retried_updates"],
         );
     }
@@ -605,21 +650,25 @@ pub fn report(a: &EffectsArgs, m: &Measurements, command: &str) -> String {
         "`Material::update` called in-process along one fixed damaging path: \
          F = diag(e^-ε, e^(νε), e^(νε)) with ν = {POINT_LATERAL}, ε from 0 to {POINT_STRAIN} in \
          {} equal increments at {POINT_RATE:e} 1/s, from the initial state, with the scene's \
-         material parameters. Each repeat times the whole path with `std::time::Instant`; the \
-         table gives the median over {} repeats of the time per update (and the range). The \
-         last columns show what the switches change on this path.\n",
+         material parameters, on one thread. Each repeat times the whole path with \
+         `std::time::Instant` (wall) and with the thread's CPU clock \
+         (`CLOCK_THREAD_CPUTIME_ID`, which leaves out the waits for a core on a shared \
+         machine); the repeats go round all the rows in turn, so that a burst of other work \
+         falls on all alike. The table gives the medians over {} repeats of the time per \
+         update, the range of the wall times, and the CPU median relative to the default \
+         combination. The last columns show what the switches change on this path.\n",
         a.point_updates, a.point_repeats
     );
     let _ = writeln!(
         s,
-        "| combination | material | state bytes | median time per update [µs] | range [µs] | x default | updates | of which grew damage | damage at the end | failed | peak −σ11 [Pa] |"
+        "| combination | material | state bytes | median wall per update [µs] | wall range [µs] | median CPU per update [µs] | x default (CPU) | updates | of which grew damage | damage at the end | failed | peak −σ11 [Pa] |"
     );
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|");
     let point_ref = |name: &str| {
         m.points
             .iter()
             .find(|p| p.combo == 0 && p.shortcuts && p.material == name)
-            .map(PointTiming::median)
+            .map(PointTiming::cpu_median)
             .unwrap_or(f64::NAN)
     };
     for p in m.points.iter().filter(|p| p.shortcuts) {
@@ -627,14 +676,15 @@ pub fn report(a: &EffectsArgs, m: &Measurements, command: &str) -> String {
         let hi = p.per_update_s.iter().cloned().fold(0.0, f64::max);
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {}–{} | {:.2} | {} | {} | {:.4} | {} | {:.4e} |",
+            "| {} | {} | {} | {} | {}–{} | {} | {:.2} | {} | {} | {:.4} | {} | {:.4e} |",
             COMBOS[p.combo].label,
             p.material,
             p.state_bytes,
             us(p.median()),
             us(lo),
             us(hi),
-            p.median() / point_ref(&p.material),
+            us(p.cpu_median()),
+            p.cpu_median() / point_ref(&p.material),
             p.updates,
             p.growing,
             p.final_damage,
@@ -655,36 +705,68 @@ pub fn report(a: &EffectsArgs, m: &Measurements, command: &str) -> String {
         "At the end of each run: `energy_error` (relative change of kinetic + internal + \
          dissipated + viscous − heat + outflow; grid-contact dissipation not included), the \
          same with the contact dissipation booked, the largest damage, the failed and eroded \
-         particles{}.\n",
-        if have_impact {
-            ", and the crater and damage fronts of the run's impact measurements \
-             (`crater_depth_m`, `crater_diameter_m`, `damage_front_basalt_m`, \
-             `damage_front_glass_m` of the summary) in mm"
-        } else {
-            "; the runs' summaries have no crater or damage-front keys (no impact measurements \
-             in this scene or host), so those columns are empty"
-        }
+         particles.\n"
     );
     let _ = writeln!(
         s,
-        "| combination | energy error | energy error with contact | max damage | failed particles | eroded | crater depth [mm] | crater diameter [mm] | damage front basalt [mm] | damage front glass [mm] |"
+        "| combination | energy error | energy error with contact | max damage | failed particles | eroded |"
     );
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(s, "|---|---|---|---|---|---|");
     for r in &m.runs {
         let v = &r.summary;
         let _ = writeln!(
             s,
-            "| {} | {:.3e} | {:.3e} | {:.4} | {} | {} | {} | {} | {} | {} |",
+            "| {} | {:.3e} | {:.3e} | {:.4} | {} | {} |",
             COMBOS[r.combo].label,
             r.f("energy_error"),
             r.f("energy_error_with_contact"),
             r.f("max_damage"),
             v["failed_particles"],
             v["eroded_particles"],
-            opt_m(v, IMPACT_KEYS[0]),
-            opt_m(v, IMPACT_KEYS[1]),
-            opt_m(v, IMPACT_KEYS[2]),
-            opt_m(v, IMPACT_KEYS[3]),
+        );
+    }
+    let _ = writeln!(s);
+    if have_impact {
+        let _ = writeln!(
+            s,
+            "The run's impact measurements (`crater_depth_m`, `crater_diameter_m`, \
+             `cavity_depth_m`, `damage_front_basalt_m`, `damage_front_glass_m` and the particle \
+             counts under `impact` in the summary; definitions in `host/src/impact.rs`). The \
+             crater is the failed or ejected target material connected to the impact site, so \
+             it is empty without failure; the cavity is the open hole on the impact axis; a \
+             damage front is the farthest initial distance from the impact point of a target \
+             particle of that material with D at or above the threshold.\n"
+        );
+        let _ = writeln!(
+            s,
+            "| combination | crater depth [mm] | crater diameter [mm] | cavity depth [mm] | damage front basalt [mm] | damage front glass [mm] | damaged basalt particles | damaged glass particles | failed target particles |"
+        );
+        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
+        for r in &m.runs {
+            let v = &r.summary;
+            let imp = |k: &str| match v["impact"].get(k) {
+                Some(x) => x.to_string(),
+                None => "—".into(),
+            };
+            let _ = writeln!(
+                s,
+                "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                COMBOS[r.combo].label,
+                opt_m(v, IMPACT_KEYS[0]),
+                opt_m(v, IMPACT_KEYS[1]),
+                opt_m(v, "cavity_depth_m"),
+                opt_m(v, IMPACT_KEYS[2]),
+                opt_m(v, IMPACT_KEYS[3]),
+                imp("damaged_basalt_particles"),
+                imp("damaged_glass_particles"),
+                imp("failed_target_particles"),
+            );
+        }
+    } else {
+        let _ = writeln!(
+            s,
+            "The runs' summaries have no crater or damage-front keys (no `[impact]` table in \
+             this scene), so the crater and damage fronts are not reported."
         );
     }
     let _ = writeln!(s);
@@ -697,53 +779,85 @@ pub fn report(a: &EffectsArgs, m: &Measurements, command: &str) -> String {
          flaw grow in the step, and reuses the last evaluation's stress; neither changes a \
          result (`tests/shortcut.rs` checks bit-for-bit equality). `brittle run --no-shortcuts` \
          (a measurement switch) turns them off. The `default` combination ran {} time(s) with \
-         the shortcuts on and {} time(s) off, alternating; the table gives every run's \
-         material-phase wall time (`timings_s.material`) and the least of each kind.\n",
+         the shortcuts on and {} time(s) off, alternating. The table gives every run's \
+         material phase: wall time (`timings_s.material`) and CPU time of the process over all \
+         threads (`timings_s.material_cpu`; on a shared machine the CPU time is the steadier \
+         of the two, as the wall time also counts the waits for a core).\n",
         1 + m.shortcut_runs.iter().filter(|r| r.shortcuts).count(),
         m.shortcut_runs.iter().filter(|r| !r.shortcuts).count()
     );
     let all: Vec<&SceneRun> = std::iter::once(r0).chain(&m.shortcut_runs).collect();
     let _ = writeln!(
         s,
-        "| run | shortcuts | material phase [s] | material phase / particle-step [µs] | retries (thread-s) | step phases [s] |"
+        "| run | shortcuts | material phase wall [s] | material phase CPU [s] | material CPU / particle-step [µs] | retries (thread-s) | CPU of the run [s] |"
     );
-    let _ = writeln!(s, "|---|---|---|---|---|---|");
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|");
     for (i, r) in all.iter().enumerate() {
         let _ = writeln!(
             s,
-            "| {} | {} | {:.2} | {} | {:.2} | {:.2} |",
+            "| {} | {} | {:.2} | {:.2} | {} | {:.2} | {:.2} |",
             i + 1,
             if r.shortcuts { "on" } else { "off" },
             r.material_wall(),
-            us(r.material_wall() / r.particle_steps()),
+            r.material_cpu(),
+            us(r.material_cpu() / r.particle_steps()),
             r.timing("material_retries_thread_s"),
-            r.step_wall()
+            r.f("cpu_s"),
         );
     }
-    let best = |on: bool| {
+    let pick = |on: bool, f: fn(&SceneRun) -> f64| -> Vec<f64> {
         all.iter()
             .filter(|r| r.shortcuts == on)
-            .map(|r| r.material_wall())
-            .fold(f64::INFINITY, f64::min)
+            .map(|r| f(r))
+            .collect()
     };
-    let (on, off) = (best(true), best(false));
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let lo = |v: &[f64]| v.iter().cloned().fold(f64::INFINITY, f64::min);
+    let hi = |v: &[f64]| v.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+    let (cpu_on, cpu_off) = (
+        pick(true, SceneRun::material_cpu),
+        pick(false, SceneRun::material_cpu),
+    );
+    let (wall_on, wall_off) = (
+        pick(true, SceneRun::material_wall),
+        pick(false, SceneRun::material_wall),
+    );
     let identical = all.iter().all(|r| r.history == r0.history);
     let _ = writeln!(s);
+    let (con, coff) = (mean(&cpu_on), mean(&cpu_off));
+    let verdict = if lo(&cpu_off) > hi(&cpu_on) {
+        "every run without them took more material-phase CPU time than every run with them"
+    } else if lo(&cpu_on) > hi(&cpu_off) {
+        "every run with them took more material-phase CPU time than every run without them"
+    } else {
+        "the on and off CPU times overlap: the difference is within the run-to-run spread"
+    };
     let _ = writeln!(
         s,
-        "Least material-phase time: {on:.2} s with the shortcuts, {off:.2} s without; they save \
-         {:.1} % of the material phase on this impact (off/on = {:.3}). Histories (energies, \
-         momentum, damage, failed particles at every step) of all on and off runs identical: \
-         **{}**.\n",
-        100.0 * (off - on) / off,
-        off / on,
+        "Material-phase CPU time, mean of the runs: {con:.2} s with the shortcuts ({:.2}–{:.2}), \
+         {coff:.2} s without ({:.2}–{:.2}): the shortcuts save {:.1} % of the material phase's \
+         CPU time on this impact; {verdict}. Least wall time: {:.2} s with, {:.2} s without \
+         ({:.1} %). Histories (energies, momentum, damage, failed particles at every step) of \
+         all on and off runs identical: **{}**.\n",
+        lo(&cpu_on),
+        hi(&cpu_on),
+        lo(&cpu_off),
+        hi(&cpu_off),
+        100.0 * (coff - con) / coff,
+        lo(&wall_on),
+        lo(&wall_off),
+        100.0 * (lo(&wall_off) - lo(&wall_on)) / lo(&wall_off),
         if identical { "yes" } else { "no" }
     );
     let _ = writeln!(
         s,
-        "| material | single point, median per update, on [µs] | off [µs] | off/on |"
+        "Single point, the path of (b), shortcuts on and off (medians over the same repeats):\n"
     );
-    let _ = writeln!(s, "|---|---|---|---|");
+    let _ = writeln!(
+        s,
+        "| material | median wall per update, on [µs] | off [µs] | off/on | median CPU per update, on [µs] | off [µs] | off/on |"
+    );
+    let _ = writeln!(s, "|---|---|---|---|---|---|---|");
     for p in m.points.iter().filter(|p| p.combo == 0 && p.shortcuts) {
         if let Some(q) = m
             .points
@@ -752,11 +866,14 @@ pub fn report(a: &EffectsArgs, m: &Measurements, command: &str) -> String {
         {
             let _ = writeln!(
                 s,
-                "| {} | {} | {} | {:.3} |",
+                "| {} | {} | {} | {:.3} | {} | {} | {:.3} |",
                 p.material,
                 us(p.median()),
                 us(q.median()),
-                q.median() / p.median()
+                q.median() / p.median(),
+                us(p.cpu_median()),
+                us(q.cpu_median()),
+                q.cpu_median() / p.cpu_median()
             );
         }
     }
@@ -806,6 +923,8 @@ pub fn to_json(m: &Measurements, command: &str) -> Value {
                 "state_bytes": p.state_bytes,
                 "per_update_s": p.per_update_s,
                 "median_per_update_s": p.median(),
+                "thread_cpu_per_update_s": p.cpu_per_update_s,
+                "median_thread_cpu_per_update_s": p.cpu_median(),
                 "updates": p.updates,
                 "damage_growing_updates": p.growing,
                 "final_damage": p.final_damage,

@@ -423,6 +423,7 @@ pub fn summary(
             "g2p": t.g2p,
             "xpic": t.xpic,
             "material": t.material,
+            "material_cpu": t.material_cpu,
             "material_retries_thread_s": b.retry_s,
             "output": t.output,
         },

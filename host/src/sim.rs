@@ -37,6 +37,9 @@ pub struct Timings {
     pub xpic: f64,
     /// Material update (library batch calls), heating, sums.
     pub material: f64,
+    /// CPU time of the process (user + system, all threads) in the material phase [s]: less
+    /// sensitive than the wall time to other jobs on a shared machine.
+    pub material_cpu: f64,
     /// Output writing.
     pub output: f64,
     /// Scene setup (seeding, initial update).
@@ -246,7 +249,9 @@ impl Simulation {
                 self.g2p_pass(t, dt, Pass::Deformation)
             }
         };
+        let cpu = crate::output::process_cpu_seconds();
         self.material_update(dt)?;
+        self.timings.material_cpu += crate::output::process_cpu_seconds() - cpu;
         self.lap(t, |tm| &mut tm.material);
         self.finish_step(dt);
         Ok(())

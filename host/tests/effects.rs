@@ -39,8 +39,8 @@ fn effects_report_covers_every_combination() {
             .count()
     };
     for c in brittle::effects::COMBOS {
-        // combination table, (a), two materials in (b), (c)
-        assert_eq!(rows(c.label), 5, "rows of {}:\n{md}", c.label);
+        // combination table, (a), two materials in (b), the two tables of (c)
+        assert_eq!(rows(c.label), 6, "rows of {}:\n{md}", c.label);
     }
     assert!(md.contains("identical: **yes**"), "{md}");
     let j: serde_json::Value =
@@ -68,6 +68,15 @@ fn effects_report_covers_every_combination() {
         let s = &run(label)["summary"];
         assert_eq!(s["max_damage"].as_f64().unwrap(), 0.0);
         assert_eq!(s["failed_particles"].as_u64().unwrap(), 0);
+    }
+    // the built-in scene gets impact measurements; no failure, no crater
+    let crater = |label: &str| run(label)["summary"]["crater_depth_m"].as_f64().unwrap();
+    assert!(crater("default") >= 0.0);
+    assert_eq!(crater("damage-off"), 0.0);
+    assert_eq!(crater("failure-off"), 0.0);
+    for p in j["points"].as_array().unwrap() {
+        let cpu = p["median_thread_cpu_per_update_s"].as_f64().unwrap();
+        assert!(cpu > 0.0 && cpu.is_finite(), "{p}");
     }
     let off = runs.iter().find(|r| r["shortcuts"] == false).unwrap();
     assert_eq!(off["summary"]["exact_shortcuts"], false);
