@@ -402,6 +402,7 @@ pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
         worst * 100.0
     )
     .unwrap();
+    benchmark_section(&mut md);
     if !quick {
         impact_section(&mut md)?;
     } else {
@@ -549,7 +550,7 @@ fn impact_section(md: &mut String) -> Result<(), String> {
     writeln!(md, "| setting | particles | crater depth mm | crater diameter mm | front basalt mm | front glass mm | wall s |").unwrap();
     writeln!(md, "|---|---:|---:|---:|---:|---:|---:|").unwrap();
     let mut cases: Vec<(String, Vec<String>)> = Vec::new();
-    for h in [0.003, 0.002, 0.0015] {
+    for h in [0.003, 0.002] {
         for ppc in [1, 8] {
             cases.push((
                 format!("cell {:.1} mm, ppc {ppc}", h * 1e3),
@@ -582,4 +583,130 @@ fn impact_section(md: &mut String) -> Result<(), String> {
         .unwrap();
     }
     Ok(())
+}
+
+/// Median of one criterion benchmark [s], read from `target/criterion/<id>/new/estimates.json`.
+fn criterion_median(id: &str) -> Option<f64> {
+    let root = std::env::var("CARGO_TARGET_DIR").unwrap_or_else(|_| "target".into());
+    let path = FsPath::new(&root)
+        .join("criterion")
+        .join(id)
+        .join("new/estimates.json");
+    let text = std::fs::read_to_string(path).ok()?;
+    let v: serde_json::Value = serde_json::from_str(&text).ok()?;
+    v.get("median")?
+        .get("point_estimate")?
+        .as_f64()
+        .map(|ns| ns * 1e-9)
+}
+
+/// The library's performance targets against the criterion medians of `cargo bench --bench
+/// update` (run before the study; the section says so when they are missing).
+fn benchmark_section(md: &mut String) {
+    writeln!(
+        md,
+        "\n## Performance of the update (criterion)\n\nMedians from `cargo bench --bench update` \
+         (benches/update.rs), read from target/criterion by this command; run the benchmark \
+         first. The damaging point is a basalt point on a uniaxial-stress-like path at 1e4 1/s \
+         loaded to D ≈ 0.03, just below its peak, where growth is fastest.\n"
+    )
+    .unwrap();
+    let rows: [(&str, &str, Option<f64>); 10] = [
+        (
+            "update_damaging/interaction/20",
+            "damaging, 20 bins, interaction",
+            Some(0.5e-6),
+        ),
+        (
+            "update_damaging/no_interaction/20",
+            "damaging, 20 bins, no interaction",
+            None,
+        ),
+        (
+            "update_damaging/interaction/5",
+            "damaging, 5 bins, interaction",
+            None,
+        ),
+        (
+            "update_damaging/interaction/80",
+            "damaging, 80 bins, interaction",
+            None,
+        ),
+        (
+            "update_elastic/full_model_20_bins",
+            "elastic increment, full model",
+            None,
+        ),
+        ("update_elastic/damage_off", "damage off", Some(0.1e-6)),
+        (
+            "update_elastic/damage_off_heating_off",
+            "damage and heating off",
+            None,
+        ),
+        ("abi_overhead/rust_update", "Rust call (damage off)", None),
+        (
+            "abi_overhead/c_update_no_info",
+            "C ABI call (damage off)",
+            None,
+        ),
+        (
+            "abi_overhead/c_update_with_info",
+            "C ABI call with TrStepInfo",
+            None,
+        ),
+    ];
+    writeln!(md, "| benchmark | median per update | target | met |").unwrap();
+    writeln!(md, "|---|---:|---:|:---:|").unwrap();
+    let mut any = false;
+    for (id, label, target) in rows {
+        let Some(t) = criterion_median(id) else {
+            continue;
+        };
+        any = true;
+        let (tg, met) = match target {
+            Some(x) => (
+                format!("{:.2} µs", x * 1e6),
+                if t <= x { "yes" } else { "no" },
+            ),
+            None => ("–".into(), ""),
+        };
+        writeln!(md, "| {label} | {:.3} µs | {tg} | {met} |", t * 1e6).unwrap();
+    }
+    for (layout, single) in [
+        ("point_major", "update_elastic/damage_off"),
+        ("component_major", "update_elastic/damage_off"),
+    ] {
+        if let (Some(b), Some(s1)) = (
+            criterion_median(&format!("batch_100k/damage_off_{layout}")),
+            criterion_median(single),
+        ) {
+            let per = b / 100_000.0;
+            writeln!(
+                md,
+                "| batch of 100,000 points, damage off, {layout} | {:.3} µs per point | ≤ single call ({:.3} µs) | {} |",
+                per * 1e6,
+                s1 * 1e6,
+                if per <= s1 * 1.05 { "yes" } else { "no" }
+            )
+            .unwrap();
+        }
+    }
+    if !any {
+        writeln!(
+            md,
+            "\n(No criterion results found: run `cargo bench --bench update` first.)"
+        )
+        .unwrap();
+    }
+    writeln!(
+        md,
+        "\nWhere the time goes (callgrind on a damaging uniaxial path, 20 bins with interaction): \
+         the self-consistent solve of MODEL_SPEC §7.4 (`interaction::Matrix::solve`, a 4×4 complex \
+         elimination per rate evaluation) and the per-bin growth-rate loop dominate; on the \
+         damaging path an update averages several rate evaluations because the crack-length \
+         tolerance (tol_l = 0.1) limits each sub-step of a wing growing from zero to 10 % of \
+         its length. The EOS table lookup, the eigenvalues and the stress are each a few per \
+         cent.\n"
+    )
+    .unwrap();
 }
