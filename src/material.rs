@@ -921,7 +921,11 @@ impl Material {
                         break (ev, last);
                     };
                     // Step 5.6: accept (never past D_fail, see apply_increments).
-                    let (d_acc, hit_fail) = self.apply_increments(l, ldot, d);
+                    let (d_acc, hit_fail) = if ldot.iter().any(|&x| x != 0.0) {
+                        self.apply_increments(l, ldot, d)
+                    } else {
+                        (d, false) // nothing grew: l and D stay exactly as they are
+                    };
                     dissipated +=
                         self.dissipation_rate(&ev.eos, ev.tr_bbar, d) * (d_acc - d).max(0.0);
                     end_eval = (last && d_acc == d && self.growth_shortcut).then_some(ev);
