@@ -353,6 +353,9 @@ fn cmd_run(a: RunArgs) -> Result<(), String> {
     }
     println!("  {} (energies, momentum, dt)", r.files.history.display());
     println!("  {} (summary)", r.files.summary.display());
+    for f in s["impact"]["files"].as_array().into_iter().flatten() {
+        println!("  {} (impact measurements)", f.as_str().unwrap_or_default());
+    }
     if let Some(j) = &a.json {
         println!("  {}", j.display());
     }

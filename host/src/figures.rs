@@ -105,6 +105,7 @@ pub fn damage_planes(path: &Path, panels: &[PlanePanel], scale: f64) -> Result<(
     cb.configure_mesh()
         .disable_mesh()
         .disable_x_axis()
+        .y_label_style(("sans-serif", 14))
         .y_label_formatter(&|v| format!("{v:.2}"))
         .draw()
         .map_err(err)?;
@@ -163,11 +164,13 @@ impl FrontRun {
     }
 }
 
-const RUN_COLOURS: [RGBColor; 4] = [
+const RUN_COLOURS: [RGBColor; 6] = [
     RGBColor(200, 30, 30),
     RGBColor(30, 60, 200),
+    RGBColor(230, 140, 0),
     RGBColor(20, 140, 40),
     RGBColor(150, 60, 160),
+    RGBColor(0, 170, 190),
 ];
 
 /// Damage-front position against time after impact for each run (basalt solid, glass dashed),
@@ -273,8 +276,8 @@ pub struct ConvergenceLine {
     pub paper: Option<f64>,
 }
 
-/// Crater depth and diameter against cell size, with the paper's simulated values as
-/// horizontal dotted lines.
+/// Crater size against cell size, with the paper's simulated values as horizontal dotted
+/// lines.
 pub fn convergence(path: &Path, lines: &[ConvergenceLine]) -> Result<(), String> {
     let mm = |x: f64| x * 1e3;
     let (mut hmax, mut vmax) = (0.0f64, 1e-3f64);
@@ -333,7 +336,7 @@ pub fn convergence(path: &Path, lines: &[ConvergenceLine]) -> Result<(), String>
         .configure_series_labels()
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
-        .position(SeriesLabelPosition::LowerRight)
+        .position(SeriesLabelPosition::UpperLeft)
         .draw()
         .map_err(err)?;
     root.present().map_err(err)?;

@@ -1264,6 +1264,69 @@ velocity = [0.0, 0.0, -2000.0]
     }
 
     #[test]
+    fn history_csv_round_trip_and_wave_columns() {
+        let scene = load("[impact]\nprojectile = \"ball\"\nglass = \"glass\"\n", &[]).unwrap();
+        let spec = scene.impact.clone().unwrap();
+        let records = vec![
+            ImpactRecord::default(),
+            ImpactRecord {
+                time: 2.5e-6,
+                crater: Crater {
+                    depth: 0.004,
+                    diameter: 0.011,
+                    particles: 17,
+                },
+                cavity_depth: 0.001,
+                front_basalt: 0.0,
+                front_glass: 0.009,
+                damaged_basalt: 0,
+                damaged_glass: 5,
+                failed_target: 17,
+            },
+        ];
+        let t = ImpactTracker {
+            lattice: Lattice::of(&scene),
+            x0: Vec::new(),
+            target: Vec::new(),
+            material: Vec::new(),
+            waves: vec![WaveSpeeds {
+                label: "glass",
+                p: 6000.0,
+                s: 3500.0,
+            }],
+            records: records.clone(),
+            t_contact: None,
+            projectile_particles: 0,
+            projectile_mass: 0.0,
+            projectile_exact_mass: None,
+            plane: (0, 0.0, 1, true),
+            next: 0.0,
+            spec,
+        };
+        let dir = std::env::temp_dir().join(format!("brittle-impact-hist-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("impact.csv");
+        t.write_csv(&p).unwrap();
+        assert_eq!(read_history_csv(&p).unwrap(), records);
+        // the glass P- and S-wave columns at t = 2.5 us, 2 us after the impact at 0.5 us
+        let text = std::fs::read_to_string(&p).unwrap();
+        let row: Vec<f64> = text
+            .lines()
+            .nth(2)
+            .unwrap()
+            .split(',')
+            .map(|x| x.parse().unwrap())
+            .collect();
+        assert!((row[1] - 2e-6).abs() < 1e-15);
+        assert!((row[9] - 0.012).abs() < 1e-12 && (row[10] - 0.007).abs() < 1e-12);
+        assert!(
+            row[7].is_nan() && row[8].is_nan(),
+            "no basalt named: NaN wave columns"
+        );
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
+    #[test]
     fn csv_round_trip() {
         let dir = std::env::temp_dir().join(format!("brittle-impact-csv-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();

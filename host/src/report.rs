@@ -314,7 +314,14 @@ pub fn impact_report(o: &ImpactReport) -> Result<PathBuf, String> {
             }
             let prev = done.iter().rev().find(|r| r.case == case);
             let estimate = prev.map(|p| p.f("wall_s") * (p.cell / cell).powi(4));
-            let elapsed = start.elapsed().as_secs_f64();
+            // time spent: this invocation plus the wall time of the runs read back, so that a
+            // --reuse report takes the same decisions as the run that produced the outputs
+            let reused: f64 = done
+                .iter()
+                .filter(|r| r.reused)
+                .map(|r| r.f("wall_s"))
+                .sum();
+            let elapsed = start.elapsed().as_secs_f64() + reused;
             if let Some(e) = estimate {
                 if elapsed + e > o.budget_s {
                     eprintln!(
@@ -352,7 +359,12 @@ pub fn impact_report(o: &ImpactReport) -> Result<PathBuf, String> {
             done.push(r);
         }
     }
-    let total = start.elapsed().as_secs_f64();
+    let reused: f64 = done
+        .iter()
+        .filter(|r| r.reused)
+        .map(|r| r.f("wall_s"))
+        .sum();
+    let total = start.elapsed().as_secs_f64() + reused;
     write_report(o, &done, &skipped, total)
 }
 
@@ -528,6 +540,14 @@ fn write_report(
                 .collect(),
             paper: Some(c.paper_sim.1),
         });
+        lines.push(ConvergenceLine {
+            label: format!("{} cavity depth", c.label),
+            points: pts
+                .iter()
+                .map(|r| (r.cell, r.last().cavity_depth))
+                .collect(),
+            paper: None,
+        });
     }
     figures::convergence(&o.out.join("impact-convergence.png"), &lines)?;
 
@@ -653,8 +673,9 @@ fn write_report(
     let _ = writeln!(
         w,
         "![crater against cell size](impact-convergence.png)\n\n\
-         Crater depth and diameter against cell size; dotted: the paper's simulated values (1 mm \
-         cells).\n"
+         Crater depth and diameter and cavity depth against cell size; dotted: the paper's \
+         simulated crater depth and diameter (1 mm cells), in the colour of the line they belong \
+         to.\n"
     );
     let _ = writeln!(
         w,
@@ -673,14 +694,13 @@ fn write_report(
             .unwrap_or(f64::NAN);
         let _ = writeln!(
             w,
-            "| {} | {} | {} | {} | {} | {:.1}{} | {:.1} | {} | {} | {} | {} | {} | {:.3} | {:.3} | {:.3} |",
+            "| {} | {} | {} | {} | {} | {:.1} | {:.1} | {} | {} | {} | {} | {} | {:.3} | {:.3} | {:.3} |",
             CASES[r.case].label,
             r.cell * 1e3,
             r.ppc,
             r.summary["particles"],
             r.summary["steps"],
             r.f("wall_s"),
-            if r.reused { " (earlier run)" } else { "" },
             r.f("cpu_s"),
             mm(l.crater.depth),
             mm(l.crater.diameter),
@@ -703,6 +723,34 @@ fn write_report(
         total_s,
         o.budget_s
     );
+    let n_reused = rows.iter().filter(|r| r.reused).count();
+    if n_reused > 0 {
+        let _ = writeln!(
+            w,
+            "{n_reused} of the {} runs were read from the outputs of an earlier `brittle report \
+             impact` in the same folder (`--reuse`); their times are those of that run.\n",
+            rows.len()
+        );
+    }
+    let (cpu, wall): (f64, f64) = rows.iter().fold((0.0, 0.0), |(c, t), r| {
+        (c + r.f("cpu_s"), t + r.f("wall_s"))
+    });
+    if wall > 0.0 && threads > 0 {
+        let use_ = cpu / (wall * threads as f64);
+        let _ = writeln!(
+            w,
+            "The runs of this report used {:.0} % of their {threads} threads on average (CPU time / \
+             (wall time × threads)){}\n",
+            100.0 * use_,
+            if use_ < 0.8 {
+                ": the machine was shared with other work, so the wall times (and the budget cut \
+                 below) are longer than on an idle machine; the CPU times are the better measure \
+                 of cost."
+            } else {
+                "."
+            }
+        );
+    }
     let negative_viscous: Vec<String> = rows
         .iter()
         .filter(|r| {
