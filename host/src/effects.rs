@@ -29,7 +29,7 @@ use crate::scene::{self, Scene};
 use crate::sim::Simulation;
 
 /// End time of the default scene's runs in the report [s] (the scene itself runs 20 µs).
-pub const DEFAULT_END: f64 = 10e-6;
+pub const DEFAULT_END: f64 = 8e-6;
 
 /// Arguments of `brittle effects`.
 #[derive(Args, Debug, Clone)]
@@ -39,7 +39,7 @@ pub struct EffectsArgs {
     /// Output folder for effects.md and effects.json.
     #[arg(long, default_value = "docs")]
     pub out: PathBuf,
-    /// End time of every run [s] [default: 10e-6 for the built-in scene, else the scene's].
+    /// End time of every run [s] [default: 8e-6 for the built-in scene, else the scene's].
     #[arg(long)]
     pub end: Option<f64>,
     /// Override a scene key (as for `brittle run`); repeatable.
@@ -440,6 +440,26 @@ pub struct Measurements {
     pub wall_s: f64,
     /// Worker threads.
     pub threads: usize,
+    /// Depth of the target's far face below the impact point, along the impact axis [m]
+    /// (scenes with impact measurements).
+    pub target_depth_m: Option<f64>,
+}
+
+/// Depth below the impact point of the target's far face (bodies outside the projectile's
+/// velocity field) along the impact axis.
+fn target_depth(scene: &Scene) -> Option<f64> {
+    let spec = scene.impact.as_ref()?;
+    let g = &spec.geometry;
+    let pfield = scene.bodies[spec.projectile].field;
+    scene
+        .bodies
+        .iter()
+        .filter(|b| b.field != pfield)
+        .flat_map(|b| {
+            let (lo, hi) = b.geometry.bounds();
+            [g.depth(&lo), g.depth(&hi)]
+        })
+        .reduce(f64::max)
 }
 
 /// Runs every measurement.
@@ -509,6 +529,7 @@ pub fn measure(a: &EffectsArgs, work: &Path) -> Result<Measurements, String> {
         load: (load0, load_average()),
         wall_s: t0.elapsed().as_secs_f64(),
         threads,
+        target_depth_m: target_depth(&base),
     })
 }
 
@@ -735,7 +756,17 @@ pub fn report(a: &EffectsArgs, m: &Measurements, command: &str) -> String {
              crater is the failed or ejected target material connected to the impact site, so \
              it is empty without failure; the cavity is the open hole on the impact axis; a \
              damage front is the farthest initial distance from the impact point of a target \
-             particle of that material with D at or above the threshold.\n"
+             particle of that material with D at or above the threshold.{}\n",
+            match m.target_depth_m {
+                Some(d) => format!(
+                    " The target's far face lies {:.2} mm below the impact point; a crater \
+                     depth marked * reaches it (within a particle spacing): the crater has \
+                     gone through the target and its depth cannot show what a switch does, so \
+                     compare the damage fronts, the damaged counts and the cavity depth.",
+                    d * 1e3
+                ),
+                None => String::new(),
+            }
         );
         let _ = writeln!(
             s,
@@ -748,11 +779,17 @@ pub fn report(a: &EffectsArgs, m: &Measurements, command: &str) -> String {
                 Some(x) => x.to_string(),
                 None => "—".into(),
             };
+            let spacing = v["impact"]["particle_spacing_m"].as_f64().unwrap_or(0.0);
+            let through = match (m.target_depth_m, v[IMPACT_KEYS[0]].as_f64()) {
+                (Some(d), Some(c)) => c > 0.0 && c >= d - spacing,
+                _ => false,
+            };
             let _ = writeln!(
                 s,
-                "| {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                "| {} | {}{} | {} | {} | {} | {} | {} | {} | {} |",
                 COMBOS[r.combo].label,
                 opt_m(v, IMPACT_KEYS[0]),
+                if through { " *" } else { "" },
                 opt_m(v, IMPACT_KEYS[1]),
                 opt_m(v, "cavity_depth_m"),
                 opt_m(v, IMPACT_KEYS[2]),
@@ -835,18 +872,19 @@ pub fn report(a: &EffectsArgs, m: &Measurements, command: &str) -> String {
     let _ = writeln!(
         s,
         "Material-phase CPU time, mean of the runs: {con:.2} s with the shortcuts ({:.2}–{:.2}), \
-         {coff:.2} s without ({:.2}–{:.2}): the shortcuts save {:.1} % of the material phase's \
-         CPU time on this impact; {verdict}. Least wall time: {:.2} s with, {:.2} s without \
-         ({:.1} %). Histories (energies, momentum, damage, failed particles at every step) of \
+         {coff:.2} s without ({:.2}–{:.2}); switching them off changes it by {:+.1} % on this \
+         impact; {verdict}. Wall time of the material phase: {:.2}–{:.2} s with, {:.2}–{:.2} s \
+         without. Histories (energies, momentum, damage, failed particles at every step) of \
          all on and off runs identical: **{}**.\n",
         lo(&cpu_on),
         hi(&cpu_on),
         lo(&cpu_off),
         hi(&cpu_off),
-        100.0 * (coff - con) / coff,
+        100.0 * (coff - con) / con,
         lo(&wall_on),
+        hi(&wall_on),
         lo(&wall_off),
-        100.0 * (lo(&wall_off) - lo(&wall_on)) / lo(&wall_off),
+        hi(&wall_off),
         if identical { "yes" } else { "no" }
     );
     let _ = writeln!(
