@@ -27,7 +27,20 @@ fn shortcuts_change_nothing() {
                 let t = step as f64;
                 let e = -1.2e-5 * t + 4e-3 * (t / 150.0).sin().powi(2);
                 let lat = (0.3 * e.abs()).exp();
-                let f1 = mul(&q, &[(e).exp(), 1e-4 * (t / 40.0).sin(), 0.0, 0.0, lat, 0.0, 0.0, 0.0, lat]);
+                let f1 = mul(
+                    &q,
+                    &[
+                        (e).exp(),
+                        1e-4 * (t / 40.0).sin(),
+                        0.0,
+                        0.0,
+                        lat,
+                        0.0,
+                        0.0,
+                        0.0,
+                        lat,
+                    ],
+                );
                 let (mut a, mut b) = ([0.0; 6], [0.0; 6]);
                 let ra = on.update(1e-8, &f0, &f1, &mut a, &mut s_on);
                 let rb = off.update(1e-8, &f0, &f1, &mut b, &mut s_off);

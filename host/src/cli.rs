@@ -141,7 +141,11 @@ pub fn main() -> i32 {
         Cmd::Report(a) => crate::report::cmd_report(a),
         Cmd::Effects(a) => crate::effects::cmd_effects(a),
         Cmd::Study(a) => crate::study::run_study(a.quick, &a.out).map(|s| {
-            println!("wrote {} ({} samples)", a.out.join("accuracy.md").display(), s.len())
+            println!(
+                "wrote {} ({} samples)",
+                a.out.join("accuracy.md").display(),
+                s.len()
+            )
         }),
     };
     match result {
