@@ -147,13 +147,17 @@ fn scatter_chunk<const NORMALS: bool, const FORCES: bool>(
     let reach = st[0] + st[1] + st[2];
     // Node range of the chunk's stencils.
     let (mut lo, mut hi) = (usize::MAX, 0usize);
+    // The same arithmetic as `stencil` (multiplication by 1/h, not division by h): a particle
+    // exactly half-way between nodes (one particle per cell) must round to the same node in
+    // both, or its stencil falls outside the chunk's range.
+    let inv_h = 1.0 / grid.h;
     for i in c.start..c.end {
         if p.status[i] != Status::Active {
             continue;
         }
         let mut centre = 0;
         for d in 0..3 {
-            let xi = (p.x[i][d] - grid.origin[d]) / grid.h;
+            let xi = (p.x[i][d] - grid.origin[d]) * inv_h;
             // active particles are inside the grid (G2P deactivates the others)
             let n = nearest_node(xi, grid.dims[d] - 1).unwrap_or(0);
             centre += (n + 1) * st[d];
