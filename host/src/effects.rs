@@ -566,8 +566,9 @@ pub fn report(a: &EffectsArgs, m: &Measurements, command: &str) -> String {
         s,
         "**Machine**: {} worker thread(s) on a machine with {} logical CPU(s), shared with \
          other jobs that may have been running (load average {} at the start, {} at the end; \
-         1, 5, 15 min). Wall times on a shared machine carry noise of tens of percent; compare \
-         the ratios, and the CPU time per particle-step next to the wall time. The whole report \
+         1, 5, 15 min). Wall times on a shared machine carry noise of tens of percent and more; \
+         the CPU times (which leave out the waits for a core) are the steadier measure, and the \
+         ratios below are taken from them. The whole report \
          took {:.0} s.\n",
         m.threads,
         std::thread::available_parallelism().map_or(0, |n| n.get()),
@@ -625,22 +626,23 @@ pub fn report(a: &EffectsArgs, m: &Measurements, command: &str) -> String {
          the whole time loop (`cpu_s`) and of the material phase (`timings_s.material_cpu`). Bytes per particle are those allocated: the library state, \
          the start-of-step copy the material phase keeps for retries (materials with damage) \
          and the host's per-particle arrays (as `brittle run --explain` prints them). \
-         `x default` is the step wall time per particle-step relative to the default.\n"
+         `x default` is the CPU time per particle-step relative to the default (ratios of wall \
+         times move with the load of the other jobs on a shared machine).\n"
     );
     let names: Vec<&str> = r0.bytes.iter().map(|b| b.name.as_str()).collect();
     let _ = writeln!(
         s,
-        "| combination | state bytes/particle ({}) | total bytes/particle ({}) | steps | particle-steps | step wall / particle-step [µs] | x default | material phase / particle-step [µs] | CPU / particle-step [µs] | material CPU / particle-step [µs] | retried updates |",
+        "| combination | state bytes/particle ({}) | total bytes/particle ({}) | steps | particle-steps | step wall / particle-step [µs] | material phase / particle-step [µs] | CPU / particle-step [µs] | material CPU / particle-step [µs] | x default (CPU) | retried updates |",
         names.join(" / "),
         names.join(" / ")
     );
     let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|");
-    let ref_cost = r0.step_wall() / r0.particle_steps();
+    let ref_cost = r0.f("cpu_s") / r0.particle_steps();
     for r in &m.runs {
         let ps = r.particle_steps();
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {} | {} | {} | {:.2} | {} | {} | {} | {} |",
+            "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.2} | {} |",
             COMBOS[r.combo].label,
             r.bytes
                 .iter()
@@ -655,10 +657,10 @@ pub fn report(a: &EffectsArgs, m: &Measurements, command: &str) -> String {
             r.summary["steps"],
             r.summary["particle_steps"],
             us(r.step_wall() / ps),
-            r.step_wall() / ps / ref_cost,
             us(r.material_wall() / ps),
             us(r.f("cpu_s") / ps),
             us(r.material_cpu() / ps),
+            r.f("cpu_s") / ps / ref_cost,
             r.summary["retried_updates"],
         );
     }
