@@ -864,12 +864,26 @@ pub fn report(a: &EffectsArgs, m: &Measurements, command: &str) -> String {
     let identical = all.iter().all(|r| r.history == r0.history);
     let _ = writeln!(s);
     let (con, coff) = (mean(&cpu_on), mean(&cpu_off));
-    let verdict = if lo(&cpu_off) > hi(&cpu_on) {
-        "every run without them took more material-phase CPU time than every run with them"
-    } else if lo(&cpu_on) > hi(&cpu_off) {
-        "every run with them took more material-phase CPU time than every run without them"
+    // separated only when the gap between the kinds exceeds the spread within each kind
+    let spread = ((hi(&cpu_on) - lo(&cpu_on)) / lo(&cpu_on))
+        .max((hi(&cpu_off) - lo(&cpu_off)) / lo(&cpu_off));
+    let gap = if con <= coff {
+        (lo(&cpu_off) - hi(&cpu_on)) / hi(&cpu_on)
     } else {
-        "the on and off CPU times overlap: the difference is within the run-to-run spread"
+        (lo(&cpu_on) - hi(&cpu_off)) / hi(&cpu_off)
+    };
+    let verdict = if gap > spread {
+        format!(
+            "the two kinds of runs are separated by more than the spread within each kind \
+             (up to {:.1} %)",
+            100.0 * spread
+        )
+    } else {
+        format!(
+            "the difference is not larger than the spread between runs of the same kind (up \
+             to {:.1} %), so it is not resolved by these runs",
+            100.0 * spread
+        )
     };
     let _ = writeln!(
         s,
