@@ -15,5 +15,9 @@ fn regression_p2g_range_with_one_particle_per_cell() {
     for _ in 0..20 {
         sim.step().unwrap();
     }
-    assert!(sim.particles.x.iter().all(|x| x.iter().all(|v| v.is_finite())));
+    assert!(sim
+        .particles
+        .x
+        .iter()
+        .all(|x| x.iter().all(|v| v.is_finite())));
 }
