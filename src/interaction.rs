@@ -133,17 +133,16 @@ impl Matrix {
             let r = principal_sqrt(x);
             (r - 1.0) / (r + 1.0)
         };
-        let (g1, g2) = (g(x1), g(x2));
-        let gmax = g1.norm_sqr().max(g2.norm_sqr()).sqrt();
-        if !gmax.is_finite() || gmax >= 1.0 || (real_branch && (x1.re < 0.0 || x2.re < 0.0)) {
-            return Err(InteractionError::RootOutOfRange(gmax));
+        // In the complex branch x2 = conj x1, so g2 = conj g1 (the principal root commutes
+        // with conjugation off the negative real axis, where x never lies: Re x > 0 there).
+        let g1 = g(x1);
+        let g2 = if real_branch { g(x2) } else { g1.conj() };
+        let gmax2 = g1.norm_sqr().max(g2.norm_sqr());
+        if !gmax2.is_finite() || gmax2 >= 1.0 || (real_branch && (x1.re < 0.0 || x2.re < 0.0)) {
+            return Err(InteractionError::RootOutOfRange(gmax2.sqrt()));
         }
-        let pass = if real_branch {
-            gmax <= 1e-6
-        } else {
-            g1.norm() <= 1e-6
-        };
-        if pass {
+        // Pass-through: max |g_j| ≤ 1e-6 (both branches: |g2| = |g1| in the complex one).
+        if gmax2 <= 1e-12 {
             return Ok((sigma_min, sigma_max, 0.0));
         }
         // (7.7)
@@ -174,48 +173,51 @@ impl Matrix {
         };
         let h1 = beta1 * (g1 * dd + c);
         let h2 = beta2 * (g2 * dd + c);
-        // (e) interaction system (7.9), unknowns (A1, A2, Q1, Q2)
+        // (e) interaction system (7.9). The first two columns and the right-hand side are
+        // real (for the complex branch because the pairs (g, b, δ, ρ, H) are conjugates), so
+        // the unique solution has A1, A2 real and, in the complex branch, Q2 = conj Q1: (7.9)
+        // is a 4×4 *real* system in (A1, A2, Q1, Q2) (real branch) or (A1, A2, Re Q1, Im Q1)
+        // (complex branch; then σ^e_12 = −2 Im A2 = 0 exactly). `reference_solve` in the tests
+        // keeps the complex 4×4 form and checks that both agree.
         let g0 = self.g0;
         let km1 = self.kolosov - 1.0;
-        let mut a = [
+        let mut a = if real_branch {
+            let (g1, g2, d1, d2, p1, p2, h1, h2) = (
+                g1.re, g2.re, delta1.re, delta2.re, rho1.re, rho2.re, h1.re, h2.re,
+            );
             [
-                C64::new(km1 * c, 0.0),
-                C64::new(-dd, 0.0),
-                -rho1 * g0,
-                -rho2 * g0,
-                (delta1 * h1 + delta2 * h2).conj() * g0,
-            ],
+                [km1 * c, -dd, -p1 * g0, -p2 * g0, (d1 * h1 + d2 * h2) * g0],
+                [km1 * dd, -c, -d1 * g0, -d2 * g0, (p1 * h1 + p2 * h2) * g0],
+                [2.0 * c, dd, -1.0, -1.0, g1 * h1 + g2 * h2],
+                [2.0 * dd, c, -g1, -g2, h1 + h2],
+            ]
+        } else {
+            // c Q + conj(c) conj(Q) = 2 (Re c Re Q − Im c Im Q); u + conj(u) = 2 Re u.
+            let two = 2.0;
             [
-                C64::new(km1 * dd, 0.0),
-                C64::new(-c, 0.0),
-                -delta1 * g0,
-                -delta2 * g0,
-                (rho1 * h1 + rho2 * h2).conj() * g0,
-            ],
-            [
-                C64::new(2.0 * c, 0.0),
-                C64::new(dd, 0.0),
-                -one,
-                -one,
-                (g1 * h1 + g2 * h2).conj(),
-            ],
-            [
-                C64::new(2.0 * dd, 0.0),
-                C64::new(c, 0.0),
-                -g1,
-                -g2,
-                (h1 + h2).conj(),
-            ],
-        ];
+                [
+                    km1 * c,
+                    -dd,
+                    -two * g0 * rho1.re,
+                    two * g0 * rho1.im,
+                    two * g0 * (delta1 * h1).re,
+                ],
+                [
+                    km1 * dd,
+                    -c,
+                    -two * g0 * delta1.re,
+                    two * g0 * delta1.im,
+                    two * g0 * (rho1 * h1).re,
+                ],
+                [2.0 * c, dd, -two, 0.0, two * (g1 * h1).re],
+                [2.0 * dd, c, -two * g1.re, two * g1.im, two * h1.re],
+            ]
+        };
         let z = solve4(&mut a).ok_or(InteractionError::Singular)?;
         // (7.10)
         let (a1, a2) = (z[0], z[1]);
-        let out = (
-            4.0 * a1.re - 2.0 * a2.re,
-            4.0 * a1.re + 2.0 * a2.re,
-            if real_branch { 0.0 } else { -2.0 * a2.im },
-        );
-        if out.0.is_finite() && out.1.is_finite() && out.2.is_finite() {
+        let out = (4.0 * a1 - 2.0 * a2, 4.0 * a1 + 2.0 * a2, 0.0);
+        if out.0.is_finite() && out.1.is_finite() {
             Ok(out)
         } else {
             Err(InteractionError::Singular)
@@ -249,26 +251,30 @@ fn invert_sym3(m: [[f64; 3]; 3]) -> [[f64; 3]; 3] {
     ]
 }
 
-/// Gaussian elimination with partial pivoting on a 4×4 complex augmented matrix.
-fn solve4(a: &mut [[C64; 5]; 4]) -> Option<[C64; 4]> {
+/// Gaussian elimination with partial pivoting on a 4×4 real augmented matrix.
+fn solve4(a: &mut [[f64; 5]; 4]) -> Option<[f64; 4]> {
     for col in 0..4 {
-        let piv =
-            (col..4).max_by(|&i, &j| a[i][col].norm_sqr().total_cmp(&a[j][col].norm_sqr()))?;
-        let size = a[piv][col].norm_sqr();
+        let mut piv = col;
+        for row in col + 1..4 {
+            if a[row][col].abs() > a[piv][col].abs() {
+                piv = row;
+            }
+        }
+        let size = a[piv][col].abs();
         if size == 0.0 || !size.is_finite() {
             return None;
         }
         a.swap(col, piv);
-        let inv = a[col][col].inv();
-        for row in col + 1..4 {
-            let f = a[row][col] * inv;
-            let pivot_row = a[col];
-            for (x, &t) in a[row][col..].iter_mut().zip(&pivot_row[col..]) {
+        let inv = 1.0 / a[col][col];
+        let pivot_row = a[col];
+        for row in a.iter_mut().skip(col + 1) {
+            let f = row[col] * inv;
+            for (x, &t) in row[col..].iter_mut().zip(&pivot_row[col..]) {
                 *x -= f * t;
             }
         }
     }
-    let mut z = [C64::new(0.0, 0.0); 4];
+    let mut z = [0.0; 4];
     for row in (0..4).rev() {
         let mut s = a[row][4];
         for k in row + 1..4 {
@@ -343,6 +349,133 @@ mod tests {
             assert_relative_eq!(r.1 / 1e6, hyd[1], max_relative = 1e-6);
             assert!(r.2.abs() < 1.0);
         }
+    }
+
+    /// (7.6)–(7.10) solved as printed: a 4×4 complex system in (A1, A2, Q1, Q2) by complex
+    /// Gaussian elimination, with σ^e_12 = −2 Im A2. The reference for the real reduction.
+    fn reference_solve(m: &Matrix, sigma_min: f64, sigma_max: f64) -> PlaneStress {
+        let (c, dd) = ellipse_constants();
+        let one = C64::new(1.0, 0.0);
+        let b = m.s1122 + 2.0 * m.s1212;
+        let disc = 4.0 * b * b - 4.0 * m.s2222 * m.s1111;
+        let (x1, x2) = if disc > 0.0 {
+            let r = disc.sqrt();
+            (
+                C64::new((2.0 * b + r) / (2.0 * m.s2222), 0.0),
+                C64::new((2.0 * b - r) / (2.0 * m.s2222), 0.0),
+            )
+        } else {
+            let x = C64::new(b / m.s2222, (-disc).sqrt() / (2.0 * m.s2222));
+            (x, x.conj())
+        };
+        let g = |x: C64| (x.sqrt() - one) / (x.sqrt() + one);
+        let (g1, g2) = (g(x1), g(x2));
+        let b1 = C64::new(m.s1122, 0.0) - x1 * m.s2222;
+        let b2 = C64::new(m.s1122, 0.0) - x2 * m.s2222;
+        let delta1 = (one + g1) * b2 - (one - g1) * b1;
+        let delta2 = (one + g2) * b1 - (one - g2) * b2;
+        let rho1 = (one + g1) * b2 + (one - g1) * b1;
+        let rho2 = (one + g2) * b1 + (one - g2) * b2;
+        // (7.8) as a real 2×2 system in the real unknowns of (β1, β2).
+        let r1 = (sigma_min + sigma_max) / 8.0;
+        let r2 = (sigma_max - sigma_min) / 4.0;
+        let (beta1, beta2) = if disc > 0.0 {
+            let (a11, a12, a21, a22) = (g1.re, g2.re, 1.0 + g1.re * g1.re, 1.0 + g2.re * g2.re);
+            let det = a11 * a22 - a12 * a21;
+            let u = (r1 * a22 - a12 * r2) / det;
+            let v = (a11 * r2 - a21 * r1) / det;
+            (C64::new(u, 0.0), C64::new(v, 0.0))
+        } else {
+            let a = one + g1 * g1;
+            let (a11, a12, a21, a22) = (2.0 * g1.re, -2.0 * g1.im, 2.0 * a.re, -2.0 * a.im);
+            let det = a11 * a22 - a12 * a21;
+            let u = (r1 * a22 - a12 * r2) / det;
+            let v = (a11 * r2 - a21 * r1) / det;
+            (C64::new(u, v), C64::new(u, -v))
+        };
+        let h1 = beta1 * (g1 * dd + c);
+        let h2 = beta2 * (g2 * dd + c);
+        let (g0, km1) = (m.g0, m.kolosov - 1.0);
+        let r = |x: f64| C64::new(x, 0.0);
+        let mut a = [
+            [
+                r(km1 * c),
+                r(-dd),
+                -rho1 * g0,
+                -rho2 * g0,
+                (delta1 * h1 + delta2 * h2).conj() * g0,
+            ],
+            [
+                r(km1 * dd),
+                r(-c),
+                -delta1 * g0,
+                -delta2 * g0,
+                (rho1 * h1 + rho2 * h2).conj() * g0,
+            ],
+            [r(2.0 * c), r(dd), -one, -one, (g1 * h1 + g2 * h2).conj()],
+            [r(2.0 * dd), r(c), -g1, -g2, (h1 + h2).conj()],
+        ];
+        for col in 0..4 {
+            let piv = (col..4)
+                .max_by(|&i, &j| a[i][col].norm().total_cmp(&a[j][col].norm()))
+                .unwrap();
+            a.swap(col, piv);
+            for row in col + 1..4 {
+                let f = a[row][col] / a[col][col];
+                let pr = a[col];
+                for k in col..5 {
+                    a[row][k] -= f * pr[k];
+                }
+            }
+        }
+        let mut z = [C64::new(0.0, 0.0); 4];
+        for row in (0..4).rev() {
+            let mut s = a[row][4];
+            for k in row + 1..4 {
+                s -= a[row][k] * z[k];
+            }
+            z[row] = s / a[row][row];
+        }
+        (
+            4.0 * z[0].re - 2.0 * z[1].re,
+            4.0 * z[0].re + 2.0 * z[1].re,
+            -2.0 * z[1].im,
+        )
+    }
+
+    /// The real reduction of (7.9) agrees with the complex system as printed, on both
+    /// branches, in plane strain and plane stress, for tension, compression and shear-like
+    /// loading; and the complex system's σ^e_12 (−2 Im A2) vanishes, as the reduction states.
+    #[test]
+    fn real_reduction_matches_complex_system() {
+        let mut branches = [0usize; 2];
+        for plane_strain in [true, false] {
+            for kt in [0.6 * K0, K0, 1.8 * K0] {
+                for i in 1..=60 {
+                    let d = 0.005 * i as f64;
+                    let m = Matrix::new(d, kt, G0, plane_strain);
+                    let b = m.s1122 + 2.0 * m.s1212;
+                    let disc = 4.0 * b * b - 4.0 * m.s2222 * m.s1111;
+                    if disc.abs() <= 1e-9 * (2.0 * b) * (2.0 * b) {
+                        continue;
+                    }
+                    branches[usize::from(disc > 0.0)] += 1;
+                    for (smin, smax) in [(-1e9, 0.0), (-1e9, -1e9), (-2e9, 3e8), (1e8, 4e8)] {
+                        let fast = m.solve(smin, smax).unwrap();
+                        let slow = reference_solve(&m, smin, smax);
+                        let scale = smin.abs().max(smax.abs());
+                        assert!(
+                            (fast.0 - slow.0).abs() <= 1e-10 * scale
+                                && (fast.1 - slow.1).abs() <= 1e-10 * scale,
+                            "D = {d}, K_t = {kt:e}, plane strain {plane_strain}: {fast:?} vs {slow:?}"
+                        );
+                        assert!(slow.2.abs() <= 1e-10 * scale, "σ12 = {}", slow.2);
+                        assert_eq!(fast.2, 0.0);
+                    }
+                }
+            }
+        }
+        assert!(branches[0] > 10 && branches[1] > 10, "{branches:?}");
     }
 
     /// Hazard H-10: the solution is continuous and finite across the branch change near

@@ -4,6 +4,7 @@
 //! `Material::update` advances one point over one increment (§22.5), writing the Cauchy
 //! stress and the flat state, or leaving both untouched and returning an error (§22.6).
 
+use std::f64::consts::PI;
 use std::fmt;
 
 use crate::eos::{Eos, EosPoint};
@@ -128,17 +129,39 @@ fn stress_intensity(wedge: f64, se22: f64, l: f64, s027: f64, s_sin_phi: f64) ->
     wedge.max(0.0) / (pi * (l + s027)).sqrt() + se22 * (pi * (l + s_sin_phi)).sqrt()
 }
 
+/// e^x, by its Taylor polynomial to x⁴/24 when |x| < 1e-3 (the truncation error, below
+/// x⁵/120 < 1e-17, is under half an ulp of e^x) and by `f64::exp` otherwise. The isentropic
+/// factor of §22.3 d has x = −Γ0 ΔJ, almost always tiny inside one increment.
+#[inline]
+fn exp_small(x: f64) -> f64 {
+    if x.abs() < 1e-3 {
+        1.0 + x * (1.0 + x * (0.5 + x * (1.0 / 6.0 + x * (1.0 / 24.0))))
+    } else {
+        x.exp()
+    }
+}
+
 thread_local! {
     /// Scratch for materials with more than STACK_BINS bins (a reusable buffer, not state).
     static SCRATCH: std::cell::RefCell<Vec<f64>> = const { std::cell::RefCell::new(Vec::new()) };
 }
 
-/// Runs `f` on a zeroed work array of 2·nb values without allocating per call.
+/// Runs `f` on a zeroed work array of 2·nb values without allocating per call. The stack
+/// array is sized to the next of 16, 32 or 64 bins, so that a 20-bin material zeroes 0.5 KiB
+/// per update rather than the 1 KiB of the largest size.
 #[inline]
 fn with_work<R>(nb: usize, f: impl FnOnce(&mut [f64]) -> R) -> R {
-    if nb <= STACK_BINS {
-        let mut stack = [0.0f64; 2 * STACK_BINS];
+    #[inline(always)]
+    fn on_stack<const N: usize, R>(nb: usize, f: impl FnOnce(&mut [f64]) -> R) -> R {
+        let mut stack = [0.0f64; N];
         f(&mut stack[..2 * nb])
+    }
+    if nb <= 16 {
+        on_stack::<32, R>(nb, f)
+    } else if nb <= 32 {
+        on_stack::<64, R>(nb, f)
+    } else if nb <= STACK_BINS {
+        on_stack::<{ 2 * STACK_BINS }, R>(nb, f)
     } else {
         SCRATCH.with(|c| match c.try_borrow_mut() {
             Ok(mut v) => {
@@ -166,8 +189,12 @@ struct BinConst {
     l_max: f64,
     /// 0.001 s_k: threshold of the critical-damage regime (9.1).
     l_active: f64,
-    /// √(π 0.27 s_k) and √(π s_k sin φ): (8.4) at l = 0.
-    root_s027: f64,
+    /// s_k, π 0.27 s_k and π s_k sin φ: (8.4) as π(l + 0.27 s) and π(l + s sin φ).
+    s: f64,
+    pi_s027: f64,
+    pi_s_sin_phi: f64,
+    /// 1/√(π 0.27 s_k) and √(π s_k sin φ): (8.4) at l = 0.
+    inv_root_s027: f64,
     root_s_sin_phi: f64,
     /// tol_l (l + 0.27 s): denominator offset of the length criterion (§22.5 step 5.4).
     active: bool,
@@ -182,6 +209,8 @@ struct Eval {
     /// Wedging drive τ + μ min(σ_n, 0) and σ^e_22 of the evaluation.
     drive: f64,
     se22: f64,
+    /// Whether any bin has l̇ > 0 (when false, `ldot` is all zero).
+    grows: bool,
 }
 
 /// An immutable Tonge–Ramesh material: parameters, switches, bins and derived constants.
@@ -263,7 +292,10 @@ impl Material {
                 s_sin_phi: b.size * phi.sin(),
                 l_max: b.max_wing_length,
                 l_active: 0.001 * b.size,
-                root_s027: (std::f64::consts::PI * 0.27 * b.size).sqrt(),
+                s: b.size,
+                pi_s027: PI * 0.27 * b.size,
+                pi_s_sin_phi: PI * b.size * phi.sin(),
+                inv_root_s027: 1.0 / (PI * 0.27 * b.size).sqrt(),
                 root_s_sin_phi: (std::f64::consts::PI * b.size * phi.sin()).sqrt(),
                 active: b.density > 0.0 && b.size > 0.0,
             })
@@ -438,7 +470,7 @@ impl Material {
     #[inline]
     fn theta_at(&self, j: f64, j_n: f64, theta_n: f64) -> f64 {
         if self.effects.heating {
-            theta_n * (-self.gamma0 * (j - j_n)).exp()
+            theta_n * exp_small(-self.gamma0 * (j - j_n))
         } else {
             self.theta0
         }
@@ -586,6 +618,17 @@ impl Material {
         let j = self.check_kinematics(f, "a damage sub-step")?;
         let theta = self.theta_at(j, j_n, theta_n);
         let (sig, eos, tr_bbar) = self.stress(f, theta, d, false);
+        if self.growth_shortcut && d == 0.0 && self.below_onset_by_invariants(&sig) {
+            ldot.fill(0.0);
+            return Ok(Eval {
+                eos,
+                tr_bbar,
+                sig,
+                drive: 0.0,
+                se22: 0.0,
+                grows: false,
+            });
+        }
         let (s_min, s_max) = extreme_eigenvalues(&sig);
         // (7.2) or §7.4
         let (se11, se22, se12) = if self.effects.damage == DamageModel::Interaction && d > 0.0 {
@@ -615,9 +658,24 @@ impl Material {
             && self.sqrt_largest_flaw
                 * ((2.0 * drive).max(0.0) * self.inv_root_027pi + se22 * self.root_pi_sin_phi)
                 < self.k_ic * (1.0 - 1e-9);
+        let mut grows = false;
         if (drive <= 0.0 && se22 <= 0.0) || no_growth_at_onset {
             // K_I < K_IC for every bin: nothing grows.
             ldot.fill(0.0);
+        } else if self.gamma_c == 1.0 {
+            // The common case γ_c = 1, written without branches so that the compiler can
+            // vectorize the square roots and divisions across bins: (7), then (8) with
+            // l̇ = 0 below K_IC, for inactive bins and at l_max (22.3 e item 6).
+            let wedge = (2.0 * drive).max(0.0);
+            let (k_ic, half_k_ic, v_max) = (self.k_ic, 0.5 * self.k_ic, self.v_max);
+            for ((b, &lk), ld) in self.bin_const.iter().zip(l).zip(ldot.iter_mut()) {
+                let k_i = wedge * b.s / (b.pi_s027 + PI * lk).sqrt()
+                    + se22 * (b.pi_s_sin_phi + PI * lk).sqrt();
+                let v = v_max * (k_i - k_ic) / (k_i - half_k_ic);
+                let grows_here = b.active && lk < b.l_max && k_i >= k_ic;
+                *ld = if grows_here { v } else { 0.0 };
+            }
+            grows = ldot.iter().any(|&v| v > 0.0);
         } else {
             for ((b, &lk), ld) in self.bin_const.iter().zip(l).zip(ldot.iter_mut()) {
                 *ld = 0.0;
@@ -626,11 +684,12 @@ impl Material {
                 }
                 let k_i = if lk == 0.0 {
                     // (7) at l = 0 with the square roots precomputed.
-                    (b.two_s * drive).max(0.0) / b.root_s027 + se22 * b.root_s_sin_phi
+                    (b.two_s * drive).max(0.0) * b.inv_root_s027 + se22 * b.root_s_sin_phi
                 } else {
                     stress_intensity(b.two_s * drive, se22, lk, b.s027, b.s_sin_phi)
                 };
                 *ld = self.growth_speed(k_i);
+                grows |= *ld > 0.0;
             }
         }
         Ok(Eval {
@@ -639,7 +698,29 @@ impl Material {
             sig,
             drive,
             se22,
+            grows,
         })
+    }
+
+    /// Exact shortcut (no change to results) for D = 0, before the eigenvalues: bounds the
+    /// onset test of [`Material::growth_rates`] by invariants. With q = tr σ/3 and
+    /// S = |dev σ|², σ_max − σ_min ≤ √(2S) and σ_max ≤ q + √(2S/3); with D = 0, σ^e = (σ_min,
+    /// σ_max, 0), so the drive τ + μ min(σ_n, 0) ≤ τ = ½(σ_max − σ_min) sin 2φ (8.1)–(8.2),
+    /// and K_I,k at l = 0 (7) is at most √s_max [√(2S) sin 2φ/√(0.27π) + (q + √(2S/3))
+    /// √(π sin φ)]. Below K_IC (with the round-off margin of the exact onset test) no bin
+    /// can grow, and the eigenvalues are not needed.
+    #[inline]
+    fn below_onset_by_invariants(&self, sig: &Voigt) -> bool {
+        let q = (sig[0] + sig[1] + sig[2]) / 3.0;
+        let (a, b, c) = (sig[0] - q, sig[1] - q, sig[2] - q);
+        let s2 =
+            a * a + b * b + c * c + 2.0 * (sig[3] * sig[3] + sig[4] * sig[4] + sig[5] * sig[5]);
+        let spread = (2.0 * s2).sqrt();
+        let max_bound = q + (s2 * (2.0 / 3.0)).sqrt();
+        let k_bound = self.sqrt_largest_flaw
+            * (spread * self.sin_2phi.abs() * self.inv_root_027pi
+                + max_bound * self.root_pi_sin_phi);
+        k_bound < self.k_ic * (1.0 - 1e-9)
     }
 
     /// Step 5.4 of §22.5: turns the rates in `ldot` into the sub-step's length increments
@@ -649,14 +730,19 @@ impl Material {
     /// stops where K_I = K_IC under the sub-step's σ^e (it cannot overshoot its equilibrium).
     fn trial_increments(&self, h: f64, l: &[f64], ldot: &mut [f64], ev: &Eval) -> (f64, f64) {
         let mut d_trial = 0.0;
-        let mut q_l: f64 = 0.0;
+        // max_k (l′ − l)/(l + 0.27 s) kept as a fraction num/den (den > 0): one division
+        // per sub-step instead of one per growing bin.
+        let (mut num, mut den) = (0.0, 1.0);
         for ((b, &lk), ld) in self.bin_const.iter().zip(l).zip(ldot.iter_mut()) {
             if *ld > 0.0 {
                 let mut lt = (lk + h * *ld).min(b.l_max);
                 if self.equilibrium_limited {
                     lt = self.limit_to_equilibrium(b, lk, lt, ev);
                 }
-                q_l = q_l.max((lt - lk) / (self.tol_l * (lk + b.s027)));
+                let (dl, scale) = (lt - lk, lk + b.s027);
+                if dl * den > num * scale {
+                    (num, den) = (dl, scale);
+                }
                 d_trial += b.w * lt * lt * lt;
                 *ld = lt - lk;
             } else {
@@ -664,7 +750,7 @@ impl Material {
                 *ld = 0.0;
             }
         }
-        (d_trial, q_l)
+        (d_trial, num / (self.tol_l * den))
     }
 
     /// Adds the sub-step's increments `dl` to `l` and returns the new damage. An increment
@@ -903,8 +989,13 @@ impl Material {
                         let f = lerp(f0, f1, xi);
                         let ev = self.growth_rates(&f, j_n, theta_n, d, l, ldot)?;
                         m += 1;
-                        // Step 5.4: trial update (ldot becomes the increments) and q.
-                        let (d_trial, q_l) = self.trial_increments(h, l, ldot, &ev);
+                        // Step 5.4: trial update (ldot becomes the increments) and q. Exact
+                        // shortcut: with no bin growing, l′ = l, ΔD = 0 and q = 0.
+                        let (d_trial, q_l) = if ev.grows || !self.growth_shortcut {
+                            self.trial_increments(h, l, ldot, &ev)
+                        } else {
+                            (d, 0.0)
+                        };
                         let q = ((d_trial - d) / self.tol_d).max(q_l);
                         if q > 1.0 && !budget_hit {
                             let h_cut = h * (0.9 / q).max(0.1);
@@ -921,11 +1012,12 @@ impl Material {
                         break (ev, last);
                     };
                     // Step 5.6: accept (never past D_fail, see apply_increments).
-                    let (d_acc, hit_fail) = if ldot.iter().any(|&x| x != 0.0) {
-                        self.apply_increments(l, ldot, d)
-                    } else {
-                        (d, false) // nothing grew: l and D stay exactly as they are
-                    };
+                    let (d_acc, hit_fail) =
+                        if (ev.grows || !self.growth_shortcut) && ldot.iter().any(|&x| x != 0.0) {
+                            self.apply_increments(l, ldot, d)
+                        } else {
+                            (d, false) // nothing grew: l and D stay exactly as they are
+                        };
                     dissipated +=
                         self.dissipation_rate(&ev.eos, ev.tr_bbar, d) * (d_acc - d).max(0.0);
                     end_eval = (last && d_acc == d && self.growth_shortcut).then_some(ev);

@@ -1,0 +1,95 @@
+//! A fixed workload for profilers (callgrind, perf): `cargo run --release --example
+//! profile_update -- MODE [REPEATS]` with MODE one of
+//! - `damaging`: basalt (20 bins, interaction) along a uniaxial-strain-rate path at 1e4 1/s
+//!   (axial compression, lateral expansion of 0.26 × the axial strain, so that the point
+//!   damages and fails), from rest to failure, `REPEATS` times;
+//! - `elastic`: the full model on an elastic increment, `REPEATS` × 100,000 updates;
+//! - `damage_off`: the same increment with damage switched off.
+//!
+//! It prints the number of updates, the mean time per update and the mean number of growth
+//! evaluations, so that a profile can be read per update.
+
+use std::time::Instant;
+use tonge_ramesh::{Material, Params};
+
+fn material(sets: &[(&str, f64)]) -> Material {
+    let mut p = Params::preset("basalt").unwrap();
+    for &(k, v) in sets {
+        p.set(k, v).unwrap();
+    }
+    Material::new(p).unwrap()
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let mode = args.get(1).map(String::as_str).unwrap_or("damaging");
+    let repeats: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(20);
+    let (m, sets) = match mode {
+        "damaging" | "elastic" => (material(&[]), "full model"),
+        "damage_off" => (material(&[("damage_model", 0.0)]), "damage off"),
+        other => {
+            eprintln!("unknown mode `{other}` (damaging, elastic, damage_off)");
+            std::process::exit(2);
+        }
+    };
+    let mut sig = [0.0; 6];
+    let mut updates = 0u64;
+    let mut evaluations = 0u64;
+    let start = Instant::now();
+    if mode == "damaging" {
+        let rate = 1e4;
+        let de = 2e-5;
+        let dt = de / rate;
+        let f = |e: f64| {
+            let a = (-e).exp();
+            let b = (0.26 * e).exp();
+            [a, 0.0, 0.0, 0.0, b, 0.0, 0.0, 0.0, b]
+        };
+        let i_fail = m.layout().failed.unwrap();
+        let i_d = m.layout().damage.unwrap();
+        let mut damaging = 0u64;
+        let mut damaging_evals = 0u64;
+        let mut state = vec![0.0; m.state_len()];
+        for _ in 0..repeats {
+            m.init_state(&mut state).unwrap();
+            let mut e = 0.0;
+            while state[i_fail] == 0.0 && e < 0.05 {
+                let d0 = state[i_d];
+                let info = m
+                    .update(dt, &f(e), &f(e + de), &mut sig, &mut state)
+                    .unwrap();
+                updates += 1;
+                if state[i_d] > d0 {
+                    damaging += 1;
+                    damaging_evals += u64::from(info.evaluations);
+                }
+                evaluations += u64::from(info.evaluations);
+                e += de;
+            }
+        }
+        println!(
+            "{damaging} of {updates} updates grew damage, with {:.2} evaluations each",
+            damaging_evals as f64 / damaging.max(1) as f64
+        );
+    } else {
+        let f0 = tonge_ramesh::tensor::IDENTITY;
+        let mut f1 = f0;
+        f1[0] = 0.9995;
+        f1[1] = 1e-4;
+        let mut state = vec![0.0; m.state_len()];
+        m.init_state(&mut state).unwrap();
+        for _ in 0..repeats * 100_000 {
+            // F0 = F1 keeps the temperature fixed, so the state repeats exactly.
+            let info = m.update(1e-8, &f1, &f1, &mut sig, &mut state).unwrap();
+            updates += 1;
+            evaluations += u64::from(info.evaluations);
+        }
+    }
+    let wall = start.elapsed().as_secs_f64();
+    println!(
+        "{mode} ({sets}): {updates} updates, {:.3} us/update, {:.2} evaluations/update",
+        wall / updates as f64 * 1e6,
+        evaluations as f64 / updates as f64
+    );
+    std::hint::black_box(sig);
+}
