@@ -1,7 +1,7 @@
 //! Material-point update cost (criterion): elastic and damaging paths, by number of bins,
 //! with and without interaction, damage off, heating off; the batch entry point.
 
-use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion};
+use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use tonge_ramesh::batch::{update_batch, Strides};
 use tonge_ramesh::{Material, Params};
 
@@ -50,6 +50,39 @@ fn damaging_point(m: &Material) -> (Vec<f64>, [f64; 9], [f64; 9], f64) {
     }
 }
 
+/// One recorded increment: start state, F0, F1, dt.
+type Increment = (Vec<f64>, [f64; 9], [f64; 9], f64);
+
+/// Every increment of the same uniaxial path at 1e4 1/s from the first increment that grows
+/// damage to failure: (start state, F0, F1, dt) for each, so that one timed pass replays the
+/// whole damaging path and the time per update is its mean over the path.
+fn damaging_path(m: &Material) -> Vec<Increment> {
+    let rate = 1e4;
+    let de = 2e-5;
+    let dt = de / rate;
+    let f = |e: f64| {
+        let a = (-e).exp();
+        let b = (0.26 * e).exp();
+        [a, 0.0, 0.0, 0.0, b, 0.0, 0.0, 0.0, b]
+    };
+    let mut state = vec![0.0; m.state_len()];
+    m.init_state(&mut state).unwrap();
+    let (i_d, i_fail) = (m.layout().damage.unwrap(), m.layout().failed.unwrap());
+    let mut sig = [0.0; 6];
+    let mut out = Vec::new();
+    let mut e = 0.0;
+    while state[i_fail] == 0.0 && e < 0.05 {
+        let (f0, f1) = (f(e), f(e + de));
+        let start = state.clone();
+        m.update(dt, &f0, &f1, &mut sig, &mut state).unwrap();
+        if state[i_d] > 0.0 {
+            out.push((start, f0, f1, dt));
+        }
+        e += de;
+    }
+    out
+}
+
 fn bench_update(c: &mut Criterion) {
     let mut g = c.benchmark_group("update_damaging");
     for nb in [1usize, 2, 5, 10, 20, 40, 80, 160] {
@@ -62,6 +95,28 @@ fn bench_update(c: &mut Criterion) {
                 b.iter(|| {
                     work.copy_from_slice(&state);
                     black_box(m.update(dt, &f0, &f1, &mut sig, &mut work).unwrap());
+                })
+            });
+        }
+    }
+    g.finish();
+
+    // The whole damaging path (onset to failure), per update.
+    let mut g = c.benchmark_group("update_damaging_path");
+    g.sample_size(20);
+    for nb in [5usize, 10, 20, 40] {
+        for (label, model) in [("interaction", 2.0), ("no_interaction", 1.0)] {
+            let m = material(&[("num_bins", nb as f64), ("damage_model", model)]);
+            let path = damaging_path(&m);
+            let mut work = vec![0.0; m.state_len()];
+            let mut sig = [0.0; 6];
+            g.throughput(Throughput::Elements(path.len() as u64));
+            g.bench_with_input(BenchmarkId::new(label, nb), &nb, |b, _| {
+                b.iter(|| {
+                    for (state, f0, f1, dt) in &path {
+                        work.copy_from_slice(state);
+                        black_box(m.update(*dt, f0, f1, &mut sig, &mut work).unwrap());
+                    }
                 })
             });
         }
@@ -96,9 +151,14 @@ fn bench_update(c: &mut Criterion) {
     }
     g.finish();
 
+    // 100,000 points through the batch entry point in both layouts, against a loop of
+    // single calls over the same point-major arrays. F0 = F1 (a strained, elastic state),
+    // so each pass leaves every state as it found it and nothing has to be reset inside the
+    // timed loop.
     let mut g = c.benchmark_group("batch_100k");
     g.sample_size(10);
     let n = 100_000;
+    g.throughput(Throughput::Elements(n as u64));
     for (label, sets) in [
         ("damage_off", vec![("damage_model", 0.0)]),
         ("full_model", vec![]),
@@ -109,61 +169,53 @@ fn bench_update(c: &mut Criterion) {
         m.init_state(&mut one).unwrap();
         let mut f1 = tonge_ramesh::tensor::IDENTITY;
         f1[0] = 0.9995;
-        let id = tonge_ramesh::tensor::IDENTITY;
-        // Point-major.
-        let f0s: Vec<f64> = (0..n).flat_map(|_| id).collect();
-        let f1s: Vec<f64> = (0..n).flat_map(|_| f1).collect();
-        let st0: Vec<f64> = (0..n).flat_map(|_| one.clone()).collect();
-        let mut st = st0.clone();
+        f1[1] = 1e-4;
+        let fs: Vec<f64> = (0..n).flat_map(|_| f1).collect();
+        let mut st: Vec<f64> = (0..n).flat_map(|_| one.clone()).collect();
         let mut sig = vec![0.0; 6 * n];
-        g.bench_function(format!("{label}_point_major"), |b| {
+        g.bench_function(format!("{label}_single_calls"), |b| {
             b.iter(|| {
-                st.copy_from_slice(&st0);
-                update_batch(
-                    &m,
-                    1e-8,
-                    n,
-                    &f0s,
-                    Strides::point_major(9),
-                    &f1s,
-                    Strides::point_major(9),
-                    &mut sig,
-                    Strides::point_major(6),
-                    &mut st,
-                    Strides::point_major(ns),
-                    None,
-                )
-                .unwrap()
+                for p in 0..n {
+                    let f: &[f64; 9] = fs[9 * p..9 * p + 9].try_into().unwrap();
+                    let s: &mut [f64; 6] = (&mut sig[6 * p..6 * p + 6]).try_into().unwrap();
+                    black_box(
+                        m.update(1e-8, f, f, s, &mut st[ns * p..ns * (p + 1)])
+                            .unwrap(),
+                    );
+                }
             })
         });
-        // Component-major.
         let cm = |v: &[f64], k: usize| -> Vec<f64> {
             (0..k)
                 .flat_map(|c| (0..n).map(move |p| v[p * k + c]))
                 .collect()
         };
-        let (f0c, f1c, st0c) = (cm(&f0s, 9), cm(&f1s, 9), cm(&st0, ns));
-        let mut stc = st0c.clone();
-        g.bench_function(format!("{label}_component_major"), |b| {
-            b.iter(|| {
-                stc.copy_from_slice(&st0c);
-                update_batch(
-                    &m,
-                    1e-8,
-                    n,
-                    &f0c,
-                    Strides::component_major(n),
-                    &f1c,
-                    Strides::component_major(n),
-                    &mut sig,
-                    Strides::component_major(n),
-                    &mut stc,
-                    Strides::component_major(n),
-                    None,
-                )
-                .unwrap()
-            })
-        });
+        let (fc, mut stc) = (cm(&fs, 9), cm(&st, ns));
+        for (layout, f, state, fst, sst, gst) in [
+            (
+                "point_major",
+                &fs,
+                &mut st,
+                Strides::point_major(9),
+                Strides::point_major(ns),
+                Strides::point_major(6),
+            ),
+            (
+                "component_major",
+                &fc,
+                &mut stc,
+                Strides::component_major(n),
+                Strides::component_major(n),
+                Strides::component_major(n),
+            ),
+        ] {
+            g.bench_function(format!("{label}_{layout}"), |b| {
+                b.iter(|| {
+                    update_batch(&m, 1e-8, n, f, fst, f, fst, &mut sig, gst, state, sst, None)
+                        .unwrap()
+                })
+            });
+        }
     }
     g.finish();
 }
@@ -171,7 +223,10 @@ fn bench_update(c: &mut Criterion) {
 /// C ABI call overhead: the same elastic (damage off) update through `tr_material_update`
 /// and through `Material::update`.
 fn bench_abi(c: &mut Criterion) {
-    use tonge_ramesh::capi::{tr_material_free, tr_material_new, tr_material_update, TrStepInfo};
+    use tonge_ramesh::capi::{
+        tr_material_free, tr_material_new, tr_material_update, tr_material_update_batch,
+        TrStepInfo, TrStrided, TrStridedMut,
+    };
     let mut p = Params::preset("basalt").unwrap();
     p.set("damage_model", 0.0).unwrap();
     let props = p.to_props();
@@ -229,6 +284,77 @@ fn bench_abi(c: &mut Criterion) {
                     state.as_mut_ptr(),
                     state.len(),
                     info.as_mut_ptr(),
+                )
+            })
+        })
+    });
+    g.finish();
+
+    // What a C caller chooses between: 100,000 points through one tr_material_update_batch
+    // call, or through a loop of tr_material_update calls (point-major arrays, F0 = F1).
+    let n = 100_000;
+    let ns = m.state_len();
+    let fs: Vec<f64> = (0..n).flat_map(|_| f1).collect();
+    let mut st: Vec<f64> = (0..n).flat_map(|_| state.clone()).collect();
+    let mut sigs = vec![0.0; 6 * n];
+    let mut g = c.benchmark_group("abi_batch_100k");
+    g.sample_size(10);
+    g.throughput(Throughput::Elements(n as u64));
+    g.bench_function("c_single_calls", |b| {
+        b.iter(|| {
+            for p in 0..n {
+                // SAFETY: live handle; 9, 9, 6 and ns doubles at these offsets; NULL info.
+                let rc = unsafe {
+                    tr_material_update(
+                        handle,
+                        1e-8,
+                        fs.as_ptr().add(9 * p),
+                        fs.as_ptr().add(9 * p),
+                        sigs.as_mut_ptr().add(6 * p),
+                        st.as_mut_ptr().add(ns * p),
+                        ns,
+                        std::ptr::null_mut(),
+                    )
+                };
+                black_box(rc);
+            }
+        })
+    });
+    g.bench_function("c_batch", |b| {
+        b.iter(|| {
+            let f = TrStrided {
+                data: fs.as_ptr(),
+                len: fs.len(),
+                point_stride: 9,
+                component_stride: 1,
+            };
+            let sig = TrStridedMut {
+                data: sigs.as_mut_ptr(),
+                len: sigs.len(),
+                point_stride: 6,
+                component_stride: 1,
+            };
+            let sta = TrStridedMut {
+                data: st.as_mut_ptr(),
+                len: st.len(),
+                point_stride: ns,
+                component_stride: 1,
+            };
+            // SAFETY: live handle; the strided views describe the vectors above; NULL
+            // infos, report and message buffer.
+            black_box(unsafe {
+                tr_material_update_batch(
+                    handle,
+                    1e-8,
+                    n,
+                    f,
+                    f,
+                    sig,
+                    sta,
+                    std::ptr::null_mut(),
+                    std::ptr::null_mut(),
+                    std::ptr::null_mut(),
+                    0,
                 )
             })
         })

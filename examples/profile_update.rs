@@ -4,7 +4,9 @@
 //!   (axial compression, lateral expansion of 0.26 × the axial strain, so that the point
 //!   damages and fails), from rest to failure, `REPEATS` times;
 //! - `elastic`: the full model on an elastic increment, `REPEATS` × 100,000 updates;
-//! - `damage_off`: the same increment with damage switched off.
+//! - `damage_off`: the same increment with damage switched off;
+//! - `batch_off` / `single_off`: 100,000 damage-off points, point-major, `REPEATS` times,
+//!   through `update_batch` or through a loop of single calls.
 //!
 //! It prints the number of updates, the mean time per update and the mean number of growth
 //! evaluations, so that a profile can be read per update.
@@ -26,7 +28,9 @@ fn main() {
     let repeats: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(20);
     let (m, sets) = match mode {
         "damaging" | "elastic" => (material(&[]), "full model"),
-        "damage_off" => (material(&[("damage_model", 0.0)]), "damage off"),
+        "damage_off" | "batch_off" | "single_off" => {
+            (material(&[("damage_model", 0.0)]), "damage off")
+        }
         other => {
             eprintln!("unknown mode `{other}` (damaging, elastic, damage_off)");
             std::process::exit(2);
@@ -71,6 +75,35 @@ fn main() {
             "{damaging} of {updates} updates grew damage, with {:.2} evaluations each",
             damaging_evals as f64 / damaging.max(1) as f64
         );
+    } else if mode == "batch_off" || mode == "single_off" {
+        use tonge_ramesh::batch::{update_batch, Strides};
+        let n = 100_000;
+        let ns = m.state_len();
+        let mut f1 = tonge_ramesh::tensor::IDENTITY;
+        f1[0] = 0.9995;
+        let fs: Vec<f64> = (0..n).flat_map(|_| f1).collect();
+        let mut st = vec![0.0; n * ns];
+        for p in 0..n {
+            m.init_state(&mut st[p * ns..(p + 1) * ns]).unwrap();
+        }
+        let mut sigs = vec![0.0; 6 * n];
+        for _ in 0..repeats {
+            if mode == "batch_off" {
+                let (f, s) = (Strides::point_major(9), Strides::point_major(ns));
+                let g = Strides::point_major(6);
+                let r = update_batch(&m, 1e-8, n, &fs, f, &fs, f, &mut sigs, g, &mut st, s, None);
+                assert_eq!(r.unwrap().updated, n);
+            } else {
+                for p in 0..n {
+                    let f: &[f64; 9] = fs[9 * p..9 * p + 9].try_into().unwrap();
+                    let s: &mut [f64; 6] = (&mut sigs[6 * p..6 * p + 6]).try_into().unwrap();
+                    m.update(1e-8, f, f, s, &mut st[ns * p..ns * (p + 1)])
+                        .unwrap();
+                }
+            }
+            updates += n as u64;
+        }
+        std::hint::black_box(&sigs);
     } else {
         let f0 = tonge_ramesh::tensor::IDENTITY;
         let mut f1 = f0;

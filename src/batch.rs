@@ -36,6 +36,27 @@ impl Strides {
         p * self.point + c * self.component
     }
 
+    /// The `N` components of point `p`: a view into `v` when they are contiguous, else
+    /// gathered into `buf`.
+    #[inline]
+    fn view<'a, const N: usize>(
+        &self,
+        v: &'a [f64],
+        p: usize,
+        buf: &'a mut [f64; N],
+    ) -> &'a [f64; N] {
+        if self.component == 1 {
+            let start = p * self.point;
+            if let Ok(a) = <&[f64; N]>::try_from(&v[start..start + N]) {
+                return a;
+            }
+        }
+        for (c, x) in buf.iter_mut().enumerate() {
+            *x = v[self.at(p, c)];
+        }
+        buf
+    }
+
     fn check(&self, name: &str, n: usize, ncomp: usize, len: usize) -> Result<(), UpdateError> {
         if n == 0 || ncomp == 0 {
             return Ok(());
@@ -120,33 +141,44 @@ pub fn update_batch(
     } else {
         vec![0.0; ns]
     };
+    let (mut buf0, mut buf1) = ([0.0; 9], [0.0; 9]);
     for p in 0..n {
-        let mut a = [0.0; 9];
-        let mut b = [0.0; 9];
-        for c in 0..9 {
-            a[c] = f0[f0_strides.at(p, c)];
-            b[c] = f1[f1_strides.at(p, c)];
-        }
+        let a = f0_strides.view(f0, p, &mut buf0);
+        let b = f1_strides.view(f1, p, &mut buf1);
         let mut sig = [0.0; 6];
-        let result = if contiguous_state {
-            let start = if ns == 0 { 0 } else { state_strides.at(p, 0) };
-            m.update(dt, &a, &b, &mut sig, &mut state[start..start + ns])
-        } else {
-            for (c, s) in scratch.iter_mut().enumerate() {
-                *s = state[state_strides.at(p, c)];
-            }
-            let r = m.update(dt, &a, &b, &mut sig, &mut scratch);
-            if r.is_ok() {
-                for (c, s) in scratch.iter().enumerate() {
-                    state[state_strides.at(p, c)] = *s;
+        // Contiguous stress: the update writes it in place (only on success, §22.6).
+        let in_place = stress_strides.component == 1;
+        let result = {
+            let sig_out: &mut [f64; 6] = if in_place {
+                let start = p * stress_strides.point;
+                (&mut stress[start..start + 6])
+                    .try_into()
+                    .unwrap_or(&mut sig)
+            } else {
+                &mut sig
+            };
+            if contiguous_state {
+                let start = if ns == 0 { 0 } else { state_strides.at(p, 0) };
+                m.update(dt, a, b, sig_out, &mut state[start..start + ns])
+            } else {
+                for (c, s) in scratch.iter_mut().enumerate() {
+                    *s = state[state_strides.at(p, c)];
                 }
+                let r = m.update(dt, a, b, sig_out, &mut scratch);
+                if r.is_ok() {
+                    for (c, s) in scratch.iter().enumerate() {
+                        state[state_strides.at(p, c)] = *s;
+                    }
+                }
+                r
             }
-            r
         };
         match result {
             Ok(info) => {
-                for (c, s) in sig.iter().enumerate() {
-                    stress[stress_strides.at(p, c)] = *s;
+                if !in_place {
+                    for (c, s) in sig.iter().enumerate() {
+                        stress[stress_strides.at(p, c)] = *s;
+                    }
                 }
                 report.updated += 1;
                 if info.reliability == Reliability::Unreliable {
