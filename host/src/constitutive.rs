@@ -40,13 +40,31 @@ pub struct MatCtx<'a> {
     pub a_p: f64,
     /// Floor κ1 of the bulk degradation in compression (paper eq. 6).
     pub kappa1: f64,
+    /// The same material with [`RETRY_BUDGET`] times the evaluation budget, for redoing an
+    /// unreliable update in one call (materials with damage).
+    pub retry_material: Option<&'a Material>,
+}
+
+/// Evaluation budget of a retried update, in multiples of the material's own: as much as the
+/// largest sub-division [`MAX_SUBSTEPS`] of the step would allow.
+pub const RETRY_BUDGET: u32 = MAX_SUBSTEPS as u32;
+
+/// The retry twin of a material with damage: `max_evaluations` raised by [`RETRY_BUDGET`]
+/// (capped at the property's upper bound, 1e9); `None` without damage (nothing to retry).
+pub fn retry_material(m: &Material) -> Option<Material> {
+    m.layout().damage?;
+    let mut p = m.params().clone();
+    let budget = (f64::from(p.max_evaluations()) * f64::from(RETRY_BUDGET)).min(1e9);
+    p.set("max_evaluations", budget).ok()?;
+    Material::new(p).ok()
 }
 
 impl<'a> MatCtx<'a> {
-    /// Context of a material.
-    pub fn new(m: &'a Material) -> MatCtx<'a> {
+    /// Context of a material and its retry twin.
+    pub fn new(m: &'a Material, retry: Option<&'a Material>) -> MatCtx<'a> {
         let lay = m.layout();
         MatCtx {
+            retry_material: retry,
             material: m,
             temperature: lay.temperature,
             damage: lay.damage,
@@ -219,7 +237,28 @@ fn update_sub(
                 } else {
                     2
                 };
-                let result = retry(m, dt, &v.f_prev[k], &v.f[k], &mut v.stress[k], state, first);
+                // An unreliable point only ran out of evaluations: redo it in one call with
+                // the larger budget; sub-divide the step only if that is not enough.
+                let once = match (unreliable, ctx.retry_material) {
+                    (true, Some(rm)) => {
+                        // rare path: one small allocation per retried point
+                        let mut sig = v.stress[k];
+                        let mut w = state.to_vec();
+                        match rm.update(dt, &v.f_prev[k], &v.f[k], &mut sig, &mut w) {
+                            Ok(info) if info.reliability == Reliability::Reliable => {
+                                state.copy_from_slice(&w);
+                                v.stress[k] = sig;
+                                Some(info)
+                            }
+                            _ => None,
+                        }
+                    }
+                    _ => None,
+                };
+                let result = match once {
+                    Some(info) => Ok(info),
+                    None => retry(m, dt, &v.f_prev[k], &v.f[k], &mut v.stress[k], state, first),
+                };
                 out.retry_s += t0.elapsed().as_secs_f64();
                 match result {
                     Ok(info) => v.info[k] = info,
@@ -400,6 +439,7 @@ fn sums(v: &mut View<'_>, ctx: &MatCtx<'_>, out: &mut Partial) {
         }
         out.max_speed = out.max_speed.max(info.wave_speed + v2.sqrt());
         out.min_pnewdt = out.min_pnewdt.min(info.pnewdt);
+        out.evaluations += u64::from(info.evaluations);
         if info.reliability == Reliability::Unreliable {
             out.unreliable += 1;
         }

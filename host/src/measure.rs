@@ -57,6 +57,9 @@ pub struct Partial {
     pub unreliable: usize,
     /// Particles that needed sub-stepped retries this step.
     pub retried: usize,
+    /// Growth-rate evaluations of the committed library updates (StepInfo::evaluations; the
+    /// discarded attempts of a retry are not counted).
+    pub evaluations: u64,
     /// Particles eroded this step.
     pub eroded: usize,
     /// Particles that left the grid this step.
@@ -83,6 +86,7 @@ impl Default for Partial {
             failed: 0,
             unreliable: 0,
             retried: 0,
+            evaluations: 0,
             eroded: 0,
             left: 0,
             retry_s: 0.0,
@@ -110,6 +114,7 @@ impl Partial {
         self.failed += o.failed;
         self.unreliable += o.unreliable;
         self.retried += o.retried;
+        self.evaluations += o.evaluations;
         self.eroded += o.eroded;
         self.left += o.left;
         self.retry_s += o.retry_s;
@@ -147,6 +152,9 @@ pub struct Balance {
     pub left: usize,
     /// Cumulative retried updates.
     pub retried: usize,
+    /// Growth-rate evaluations of the committed library updates (StepInfo::evaluations; the
+    /// discarded attempts of a retry are not counted).
+    pub evaluations: u64,
     /// Cumulative unreliable updates.
     pub unreliable: usize,
     /// Cumulative time in sub-stepped retries (summed over threads) [s].
@@ -185,6 +193,7 @@ impl Balance {
             eroded: 0,
             left: 0,
             retried: 0,
+            evaluations: 0,
             unreliable: 0,
             retry_s: 0.0,
             contact: 0.0,
@@ -216,6 +225,7 @@ impl Balance {
         self.eroded += p.eroded;
         self.left += p.left;
         self.retried += p.retried;
+        self.evaluations += p.evaluations;
         self.unreliable += p.unreliable;
         self.retry_s += p.retry_s;
         self.max_kinetic = self.max_kinetic.max(p.kinetic);

@@ -412,6 +412,7 @@ pub fn summary(
         "eroded_particles": b.eroded,
         "left_grid_particles": b.left,
         "retried_updates": b.retried,
+        "material_evaluations": b.evaluations,
         "unreliable_updates": b.unreliable,
         "last_dt_s": sim.last_dt,
         "exact_shortcuts": sim.exact_shortcuts,

@@ -60,6 +60,8 @@ pub struct Simulation {
     pub particles: Particles,
     /// Library materials, in scene order.
     pub materials: Vec<Material>,
+    /// Their retry twins (a larger evaluation budget; materials with damage only).
+    retry_materials: Vec<Option<Material>>,
     /// P2G / update chunks.
     pub chunks: Vec<Chunk>,
     bounds: Vec<(usize, usize, usize)>,
@@ -135,12 +137,17 @@ impl Simulation {
             viscosity: scene.viscosity,
             cpgimp_l0: (scene.shape == ShapeKind::Cpgimp).then(|| 0.5 / scene.per_axis as f64),
         };
+        let retry_materials = materials
+            .iter()
+            .map(crate::constitutive::retry_material)
+            .collect();
         let mut sim = Simulation {
             grid,
             nodes,
             xnodes,
             particles,
             materials,
+            retry_materials,
             chunks,
             bounds,
             time: 0.0,
@@ -196,6 +203,9 @@ impl Simulation {
     pub fn set_exact_shortcuts(&mut self, on: bool) {
         self.exact_shortcuts = on;
         for m in &mut self.materials {
+            *m = m.clone().with_shortcuts(on);
+        }
+        for m in self.retry_materials.iter_mut().flatten() {
             *m = m.clone().with_shortcuts(on);
         }
     }
@@ -298,7 +308,12 @@ impl Simulation {
             .particles
             .blocks
             .iter()
-            .map(|b| MatCtx::new(&self.materials[b.material]))
+            .map(|b| {
+                MatCtx::new(
+                    &self.materials[b.material],
+                    self.retry_materials[b.material].as_ref(),
+                )
+            })
             .collect();
         let views = self.particles.views(&self.bounds);
         let policy = self.scene.on_material_error;
