@@ -47,6 +47,7 @@ pub struct Timings {
 }
 
 /// A running simulation.
+#[derive(Clone)]
 pub struct Simulation {
     /// The scene.
     pub scene: Scene,

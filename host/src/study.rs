@@ -585,51 +585,75 @@ fn impact_section(md: &mut String) -> Result<(), String> {
     Ok(())
 }
 
-/// Median of one criterion benchmark [s], read from `target/criterion/<id>/new/estimates.json`.
-fn criterion_median(id: &str) -> Option<f64> {
+/// One criterion benchmark: median time per iteration [s] and the iteration's throughput in
+/// elements (1 when the benchmark declares none), read from
+/// `target/criterion/<id>/new/{estimates,benchmark}.json`.
+fn criterion_result(id: &str) -> Option<(f64, f64)> {
     let root = std::env::var("CARGO_TARGET_DIR").unwrap_or_else(|_| "target".into());
-    let path = FsPath::new(&root)
-        .join("criterion")
-        .join(id)
-        .join("new/estimates.json");
-    let text = std::fs::read_to_string(path).ok()?;
-    let v: serde_json::Value = serde_json::from_str(&text).ok()?;
-    v.get("median")?
+    let dir = FsPath::new(&root).join("criterion").join(id).join("new");
+    let read = |f: &str| -> Option<serde_json::Value> {
+        serde_json::from_str(&std::fs::read_to_string(dir.join(f)).ok()?).ok()
+    };
+    let median = read("estimates.json")?
+        .get("median")?
         .get("point_estimate")?
-        .as_f64()
-        .map(|ns| ns * 1e-9)
+        .as_f64()?
+        * 1e-9;
+    let elements = read("benchmark.json")
+        .and_then(|b| b.get("throughput")?.get("Elements")?.as_f64())
+        .unwrap_or(1.0);
+    Some((median, elements))
 }
 
-/// The library's performance targets against the criterion medians of `cargo bench --bench
-/// update` (run before the study; the section says so when they are missing).
+/// Median time per element (update, point or particle step) of one benchmark [s].
+fn per_element(id: &str) -> Option<f64> {
+    criterion_result(id).map(|(t, n)| t / n)
+}
+
+/// The library's and the host's performance targets against the criterion medians of
+/// `cargo bench --bench update` and `cargo bench -p brittle --bench step` (run before the
+/// study; the section says which are missing).
 fn benchmark_section(md: &mut String) {
     writeln!(
         md,
-        "\n## Performance of the update (criterion)\n\nMedians from `cargo bench --bench update` \
-         (benches/update.rs), read from target/criterion by this command; run the benchmark \
-         first. The damaging point is a basalt point on a uniaxial-stress-like path at 1e4 1/s \
-         loaded to D ≈ 0.03, just below its peak, where growth is fastest.\n"
+        "\n## Performance (criterion)\n\nMedians from `cargo bench --bench update` \
+         (benches/update.rs) and `cargo bench -p brittle --bench step` (host/benches/step.rs), \
+         read from target/criterion by this command; run the benchmarks first. Times are per \
+         update, per point or per particle step, on one core unless a row says otherwise. \
+         The damaging path is every increment of a basalt point on a uniaxial-strain-rate \
+         path at 1e4 1/s from the first one that grows damage to failure; the near-peak \
+         point is the single increment of that path at D ≈ 0.03, where growth is fastest.\n"
     )
     .unwrap();
-    let rows: [(&str, &str, Option<f64>); 10] = [
+    let rows: [(&str, &str, Option<f64>); 13] = [
         (
-            "update_damaging/interaction/20",
-            "damaging, 20 bins, interaction",
+            "update_damaging_path/interaction/20",
+            "damaging path, 20 bins, interaction (mean per update)",
             Some(0.5e-6),
         ),
         (
-            "update_damaging/no_interaction/20",
-            "damaging, 20 bins, no interaction",
+            "update_damaging_path/no_interaction/20",
+            "damaging path, 20 bins, no interaction",
             None,
         ),
         (
-            "update_damaging/interaction/5",
-            "damaging, 5 bins, interaction",
+            "update_damaging_path/interaction/5",
+            "damaging path, 5 bins, interaction",
             None,
+        ),
+        (
+            "update_damaging_path/interaction/40",
+            "damaging path, 40 bins, interaction",
+            None,
+        ),
+        (
+            "update_damaging/interaction/20",
+            "near-peak increment, 20 bins, interaction",
+            Some(0.5e-6),
         ),
         (
             "update_damaging/interaction/80",
-            "damaging, 80 bins, interaction",
+            "near-peak increment, 80 bins, interaction",
             None,
         ),
         (
@@ -643,6 +667,7 @@ fn benchmark_section(md: &mut String) {
             "damage and heating off",
             None,
         ),
+        ("update_elastic/heating_off", "heating off", None),
         ("abi_overhead/rust_update", "Rust call (damage off)", None),
         (
             "abi_overhead/c_update_no_info",
@@ -655,58 +680,127 @@ fn benchmark_section(md: &mut String) {
             None,
         ),
     ];
-    writeln!(md, "| benchmark | median per update | target | met |").unwrap();
+    writeln!(md, "| benchmark | median | target | met |").unwrap();
     writeln!(md, "|---|---:|---:|:---:|").unwrap();
-    let mut any = false;
+    let mut missing = Vec::new();
+    let met = |ok: bool| if ok { "yes" } else { "no" };
     for (id, label, target) in rows {
-        let Some(t) = criterion_median(id) else {
+        let Some(t) = per_element(id) else {
+            missing.push(id);
             continue;
         };
-        any = true;
-        let (tg, met) = match target {
-            Some(x) => (
-                format!("{:.2} µs", x * 1e6),
-                if t <= x { "yes" } else { "no" },
-            ),
+        let (tg, ok) = match target {
+            Some(x) => (format!("≤ {:.2} µs", x * 1e6), met(t <= x)),
             None => ("–".into(), ""),
         };
-        writeln!(md, "| {label} | {:.3} µs | {tg} | {met} |", t * 1e6).unwrap();
+        writeln!(md, "| {label} | {:.3} µs | {tg} | {ok} |", t * 1e6).unwrap();
     }
-    for (layout, single) in [
-        ("point_major", "update_elastic/damage_off"),
-        ("component_major", "update_elastic/damage_off"),
-    ] {
-        if let (Some(b), Some(s1)) = (
-            criterion_median(&format!("batch_100k/damage_off_{layout}")),
-            criterion_median(single),
-        ) {
-            let per = b / 100_000.0;
+    // The batch against single calls over the same 100,000 points (same run, same arrays).
+    for (model, label) in [("damage_off", "damage off"), ("full_model", "full model")] {
+        let single = format!("batch_100k/{model}_single_calls");
+        for layout in ["point_major", "component_major"] {
+            let id = format!("batch_100k/{model}_{layout}");
+            match (per_element(&id), per_element(&single)) {
+                (Some(b), Some(s1)) => writeln!(
+                    md,
+                    "| batch of 100,000 points, {label}, {layout} | {:.3} µs per point | ≤ single calls ({:.3} µs) | {} |",
+                    b * 1e6,
+                    s1 * 1e6,
+                    met(b <= s1)
+                )
+                .unwrap(),
+                _ => missing.push("batch_100k"),
+            }
+        }
+    }
+    match (
+        per_element("abi_batch_100k/c_batch"),
+        per_element("abi_batch_100k/c_single_calls"),
+    ) {
+        (Some(b), Some(s1)) => writeln!(
+            md,
+            "| C ABI: tr_material_update_batch over 100,000 points, damage off | {:.3} µs per point | ≤ tr_material_update calls ({:.3} µs) | {} |",
+            b * 1e6,
+            s1 * 1e6,
+            met(b <= s1)
+        )
+        .unwrap(),
+        _ => missing.push("abi_batch_100k"),
+    }
+    // Host steps: particle-steps per second per core, and the full model against elastic.
+    let host = |id: &str| per_element(&format!("host_step/{id}"));
+    if let (Some(e1), Some(e2), Some(f1), Some(f2)) = (
+        host("elastic_1_threads"),
+        host("elastic_2_threads"),
+        host("full_model_1_threads"),
+        host("full_model_2_threads"),
+    ) {
+        writeln!(
+            md,
+            "\nHost step (host/benches/step.rs: the default scene at 0.9 mm cells, 256,792 \
+             particles, timed from 1.5 µs):\n\n\
+             | model | particle-steps/s, 1 thread | 2 threads | scaling | cost vs elastic |\n\
+             |---|---:|---:|---:|---:|"
+        )
+        .unwrap();
+        for (label, a, b) in [("elastic", e1, e2), ("full model", f1, f2)] {
             writeln!(
                 md,
-                "| batch of 100,000 points, damage off, {layout} | {:.3} µs per point | ≤ single call ({:.3} µs) | {} |",
-                per * 1e6,
-                s1 * 1e6,
-                if per <= s1 * 1.05 { "yes" } else { "no" }
+                "| {label} | {:.2e} | {:.2e} | {:.2}× | {:.2}× |",
+                1.0 / a,
+                1.0 / b,
+                a / b,
+                a / e1
             )
             .unwrap();
         }
-    }
-    if !any {
+        if let (Some(t1), Some(t2)) = (
+            host("full_model_tol_1e-3_1_threads"),
+            host("full_model_tol_1e-3_2_threads"),
+        ) {
+            writeln!(
+                md,
+                "| full model, damage_tolerance = 1e-3 | {:.2e} | {:.2e} | {:.2}× | {:.2}× |",
+                1.0 / t1,
+                1.0 / t2,
+                t1 / t2,
+                t1 / e1
+            )
+            .unwrap();
+        }
         writeln!(
             md,
-            "\n(No criterion results found: run `cargo bench --bench update` first.)"
+            "\nTargets (issue 7): elastic at least 1.4e6 particle-steps/s per core: {}; \
+             full model at most about twice the elastic cost: {} at the library default \
+             tolerance.",
+            met(1.0 / e1 >= 1.4e6),
+            met(f1 / e1 <= 2.0)
+        )
+        .unwrap();
+    } else {
+        missing.push("host_step");
+    }
+    missing.dedup();
+    if !missing.is_empty() {
+        writeln!(
+            md,
+            "\n(No criterion results for: {}. Run the benchmarks first.)",
+            missing.join(", ")
         )
         .unwrap();
     }
     writeln!(
         md,
-        "\nWhere the time goes (callgrind on a damaging uniaxial path, 20 bins with interaction): \
-         the self-consistent solve of MODEL_SPEC §7.4 (`interaction::Matrix::solve`, a 4×4 complex \
-         elimination per rate evaluation) and the per-bin growth-rate loop dominate; on the \
-         damaging path an update averages several rate evaluations because the crack-length \
-         tolerance (tol_l = 0.1) limits each sub-step of a wing growing from zero to 10 % of \
-         its length. The EOS table lookup, the eigenvalues and the stress are each a few per \
-         cent.\n"
+        "\nWhere the time goes (`valgrind --tool=callgrind` on `cargo run --release --example \
+         profile_update -- damaging`, and `perf record` on the host): per rate evaluation, \
+         the self-consistent solve of MODEL_SPEC §7.4 (`interaction::Matrix::solve`, reduced \
+         to a 4×4 real elimination), the per-bin growth-rate loop with its two square roots \
+         and two divisions per bin, the stress with its cube root and EOS lookup, and the \
+         trigonometric eigenvalues. The number of evaluations is set by the \
+         normative sub-stepping of MODEL_SPEC §22.5 with tol_D = 1e-4: a point that goes from \
+         onset to D_c needs about D_c/tol_D accepted sub-steps over its life, so in an impact \
+         the points on their way to failure take most of the library's time, and tol_D is \
+         the setting that buys the most time (see the tables above).\n"
     )
     .unwrap();
 }

@@ -1,0 +1,89 @@
+//! Host step cost per particle (criterion): the default impact scene refined to 0.9 mm cells
+//! (256,792 particles), advanced to 1.5 µs (the projectile has been in contact for about
+//! 1.2 µs: shock, damage and failure under way). Every timed iteration runs the same
+//! `STEPS` steps from a copy of that snapshot (the copy is not timed), so that the 1- and
+//! 2-thread runs do the same work; elastic (damage off in both materials), the full model
+//! at the library's default damage tolerance, and the full model at the scene's 1e-3.
+//! Throughput is in particle steps, so criterion prints particle-steps per second.
+//!
+//! `cargo bench -p brittle --bench step`
+
+use brittle::scene::load_default;
+use brittle::sim::Simulation;
+use criterion::{criterion_group, criterion_main, BatchSize, Criterion, Throughput};
+
+/// Steps per timed iteration.
+const STEPS: usize = 4;
+
+/// The scene's materials as the benchmark runs them.
+#[derive(Clone, Copy)]
+enum Model {
+    /// Damage off in both materials.
+    Elastic,
+    /// The full model at the library's default damage tolerance (1e-4, MODEL_SPEC §22.7).
+    Full,
+    /// The full model at the scene's own damage tolerance (1e-3).
+    FullSceneTolerance,
+}
+
+fn simulation(model: Model) -> Simulation {
+    let mut sets = vec![
+        "grid.cell_size=0.0009".to_string(),
+        "time.end=1e-3".to_string(),
+    ];
+    for m in ["glass", "rock"] {
+        match model {
+            Model::Elastic => sets.push(format!("materials.{m}.damage=off")),
+            Model::Full => sets.push(format!("materials.{m}.damage_tolerance=1e-4")),
+            Model::FullSceneTolerance => {}
+        }
+    }
+    let scene = load_default(&sets).expect("default scene with overrides");
+    let mut sim = Simulation::new(scene).expect("simulation");
+    while sim.time < 1.5e-6 {
+        sim.step().expect("step");
+    }
+    sim
+}
+
+fn bench_step(c: &mut Criterion) {
+    let mut g = c.benchmark_group("host_step");
+    g.sample_size(10);
+    for (label, model) in [
+        ("elastic", Model::Elastic),
+        ("full_model", Model::Full),
+        ("full_model_tol_1e-3", Model::FullSceneTolerance),
+    ] {
+        for threads in [1usize, 2] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .expect("thread pool");
+            let snapshot = pool.install(|| simulation(model));
+            let mut probe = snapshot.clone();
+            let before = probe.particle_steps;
+            for _ in 0..STEPS {
+                probe.step().expect("step");
+            }
+            g.throughput(Throughput::Elements(probe.particle_steps - before));
+            g.bench_function(format!("{label}_{threads}_threads"), |b| {
+                b.iter_batched(
+                    || snapshot.clone(),
+                    |mut sim| {
+                        pool.install(|| {
+                            for _ in 0..STEPS {
+                                sim.step().expect("step");
+                            }
+                        });
+                        sim
+                    },
+                    BatchSize::LargeInput,
+                )
+            });
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench_step);
+criterion_main!(benches);
