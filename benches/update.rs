@@ -243,9 +243,11 @@ fn bench_abi(c: &mut Criterion) {
         )
     };
     assert_eq!(rc, 0);
-    let f0 = tonge_ramesh::tensor::IDENTITY;
-    let mut f1 = f0;
+    // F0 = F1 (a strained, elastic state): the temperature, and so the state, repeat
+    // exactly however many times criterion calls the update.
+    let mut f1 = tonge_ramesh::tensor::IDENTITY;
     f1[0] = 0.9995;
+    let f0 = f1;
     let mut state = vec![0.0; m.state_len()];
     m.init_state(&mut state).unwrap();
     let mut sig = [0.0; 6];

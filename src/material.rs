@@ -98,6 +98,18 @@ fn err(kind: UpdateErrorKind, message: String) -> UpdateError {
     }
 }
 
+/// Index of the first value for which `bad` holds: a branch-free pass over all values first
+/// (the common case, nothing bad, then costs no early-exit branch per value), the search
+/// only when something is.
+#[inline]
+fn first_where(v: &[f64], bad: impl Fn(f64) -> bool) -> Option<usize> {
+    if v.iter().fold(false, |any, &x| any | bad(x)) {
+        v.iter().position(|&x| bad(x))
+    } else {
+        None
+    }
+}
+
 /// Hazard H-22: the end-of-increment results (and the report's wave speed and stored energy)
 /// must be finite before anything is written. Finite but extreme input (e.g. a
 /// volume-preserving F whose F Fᵀ exceeds the f64 range, or J ~ 1e151 with the linear EOS)
@@ -211,6 +223,34 @@ struct Eval {
     se22: f64,
     /// Whether any bin has l̇ > 0 (when false, `ldot` is all zero).
     grows: bool,
+}
+
+/// What the damage integration of one increment produced (§22.5 steps 4–7).
+struct Integration {
+    /// Damage after the last accepted sub-step.
+    d: f64,
+    /// The failed flag.
+    failed: bool,
+    /// Energy dissipated by damage growth in the increment [J/m^3].
+    dissipated: f64,
+    /// Damage at the instant of failure, when D_fail was reached (step 7).
+    d_at_fail: Option<f64>,
+    /// The last evaluation, when it was at F_{n+1} and grew nothing: its stress is the
+    /// end-of-increment stress (same F, θ and D), so step 8 reuses it.
+    end_eval: Option<Eval>,
+}
+
+impl Integration {
+    /// Nothing integrated: damage `d`, the given failed flag.
+    fn unchanged(d: f64, failed: bool) -> Integration {
+        Integration {
+            d,
+            failed,
+            dissipated: 0.0,
+            d_at_fail: None,
+            end_eval: None,
+        }
+    }
 }
 
 /// An immutable Tonge–Ramesh material: parameters, switches, bins and derived constants.
@@ -866,7 +906,7 @@ impl Material {
                 ));
             }
         }
-        if let Some(k) = state.iter().position(|v| !v.is_finite()) {
+        if let Some(k) = first_where(state, |v| !v.is_finite()) {
             return Err(err(
                 UpdateErrorKind::NonFinite,
                 format!(
@@ -935,7 +975,7 @@ impl Material {
         let i_l = lay.wing_lengths.unwrap_or(0);
         let nb = lay.num_bins;
         let l_n = &state[i_l..i_l + nb];
-        if let Some(k) = l_n.iter().position(|&v| v < 0.0) {
+        if let Some(k) = first_where(l_n, |v| v < 0.0) {
             return Err(err(
                 UpdateErrorKind::NonPhysical,
                 format!("wing_length_{k} must be >= 0, got {:e}", l_n[k]),
@@ -949,138 +989,26 @@ impl Material {
             let (l, ldot) = work.split_at_mut(nb);
             l.copy_from_slice(&state[i_l..i_l + nb]);
 
-            let mut failed = was_failed;
-            let mut d = self.damage_of(l);
-            let mut dissipated = 0.0;
-            let mut d_at_fail = None;
-            // The last evaluation, when it was at F_{n+1} and grew nothing: its stress is the
-            // end-of-increment stress (same F, θ and D), so step 8 reuses it.
-            let mut end_eval: Option<Eval> = None;
-
-            if !was_failed && dt > 0.0 {
-                // Steps 4–6.
-                let mut t = 0.0;
-                let mut h_p = dt;
-                let mut m: u32 = 0;
-                let mut budget_hit = false;
-                let mut t_c = 0.0;
-                let mut first = true;
-                while t < dt {
-                    if d > self.d_c {
-                        let (dd, fail_d) = self.critical_regime(dt - t, l, d);
-                        dissipated += self.critical_dissipation(f1, j_n, theta_n, d, dd);
-                        d = dd;
-                        if let Some(df) = fail_d {
-                            d_at_fail = Some(df);
-                            failed = self.effects.failure;
-                        }
-                        t = dt;
-                        break;
-                    }
-                    let mut h = if first {
-                        dt - t
-                    } else {
-                        (dt - t).min(2.0 * h_p)
-                    };
-                    first = false;
-                    let (ev, last) = loop {
-                        let last = h >= dt - t;
-                        let xi = if last { 1.0 } else { (t + h) / dt };
-                        let f = lerp(f0, f1, xi);
-                        let ev = self.growth_rates(&f, j_n, theta_n, d, l, ldot)?;
-                        m += 1;
-                        // Step 5.4: trial update (ldot becomes the increments) and q. Exact
-                        // shortcut: with no bin growing, l′ = l, ΔD = 0 and q = 0.
-                        let (d_trial, q_l) = if ev.grows || !self.growth_shortcut {
-                            self.trial_increments(h, l, ldot, &ev)
-                        } else {
-                            (d, 0.0)
-                        };
-                        let q = ((d_trial - d) / self.tol_d).max(q_l);
-                        if q > 1.0 && !budget_hit {
-                            let h_cut = h * (0.9 / q).max(0.1);
-                            // H-17: a cut that no longer advances t (h underflows, e.g. for
-                            // a subnormal dt) would then be accepted with q = 0 for ever;
-                            // treat it like an exhausted budget.
-                            if m < self.n_max && t + h_cut > t {
-                                h = h_cut;
-                                continue;
-                            }
-                            budget_hit = true;
-                            t_c = t;
-                        }
-                        break (ev, last);
-                    };
-                    // Step 5.6: accept (never past D_fail, see apply_increments).
-                    let (d_acc, hit_fail) =
-                        if (ev.grows || !self.growth_shortcut) && ldot.iter().any(|&x| x != 0.0) {
-                            self.apply_increments(l, ldot, d)
-                        } else {
-                            (d, false) // nothing grew: l and D stay exactly as they are
-                        };
-                    dissipated +=
-                        self.dissipation_rate(&ev.eos, ev.tr_bbar, d) * (d_acc - d).max(0.0);
-                    end_eval = (last && d_acc == d && self.growth_shortcut).then_some(ev);
-                    d = d_acc;
-                    if hit_fail {
-                        d_at_fail = Some(self.d_fail);
-                        failed = self.effects.failure;
-                        info.substeps += 1;
-                        break;
-                    }
-                    t = if last { dt } else { t + h };
-                    h_p = h;
-                    info.substeps += 1;
-                    // Step 5.7: failure test.
-                    let (ks, kg) = self.kappas(d);
-                    if self.effects.failure && ks.min(kg) < self.kappa2 {
-                        failed = true;
-                        break;
-                    }
-                    // Step 5.8: budget exhausted.
-                    if budget_hit && t < dt {
-                        if d > self.d_c {
-                            let (dd, fail_d) = self.critical_regime(dt - t, l, d);
-                            dissipated += self.critical_dissipation(f1, j_n, theta_n, d, dd);
-                            d = dd;
-                            if let Some(df) = fail_d {
-                                d_at_fail = Some(df);
-                                failed = self.effects.failure;
-                            }
-                        } else {
-                            let ev = self.growth_rates(f1, j_n, theta_n, d, l, ldot)?;
-                            m += 1;
-                            self.trial_increments(dt - t, l, ldot, &ev);
-                            let (dn, hit_fail) = self.apply_increments(l, ldot, d);
-                            dissipated +=
-                                self.dissipation_rate(&ev.eos, ev.tr_bbar, d) * (dn - d).max(0.0);
-                            d = dn;
-                            if hit_fail {
-                                d_at_fail = Some(self.d_fail);
-                                failed = self.effects.failure;
-                            }
-                            info.substeps += 1;
-                            let (ks, kg) = self.kappas(d);
-                            if self.effects.failure && ks.min(kg) < self.kappa2 {
-                                failed = true;
-                            }
-                        }
-                        t = dt;
-                    }
-                }
-                let _ = t;
-                info.evaluations = m;
-                if budget_hit {
-                    info.reliability = Reliability::Unreliable;
-                    info.pnewdt = (0.9 * t_c / dt).max(0.1);
-                }
-            }
+            let Integration {
+                d,
+                failed,
+                mut dissipated,
+                d_at_fail,
+                end_eval,
+            } = if was_failed || dt == 0.0 {
+                // Step 3 (failed points keep l and D) and step 4 with Δt = 0.
+                Integration::unchanged(self.damage_of(l), was_failed)
+            } else {
+                self.integrate_damage(dt, f0, f1, j_n, theta_n, l, ldot, &mut info)?
+            };
 
             // Step 7: end-of-increment damage.
             let d_end = d_at_fail.unwrap_or(d);
             // Step 8: stress.
+            // The reused evaluation was at the unfloored θ(J_{n+1}): only when θ_{n+1} is it.
+            let same_theta = theta_1 > THETA_FLOOR;
             let (sig, eos, tr) = match end_eval {
-                Some(ev) if !failed && d_end == d => (ev.sig, ev.eos, ev.tr_bbar),
+                Some(ev) if !failed && d_end == d && same_theta => (ev.sig, ev.eos, ev.tr_bbar),
                 _ => self.stress(f1, theta_1, d_end, failed),
             };
             if failed && !was_failed {
@@ -1106,7 +1034,7 @@ impl Material {
                     ("dissipated_energy", w_d),
                     (
                         "wing length",
-                        l.iter().copied().find(|v| !v.is_finite()).unwrap_or(0.0),
+                        first_where(l, |v| !v.is_finite()).map_or(0.0, |k| l[k]),
                     ),
                 ],
             )?;
@@ -1125,6 +1053,157 @@ impl Material {
             *stress = sig;
             Ok(info)
         })
+    }
+
+    /// Steps 4–6 of §22.5 for a point that has not failed and Δt > 0: the damage sub-step
+    /// loop over one increment, from the lengths `l` (advanced in place; `ldot` is work
+    /// space). Fills the report's sub-step and evaluation counts and, after an exhausted
+    /// budget (step 5.8), its reliability and step-cut factor.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn integrate_damage(
+        &self,
+        dt: f64,
+        f0: &Mat3,
+        f1: &Mat3,
+        j_n: f64,
+        theta_n: f64,
+        l: &mut [f64],
+        ldot: &mut [f64],
+        info: &mut StepInfo,
+    ) -> Result<Integration, UpdateError> {
+        let mut run = Integration::unchanged(self.damage_of(l), false);
+        let mut t = 0.0;
+        let mut h_p = dt;
+        let mut m: u32 = 0;
+        let mut budget_hit = false;
+        let mut t_c = 0.0;
+        let mut first = true;
+        while t < dt {
+            // Step 5.1: regime test (step 6 ends the increment).
+            if run.d > self.d_c {
+                self.critical_step(dt - t, f1, j_n, theta_n, l, &mut run);
+                break;
+            }
+            // Step 5.2: trial size.
+            let mut h = if first {
+                dt - t
+            } else {
+                (dt - t).min(2.0 * h_p)
+            };
+            first = false;
+            // Steps 5.3–5.5: evaluate, trial update, accept or shrink.
+            let (ev, last) = loop {
+                let last = h >= dt - t;
+                let xi = if last { 1.0 } else { (t + h) / dt };
+                let f = lerp(f0, f1, xi);
+                let ev = self.growth_rates(&f, j_n, theta_n, run.d, l, ldot)?;
+                m += 1;
+                // Step 5.4: trial update (ldot becomes the increments) and q. Exact
+                // shortcut: with no bin growing, l′ = l, ΔD = 0 and q = 0.
+                let (d_trial, q_l) = if ev.grows || !self.growth_shortcut {
+                    self.trial_increments(h, l, ldot, &ev)
+                } else {
+                    (run.d, 0.0)
+                };
+                let q = ((d_trial - run.d) / self.tol_d).max(q_l);
+                if q > 1.0 && !budget_hit {
+                    let h_cut = h * (0.9 / q).max(0.1);
+                    // H-17: a cut that no longer advances t (h underflows, e.g. for a
+                    // subnormal dt) would then be accepted with q = 0 for ever; treat it
+                    // like an exhausted budget.
+                    if m < self.n_max && t + h_cut > t {
+                        h = h_cut;
+                        continue;
+                    }
+                    budget_hit = true;
+                    t_c = t;
+                }
+                break (ev, last);
+            };
+            // Steps 5.6–5.7: accept (never past D_fail) and the failure test.
+            if self.accept(&ev, last, l, ldot, &mut run, info) {
+                break;
+            }
+            t = if last { dt } else { t + h };
+            h_p = h;
+            // Step 5.8: budget exhausted: the rest of the increment in one step.
+            if budget_hit && t < dt {
+                if run.d > self.d_c {
+                    self.critical_step(dt - t, f1, j_n, theta_n, l, &mut run);
+                } else {
+                    let ev = self.growth_rates(f1, j_n, theta_n, run.d, l, ldot)?;
+                    m += 1;
+                    self.trial_increments(dt - t, l, ldot, &ev);
+                    self.accept(&ev, true, l, ldot, &mut run, info);
+                }
+                t = dt;
+            }
+        }
+        info.evaluations = m;
+        if budget_hit {
+            info.reliability = Reliability::Unreliable;
+            info.pnewdt = (0.9 * t_c / dt).max(0.1);
+        }
+        Ok(run)
+    }
+
+    /// Steps 5.6–5.7 of §22.5: accepts the sub-step's length increments `dl` (from
+    /// [`Material::trial_increments`]) evaluated in `ev`, never past D_fail; `last` when the
+    /// sub-step ends the increment. Returns true when the point failed (the loop stops).
+    #[inline(always)]
+    fn accept(
+        &self,
+        ev: &Eval,
+        last: bool,
+        l: &mut [f64],
+        dl: &[f64],
+        run: &mut Integration,
+        info: &mut StepInfo,
+    ) -> bool {
+        let d = run.d;
+        let grew = (ev.grows || !self.growth_shortcut) && dl.iter().any(|&x| x != 0.0);
+        let (d_acc, hit_fail) = if grew {
+            self.apply_increments(l, dl, d)
+        } else {
+            (d, false) // nothing grew: l and D stay exactly as they are
+        };
+        run.dissipated += self.dissipation_rate(&ev.eos, ev.tr_bbar, d) * (d_acc - d).max(0.0);
+        run.end_eval = (last && d_acc == d && self.growth_shortcut).then_some(*ev);
+        run.d = d_acc;
+        info.substeps += 1;
+        if hit_fail {
+            run.d_at_fail = Some(self.d_fail);
+            run.failed = self.effects.failure;
+            return true;
+        }
+        // Step 5.7: failure test.
+        let (ks, kg) = self.kappas(d_acc);
+        if self.effects.failure && ks.min(kg) < self.kappa2 {
+            run.failed = true;
+            return true;
+        }
+        false
+    }
+
+    /// Step 6 of §22.5 over the remaining time `tau_r`: the critical regime and its
+    /// dissipation, and failure when D_fail is reached.
+    fn critical_step(
+        &self,
+        tau_r: f64,
+        f1: &Mat3,
+        j_n: f64,
+        theta_n: f64,
+        l: &mut [f64],
+        run: &mut Integration,
+    ) {
+        let (dd, fail_d) = self.critical_regime(tau_r, l, run.d);
+        run.dissipated += self.critical_dissipation(f1, j_n, theta_n, run.d, dd);
+        run.d = dd;
+        if let Some(df) = fail_d {
+            run.d_at_fail = Some(df);
+            run.failed = self.effects.failure;
+        }
     }
 
     /// Critical-damage regime (rule 9.1), integrated exactly over τ_r (§22.5 step 6).

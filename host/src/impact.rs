@@ -899,6 +899,8 @@ pub fn write_plane_csv(path: &Path, pts: &[PlanePoint]) -> io::Result<()> {
     w.flush()
 }
 
+/// The data rows of a CSV file written by this module, after checking its header and that
+/// every row has one field per header column.
 fn csv_rows(path: &Path, header: &str) -> Result<Vec<Vec<String>>, String> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
@@ -910,10 +912,20 @@ fn csv_rows(path: &Path, header: &str) -> Result<Vec<Vec<String>>, String> {
             path.display()
         ));
     }
-    Ok(lines
+    let ncol = header.split(',').count();
+    let rows: Vec<Vec<String>> = lines
         .filter(|l| !l.trim().is_empty())
         .map(|l| l.split(',').map(|s| s.trim().to_string()).collect())
-        .collect())
+        .collect();
+    if let Some((k, r)) = rows.iter().enumerate().find(|(_, r)| r.len() != ncol) {
+        return Err(format!(
+            "{}: row {} has {} fields, expected {ncol}",
+            path.display(),
+            k + 1,
+            r.len()
+        ));
+    }
+    Ok(rows)
 }
 
 fn field<T: std::str::FromStr>(path: &Path, row: usize, col: &str, s: &str) -> Result<T, String> {
@@ -930,15 +942,6 @@ pub fn read_history_csv(path: &Path) -> Result<Vec<ImpactRecord>, String> {
     let cols: Vec<&str> = HISTORY_HEADER.split(',').collect();
     let mut out = Vec::new();
     for (k, r) in csv_rows(path, HISTORY_HEADER)?.iter().enumerate() {
-        if r.len() != cols.len() {
-            return Err(format!(
-                "{}: row {} has {} fields, expected {}",
-                path.display(),
-                k + 1,
-                r.len(),
-                cols.len()
-            ));
-        }
         let f = |c: usize| field::<f64>(path, k + 1, cols[c], &r[c]);
         let u = |c: usize| field::<usize>(path, k + 1, cols[c], &r[c]);
         out.push(ImpactRecord {
@@ -964,15 +967,6 @@ pub fn read_plane_csv(path: &Path) -> Result<Vec<PlanePoint>, String> {
     let cols: Vec<&str> = PLANE_HEADER.split(',').collect();
     let mut out = Vec::new();
     for (k, r) in csv_rows(path, PLANE_HEADER)?.iter().enumerate() {
-        if r.len() != cols.len() {
-            return Err(format!(
-                "{}: row {} has {} fields, expected {}",
-                path.display(),
-                k + 1,
-                r.len(),
-                cols.len()
-            ));
-        }
         let f = |c: usize| field::<f64>(path, k + 1, cols[c], &r[c]);
         let b = |c: usize| field::<u8>(path, k + 1, cols[c], &r[c]).map(|v| v != 0);
         out.push(PlanePoint {

@@ -19,20 +19,7 @@ fn scene_with(solver: &str) -> String {
     format!(
         r#"
 {solver}
-[grid]
-min = [{xmin}, 0.0, 0.0]
-max = [{xmax}, {h}, {h}]
-cell_size = {h}
-ppc = 8
-[boundary]
-y_min = "symmetric"
-y_max = "symmetric"
-z_min = "symmetric"
-z_max = "symmetric"
-[time]
-end = 1.0
-cfl = 0.3
-[viscosity]
+{bar}[viscosity]
 enabled = false
 [materials.rock]
 preset = "basalt"
@@ -45,8 +32,7 @@ shape = "box"
 min = [0.0, 0.0, 0.0]
 max = [{L}, {h}, {h}]
 "#,
-        xmin = -3.0 * H,
-        xmax = L + 3.0 * H,
+        bar = common::uniaxial_strain_bar(-3.0 * H, L + 3.0 * H, H),
         h = H,
     )
 }

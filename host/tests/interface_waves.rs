@@ -26,20 +26,7 @@ const EPS0: f64 = 1.0e-4;
 fn scene() -> String {
     format!(
         r#"
-[grid]
-min = [{xmin}, 0.0, 0.0]
-max = [{xmax}, {h}, {h}]
-cell_size = {h}
-ppc = 8
-[boundary]
-y_min = "symmetric"
-y_max = "symmetric"
-z_min = "symmetric"
-z_max = "symmetric"
-[time]
-end = 1.0
-cfl = 0.3
-[viscosity]
+{bar}[viscosity]
 enabled = false
 [materials.glass]
 preset = "pyrex"
@@ -66,8 +53,7 @@ shape = "box"
 min = [{SPLIT}, 0.0, 0.0]
 max = [{END}, {h}, {h}]
 "#,
-        xmin = -3.0 * H,
-        xmax = END + 3.0 * H,
+        bar = common::uniaxial_strain_bar(-3.0 * H, END + 3.0 * H, H),
         h = H,
     )
 }

@@ -26,20 +26,7 @@ const TARGET: f64 = 0.040;
 fn scene() -> String {
     format!(
         r#"
-[grid]
-min = [{xmin}, 0.0, 0.0]
-max = [{xmax}, {h}, {h}]
-cell_size = {h}
-ppc = 8
-[boundary]
-y_min = "symmetric"
-y_max = "symmetric"
-z_min = "symmetric"
-z_max = "symmetric"
-[time]
-end = 1.0
-cfl = 0.3
-[viscosity]
+{bar}[viscosity]
 linear = 0.2
 quadratic = 2.0
 [materials.glass]
@@ -64,8 +51,7 @@ shape = "box"
 min = [0.0, 0.0, 0.0]
 max = [{TARGET}, {h}, {h}]
 "#,
-        xmin = -FLYER - 4.0 * H,
-        xmax = TARGET + 4.0 * H,
+        bar = common::uniaxial_strain_bar(-FLYER - 4.0 * H, TARGET + 4.0 * H, H),
         fmin = -FLYER,
         h = H,
     )

@@ -37,3 +37,26 @@ pub fn momentum(sim: &Simulation, pick: impl Fn(usize) -> bool) -> [f64; 3] {
     }
     out
 }
+
+/// The grid, boundary and time tables of a one-cell-thick bar in uniaxial strain along x:
+/// cells of size `h` from `xmin` to `xmax`, symmetric (roller) faces on y and z, CFL 0.3,
+/// and an end time far beyond what the tests advance to.
+pub fn uniaxial_strain_bar(xmin: f64, xmax: f64, h: f64) -> String {
+    format!(
+        r#"
+[grid]
+min = [{xmin}, 0.0, 0.0]
+max = [{xmax}, {h}, {h}]
+cell_size = {h}
+ppc = 8
+[boundary]
+y_min = "symmetric"
+y_max = "symmetric"
+z_min = "symmetric"
+z_max = "symmetric"
+[time]
+end = 1.0
+cfl = 0.3
+"#
+    )
+}
