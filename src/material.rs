@@ -1169,7 +1169,11 @@ impl Material {
             (d, false) // nothing grew: l and D stay exactly as they are
         };
         run.dissipated += self.dissipation_rate(&ev.eos, ev.tr_bbar, d) * (d_acc - d).max(0.0);
-        run.end_eval = (last && d_acc == d && self.growth_shortcut).then_some(*ev);
+        run.end_eval = if last && d_acc == d && self.growth_shortcut {
+            Some(*ev)
+        } else {
+            None
+        };
         run.d = d_acc;
         info.substeps += 1;
         if hit_fail {
