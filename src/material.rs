@@ -208,7 +208,7 @@ struct BinConst {
     /// 1/√(π 0.27 s_k) and √(π s_k sin φ): (8.4) at l = 0.
     inv_root_s027: f64,
     root_s_sin_phi: f64,
-    /// tol_l (l + 0.27 s): denominator offset of the length criterion (§22.5 step 5.4).
+    /// w_k > 0 and s_k > 0: the bin can grow (§22.1 item 6).
     active: bool,
 }
 

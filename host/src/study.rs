@@ -568,6 +568,15 @@ fn impact_section(md: &mut String) -> Result<(), String> {
         s.extend(both("damage_tolerance", tol));
         cases.push((format!("cell 3 mm, tol_D = {tol:.0e}"), s));
     }
+    let measured = [
+        "crater_depth_m",
+        "crater_diameter_m",
+        "damage_front_basalt_m",
+        "damage_front_glass_m",
+        "cavity_depth_m",
+        "failed_particles",
+    ];
+    let mut by_tol: Vec<(f64, Vec<f64>, f64)> = Vec::new();
     for (label, sets) in cases {
         let v = impact_run(&sets)?;
         writeln!(
@@ -579,6 +588,42 @@ fn impact_section(md: &mut String) -> Result<(), String> {
             key(&v, "damage_front_basalt_m") * 1e3,
             key(&v, "damage_front_glass_m") * 1e3,
             key(&v, "wall_s"),
+        )
+        .unwrap();
+        if let Some(t) = sets
+            .iter()
+            .find_map(|x| x.strip_prefix("materials.glass.damage_tolerance="))
+        {
+            let vals = measured.iter().map(|k| key(&v, k)).collect();
+            by_tol.push((t.parse().unwrap_or(f64::NAN), vals, key(&v, "wall_s")));
+        }
+    }
+    // The scenes' damage tolerance (1e-3) against the library default (1e-4).
+    let pick = |t: f64| by_tol.iter().find(|(x, _, _)| (x / t - 1.0).abs() < 1e-9);
+    if let (Some(loose), Some(tight)) = (pick(1e-3), pick(1e-4)) {
+        let worst = measured
+            .iter()
+            .enumerate()
+            .map(|(i, k)| {
+                let (a, b) = (loose.1[i], tight.1[i]);
+                let rel = if b != 0.0 {
+                    (a - b).abs() / b.abs()
+                } else {
+                    (a - b).abs()
+                };
+                (rel, *k)
+            })
+            .fold((0.0, ""), |m, x| if x.0 > m.0 { x } else { m });
+        writeln!(
+            md,
+            "\nDamage tolerance of the impact scenes: at 3 mm cells, tol_D = 1e-3 against the \
+             library default 1e-4 changes the crater depth and diameter, the damage fronts, the \
+             cavity depth and the failed count by at most {:.2} % (`{}`), and takes {:.2} times \
+             the wall time. The built-in scene and `scenes/impact-*.toml` therefore set \
+             `damage_tolerance = 1e-3`; the library keeps 1e-4 (single-point strength, above).",
+            worst.0 * 100.0,
+            worst.1,
+            loose.2 / tight.2
         )
         .unwrap();
     }
