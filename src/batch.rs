@@ -141,13 +141,12 @@ pub fn update_batch(
     } else {
         vec![0.0; ns]
     };
-    let (mut buf0, mut buf1) = ([0.0; 9], [0.0; 9]);
+    let (mut buf0, mut buf1, mut sig) = ([0.0; 9], [0.0; 9], [0.0; 6]);
+    // Contiguous stress: the update writes it in place (only on success, §22.6).
+    let in_place = stress_strides.component == 1;
     for p in 0..n {
         let a = f0_strides.view(f0, p, &mut buf0);
         let b = f1_strides.view(f1, p, &mut buf1);
-        let mut sig = [0.0; 6];
-        // Contiguous stress: the update writes it in place (only on success, §22.6).
-        let in_place = stress_strides.component == 1;
         let result = {
             let sig_out: &mut [f64; 6] = if in_place {
                 let start = p * stress_strides.point;
@@ -184,8 +183,13 @@ pub fn update_batch(
                 if info.reliability == Reliability::Unreliable {
                     report.unreliable += 1;
                 }
-                report.min_pnewdt = report.min_pnewdt.min(info.pnewdt);
-                report.max_wave_speed = report.max_wave_speed.max(info.wave_speed);
+                // pnewdt and the wave speed are finite (H-22): plain comparisons suffice.
+                if info.pnewdt < report.min_pnewdt {
+                    report.min_pnewdt = info.pnewdt;
+                }
+                if info.wave_speed > report.max_wave_speed {
+                    report.max_wave_speed = info.wave_speed;
+                }
                 if let Some(inf) = infos.as_deref_mut() {
                     inf[p] = info;
                 }
