@@ -293,15 +293,7 @@ fn cmd_run(a: RunArgs) -> Result<(), String> {
         print!("{}", explain(&scene)?);
         return Ok(());
     }
-    if let Some(n) = a.threads {
-        if n == 0 {
-            return Err("--threads must be >= 1, got 0".into());
-        }
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build_global()
-            .map_err(|e| format!("--threads {n}: {e}"))?;
-    }
+    set_threads(a.threads)?;
     let threads = rayon::current_num_threads();
     let name = a
         .scene
@@ -482,6 +474,20 @@ fn cmd_calibrate(a: CalibrateArgs) -> Result<(), String> {
         });
         std::fs::write(j, serde_json::to_string_pretty(&out).expect("json"))
             .map_err(|e| format!("cannot write --json {}: {e}", j.display()))?;
+    }
+    Ok(())
+}
+
+/// Sizes rayon's global pool to `--threads N` (all cores when not given); 0 is an error.
+pub fn set_threads(threads: Option<usize>) -> Result<(), String> {
+    if let Some(n) = threads {
+        if n == 0 {
+            return Err("--threads must be >= 1, got 0".into());
+        }
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()
+            .map_err(|e| format!("--threads {n}: {e}"))?;
     }
     Ok(())
 }

@@ -1000,15 +1000,7 @@ pub fn to_json(m: &Measurements, command: &str) -> Value {
 
 /// `brittle effects`: measures and writes `effects.md` and `effects.json` into `a.out`.
 pub fn cmd_effects(a: EffectsArgs) -> Result<(), String> {
-    if let Some(n) = a.threads {
-        if n == 0 {
-            return Err("--threads must be >= 1, got 0".into());
-        }
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build_global()
-            .map_err(|e| format!("--threads {n}: {e}"))?;
-    }
+    crate::cli::set_threads(a.threads)?;
     if let Some(t) = a.end {
         if !(t > 0.0 && t.is_finite()) {
             return Err(format!("--end must be > 0, got {t}"));

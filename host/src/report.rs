@@ -111,15 +111,7 @@ pub const CASES: [Case; 2] = [
 pub fn cmd_report(a: ReportArgs) -> Result<(), String> {
     match a.what {
         ReportWhat::Impact(o) => {
-            if let Some(n) = o.threads {
-                if n == 0 {
-                    return Err("--threads must be >= 1, got 0".into());
-                }
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(n)
-                    .build_global()
-                    .map_err(|e| format!("--threads {n}: {e}"))?;
-            }
+            crate::cli::set_threads(o.threads)?;
             let opts = ImpactReport {
                 out: o.out,
                 scenes: o.scenes,
