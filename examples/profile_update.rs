@@ -53,6 +53,7 @@ fn main() {
         let i_d = m.layout().damage.unwrap();
         let mut damaging = 0u64;
         let mut damaging_evals = 0u64;
+        let mut damaging_substeps = 0u64;
         let mut state = vec![0.0; m.state_len()];
         for _ in 0..repeats {
             m.init_state(&mut state).unwrap();
@@ -66,14 +67,17 @@ fn main() {
                 if state[i_d] > d0 {
                     damaging += 1;
                     damaging_evals += u64::from(info.evaluations);
+                    damaging_substeps += u64::from(info.substeps);
                 }
                 evaluations += u64::from(info.evaluations);
                 e += de;
             }
         }
         println!(
-            "{damaging} of {updates} updates grew damage, with {:.2} evaluations each",
-            damaging_evals as f64 / damaging.max(1) as f64
+            "{damaging} of {updates} updates grew damage, with {:.2} evaluations and {:.2} \
+             accepted sub-steps each",
+            damaging_evals as f64 / damaging.max(1) as f64,
+            damaging_substeps as f64 / damaging.max(1) as f64
         );
     } else if mode == "batch_off" || mode == "single_off" {
         use tonge_ramesh::batch::{update_batch, Strides};

@@ -73,29 +73,25 @@ impl Matrix {
         // (5.5): ν and E of the undamaged matrix at the current density.
         let nu = (3.0 * k_t - 2.0 * g0) / (6.0 * k_t + 2.0 * g0);
         let e = 9.0 * k_t * g0 / (3.0 * k_t + g0);
+        let inv_e = 1.0 / e;
         // (5.6): single-crack compliances.
-        let z_n = 16.0 * (1.0 - nu * nu) / (3.0 * e);
+        let z_n = 16.0 / 3.0 * (1.0 - nu * nu) * inv_e;
         let z_r = z_n / (1.0 - 0.5 * nu);
         let z_c = -z_n / 8.0;
         // (7.3)–(7.4)
-        let s1111 = 1.0 / e;
-        let s3333 = 1.0 / e;
-        let s2222 = 1.0 / e + 0.25 * z_r * d * (4.0 - 2.0 * nu);
-        let s1212 = (1.0 + nu) / (2.0 * e) + 0.25 * z_r * d;
-        let s1122 = -nu / e + z_c * d;
-        let s1133 = -nu / e;
-        let s2233 = -nu / e + z_c * d;
+        let s1111 = inv_e;
+        let s2222 = inv_e + 0.25 * z_r * d * (4.0 - 2.0 * nu);
+        let s1212 = (1.0 + nu) * 0.5 * inv_e + 0.25 * z_r * d;
+        let s1122 = -nu * inv_e + z_c * d;
         if plane_strain {
-            let c = invert_sym3([
-                [s1111, s1122, s1133],
-                [s1122, s2222, s2233],
-                [s1133, s2233, s3333],
-            ]);
-            let delta = c[0][0] * c[1][1] - c[0][1] * c[0][1];
+            // ε33 = 0 eliminates σ33 = −(s1133 σ11 + s2233 σ22)/s3333: the in-plane
+            // compliance is s_ij − s_i33 s_j33/s3333, with s1133 = −ν/E and s3333 = 1/E.
+            let s1133 = -nu * inv_e;
+            let s2233 = -nu * inv_e + z_c * d;
             Matrix {
-                s1111: c[1][1] / delta,
-                s2222: c[0][0] / delta,
-                s1122: -c[0][1] / delta,
+                s1111: s1111 - s1133 * s1133 * e,
+                s2222: s2222 - s2233 * s2233 * e,
+                s1122: s1122 - s1133 * s2233 * e,
                 s1212,
                 kolosov: 3.0 - 4.0 * nu,
                 g0,
@@ -113,109 +109,47 @@ impl Matrix {
     }
 
     /// (7.5)–(7.10) for one compliance.
+    ///
+    /// (7.9) is four equations in (A1, A2, Q1, Q2); its last two rows give Q1 + Q2 and
+    /// g1 Q1 + g2 Q2, so Q1 and Q2 are eliminated in closed form and a 2×2 system in (A1, A2)
+    /// remains. With b_j = s1122 − x_j s2222, S = b1 + b2 = −4 s1212 and Δb = b1 − b2, the
+    /// combinations of (δ_j, ρ_j) that the elimination produces are S, g1 g2, g1 + g2 and
+    /// k = Δb/(g2 − g1) = s2222 (√x1 + √x2)(1 + √x1)(1 + √x2)/2, all real on both branches
+    /// and free of the 0/0 at x1 = x2. `reference_solve` in the tests keeps the complex 4×4
+    /// form as printed and checks that both agree.
     fn solve(&self, sigma_min: f64, sigma_max: f64) -> Result<PlaneStress, InteractionError> {
         let (c, dd) = ellipse_constants();
         let b = self.s1122 + 2.0 * self.s1212;
         let disc = 4.0 * b * b - 4.0 * self.s2222 * self.s1111;
-        let real_branch = disc > 0.0;
-        // (c) material roots x_j and g_j = (√x_j − 1)/(√x_j + 1)   (7.6)
-        let (x1, x2) = if real_branch {
-            let r = disc.sqrt();
-            (
-                C64::new((2.0 * b + r) / (2.0 * self.s2222), 0.0),
-                C64::new((2.0 * b - r) / (2.0 * self.s2222), 0.0),
-            )
-        } else {
-            let x = C64::new(b / self.s2222, (-disc).sqrt() / (2.0 * self.s2222));
-            (x, x.conj())
-        };
-        let g = |x: C64| -> C64 {
-            let r = principal_sqrt(x);
-            (r - 1.0) / (r + 1.0)
-        };
-        // In the complex branch x2 = conj x1, so g2 = conj g1 (the principal root commutes
-        // with conjugation off the negative real axis, where x never lies: Re x > 0 there).
-        let g1 = g(x1);
-        let g2 = if real_branch { g(x2) } else { g1.conj() };
-        let gmax2 = g1.norm_sqr().max(g2.norm_sqr());
-        if !gmax2.is_finite() || gmax2 >= 1.0 || (real_branch && (x1.re < 0.0 || x2.re < 0.0)) {
-            return Err(InteractionError::RootOutOfRange(gmax2.sqrt()));
-        }
-        // Pass-through: max |g_j| ≤ 1e-6 (both branches: |g2| = |g1| in the complex one).
-        if gmax2 <= 1e-12 {
-            return Ok((sigma_min, sigma_max, 0.0));
-        }
-        // (7.7)
-        let b1 = C64::new(self.s1122, 0.0) - x1 * self.s2222;
-        let b2 = C64::new(self.s1122, 0.0) - x2 * self.s2222;
-        let one = C64::new(1.0, 0.0);
-        let delta1 = (one + g1) * b2 - (one - g1) * b1;
-        let delta2 = (one + g2) * b1 - (one - g2) * b2;
-        let rho1 = (one + g1) * b2 + (one - g1) * b1;
-        let rho2 = (one + g2) * b1 + (one - g2) * b2;
-        // (d) far-field coefficients (7.8)
+        // (7.8) right-hand side.
         let r1 = (sigma_min + sigma_max) / 8.0;
         let r2 = (sigma_max - sigma_min) / 4.0;
-        let (beta1, beta2) = if real_branch {
-            let (a11, a12, a21, a22) = (g1.re, g2.re, 1.0 + g1.re * g1.re, 1.0 + g2.re * g2.re);
-            let det = a11 * a22 - a12 * a21;
-            let u = (r1 * a22 - a12 * r2) / det;
-            let v = (a11 * r2 - a21 * r1) / det;
-            (C64::new(u, 0.0), C64::new(v, 0.0))
+        let sums = if disc > 0.0 {
+            self.real_branch_sums(disc.sqrt(), b, r1, r2, c, dd)?
         } else {
-            // β2 = conj β1 = u − iv: Re[g β] = g_r u − g_i v, doubled.
-            let a = one + g1 * g1;
-            let (a11, a12, a21, a22) = (2.0 * g1.re, -2.0 * g1.im, 2.0 * a.re, -2.0 * a.im);
-            let det = a11 * a22 - a12 * a21;
-            let u = (r1 * a22 - a12 * r2) / det;
-            let v = (a11 * r2 - a21 * r1) / det;
-            (C64::new(u, v), C64::new(u, -v))
+            self.complex_branch_sums((-disc).sqrt(), b, r1, r2, c, dd)?
         };
-        let h1 = beta1 * (g1 * dd + c);
-        let h2 = beta2 * (g2 * dd + c);
-        // (e) interaction system (7.9). The first two columns and the right-hand side are
-        // real (for the complex branch because the pairs (g, b, δ, ρ, H) are conjugates), so
-        // the unique solution has A1, A2 real and, in the complex branch, Q2 = conj Q1: (7.9)
-        // is a 4×4 *real* system in (A1, A2, Q1, Q2) (real branch) or (A1, A2, Re Q1, Im Q1)
-        // (complex branch; then σ^e_12 = −2 Im A2 = 0 exactly). `reference_solve` in the tests
-        // keeps the complex 4×4 form and checks that both agree.
-        let g0 = self.g0;
-        let km1 = self.kolosov - 1.0;
-        let mut a = if real_branch {
-            let (g1, g2, d1, d2, p1, p2, h1, h2) = (
-                g1.re, g2.re, delta1.re, delta2.re, rho1.re, rho2.re, h1.re, h2.re,
-            );
-            [
-                [km1 * c, -dd, -p1 * g0, -p2 * g0, (d1 * h1 + d2 * h2) * g0],
-                [km1 * dd, -c, -d1 * g0, -d2 * g0, (p1 * h1 + p2 * h2) * g0],
-                [2.0 * c, dd, -1.0, -1.0, g1 * h1 + g2 * h2],
-                [2.0 * dd, c, -g1, -g2, h1 + h2],
-            ]
-        } else {
-            // c Q + conj(c) conj(Q) = 2 (Re c Re Q − Im c Im Q); u + conj(u) = 2 Re u.
-            let two = 2.0;
-            [
-                [
-                    km1 * c,
-                    -dd,
-                    -two * g0 * rho1.re,
-                    two * g0 * rho1.im,
-                    two * g0 * (delta1 * h1).re,
-                ],
-                [
-                    km1 * dd,
-                    -c,
-                    -two * g0 * delta1.re,
-                    two * g0 * delta1.im,
-                    two * g0 * (rho1 * h1).re,
-                ],
-                [2.0 * c, dd, -two, 0.0, two * (g1 * h1).re],
-                [2.0 * dd, c, -two * g1.re, two * g1.im, two * h1.re],
-            ]
+        let Some(sums) = sums else {
+            // Pass-through: max |g_j| ≤ 1e-6.
+            return Ok((sigma_min, sigma_max, 0.0));
         };
-        let z = solve4(&mut a).ok_or(InteractionError::Singular)?;
+        // (7.9) reduced: p1 Q1 + p2 Q2 = α u3 + β u4 and δ1 Q1 + δ2 Q2 = −β u3 + δ u4, with
+        // u3 = 2c A1 + d A2 − Σ g h and u4 = 2d A1 + c A2 − Σ h (rows 3 and 4).
+        let s = -4.0 * self.s1212;
+        let alpha = s - 2.0 * sums.g_prod * sums.k;
+        let beta = sums.g_sum * sums.k;
+        let delta = s + 2.0 * sums.k;
+        let (g0, km1) = (self.g0, self.kolosov - 1.0);
+        let m11 = km1 * c - g0 * (2.0 * c * alpha + 2.0 * dd * beta);
+        let m12 = -dd - g0 * (dd * alpha + c * beta);
+        let m21 = km1 * dd - g0 * (-2.0 * c * beta + 2.0 * dd * delta);
+        let m22 = -c - g0 * (-dd * beta + c * delta);
+        let f1 = g0 * (sums.delta_h - alpha * sums.g_h - beta * sums.h);
+        let f2 = g0 * (sums.rho_h + beta * sums.g_h - delta * sums.h);
+        let det = m11 * m22 - m12 * m21;
+        let a1 = (f1 * m22 - m12 * f2) / det;
+        let a2 = (m11 * f2 - m21 * f1) / det;
         // (7.10)
-        let (a1, a2) = (z[0], z[1]);
         let out = (4.0 * a1 - 2.0 * a2, 4.0 * a1 + 2.0 * a2, 0.0);
         if out.0.is_finite() && out.1.is_finite() {
             Ok(out)
@@ -223,6 +157,121 @@ impl Matrix {
             Err(InteractionError::Singular)
         }
     }
+
+    /// The real branch (Δ > 0, `root` = √Δ) of (7.6)–(7.8): real roots x_j and g_j, and the
+    /// sums the reduced (7.9) needs; `None` for the pass-through.
+    fn real_branch_sums(
+        &self,
+        root: f64,
+        b: f64,
+        r1: f64,
+        r2: f64,
+        c: f64,
+        dd: f64,
+    ) -> Result<Option<BranchSums>, InteractionError> {
+        let inv = 0.5 / self.s2222;
+        let (x1, x2) = ((2.0 * b + root) * inv, (2.0 * b - root) * inv);
+        if !(x1 >= 0.0 && x2 >= 0.0) {
+            // A negative root has |g| = 1.
+            return Err(InteractionError::RootOutOfRange(1.0));
+        }
+        // (7.6)
+        let (w1, w2) = (x1.sqrt(), x2.sqrt());
+        let (g1, g2) = ((w1 - 1.0) / (w1 + 1.0), (w2 - 1.0) / (w2 + 1.0));
+        let gmax = g1.abs().max(g2.abs());
+        if !gmax.is_finite() || gmax >= 1.0 {
+            return Err(InteractionError::RootOutOfRange(gmax));
+        }
+        if gmax <= 1e-6 {
+            return Ok(None);
+        }
+        // (7.7)
+        let b1 = self.s1122 - x1 * self.s2222;
+        let b2 = self.s1122 - x2 * self.s2222;
+        let (delta1, delta2) = (
+            (1.0 + g1) * b2 - (1.0 - g1) * b1,
+            (1.0 + g2) * b1 - (1.0 - g2) * b2,
+        );
+        let (rho1, rho2) = (
+            (1.0 + g1) * b2 + (1.0 - g1) * b1,
+            (1.0 + g2) * b1 + (1.0 - g2) * b2,
+        );
+        // (7.8): g1 β1 + g2 β2 = r1, (1 + g1²) β1 + (1 + g2²) β2 = r2.
+        let (a11, a12, a21, a22) = (g1, g2, 1.0 + g1 * g1, 1.0 + g2 * g2);
+        let det = a11 * a22 - a12 * a21;
+        let beta1 = (r1 * a22 - a12 * r2) / det;
+        let beta2 = (a11 * r2 - a21 * r1) / det;
+        let h1 = beta1 * (g1 * dd + c);
+        let h2 = beta2 * (g2 * dd + c);
+        Ok(Some(BranchSums {
+            g_sum: g1 + g2,
+            g_prod: g1 * g2,
+            k: 0.5 * self.s2222 * (w1 + w2) * (1.0 + w1) * (1.0 + w2),
+            h: h1 + h2,
+            g_h: g1 * h1 + g2 * h2,
+            delta_h: delta1 * h1 + delta2 * h2,
+            rho_h: rho1 * h1 + rho2 * h2,
+        }))
+    }
+
+    /// The complex branch (Δ < 0, `root` = √−Δ): x2 = conj x1, so g2, b2, δ2, ρ2, β2 and
+    /// h2 are the conjugates of their first members, and every sum is twice a real part.
+    fn complex_branch_sums(
+        &self,
+        root: f64,
+        b: f64,
+        r1: f64,
+        r2: f64,
+        c: f64,
+        dd: f64,
+    ) -> Result<Option<BranchSums>, InteractionError> {
+        let one = C64::new(1.0, 0.0);
+        let x1 = C64::new(b / self.s2222, root / (2.0 * self.s2222));
+        // (7.6); the principal root commutes with conjugation off the negative real axis,
+        // where x never lies (Re x > 0 on this branch).
+        let w1 = principal_sqrt(x1);
+        let g1 = (w1 - one) / (w1 + one);
+        let g_abs2 = g1.norm_sqr();
+        if !g_abs2.is_finite() || g_abs2 >= 1.0 {
+            return Err(InteractionError::RootOutOfRange(g_abs2.sqrt()));
+        }
+        if g_abs2 <= 1e-12 {
+            return Ok(None);
+        }
+        // (7.7)
+        let b1 = C64::new(self.s1122, 0.0) - x1 * self.s2222;
+        let b2 = b1.conj();
+        let delta1 = (one + g1) * b2 - (one - g1) * b1;
+        let rho1 = (one + g1) * b2 + (one - g1) * b1;
+        // (7.8) with β2 = conj β1 = u − iv: Re[g β] = g_r u − g_i v, doubled.
+        let a = one + g1 * g1;
+        let (a11, a12, a21, a22) = (2.0 * g1.re, -2.0 * g1.im, 2.0 * a.re, -2.0 * a.im);
+        let det = a11 * a22 - a12 * a21;
+        let u = (r1 * a22 - a12 * r2) / det;
+        let v = (a11 * r2 - a21 * r1) / det;
+        let h1 = C64::new(u, v) * (g1 * dd + c);
+        Ok(Some(BranchSums {
+            g_sum: 2.0 * g1.re,
+            g_prod: g_abs2,
+            k: self.s2222 * w1.re * (one + w1).norm_sqr(),
+            h: 2.0 * h1.re,
+            g_h: 2.0 * (g1 * h1).re,
+            delta_h: 2.0 * (delta1 * h1).re,
+            rho_h: 2.0 * (rho1 * h1).re,
+        }))
+    }
+}
+
+/// What the reduced (7.9) needs from one branch of (7.6)–(7.8): g1 + g2, g1 g2, k, and
+/// Σ h_j, Σ g_j h_j, Σ δ_j h_j, Σ ρ_j h_j.
+struct BranchSums {
+    g_sum: f64,
+    g_prod: f64,
+    k: f64,
+    h: f64,
+    g_h: f64,
+    delta_h: f64,
+    rho_h: f64,
 }
 
 /// Principal square root by the algebraic formula (no atan2/hypot; |z| ~ 1 here).
@@ -232,57 +281,6 @@ fn principal_sqrt(z: C64) -> C64 {
     let re = (0.5 * (m + z.re)).max(0.0).sqrt();
     let im = (0.5 * (m - z.re)).max(0.0).sqrt();
     C64::new(re, if z.im < 0.0 { -im } else { im })
-}
-
-/// Inverse of a symmetric 3×3 matrix by cofactors.
-fn invert_sym3(m: [[f64; 3]; 3]) -> [[f64; 3]; 3] {
-    let c00 = m[1][1] * m[2][2] - m[1][2] * m[2][1];
-    let c01 = m[1][2] * m[2][0] - m[1][0] * m[2][2];
-    let c02 = m[1][0] * m[2][1] - m[1][1] * m[2][0];
-    let det = m[0][0] * c00 + m[0][1] * c01 + m[0][2] * c02;
-    let c11 = m[0][0] * m[2][2] - m[0][2] * m[2][0];
-    let c12 = m[0][2] * m[1][0] - m[0][0] * m[1][2];
-    let c22 = m[0][0] * m[1][1] - m[0][1] * m[1][0];
-    let inv = 1.0 / det;
-    [
-        [c00 * inv, c01 * inv, c02 * inv],
-        [c01 * inv, c11 * inv, c12 * inv],
-        [c02 * inv, c12 * inv, c22 * inv],
-    ]
-}
-
-/// Gaussian elimination with partial pivoting on a 4×4 real augmented matrix.
-fn solve4(a: &mut [[f64; 5]; 4]) -> Option<[f64; 4]> {
-    for col in 0..4 {
-        let mut piv = col;
-        for row in col + 1..4 {
-            if a[row][col].abs() > a[piv][col].abs() {
-                piv = row;
-            }
-        }
-        let size = a[piv][col].abs();
-        if size == 0.0 || !size.is_finite() {
-            return None;
-        }
-        a.swap(col, piv);
-        let inv = 1.0 / a[col][col];
-        let pivot_row = a[col];
-        for row in a.iter_mut().skip(col + 1) {
-            let f = row[col] * inv;
-            for (x, &t) in row[col..].iter_mut().zip(&pivot_row[col..]) {
-                *x -= f * t;
-            }
-        }
-    }
-    let mut z = [0.0; 4];
-    for row in (0..4).rev() {
-        let mut s = a[row][4];
-        for k in row + 1..4 {
-            s -= a[row][k] * z[k];
-        }
-        z[row] = s / a[row][row];
-    }
-    Some(z)
 }
 
 #[cfg(test)]
@@ -443,7 +441,7 @@ mod tests {
         )
     }
 
-    /// The real reduction of (7.9) agrees with the complex system as printed, on both
+    /// The reduction of (7.9) to a real 2×2 system agrees with the complex 4×4 system as printed, on both
     /// branches, in plane strain and plane stress, for tension, compression and shear-like
     /// loading; and the complex system's σ^e_12 (−2 Im A2) vanishes, as the reduction states.
     #[test]

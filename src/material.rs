@@ -158,31 +158,31 @@ thread_local! {
     static SCRATCH: std::cell::RefCell<Vec<f64>> = const { std::cell::RefCell::new(Vec::new()) };
 }
 
-/// Runs `f` on a zeroed work array of 2·nb values without allocating per call. The stack
-/// array is sized to the next of 16, 32 or 64 bins, so that a 20-bin material zeroes 0.5 KiB
-/// per update rather than the 1 KiB of the largest size.
+/// Runs `f` on a zeroed work array of 3·nb values without allocating per call. The stack
+/// array is sized to the next of 16, 32 or 64 bins, so that a 20-bin material zeroes 0.75 KiB
+/// per update rather than the 1.5 KiB of the largest size.
 #[inline]
 fn with_work<R>(nb: usize, f: impl FnOnce(&mut [f64]) -> R) -> R {
     #[inline(always)]
     fn on_stack<const N: usize, R>(nb: usize, f: impl FnOnce(&mut [f64]) -> R) -> R {
         let mut stack = [0.0f64; N];
-        f(&mut stack[..2 * nb])
+        f(&mut stack[..3 * nb])
     }
     if nb <= 16 {
-        on_stack::<32, R>(nb, f)
+        on_stack::<48, R>(nb, f)
     } else if nb <= 32 {
-        on_stack::<64, R>(nb, f)
+        on_stack::<96, R>(nb, f)
     } else if nb <= STACK_BINS {
-        on_stack::<{ 2 * STACK_BINS }, R>(nb, f)
+        on_stack::<{ 3 * STACK_BINS }, R>(nb, f)
     } else {
         SCRATCH.with(|c| match c.try_borrow_mut() {
             Ok(mut v) => {
                 v.clear();
-                v.resize(2 * nb, 0.0);
+                v.resize(3 * nb, 0.0);
                 f(&mut v)
             }
             // Re-entered (cannot happen through the public API): fall back to a fresh buffer.
-            Err(_) => f(&mut vec![0.0; 2 * nb]),
+            Err(_) => f(&mut vec![0.0; 3 * nb]),
         })
     }
 }
@@ -210,6 +210,40 @@ struct BinConst {
     root_s_sin_phi: f64,
     /// w_k > 0 and s_k > 0: the bin can grow (§22.1 item 6).
     active: bool,
+}
+
+/// The per-bin constants of the hot loops as columns (one slice per quantity), so that the
+/// compiler can vectorize the square roots and divisions across bins.
+#[derive(Clone, Debug, Default)]
+struct BinColumns {
+    /// s_k.
+    s: Vec<f64>,
+    /// π 0.27 s_k and π s_k sin φ: (8.4) as π 0.27 s + π l and π s sin φ + π l.
+    pi_s027: Vec<f64>,
+    pi_s_sin_phi: Vec<f64>,
+    /// l_max,k for an active bin, −∞ for an inactive one (it never grows: l < cap is false).
+    l_cap: Vec<f64>,
+    /// l_max,k (8.7).
+    l_max: Vec<f64>,
+    /// w_k (5.1).
+    w: Vec<f64>,
+    /// 0.27 s_k: the length scale of the tol_l test (§22.5 step 5.4).
+    s027: Vec<f64>,
+}
+
+impl BinColumns {
+    fn new(bins: &[BinConst]) -> BinColumns {
+        let col = |f: fn(&BinConst) -> f64| bins.iter().map(f).collect();
+        BinColumns {
+            s: col(|b| b.s),
+            pi_s027: col(|b| b.pi_s027),
+            pi_s_sin_phi: col(|b| b.pi_s_sin_phi),
+            l_cap: col(|b| if b.active { b.l_max } else { f64::NEG_INFINITY }),
+            l_max: col(|b| b.l_max),
+            w: col(|b| b.w),
+            s027: col(|b| b.s027),
+        }
+    }
 }
 
 /// What one rate evaluation saw (used for the dissipation bracket of §22.5 step 5.6).
@@ -263,6 +297,7 @@ pub struct Material {
     eos: Eos,
     bins: Vec<FlawBin>,
     bin_const: Vec<BinConst>,
+    columns: BinColumns,
     g0: f64,
     rho0: f64,
     gamma0: f64,
@@ -339,12 +374,13 @@ impl Material {
                 root_s_sin_phi: (std::f64::consts::PI * b.size * phi.sin()).sqrt(),
                 active: b.density > 0.0 && b.size > 0.0,
             })
-            .collect();
+            .collect::<Vec<_>>();
         Ok(Material {
             eos: Eos::new(&params),
             effects,
             layout,
             bins,
+            columns: BinColumns::new(&bin_const),
             bin_const,
             g0,
             rho0,
@@ -708,12 +744,22 @@ impl Material {
             // l̇ = 0 below K_IC, for inactive bins and at l_max (22.3 e item 6).
             let wedge = (2.0 * drive).max(0.0);
             let (k_ic, half_k_ic, v_max) = (self.k_ic, 0.5 * self.k_ic, self.v_max);
-            for ((b, &lk), ld) in self.bin_const.iter().zip(l).zip(ldot.iter_mut()) {
-                let k_i = wedge * b.s / (b.pi_s027 + PI * lk).sqrt()
-                    + se22 * (b.pi_s_sin_phi + PI * lk).sqrt();
+            let n = l.len();
+            let c = &self.columns;
+            let (s, a, b, cap) = (
+                &c.s[..n],
+                &c.pi_s027[..n],
+                &c.pi_s_sin_phi[..n],
+                &c.l_cap[..n],
+            );
+            let ldot = &mut ldot[..n];
+            for k in 0..n {
+                let lk = l[k];
+                let k_i = wedge * s[k] / (a[k] + PI * lk).sqrt() + se22 * (b[k] + PI * lk).sqrt();
                 let v = v_max * (k_i - k_ic) / (k_i - half_k_ic);
-                let grows_here = b.active && lk < b.l_max && k_i >= k_ic;
-                *ld = if grows_here { v } else { 0.0 };
+                // `&`, not `&&`: no branch, so the loop vectorizes.
+                let grows_here = (lk < cap[k]) & (k_i >= k_ic);
+                ldot[k] = if grows_here { v } else { 0.0 };
             }
             grows = ldot.iter().any(|&v| v > 0.0);
         } else {
@@ -763,59 +809,80 @@ impl Material {
         k_bound < self.k_ic * (1.0 - 1e-9)
     }
 
-    /// Step 5.4 of §22.5: turns the rates in `ldot` into the sub-step's length increments
-    /// (in place) and returns the trial damage D(l′) and the length measure
+    /// Step 5.4 of §22.5: turns the rates in `lt` into the sub-step's trial lengths l′ (in
+    /// place) and returns the trial damage D(l′) and the length measure
     /// max (l′ − l)/(tol_l (l + 0.27 s)). Explicit Euler l′ = min(l + h l̇, l_max); with the
     /// equilibrium-limited integrator a wing whose explicit step would carry K_I below K_IC
     /// stops where K_I = K_IC under the sub-step's σ^e (it cannot overshoot its equilibrium).
-    fn trial_increments(&self, h: f64, l: &[f64], ldot: &mut [f64], ev: &Eval) -> (f64, f64) {
-        let mut d_trial = 0.0;
-        // max_k (l′ − l)/(l + 0.27 s) kept as a fraction num/den (den > 0): one division
-        // per sub-step instead of one per growing bin.
-        let (mut num, mut den) = (0.0, 1.0);
-        for ((b, &lk), ld) in self.bin_const.iter().zip(l).zip(ldot.iter_mut()) {
-            if *ld > 0.0 {
-                let mut lt = (lk + h * *ld).min(b.l_max);
-                if self.equilibrium_limited {
-                    lt = self.limit_to_equilibrium(b, lk, lt, ev);
+    /// `k_end` is work space.
+    fn trial_increments(
+        &self,
+        h: f64,
+        l: &[f64],
+        lt: &mut [f64],
+        k_end: &mut [f64],
+        ev: &Eval,
+    ) -> (f64, f64) {
+        let n = l.len();
+        let c = &self.columns;
+        let lt = &mut lt[..n];
+        let l_max = &c.l_max[..n];
+        for k in 0..n {
+            let rate = lt[k];
+            let stepped = (l[k] + h * rate).min(l_max[k]);
+            lt[k] = if rate > 0.0 { stepped } else { l[k] };
+        }
+        if self.equilibrium_limited {
+            // K_I at the explicit end point, for every bin at once (7); only the wings that
+            // would end below K_IC are limited.
+            let (s, a, b) = (&c.s[..n], &c.pi_s027[..n], &c.pi_s_sin_phi[..n]);
+            let k_end = &mut k_end[..n];
+            let (wedge, se22) = ((2.0 * ev.drive).max(0.0), ev.se22);
+            for k in 0..n {
+                let y = lt[k];
+                k_end[k] = wedge * s[k] / (a[k] + PI * y).sqrt() + se22 * (b[k] + PI * y).sqrt();
+            }
+            for (k, bin) in self.bin_const.iter().enumerate() {
+                if lt[k] > l[k] && k_end[k] < self.k_ic {
+                    lt[k] = self.limit_to_equilibrium(bin, l[k], lt[k], ev);
                 }
-                let (dl, scale) = (lt - lk, lk + b.s027);
-                if dl * den > num * scale {
-                    (num, den) = (dl, scale);
-                }
-                d_trial += b.w * lt * lt * lt;
-                *ld = lt - lk;
-            } else {
-                d_trial += b.w * lk * lk * lk;
-                *ld = 0.0;
             }
         }
-        (d_trial, num / (self.tol_l * den))
+        // D(l′) in the order of `damage_of`, so that an accepted trial's D is exactly D(l′).
+        let (w, s027) = (&c.w[..n], &c.s027[..n]);
+        let mut d_trial = 0.0;
+        let mut q = 0.0;
+        for k in 0..n {
+            let y = lt[k];
+            d_trial += w[k] * y * y * y;
+            // 0/0 for an inactive bin of size 0 is NaN and never selected.
+            let r = (y - l[k]) / (l[k] + s027[k]);
+            q = if r > q { r } else { q };
+        }
+        (d_trial, q / self.tol_l)
     }
 
-    /// Adds the sub-step's increments `dl` to `l` and returns the new damage. An increment
-    /// accepted without the tolerance test (the evaluation cap, §22.5 steps 5.5 and 5.8) can
-    /// jump past D_fail; it is then scaled by the s in [0, 1] with D(l + s dl) = D_fail
-    /// (D is increasing in s; bisection to 1e-12), and the second value is true.
-    fn apply_increments(&self, l: &mut [f64], dl: &[f64], d0: f64) -> (f64, bool) {
+    /// Moves `l` to the trial lengths `lt` of [`Material::trial_increments`], whose damage
+    /// is `d_trial`, and returns the new damage. A trial accepted without the tolerance test
+    /// (the evaluation cap, §22.5 steps 5.5 and 5.8) can jump past D_fail; the step is then
+    /// scaled by the s in [0, 1] with D(l + s (l′ − l)) = D_fail (D is increasing in s;
+    /// bisection to 1e-12), and the second value is true.
+    fn apply_increments(&self, l: &mut [f64], lt: &[f64], d_trial: f64, d0: f64) -> (f64, bool) {
+        if d_trial <= self.d_fail || d0 >= self.d_fail {
+            l.copy_from_slice(lt);
+            return (d_trial, d_trial > self.d_fail);
+        }
         let d_at = |s: f64, l: &[f64]| -> f64 {
             self.bin_const
                 .iter()
                 .zip(l)
-                .zip(dl)
-                .map(|((b, &lk), &x)| {
-                    let y = lk + s * x;
+                .zip(lt)
+                .map(|((b, &lk), &y1)| {
+                    let y = lk + s * (y1 - lk);
                     b.w * y * y * y
                 })
                 .sum()
         };
-        let d1 = d_at(1.0, l);
-        if d1 <= self.d_fail || d0 >= self.d_fail {
-            for (lk, &x) in l.iter_mut().zip(dl) {
-                *lk += x;
-            }
-            return (self.damage_of(l), d1 > self.d_fail);
-        }
         let (mut lo, mut hi) = (0.0, 1.0);
         while hi - lo > 1e-12 {
             let mid = 0.5 * (lo + hi);
@@ -825,8 +892,8 @@ impl Material {
                 hi = mid;
             }
         }
-        for (lk, &x) in l.iter_mut().zip(dl) {
-            *lk += hi * x;
+        for (lk, &y1) in l.iter_mut().zip(lt) {
+            *lk += hi * (y1 - *lk);
         }
         (self.damage_of(l), true)
     }
@@ -986,7 +1053,8 @@ impl Material {
         // Work arrays: l (working copy) and l̇; on the stack up to STACK_BINS bins, else in
         // a per-thread scratch buffer reused across updates (no allocation per update).
         with_work(nb, |work| {
-            let (l, ldot) = work.split_at_mut(nb);
+            let (l, rest) = work.split_at_mut(nb);
+            let (ldot, k_end) = rest.split_at_mut(nb);
             l.copy_from_slice(&state[i_l..i_l + nb]);
 
             let Integration {
@@ -999,7 +1067,7 @@ impl Material {
                 // Step 3 (failed points keep l and D) and step 4 with Δt = 0.
                 Integration::unchanged(self.damage_of(l), was_failed)
             } else {
-                self.integrate_damage(dt, f0, f1, j_n, theta_n, l, ldot, &mut info)?
+                self.integrate_damage(dt, f0, f1, j_n, theta_n, l, ldot, k_end, &mut info)?
             };
 
             // Step 7: end-of-increment damage.
@@ -1056,8 +1124,8 @@ impl Material {
     }
 
     /// Steps 4–6 of §22.5 for a point that has not failed and Δt > 0: the damage sub-step
-    /// loop over one increment, from the lengths `l` (advanced in place; `ldot` is work
-    /// space). Fills the report's sub-step and evaluation counts and, after an exhausted
+    /// loop over one increment, from the lengths `l` (advanced in place; `ldot` and `k_end`
+    /// are work space). Fills the report's sub-step and evaluation counts and, after an exhausted
     /// budget (step 5.8), its reliability and step-cut factor.
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
@@ -1070,6 +1138,7 @@ impl Material {
         theta_n: f64,
         l: &mut [f64],
         ldot: &mut [f64],
+        k_end: &mut [f64],
         info: &mut StepInfo,
     ) -> Result<Integration, UpdateError> {
         let mut run = Integration::unchanged(self.damage_of(l), false);
@@ -1093,16 +1162,16 @@ impl Material {
             };
             first = false;
             // Steps 5.3–5.5: evaluate, trial update, accept or shrink.
-            let (ev, last) = loop {
+            let (ev, last, d_trial) = loop {
                 let last = h >= dt - t;
                 let xi = if last { 1.0 } else { (t + h) / dt };
                 let f = lerp(f0, f1, xi);
                 let ev = self.growth_rates(&f, j_n, theta_n, run.d, l, ldot)?;
                 m += 1;
-                // Step 5.4: trial update (ldot becomes the increments) and q. Exact
+                // Step 5.4: trial update (ldot becomes the trial lengths l′) and q. Exact
                 // shortcut: with no bin growing, l′ = l, ΔD = 0 and q = 0.
                 let (d_trial, q_l) = if ev.grows || !self.growth_shortcut {
-                    self.trial_increments(h, l, ldot, &ev)
+                    self.trial_increments(h, l, ldot, k_end, &ev)
                 } else {
                     (run.d, 0.0)
                 };
@@ -1119,10 +1188,10 @@ impl Material {
                     budget_hit = true;
                     t_c = t;
                 }
-                break (ev, last);
+                break (ev, last, d_trial);
             };
             // Steps 5.6–5.7: accept (never past D_fail) and the failure test.
-            if self.accept(&ev, last, l, ldot, &mut run, info) {
+            if self.accept(&ev, last, l, ldot, d_trial, &mut run, info) {
                 break;
             }
             t = if last { dt } else { t + h };
@@ -1134,8 +1203,8 @@ impl Material {
                 } else {
                     let ev = self.growth_rates(f1, j_n, theta_n, run.d, l, ldot)?;
                     m += 1;
-                    self.trial_increments(dt - t, l, ldot, &ev);
-                    self.accept(&ev, true, l, ldot, &mut run, info);
+                    let (d_trial, _) = self.trial_increments(dt - t, l, ldot, k_end, &ev);
+                    self.accept(&ev, true, l, ldot, d_trial, &mut run, info);
                 }
                 t = dt;
             }
@@ -1148,23 +1217,26 @@ impl Material {
         Ok(run)
     }
 
-    /// Steps 5.6–5.7 of §22.5: accepts the sub-step's length increments `dl` (from
-    /// [`Material::trial_increments`]) evaluated in `ev`, never past D_fail; `last` when the
-    /// sub-step ends the increment. Returns true when the point failed (the loop stops).
+    /// Steps 5.6–5.7 of §22.5: accepts the sub-step's trial lengths `lt` and damage
+    /// `d_trial` (from [`Material::trial_increments`]) evaluated in `ev`, never past D_fail;
+    /// `last` when the sub-step ends the increment. Returns true when the point failed (the
+    /// loop stops).
+    #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     fn accept(
         &self,
         ev: &Eval,
         last: bool,
         l: &mut [f64],
-        dl: &[f64],
+        lt: &[f64],
+        d_trial: f64,
         run: &mut Integration,
         info: &mut StepInfo,
     ) -> bool {
         let d = run.d;
-        let grew = (ev.grows || !self.growth_shortcut) && dl.iter().any(|&x| x != 0.0);
+        let grew = (ev.grows || !self.growth_shortcut) && lt.iter().zip(&*l).any(|(a, b)| a != b);
         let (d_acc, hit_fail) = if grew {
-            self.apply_increments(l, dl, d)
+            self.apply_increments(l, lt, d_trial, d)
         } else {
             (d, false) // nothing grew: l and D stay exactly as they are
         };

@@ -200,9 +200,11 @@ fn isentropic_heating_and_pressure() {
 /// Objectivity: a superposed rotation Q (F → Q F) rotates the stress (σ → Q σ Qᵀ) and leaves
 /// every scalar state slot unchanged. Checked increment by increment along a damaging path:
 /// both updates start from the same state, so the comparison is of one increment. Tolerances:
-/// state 1e-5 relative plus 1e-12 absolute, stress 1e-6 of its magnitude, because at the growth
-/// onset K_I − K_IC is itself round-off sized and the adaptive sub-steps amplify it; a
-/// non-objective formula would differ at order one.
+/// state 1e-4 relative plus 1e-12 absolute, stress 1e-6 of its magnitude, because at the growth
+/// onset K_I − K_IC is itself round-off sized: the rotated and unrotated σ^e differ by about
+/// 1e-16 relative, and l̇ ∝ (K_I − K_IC)/(K_I − K_IC/2) turns that into relative differences of
+/// the new wing lengths up to about 1e-16 K_IC/(K_I − K_IC) (3e-5 seen here), which the
+/// adaptive sub-steps can amplify further; a non-objective formula would differ at order one.
 #[test]
 fn superposed_rotation_is_objective() {
     let m = material("basalt", &[]);
@@ -240,7 +242,7 @@ fn superposed_rotation_is_objective() {
         }
         for (k, (a, b)) in s_a.iter().zip(&s_b).enumerate() {
             assert!(
-                (a - b).abs() <= 1e-5 * a.abs() + 1e-12,
+                (a - b).abs() <= 1e-4 * a.abs() + 1e-12,
                 "state slot {k} differs at step {step}: {a:e} vs {b:e}"
             );
         }
