@@ -246,12 +246,22 @@ impl BinColumns {
     }
 }
 
+/// The damage-independent part of the stress at one F and θ (§22.3 a, c).
+#[derive(Clone, Copy, Debug)]
+struct Kinematics {
+    j: f64,
+    bbar: Voigt,
+    tr_bbar: f64,
+    eos: EosPoint,
+}
+
 /// What one rate evaluation saw (used for the dissipation bracket of §22.5 step 5.6).
 #[derive(Clone, Copy, Debug)]
 struct Eval {
-    eos: EosPoint,
-    tr_bbar: f64,
+    kin: Kinematics,
+    /// The stress at the evaluation's F, θ and start-of-sub-step damage `d`.
     sig: Voigt,
+    d: f64,
     /// Wedging drive τ + μ min(σ_n, 0) and σ^e_22 of the evaluation.
     drive: f64,
     se22: f64,
@@ -269,8 +279,8 @@ struct Integration {
     dissipated: f64,
     /// Damage at the instant of failure, when D_fail was reached (step 7).
     d_at_fail: Option<f64>,
-    /// The last evaluation, when it was at F_{n+1} and grew nothing: its stress is the
-    /// end-of-increment stress (same F, θ and D), so step 8 reuses it.
+    /// The last evaluation, when it was at F_{n+1}: step 8 reuses its kinematics and EOS
+    /// (same F and θ), and its stress too when D did not change.
     end_eval: Option<Eval>,
 }
 
@@ -555,36 +565,56 @@ impl Material {
     /// Macroscopic Cauchy stress (§22.3 c); returns (σ, EOS point, tr b̄).
     #[inline]
     fn stress(&self, f: &Mat3, theta: f64, d: f64, failed: bool) -> (Voigt, EosPoint, f64) {
-        let j = det(f);
+        let k = self.kinematics(f, theta);
+        (self.stress_at(&k, d, failed), k.eos, k.tr_bbar)
+    }
+
+    /// What the stress needs from F and θ, independent of damage: J, b̄ = J^{−2/3} F Fᵀ,
+    /// tr b̄ and the undamaged EOS point (§22.3 a, c).
+    #[inline]
+    fn kinematics(&self, f: &Mat3, theta: f64) -> Kinematics {
+        self.kinematics_with_det(f, det(f), theta)
+    }
+
+    /// [`Material::kinematics`] with J = det F already known.
+    #[inline]
+    fn kinematics_with_det(&self, f: &Mat3, j: f64, theta: f64) -> Kinematics {
         let eos = self.eos.evaluate(j, theta);
         let b = left_cauchy_green(f);
         let cj = j.cbrt();
         let s = 1.0 / (cj * cj);
-        let bb = [b[0] * s, b[1] * s, b[2] * s, b[3] * s, b[4] * s, b[5] * s];
-        let tr = bb[0] + bb[1] + bb[2];
-        let p0 = eos.pressure;
+        let bbar = [b[0] * s, b[1] * s, b[2] * s, b[3] * s, b[4] * s, b[5] * s];
+        Kinematics {
+            j,
+            bbar,
+            tr_bbar: bbar[0] + bbar[1] + bbar[2],
+            eos,
+        }
+    }
+
+    /// σ = −κ_p P0 I + κ_G G0 dev(b̄)/J at damage `d`, or the failed stress (9) (§22.3 c).
+    #[inline]
+    fn stress_at(&self, k: &Kinematics, d: f64, failed: bool) -> Voigt {
+        let p0 = k.eos.pressure;
         if failed {
             // Paper eq. (9).
             let p = if p0 > 0.0 { self.kappa1 * p0 } else { 0.0 };
-            return ([-p, -p, -p, 0.0, 0.0, 0.0], eos, tr);
+            return [-p, -p, -p, 0.0, 0.0, 0.0];
         }
+        let bb = &k.bbar;
         let kp = self.kappa_p(d, p0);
         let kg = self.kappa_g(d);
-        let mu = kg * self.g0 / j;
-        let m = tr / 3.0;
+        let mu = kg * self.g0 / k.j;
+        let m = k.tr_bbar / 3.0;
         let p = kp * p0;
-        (
-            [
-                -p + mu * (bb[0] - m),
-                -p + mu * (bb[1] - m),
-                -p + mu * (bb[2] - m),
-                mu * bb[3],
-                mu * bb[4],
-                mu * bb[5],
-            ],
-            eos,
-            tr,
-        )
+        [
+            -p + mu * (bb[0] - m),
+            -p + mu * (bb[1] - m),
+            -p + mu * (bb[2] - m),
+            mu * bb[3],
+            mu * bb[4],
+            mu * bb[5],
+        ]
     }
 
     /// Stored energy per reference volume W (§22.3 g).
@@ -693,13 +723,15 @@ impl Material {
     ) -> Result<Eval, UpdateError> {
         let j = self.check_kinematics(f, "a damage sub-step")?;
         let theta = self.theta_at(j, j_n, theta_n);
-        let (sig, eos, tr_bbar) = self.stress(f, theta, d, false);
+        let kin = self.kinematics_with_det(f, j, theta);
+        let sig = self.stress_at(&kin, d, false);
+        let eos = kin.eos;
         if self.growth_shortcut && d == 0.0 && self.below_onset_by_invariants(&sig) {
             ldot.fill(0.0);
             return Ok(Eval {
-                eos,
-                tr_bbar,
+                kin,
                 sig,
+                d,
                 drive: 0.0,
                 se22: 0.0,
                 grows: false,
@@ -779,9 +811,9 @@ impl Material {
             }
         }
         Ok(Eval {
-            eos,
-            tr_bbar,
+            kin,
             sig,
+            d,
             drive,
             se22,
             grows,
@@ -1076,7 +1108,14 @@ impl Material {
             // The reused evaluation was at the unfloored θ(J_{n+1}): only when θ_{n+1} is it.
             let same_theta = theta_1 > THETA_FLOOR;
             let (sig, eos, tr) = match end_eval {
-                Some(ev) if !failed && d_end == d && same_theta => (ev.sig, ev.eos, ev.tr_bbar),
+                Some(ev) if same_theta => {
+                    let sig = if !failed && d_end == ev.d {
+                        ev.sig
+                    } else {
+                        self.stress_at(&ev.kin, d_end, failed)
+                    };
+                    (sig, ev.kin.eos, ev.kin.tr_bbar)
+                }
                 _ => self.stress(f1, theta_1, d_end, failed),
             };
             if failed && !was_failed {
@@ -1240,8 +1279,9 @@ impl Material {
         } else {
             (d, false) // nothing grew: l and D stay exactly as they are
         };
-        run.dissipated += self.dissipation_rate(&ev.eos, ev.tr_bbar, d) * (d_acc - d).max(0.0);
-        run.end_eval = if last && d_acc == d && self.growth_shortcut {
+        run.dissipated +=
+            self.dissipation_rate(&ev.kin.eos, ev.kin.tr_bbar, d) * (d_acc - d).max(0.0);
+        run.end_eval = if last && self.growth_shortcut {
             Some(*ev)
         } else {
             None
