@@ -50,6 +50,9 @@ fn damaging_point(m: &Material) -> (Vec<f64>, [f64; 9], [f64; 9], f64) {
     }
 }
 
+/// A damaging-path variant: label, damage_model, further property settings.
+type Variant = (&'static str, f64, &'static [(&'static str, f64)]);
+
 /// One recorded increment: start state, F0, F1, dt.
 type Increment = (Vec<f64>, [f64; 9], [f64; 9], f64);
 
@@ -104,9 +107,24 @@ fn bench_update(c: &mut Criterion) {
     // The whole damaging path (onset to failure), per update.
     let mut g = c.benchmark_group("update_damaging_path");
     g.sample_size(20);
+    let variants: [Variant; 3] = [
+        ("interaction", 2.0, &[]),
+        ("no_interaction", 1.0, &[]),
+        // MODEL_SPEC §22.5–22.7 as printed.
+        (
+            "spec22_interaction",
+            2.0,
+            &[("integrator", 0.0), ("damage_tolerance", 1e-4)],
+        ),
+    ];
     for nb in [5usize, 10, 20, 40] {
-        for (label, model) in [("interaction", 2.0), ("no_interaction", 1.0)] {
-            let m = material(&[("num_bins", nb as f64), ("damage_model", model)]);
+        for &(label, model, extra) in &variants {
+            if label == "spec22_interaction" && nb != 20 {
+                continue;
+            }
+            let mut sets = vec![("num_bins", nb as f64), ("damage_model", model)];
+            sets.extend_from_slice(extra);
+            let m = material(&sets);
             let path = damaging_path(&m);
             let mut work = vec![0.0; m.state_len()];
             let mut sig = [0.0; 6];

@@ -102,12 +102,10 @@ fn main() {
         "Each value is the peak axial compressive stress of one material point driven by \
          `tonge_ramesh::driver::run_point` in uniaxial stress (lateral stresses held at zero by \
          Newton iteration, state frozen at t_n, MODEL_SPEC §23.5) at a constant axial Hencky \
-         strain rate, with strain increments of 2e-5 and the library's default tolerances \
-         (tol_D = 1e-4, tol_l = 0.1, at most 1000 rate evaluations per increment; the driver \
-         cuts any increment the update reports unreliable). Table 1 parameters, 20 bins, \
-         self-consistent interaction, θ0 = 295 K. The slowest rate shown is the slowest the \
-         explicit damage integration handles in minutes: at 1e-3 1/s a run takes several \
-         minutes per point because every increment is limited by the crack-relaxation time.\n"
+         strain rate, with strain increments of 2e-5 and the library's default damage \
+         integration (equilibrium-limited, tol_D = 1e-3, tol_l = 0.1, at most 1000 rate \
+         evaluations per increment; the driver cuts any increment the update reports \
+         unreliable). Table 1 parameters, 20 bins, self-consistent interaction, θ0 = 295 K.\n"
     )
     .unwrap();
     for name in ["basalt", "pyrex"] {

@@ -71,9 +71,11 @@ struct Matrix {
 impl Matrix {
     fn new(d: f64, k_t: f64, g0: f64, plane_strain: bool) -> Matrix {
         // (5.5): ν and E of the undamaged matrix at the current density.
-        let nu = (3.0 * k_t - 2.0 * g0) / (6.0 * k_t + 2.0 * g0);
-        let e = 9.0 * k_t * g0 / (3.0 * k_t + g0);
-        let inv_e = 1.0 / e;
+        // One division for both (they share 3K + G); 1/E is a second, independent one.
+        let r = 1.0 / (3.0 * k_t + g0);
+        let nu = 0.5 * (3.0 * k_t - 2.0 * g0) * r;
+        let e = 9.0 * k_t * g0 * r;
+        let inv_e = (3.0 * k_t + g0) / (9.0 * k_t * g0);
         // (5.6): single-crack compliances.
         let z_n = 16.0 / 3.0 * (1.0 - nu * nu) * inv_e;
         let z_r = z_n / (1.0 - 0.5 * nu);
@@ -146,9 +148,9 @@ impl Matrix {
         let m22 = -c - g0 * (-dd * beta + c * delta);
         let f1 = g0 * (sums.delta_h - alpha * sums.g_h - beta * sums.h);
         let f2 = g0 * (sums.rho_h + beta * sums.g_h - delta * sums.h);
-        let det = m11 * m22 - m12 * m21;
-        let a1 = (f1 * m22 - m12 * f2) / det;
-        let a2 = (m11 * f2 - m21 * f1) / det;
+        let inv_det = 1.0 / (m11 * m22 - m12 * m21);
+        let a1 = (f1 * m22 - m12 * f2) * inv_det;
+        let a2 = (m11 * f2 - m21 * f1) * inv_det;
         // (7.10)
         let out = (4.0 * a1 - 2.0 * a2, 4.0 * a1 + 2.0 * a2, 0.0);
         if out.0.is_finite() && out.1.is_finite() {
@@ -177,7 +179,8 @@ impl Matrix {
         }
         // (7.6)
         let (w1, w2) = (x1.sqrt(), x2.sqrt());
-        let (g1, g2) = ((w1 - 1.0) / (w1 + 1.0), (w2 - 1.0) / (w2 + 1.0));
+        let r = 1.0 / ((w1 + 1.0) * (w2 + 1.0));
+        let (g1, g2) = ((w1 - 1.0) * (w2 + 1.0) * r, (w2 - 1.0) * (w1 + 1.0) * r);
         let gmax = g1.abs().max(g2.abs());
         if !gmax.is_finite() || gmax >= 1.0 {
             return Err(InteractionError::RootOutOfRange(gmax));
@@ -198,9 +201,9 @@ impl Matrix {
         );
         // (7.8): g1 β1 + g2 β2 = r1, (1 + g1²) β1 + (1 + g2²) β2 = r2.
         let (a11, a12, a21, a22) = (g1, g2, 1.0 + g1 * g1, 1.0 + g2 * g2);
-        let det = a11 * a22 - a12 * a21;
-        let beta1 = (r1 * a22 - a12 * r2) / det;
-        let beta2 = (a11 * r2 - a21 * r1) / det;
+        let inv_det = 1.0 / (a11 * a22 - a12 * a21);
+        let beta1 = (r1 * a22 - a12 * r2) * inv_det;
+        let beta2 = (a11 * r2 - a21 * r1) * inv_det;
         let h1 = beta1 * (g1 * dd + c);
         let h2 = beta2 * (g2 * dd + c);
         Ok(Some(BranchSums {
@@ -246,9 +249,9 @@ impl Matrix {
         // (7.8) with β2 = conj β1 = u − iv: Re[g β] = g_r u − g_i v, doubled.
         let a = one + g1 * g1;
         let (a11, a12, a21, a22) = (2.0 * g1.re, -2.0 * g1.im, 2.0 * a.re, -2.0 * a.im);
-        let det = a11 * a22 - a12 * a21;
-        let u = (r1 * a22 - a12 * r2) / det;
-        let v = (a11 * r2 - a21 * r1) / det;
+        let inv_det = 1.0 / (a11 * a22 - a12 * a21);
+        let u = (r1 * a22 - a12 * r2) * inv_det;
+        let v = (a11 * r2 - a21 * r1) * inv_det;
         let h1 = C64::new(u, v) * (g1 * dd + c);
         Ok(Some(BranchSums {
             g_sum: 2.0 * g1.re,

@@ -3,6 +3,12 @@
 //! `Material::new` validates the parameters and precomputes every constant (§22.1);
 //! `Material::update` advances one point over one increment (§22.5), writing the Cauchy
 //! stress and the flat state, or leaving both untouched and returning an error (§22.6).
+//!
+//! Two numerical defaults differ from §22.5–22.7, chosen by the accuracy study
+//! (docs/accuracy.md, `brittle study`): `damage_tolerance` is 1e-3, and `integrator` is 1,
+//! which stops a wing at its K_I = K_IC equilibrium inside a sub-step instead of letting the
+//! Euler step carry it past (the exact solution at frozen load never crosses it). With
+//! `integrator = 0` and `damage_tolerance = 1e-4` the update is §22 as printed.
 
 use std::f64::consts::PI;
 use std::fmt;
@@ -647,10 +653,11 @@ impl Material {
     /// D(l) = Σ w_k l_k³ (paper eq. 3).
     #[inline]
     fn damage_of(&self, l: &[f64]) -> f64 {
-        self.bin_const
+        self.columns
+            .w
             .iter()
             .zip(l)
-            .map(|(b, &lk)| b.w * lk * lk * lk)
+            .map(|(&w, &lk)| w * lk * lk * lk)
             .sum()
     }
 
@@ -846,7 +853,7 @@ impl Material {
     /// max (l′ − l)/(tol_l (l + 0.27 s)). Explicit Euler l′ = min(l + h l̇, l_max); with the
     /// equilibrium-limited integrator a wing whose explicit step would carry K_I below K_IC
     /// stops where K_I = K_IC under the sub-step's σ^e (it cannot overshoot its equilibrium).
-    /// `k_end` is work space.
+    /// `k_end` is work space (it marks the wings to limit).
     fn trial_increments(
         &self,
         h: f64,
@@ -868,15 +875,21 @@ impl Material {
             // K_I at the explicit end point, for every bin at once (7); only the wings that
             // would end below K_IC are limited.
             let (s, a, b) = (&c.s[..n], &c.pi_s027[..n], &c.pi_s_sin_phi[..n]);
-            let k_end = &mut k_end[..n];
-            let (wedge, se22) = ((2.0 * ev.drive).max(0.0), ev.se22);
+            let limit = &mut k_end[..n];
+            let (wedge, se22, k_ic) = ((2.0 * ev.drive).max(0.0), ev.se22, self.k_ic);
+            let mut count = 0u32;
             for k in 0..n {
                 let y = lt[k];
-                k_end[k] = wedge * s[k] / (a[k] + PI * y).sqrt() + se22 * (b[k] + PI * y).sqrt();
+                let k_end = wedge * s[k] / (a[k] + PI * y).sqrt() + se22 * (b[k] + PI * y).sqrt();
+                let below = (y > l[k]) & (k_end < k_ic);
+                limit[k] = if below { 1.0 } else { 0.0 };
+                count += u32::from(below);
             }
-            for (k, bin) in self.bin_const.iter().enumerate() {
-                if lt[k] > l[k] && k_end[k] < self.k_ic {
-                    lt[k] = self.limit_to_equilibrium(bin, l[k], lt[k], ev);
+            if count > 0 {
+                for (k, bin) in self.bin_const.iter().enumerate() {
+                    if limit[k] != 0.0 {
+                        lt[k] = self.limit_to_equilibrium(bin, l[k], lt[k], ev);
+                    }
                 }
             }
         }

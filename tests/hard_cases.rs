@@ -594,11 +594,31 @@ fn regression_negative_dissipation_after_failure_overshoot() {
 
 /// §17.7: uniaxial compression of a single 100 µm flaw (no interaction) starts growing at
 /// σ_c = K_IC √(0.27πs) / (2s(½ sin 2φ − μ cos²φ)) = 253.61 MPa. Through the full update: at
-/// σ_c(1 − δ) nothing grows, at σ_c(1 + δ) the wing grows at (C_R/α_c) δ/(½ + δ) (eq. 8
-/// with K_I ∝ σ), for δ = 1e-3 (1e-4 relative on the speed) and δ = 1e-6 (growth > 0).
+/// σ_c(1 − δ) nothing grows; at σ_c(1 + δ), for δ = 1e-3 and δ = 1e-6 (growth > 0):
+/// - explicit Euler (integrator 0, §22.5): the wing grows at (C_R/α_c) δ/(½ + δ) (eq. 8 with
+///   K_I ∝ σ; 1e-4 relative on the speed at δ = 1e-3);
+/// - equilibrium-limited (integrator 1, the default): with σ^e_22 = 0, K_I = F_w/√(π(l +
+///   0.27s)) falls with l, so in a step far longer than the time to get there the wing stops
+///   where K_I = K_IC: l = 0.27 s ((1 + δ)² − 1) (1e-8 relative at δ = 1e-3).
 #[test]
 fn k_i_just_above_and_below_k_ic() {
-    let m = single_bin(100e-6, 1.0);
+    for integrator in [0.0, 1.0] {
+        k_i_near_k_ic(integrator);
+    }
+}
+
+fn k_i_near_k_ic(integrator: f64) {
+    let m = material(
+        "basalt",
+        &[
+            ("num_bins", 1.0),
+            ("min_flaw_size", 100e-6 * (1.0 - 1e-9)),
+            ("max_flaw_size", 100e-6 * (1.0 + 1e-9)),
+            ("flaw_density", 1e9),
+            ("damage_model", 1.0),
+            ("integrator", integrator),
+        ],
+    );
     let p = m.params();
     let s = m.bins()[0].size;
     assert!((s - 100e-6).abs() < 1e-15);
@@ -618,13 +638,21 @@ fn k_i_just_above_and_below_k_ic() {
         step(&m, dt, &IDENTITY, &above, &mut st);
         let l = st[wing(&m, 0)];
         assert!(l > 0.0, "δ = {delta}: no growth above K_IC");
-        if delta == 1e-3 {
+        if delta == 1e-3 && integrator == 0.0 {
             let expect = v * delta / (0.5 + delta);
             assert!(
                 (l / dt - expect).abs() < 1e-4 * expect,
                 "{} vs {expect}",
                 l / dt
             );
+        }
+        if delta == 1e-3 && integrator == 1.0 {
+            let expect = 0.27 * s * ((1.0 + delta).powi(2) - 1.0);
+            assert!(
+                expect < v * dt,
+                "the step must be long enough to reach equilibrium"
+            );
+            assert!((l - expect).abs() < 1e-8 * expect, "{l:e} vs {expect:e}");
         }
     }
 }

@@ -50,6 +50,12 @@ pub struct Sample {
 
 const DEFAULT_STEP: f64 = 2e-5;
 
+/// The label of the MODEL_SPEC §22.7 setting (explicit Euler, tol_D = 1e-4).
+const SPEC22: &str = "§22.7: explicit, tol_D=1e-4";
+
+/// A run longer than this [s] is not repeated (its median is of one run).
+const REPEAT_BELOW_S: f64 = 5.0;
+
 fn settings(quick: bool) -> Vec<Setting> {
     let mut v = Vec::new();
     let s = |family: &str, label: String, sets: Vec<(&'static str, f64)>, step: f64| Setting {
@@ -97,6 +103,13 @@ fn settings(quick: bool) -> Vec<Setting> {
             DEFAULT_STEP,
         ));
     }
+    // MODEL_SPEC §22.5–22.7 as printed: explicit Euler at tol_D = 1e-4.
+    v.push(s(
+        "integrator",
+        SPEC22.into(),
+        vec![("integrator", 0.0), ("damage_tolerance", 1e-4)],
+        DEFAULT_STEP,
+    ));
     for (m, name) in [(2.0, "on"), (1.0, "off")] {
         v.push(s(
             "interaction",
@@ -177,18 +190,23 @@ pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
         vec![1.0, 1e3, 1e4]
     };
     let presets: [&'static str; 2] = ["basalt", "pyrex"];
-    // Converged reference: many bins, tight tolerances, small driver steps.
+    // Converged reference: many bins, tight tolerances, small driver steps, and the plain
+    // explicit integrator (as the sub-steps shrink, the equilibrium limit stops acting, so
+    // both integrators converge to the same solution; the reference does not depend on the
+    // default under test).
     let reference_sets: Vec<(&str, f64)> = if quick {
         vec![
             ("num_bins", 80.0),
             ("damage_tolerance", 1e-5),
             ("length_tolerance", 0.05),
+            ("integrator", 0.0),
         ]
     } else {
         vec![
             ("num_bins", 160.0),
             ("damage_tolerance", 1e-6),
             ("length_tolerance", 0.02),
+            ("integrator", 0.0),
         ]
     };
     let reference_step = if quick { 1e-5 } else { 5e-6 };
@@ -218,6 +236,9 @@ pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
                     let (res, t) = run(p, r, &sets, step)?;
                     times.push(t);
                     best = Some((res, 0.0));
+                    if t > REPEAT_BELOW_S {
+                        break;
+                    }
                 }
                 times.sort_by(f64::total_cmp);
                 let (res, _) = best.unwrap();
@@ -267,14 +288,16 @@ pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
     writeln!(
         md,
         "## Single material point\n\nEach setting changes one choice from the library default \
-         (20 exact-mass logarithmic bins, tol_D = 1e-4, tol_l = 0.1, interaction on) and drives \
+         (20 exact-mass logarithmic bins, the equilibrium-limited integrator, tol_D = 1e-3, \
+         tol_l = 0.1, interaction on) and drives \
          one point in uniaxial stress (`tonge_ramesh::driver::run_point`, strain increment 2e-5 \
          unless the setting changes it) to past its peak. Errors are against a converged \
          reference ({}, strain increment {reference_step:.0e}): the relative error of the peak \
          compressive strength, and the largest absolute difference of the damage history up to \
          the reference's peak strain. Cost is the wall time of the run ({} of {repeats} \
-         repeat{}) on one core of this machine, and the wall time per material update \
-         (Newton iterations of the driver included).\n",
+         repeat{}; runs over {REPEAT_BELOW_S} s are not repeated) on one core of this machine, \
+         and the wall time per material update (Newton iterations of the driver included). \
+         The row `{SPEC22}` is MODEL_SPEC §22.5–22.7 as printed.\n",
         reference_sets
             .iter()
             .map(|(k, v)| format!("{k} = {v}"))
@@ -374,32 +397,79 @@ pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
             }
         }
     }
-    // The library default (20 log bins, tol_D = 1e-4) against the evidence above.
-    let default = "log bins=20";
-    let mut worst: f64 = 0.0;
-    let (mut on_front, mut cases) = (0, 0);
-    for &p in &presets {
-        for &r in &rates {
-            let sel: Vec<&Sample> = samples
-                .iter()
-                .filter(|s| s.preset == p && s.rate == r)
-                .collect();
-            let front = pareto(&sel);
-            if let Some(k) = sel.iter().position(|s| s.setting.label == default) {
-                worst = worst.max(sel[k].peak_error);
-                cases += 1;
-                on_front += front.contains(&k) as usize;
-            }
-        }
-    }
+    // The library default (the `log bins=20` row) against MODEL_SPEC §22.7 and the explicit
+    // integrator at the default tolerance, over every (preset, rate) case.
     writeln!(
         md,
-        "\n## Defaults\n\nThe library keeps 20 exact-mass logarithmic bins and tol_D = 1e-4 \
-         (MODEL_SPEC §22.7). Measured here: their worst peak-strength error over both presets \
-         and all rates is {:.2} %, and they lie on the Pareto front in {on_front} of {cases} \
-         (preset, rate) cases. The recommendation table gives the cheapest setting for a looser \
-         target.\n",
-        worst * 100.0
+        "\n## Defaults\n\nThe library's defaults are 20 exact-mass logarithmic bins, the \
+         equilibrium-limited integrator (`integrator = 1`) and tol_D = 1e-3, where MODEL_SPEC \
+         §22.7 has explicit Euler at tol_D = 1e-4. The three compared over both presets and \
+         all rates of this study:\n\n\
+         | setting | worst peak error | in | total wall s | slowest run s | on the Pareto front |\n\
+         |---|---:|---|---:|---:|---:|"
+    )
+    .unwrap();
+    let summary = |label: &str| {
+        let (mut worst, mut at, mut total, mut slowest) = (0.0f64, String::new(), 0.0, 0.0f64);
+        let (mut on_front, mut cases) = (0, 0);
+        for &p in &presets {
+            for &r in &rates {
+                let sel: Vec<&Sample> = samples
+                    .iter()
+                    .filter(|s| s.preset == p && s.rate == r)
+                    .collect();
+                let front = pareto(&sel);
+                if let Some(k) = sel.iter().position(|s| s.setting.label == label) {
+                    if sel[k].peak_error >= worst {
+                        worst = sel[k].peak_error;
+                        at = format!("{p} {r:.0e} 1/s");
+                    }
+                    total += sel[k].wall_s;
+                    slowest = slowest.max(sel[k].wall_s);
+                    cases += 1;
+                    on_front += usize::from(front.contains(&k));
+                }
+            }
+        }
+        (worst, at, total, slowest, on_front, cases)
+    };
+    let rows = [
+        ("library default", "log bins=20"),
+        ("MODEL_SPEC §22.7", SPEC22),
+        ("explicit at tol_D = 1e-3", "integrator explicit"),
+    ];
+    let mut measured = Vec::new();
+    for (name, label) in rows {
+        let (worst, at, total, slowest, on_front, cases) = summary(label);
+        writeln!(
+            md,
+            "| {name} (`{label}`) | {:.2} % | {at} | {total:.3} | {slowest:.3} | {on_front} of {cases} |",
+            worst * 100.0
+        )
+        .unwrap();
+        measured.push((worst, total));
+    }
+    let ((d_err, d_cost), (s_err, s_cost), (e_err, _)) = (measured[0], measured[1], measured[2]);
+    writeln!(
+        md,
+        "\nThe default's worst peak-strength error is {:.2} % against {:.2} % for §22.7, for \
+         {:.2} times its total wall time; {}. Without the equilibrium limit the same tolerance \
+         leaves a worst error of {:.2} %: at quasi-static rates every growing wing relaxes to \
+         K_I = K_IC within a small fraction of an increment, and an explicit step longer than \
+         that carries it past its equilibrium by up to the sub-step tolerances, which the tight \
+         tol_D of §22.7 has to suppress. The recommendation table gives the cheapest setting \
+         for a looser target.\n",
+        d_err * 100.0,
+        s_err * 100.0,
+        d_cost / s_cost,
+        if d_err <= s_err && d_cost <= s_cost {
+            "it is both more accurate in the worst case and cheaper"
+        } else if d_cost <= s_cost {
+            "it is cheaper but less accurate in the worst case"
+        } else {
+            "it is not cheaper"
+        },
+        e_err * 100.0
     )
     .unwrap();
     benchmark_section(&mut md);
@@ -510,6 +580,9 @@ fn plot_error_cost(path: &FsPath, title: &str, s: &[&Sample]) -> Result<(), Stri
     Ok(())
 }
 
+/// The label of the impact run with MODEL_SPEC §22.7's settings.
+const IMPACT_SPEC22: &str = "cell 3 mm, §22.7: explicit, tol_D = 1e-4";
+
 /// One coarse impact run: the built-in default scene with `sets`, no VTU frames.
 fn impact_run(sets: &[String]) -> Result<serde_json::Value, String> {
     let mut all = vec!["output.vtu=false".to_string()];
@@ -568,6 +641,13 @@ fn impact_section(md: &mut String) -> Result<(), String> {
         s.extend(both("damage_tolerance", tol));
         cases.push((format!("cell 3 mm, tol_D = {tol:.0e}"), s));
     }
+    let mut s = vec!["grid.cell_size=0.003".to_string()];
+    s.extend(both("integrator", 0.0));
+    cases.push(("cell 3 mm, integrator explicit".into(), s));
+    let mut s = vec!["grid.cell_size=0.003".to_string()];
+    s.extend(both("integrator", 0.0));
+    s.extend(both("damage_tolerance", 1e-4));
+    cases.push((IMPACT_SPEC22.into(), s));
     let measured = [
         "crater_depth_m",
         "crater_diameter_m",
@@ -576,7 +656,7 @@ fn impact_section(md: &mut String) -> Result<(), String> {
         "cavity_depth_m",
         "failed_particles",
     ];
-    let mut by_tol: Vec<(f64, Vec<f64>, f64)> = Vec::new();
+    let mut by_label: Vec<(String, Vec<f64>, f64)> = Vec::new();
     for (label, sets) in cases {
         let v = impact_run(&sets)?;
         writeln!(
@@ -590,17 +670,12 @@ fn impact_section(md: &mut String) -> Result<(), String> {
             key(&v, "wall_s"),
         )
         .unwrap();
-        if let Some(t) = sets
-            .iter()
-            .find_map(|x| x.strip_prefix("materials.glass.damage_tolerance="))
-        {
-            let vals = measured.iter().map(|k| key(&v, k)).collect();
-            by_tol.push((t.parse().unwrap_or(f64::NAN), vals, key(&v, "wall_s")));
-        }
+        let vals = measured.iter().map(|k| key(&v, k)).collect();
+        by_label.push((label, vals, key(&v, "wall_s")));
     }
-    // The scenes' damage tolerance (1e-3) against the library default (1e-4).
-    let pick = |t: f64| by_tol.iter().find(|(x, _, _)| (x / t - 1.0).abs() < 1e-9);
-    if let (Some(loose), Some(tight)) = (pick(1e-3), pick(1e-4)) {
+    // The library default (the scenes' settings) against MODEL_SPEC §22.7.
+    let pick = |l: &str| by_label.iter().find(|(x, _, _)| x == l);
+    if let (Some(loose), Some(tight)) = (pick("cell 3 mm, tol_D = 1e-3"), pick(IMPACT_SPEC22)) {
         let worst = measured
             .iter()
             .enumerate()
@@ -616,11 +691,11 @@ fn impact_section(md: &mut String) -> Result<(), String> {
             .fold((0.0, ""), |m, x| if x.0 > m.0 { x } else { m });
         writeln!(
             md,
-            "\nDamage tolerance of the impact scenes: at 3 mm cells, tol_D = 1e-3 against the \
-             library default 1e-4 changes the crater depth and diameter, the damage fronts, the \
-             cavity depth and the failed count by at most {:.2} % (`{}`), and takes {:.2} times \
-             the wall time. The built-in scene and `scenes/impact-*.toml` therefore set \
-             `damage_tolerance = 1e-3`; the library keeps 1e-4 (single-point strength, above).",
+            "\nThe library default (equilibrium-limited, tol_D = 1e-3; the `tol_D = 1e-3` row, \
+             which the built-in scene and `scenes/impact-*.toml` use) against MODEL_SPEC §22.7 \
+             (explicit, tol_D = 1e-4): at 3 mm cells it changes the crater depth and diameter, \
+             the damage fronts, the cavity depth and the failed count by at most {:.2} % (`{}`), \
+             and takes {:.2} times the wall time.",
             worst.0 * 100.0,
             worst.1,
             loose.2 / tight.2
@@ -670,11 +745,16 @@ fn benchmark_section(md: &mut String) {
          point is the single increment of that path at D ≈ 0.03, where growth is fastest.\n"
     )
     .unwrap();
-    let rows: [(&str, &str, Option<f64>); 13] = [
+    let rows: [(&str, &str, Option<f64>); 14] = [
         (
             "update_damaging_path/interaction/20",
             "damaging path, 20 bins, interaction (mean per update)",
             Some(0.5e-6),
+        ),
+        (
+            "update_damaging_path/spec22_interaction/20",
+            "damaging path, 20 bins, interaction, MODEL_SPEC §22.7 (explicit, tol_D = 1e-4)",
+            None,
         ),
         (
             "update_damaging_path/no_interaction/20",
@@ -800,12 +880,12 @@ fn benchmark_section(md: &mut String) {
             .unwrap();
         }
         if let (Some(t1), Some(t2)) = (
-            host("full_model_tol_1e-3_1_threads"),
-            host("full_model_tol_1e-3_2_threads"),
+            host("full_model_spec22_1_threads"),
+            host("full_model_spec22_2_threads"),
         ) {
             writeln!(
                 md,
-                "| full model, damage_tolerance = 1e-3 | {:.2e} | {:.2e} | {:.2}× | {:.2}× |",
+                "| full model, MODEL_SPEC §22.7 (explicit, tol_D = 1e-4) | {:.2e} | {:.2e} | {:.2}× | {:.2}× |",
                 1.0 / t1,
                 1.0 / t2,
                 t1 / t2,
@@ -816,8 +896,7 @@ fn benchmark_section(md: &mut String) {
         writeln!(
             md,
             "\nTargets (issue 7): elastic at least 1.4e6 particle-steps/s per core: {}; \
-             full model at most about twice the elastic cost: {} at the library default \
-             tolerance.",
+             full model at most about twice the elastic cost: {} with the library defaults.",
             met(1.0 / e1 >= 1.4e6),
             met(f1 / e1 <= 2.0)
         )
@@ -837,15 +916,18 @@ fn benchmark_section(md: &mut String) {
     writeln!(
         md,
         "\nWhere the time goes (`valgrind --tool=callgrind` on `cargo run --release --example \
-         profile_update -- damaging`, and `perf record` on the host): per rate evaluation, \
-         the self-consistent solve of MODEL_SPEC §7.4 (`interaction::Matrix::solve`, reduced \
-         to a 4×4 real elimination), the per-bin growth-rate loop with its two square roots \
-         and two divisions per bin, the stress with its cube root and EOS lookup, and the \
-         trigonometric eigenvalues. The number of evaluations is set by the \
-         normative sub-stepping of MODEL_SPEC §22.5 with tol_D = 1e-4: a point that goes from \
-         onset to D_c needs about D_c/tol_D accepted sub-steps over its life, so in an impact \
-         the points on their way to failure take most of the library's time, and tol_D is \
-         the setting that buys the most time (see the tables above).\n"
+         profile_update -- damaging`, and `perf record`): per rate evaluation, the per-bin \
+         growth-rate loop (two square roots and two divisions per bin, vectorized across bins) \
+         and, with the equilibrium-limited integrator, the same K_I at the end of the trial; \
+         the self-consistent solve of MODEL_SPEC §7.4 (`interaction::Matrix::solve`, reduced in \
+         closed form to a real 2×2 system), whose square roots and divisions form one \
+         dependency chain; the stress with its cube root and EOS exponential; and the \
+         trigonometric eigenvalues when σ has shear components. Per update, the number of \
+         evaluations is set by the sub-step controller of MODEL_SPEC §22.5: a point that goes \
+         from onset to D_c needs about D_c/tol_D accepted sub-steps over its life, and every \
+         trial after a cut doubles the step and is often rejected again, so that tol_D is the \
+         setting that buys the most time (compare the §22.7 row of the table above with the \
+         default).\n"
     )
     .unwrap();
 }
