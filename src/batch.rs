@@ -204,3 +204,95 @@ pub fn update_batch(
     }
     Ok(report)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::tensor::IDENTITY;
+
+    /// Point-major, component-major and padded strides give the single-call results bit for
+    /// bit over 37 points (two full blocks and a partial one), and the one point with a bad
+    /// F (det F < 0) keeps its stress and state as they were in every layout.
+    #[test]
+    fn every_layout_matches_single_calls_and_leaves_a_failed_point_alone() {
+        let m = Material::preset("basalt").unwrap();
+        let (n, ns, bad) = (37, m.state_len(), 20);
+        let mut one = vec![0.0; ns];
+        m.init_state(&mut one).unwrap();
+        // A damaging compression with some shear, different for every point.
+        let f1 = |p: usize| {
+            let e = 2e-3 + 1e-4 * p as f64;
+            let mut f = [
+                (-e).exp(),
+                1e-4 * p as f64,
+                0.0,
+                0.0,
+                (0.3 * e).exp(),
+                0.0,
+                0.0,
+                0.0,
+                (0.3 * e).exp(),
+            ];
+            if p == bad {
+                f[0] = -1.0;
+            }
+            f
+        };
+        let dt = 1e-7;
+        let mut want_sig = vec![[7.0; 6]; n];
+        let mut want_state = vec![one.clone(); n];
+        for p in 0..n {
+            let r = m.update(dt, &IDENTITY, &f1(p), &mut want_sig[p], &mut want_state[p]);
+            assert_eq!(r.is_err(), p == bad);
+        }
+        assert!(want_state
+            .iter()
+            .any(|s| s[m.layout().damage.unwrap()] > 0.0));
+        // (point stride, component stride) per array for each layout.
+        let point_major: fn(usize) -> Strides = Strides::point_major;
+        let component_major: fn(usize) -> Strides = |_| Strides::component_major(37);
+        let padded: fn(usize) -> Strides = |k| Strides {
+            point: k + 3,
+            component: 1,
+        };
+        let layouts = [
+            ("point-major", point_major),
+            ("component-major", component_major),
+            ("padded", padded),
+        ];
+        for (name, strides) in layouts {
+            let (sf, ss, sx) = (strides(9), strides(6), strides(ns));
+            let len = |s: Strides, k: usize| (n - 1) * s.point + (k - 1) * s.component + 1;
+            let (mut a, mut b) = (vec![0.0; len(sf, 9)], vec![0.0; len(sf, 9)]);
+            let mut sig = vec![7.0; len(ss, 6)];
+            let mut state = vec![-1.0; len(sx, ns)];
+            for p in 0..n {
+                for c in 0..9 {
+                    a[sf.at(p, c)] = IDENTITY[c];
+                    b[sf.at(p, c)] = f1(p)[c];
+                }
+                for c in 0..ns {
+                    state[sx.at(p, c)] = one[c];
+                }
+            }
+            let rep = update_batch(
+                &m, dt, n, &a, sf, &b, sf, &mut sig, ss, &mut state, sx, None,
+            )
+            .unwrap();
+            assert_eq!(rep.updated, n - 1, "{name}");
+            assert_eq!(rep.first_error.as_ref().map(|e| e.0), Some(bad), "{name}");
+            for p in 0..n {
+                for c in 0..6 {
+                    assert_eq!(sig[ss.at(p, c)], want_sig[p][c], "{name}: stress {p} {c}");
+                }
+                for c in 0..ns {
+                    assert_eq!(
+                        state[sx.at(p, c)],
+                        want_state[p][c],
+                        "{name}: state {p} {c}"
+                    );
+                }
+            }
+        }
+    }
+}

@@ -985,6 +985,10 @@ impl Material {
     /// row-major; `stress`: Cauchy stress out (Pa, Voigt 11, 22, 33, 12, 13, 23);
     /// `state`: the flat state of [`Material::layout`], updated in place. On error neither
     /// is written.
+    ///
+    /// Never inlined: inlined into the batch loop it ran 10–15 % slower per point than the
+    /// same calls made one by one (criterion, `batch_100k`), so every caller gets this one copy.
+    #[inline(never)]
     pub fn update(
         &self,
         dt: f64,
