@@ -6,7 +6,9 @@
 //! - `elastic`: the full model on an elastic increment, `REPEATS` × 100,000 updates;
 //! - `damage_off`: the same increment with damage switched off;
 //! - `batch_off` / `single_off`: 100,000 damage-off points, point-major, `REPEATS` times,
-//!   through `update_batch` or through a loop of single calls.
+//!   through `update_batch` or through a loop of single calls; `batch_off_cm`: the same
+//!   batch with component-major arrays; `batch_full`, `batch_full_cm`, `single_full`: the
+//!   same three with the full model (an elastic increment, F0 = F1).
 //!
 //! It prints the number of updates, the mean time per update and the mean number of growth
 //! evaluations, so that a profile can be read per update.
@@ -27,12 +29,17 @@ fn main() {
     let mode = args.get(1).map(String::as_str).unwrap_or("damaging");
     let repeats: usize = args.get(2).and_then(|s| s.parse().ok()).unwrap_or(20);
     let (m, sets) = match mode {
-        "damaging" | "elastic" => (material(&[]), "full model"),
-        "damage_off" | "batch_off" | "single_off" => {
+        "damaging" | "elastic" | "batch_full" | "batch_full_cm" | "single_full" => {
+            (material(&[]), "full model")
+        }
+        "damage_off" | "batch_off" | "batch_off_cm" | "single_off" => {
             (material(&[("damage_model", 0.0)]), "damage off")
         }
         other => {
-            eprintln!("unknown mode `{other}` (damaging, elastic, damage_off)");
+            eprintln!(
+                "unknown mode `{other}` (damaging, elastic, damage_off, batch_off, \
+                 batch_off_cm, single_off, batch_full, batch_full_cm, single_full)"
+            );
             std::process::exit(2);
         }
     };
@@ -79,7 +86,7 @@ fn main() {
             damaging_evals as f64 / damaging.max(1) as f64,
             damaging_substeps as f64 / damaging.max(1) as f64
         );
-    } else if mode == "batch_off" || mode == "single_off" {
+    } else if mode.starts_with("batch_") || mode.starts_with("single_") {
         use tonge_ramesh::batch::{update_batch, Strides};
         let n = 100_000;
         let ns = m.state_len();
@@ -91,10 +98,32 @@ fn main() {
             m.init_state(&mut st[p * ns..(p + 1) * ns]).unwrap();
         }
         let mut sigs = vec![0.0; 6 * n];
+        let component_major = mode.ends_with("_cm");
+        let transpose = |v: &[f64], k: usize| -> Vec<f64> {
+            (0..k)
+                .flat_map(|c| (0..n).map(move |p| v[p * k + c]))
+                .collect()
+        };
+        let fs = if component_major {
+            transpose(&fs, 9)
+        } else {
+            fs
+        };
+        let mut st = if component_major {
+            transpose(&st, ns)
+        } else {
+            st
+        };
         for _ in 0..repeats {
-            if mode == "batch_off" {
-                let (f, s) = (Strides::point_major(9), Strides::point_major(ns));
-                let g = Strides::point_major(6);
+            if mode.starts_with("batch_") {
+                let layout = |k: usize| {
+                    if component_major {
+                        Strides::component_major(n)
+                    } else {
+                        Strides::point_major(k)
+                    }
+                };
+                let (f, s, g) = (layout(9), layout(ns), layout(6));
                 let r = update_batch(&m, 1e-8, n, &fs, f, &fs, f, &mut sigs, g, &mut st, s, None);
                 assert_eq!(r.unwrap().updated, n);
             } else {

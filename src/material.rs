@@ -944,41 +944,55 @@ impl Material {
     }
 
     /// The wing length in [l0, l1] where K_I = K_IC under the evaluation's σ^e, when K_I(l1)
-    /// has fallen below K_IC (K_I(l0) ≥ K_IC because the wing grows); else l1. Illinois
-    /// regula falsi on K_I(l) − K_IC to 1e-10 relative length.
+    /// has fallen below K_IC (K_I(l0) ≥ K_IC because the wing grows); else l1. Newton on
+    /// K_I(l) − K_IC with the derivative of (7), kept inside the shrinking bracket (a step
+    /// that leaves it bisects instead), to 1e-10 relative length.
     fn limit_to_equilibrium(&self, b: &BinConst, l0: f64, l1: f64, ev: &Eval) -> f64 {
-        let k = |l: f64| {
-            stress_intensity(b.two_s * ev.drive, ev.se22, l, b.s027, b.s_sin_phi) - self.k_ic
+        let w = (b.two_s * ev.drive).max(0.0);
+        let se22 = ev.se22;
+        // (7) and its derivative in l.
+        let k = |l: f64| -> (f64, f64) {
+            let (ua, ub) = (PI * (l + b.s027), PI * (l + b.s_sin_phi));
+            let (ra, rb) = (ua.sqrt(), ub.sqrt());
+            let f = w / ra + se22 * rb - self.k_ic;
+            let df = 0.5 * PI * (se22 / rb - w / (ua * ra));
+            (f, df)
         };
-        let (mut a, mut c) = (l0, l1);
-        let (mut fa, mut fc) = (k(a), k(c));
-        if fc >= 0.0 || fa < 0.0 {
+        let (f0, df0) = k(l0);
+        let (f1, _) = k(l1);
+        if f1 >= 0.0 || f0 < 0.0 {
             return l1;
         }
-        let mut side = 0;
-        for _ in 0..60 {
-            let x = (a * fc - c * fa) / (fc - fa);
-            let fx = k(x);
-            if fx >= 0.0 {
-                a = x;
-                fa = fx;
-                if side == 1 {
-                    fc *= 0.5;
-                }
-                side = 1;
+        // From l0: the explicit step usually overshoots far past a root close to l0, and
+        // where K_I is convex in l, Newton from the K_I ≥ K_IC side stays on it.
+        let (mut lo, mut hi) = (l0, l1);
+        let (mut x, mut fx, mut dfx) = (l0, f0, df0);
+        let tol = 1e-10 * l1.max(b.s027);
+        for _ in 0..100 {
+            let newton = x - fx / dfx;
+            let next = if newton > lo && newton < hi {
+                newton
             } else {
-                c = x;
-                fc = fx;
-                if side == -1 {
-                    fa *= 0.5;
-                }
-                side = -1;
+                0.5 * (lo + hi)
+            };
+            let (fn_, dfn) = k(next);
+            if fn_ >= 0.0 {
+                lo = next;
+            } else {
+                hi = next;
             }
-            if c - a <= 1e-10 * c.max(b.s027) {
+            let step = (next - x).abs();
+            (x, fx, dfx) = (next, fn_, dfn);
+            if fn_ == 0.0 || hi - lo <= tol || step <= tol {
                 break;
             }
         }
-        a
+        // Converged on the K_I ≥ K_IC side, or within `tol` of the root from above.
+        if fx >= 0.0 || hi - lo > tol {
+            x
+        } else {
+            lo
+        }
     }
 
     /// One increment (§22.5). `f0`, `f1`: deformation gradients at the start and end,
