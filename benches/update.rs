@@ -114,11 +114,7 @@ fn bench_update(c: &mut Criterion) {
         (
             "scene_settings_interaction",
             2.0,
-            &[
-                ("integrator", 1.0),
-                ("damage_tolerance", 1e-3),
-                ("max_evaluations", 1000.0),
-            ],
+            &[("integrator", 1.0), ("damage_tolerance", 1e-3)],
         ),
     ];
     for nb in [5usize, 10, 20, 40] {

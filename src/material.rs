@@ -4,12 +4,10 @@
 //! `Material::update` advances one point over one increment (§22.5), writing the Cauchy
 //! stress and the flat state, or leaving both untouched and returning an error (§22.6).
 //!
-//! One numerical default differs from §22.7, chosen by the accuracy study (docs/accuracy.md,
-//! `brittle study`): the evaluation cap N_max is 1e4, not 1e3. At quasi-static rates 1e3
-//! evaluations do not reach the end of some increments, and the budget-exhausted step (5.8)
-//! then costs the point's strength 14 % (Pyrex at 1 1/s). `integrator = 1` is an option that
-//! stops a wing at its K_I = K_IC equilibrium inside a sub-step instead of letting the Euler
-//! step carry it past (the exact solution at frozen load never crosses it).
+//! The numerical defaults are §22.7's, which the accuracy study (docs/accuracy.md, `brittle
+//! study`) confirms. `integrator = 1` is an option that stops a wing at its K_I = K_IC
+//! equilibrium inside a sub-step instead of letting the Euler step carry it past (the exact
+//! solution at frozen load never crosses it); the impact scenes use it at tol_D = 1e-3.
 
 use std::f64::consts::PI;
 use std::fmt;

@@ -39,7 +39,6 @@ fn simulation(model: Model) -> Simulation {
             Model::FullLibraryDefault => {
                 sets.push(format!("materials.{m}.damage_tolerance=1e-4"));
                 sets.push(format!("materials.{m}.integrator=0"));
-                sets.push(format!("materials.{m}.max_evaluations=10000"));
             }
         }
     }

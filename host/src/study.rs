@@ -50,8 +50,8 @@ pub struct Sample {
 
 const DEFAULT_STEP: f64 = 2e-5;
 
-/// The label of MODEL_SPEC §22.7 as printed (the default with an evaluation cap of 1e3).
-const SPEC22: &str = "§22.7: N_max=1000";
+/// The label of the default with a ten times larger evaluation cap.
+const CAP_1E4: &str = "N_max=1e4";
 
 /// The label of the impact scenes' damage integration.
 const SCENES: &str = "scenes: equilibrium-limited, tol_D=1e-3";
@@ -106,21 +106,17 @@ fn settings(quick: bool) -> Vec<Setting> {
             DEFAULT_STEP,
         ));
     }
-    // MODEL_SPEC §22.7 as printed (N_max = 1e3), and the impact scenes' settings.
+    // A larger evaluation cap, and the impact scenes' settings.
     v.push(s(
         "evaluation cap",
-        SPEC22.into(),
-        vec![("max_evaluations", 1000.0)],
+        CAP_1E4.into(),
+        vec![("max_evaluations", 1e4)],
         DEFAULT_STEP,
     ));
     v.push(s(
         "integrator",
         SCENES.into(),
-        vec![
-            ("integrator", 1.0),
-            ("damage_tolerance", 1e-3),
-            ("max_evaluations", 1000.0),
-        ],
+        vec![("integrator", 1.0), ("damage_tolerance", 1e-3)],
         DEFAULT_STEP,
     ));
     for (m, name) in [(2.0, "on"), (1.0, "off")] {
@@ -203,25 +199,22 @@ pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
         vec![1.0, 1e3, 1e4]
     };
     let presets: [&'static str; 2] = ["basalt", "pyrex"];
-    // Converged reference: many bins, tight tolerances, small driver steps, the plain
-    // explicit integrator, and an evaluation cap no increment reaches (a capped increment
-    // ends in one unchecked step, §22.5 step 5.8, which at 1 1/s moves the peak by up to
-    // 13 %). Uncapped, the two integrators agree on the reference peaks to 0.1 %.
+    // Converged reference: many bins, tight tolerances, small driver steps. The evaluation
+    // cap stays at its default: at 1 1/s an increment that reaches it is reported unreliable
+    // and the driver redoes it in smaller pieces, which is what converges the reference in
+    // the driver step there (the frozen-state lateral iteration of a coarse step lags the
+    // damage; see the `de` and `N_max=1e4` rows).
     let reference_sets: Vec<(&str, f64)> = if quick {
         vec![
             ("num_bins", 80.0),
             ("damage_tolerance", 1e-5),
             ("length_tolerance", 0.05),
-            ("integrator", 0.0),
-            ("max_evaluations", 1e7),
         ]
     } else {
         vec![
             ("num_bins", 160.0),
             ("damage_tolerance", 1e-6),
             ("length_tolerance", 0.02),
-            ("integrator", 0.0),
-            ("max_evaluations", 1e7),
         ]
     };
     let reference_step = if quick { 1e-5 } else { 5e-6 };
@@ -304,7 +297,7 @@ pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
         md,
         "## Single material point\n\nEach setting changes one choice from the library default \
          (20 exact-mass logarithmic bins, explicit Euler, tol_D = 1e-4, tol_l = 0.1, at most \
-         1e4 rate evaluations per increment, interaction on) and drives \
+         1000 rate evaluations per increment, interaction on) and drives \
          one point in uniaxial stress (`tonge_ramesh::driver::run_point`, strain increment 2e-5 \
          unless the setting changes it) to past its peak. Errors are against a converged \
          reference ({}, strain increment {reference_step:.0e}): the relative error of the peak \
@@ -312,8 +305,7 @@ pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
          the reference's peak strain. Cost is the wall time of the run ({} of {repeats} \
          repeat{}; runs over {REPEAT_BELOW_S} s are not repeated) on one core of this machine, \
          and the wall time per material update (Newton iterations of the driver included). \
-         The row `{SPEC22}` is MODEL_SPEC §22.7 as printed; `{SCENES}` is what the impact \
-         scenes use.\n",
+         The row `{SCENES}` is what the impact scenes use.\n",
         reference_sets
             .iter()
             .map(|(k, v)| format!("{k} = {v}"))
@@ -417,10 +409,10 @@ pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
     // integrator at the default tolerance, over every (preset, rate) case.
     writeln!(
         md,
-        "\n## Defaults\n\nThe library's defaults are MODEL_SPEC §22.7's (20 exact-mass \
-         logarithmic bins, explicit Euler, tol_D = 1e-4, tol_l = 0.1) except for the evaluation \
-         cap, 1e4 instead of 1e3. The default, §22.7 as printed and the impact scenes' cheaper \
-         setting, over both presets and all rates of this study:\n\n\
+        "\n## Defaults\n\nThe library keeps MODEL_SPEC §22.7's settings (20 exact-mass \
+         logarithmic bins, explicit Euler, tol_D = 1e-4, tol_l = 0.1, at most 1000 evaluations \
+         per increment). The default, the same with a ten times larger cap, and the impact \
+         scenes' cheaper setting, over both presets and all rates of this study:\n\n\
          | setting | worst peak error | in | total wall s | slowest run s | on the Pareto front |\n\
          |---|---:|---|---:|---:|---:|"
     )
@@ -451,7 +443,7 @@ pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
     };
     let rows = [
         ("library default", "log bins=20"),
-        ("MODEL_SPEC §22.7 as printed", SPEC22),
+        ("a cap of 1e4 evaluations", CAP_1E4),
         ("the impact scenes' setting", SCENES),
     ];
     let mut measured = Vec::new();
@@ -480,13 +472,14 @@ pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
     };
     writeln!(
         md,
-        "\nThe default's worst peak-strength error is {:.2} % against {:.2} % for §22.7 as \
-         printed ({:.2} times its total wall time: {}) and {:.2} % for the scenes' setting \
-         ({:.2} times: {}). The cap matters at quasi-static rates: there 1e3 evaluations do not \
-         reach the end of some increments, and the budget-exhausted step (§22.5 step 5.8) is \
-         one unchecked explicit step. The scenes' tol_D = 1e-3 is too coarse for a peak reached \
-         at D ≈ 0.005 (Pyrex at 1 1/s), which is why it stays a scene setting for impacts. The \
-         recommendation table gives the cheapest setting for a looser target.\n",
+        "\nThe default's worst peak-strength error is {:.2} % against {:.2} % with the larger \
+         cap ({:.2} times its total wall time: {}) and {:.2} % for the scenes' setting ({:.2} \
+         times: {}). At quasi-static rates the cap is an accuracy signal: the increments that \
+         reach it are the ones where damage runs fastest, and the driver redoes them in smaller \
+         pieces; with a larger cap they pass in one 2e-5 strain step, whose frozen-state \
+         lateral iteration lags the damage. The scenes' tol_D = 1e-3 is fine at impact rates \
+         (the impact table below) but not for quasi-static strength. The recommendation table \
+         gives the cheapest setting for a looser target.\n",
         d_err * 100.0,
         s_err * 100.0,
         d_cost / s_cost,
