@@ -110,16 +110,16 @@ fn bench_update(c: &mut Criterion) {
     let variants: [Variant; 3] = [
         ("interaction", 2.0, &[]),
         ("no_interaction", 1.0, &[]),
-        // The impact scenes' settings.
+        // MODEL_SPEC §22.5–22.7 as printed.
         (
-            "scene_settings_interaction",
+            "spec22_interaction",
             2.0,
-            &[("integrator", 1.0), ("damage_tolerance", 1e-3)],
+            &[("integrator", 0.0), ("damage_tolerance", 1e-4)],
         ),
     ];
     for nb in [5usize, 10, 20, 40] {
         for &(label, model, extra) in &variants {
-            if label == "scene_settings_interaction" && nb != 20 {
+            if label == "spec22_interaction" && nb != 20 {
                 continue;
             }
             let mut sets = vec![("num_bins", nb as f64), ("damage_model", model)];

@@ -103,9 +103,9 @@ fn main() {
          `tonge_ramesh::driver::run_point` in uniaxial stress (lateral stresses held at zero by \
          Newton iteration, state frozen at t_n, MODEL_SPEC §23.5) at a constant axial Hencky \
          strain rate, with strain increments of 2e-5 and the library's default damage \
-         integration (explicit Euler, tol_D = 1e-4, tol_l = 0.1, at most 1000 rate evaluations \
-         per increment; the driver cuts any increment the update reports unreliable). Table 1 \
-         parameters, 20 bins, self-consistent interaction, θ0 = 295 K.\n"
+         integration (equilibrium-limited, tol_D = 1e-3, tol_l = 0.1, at most 1000 rate \
+         evaluations per increment; the driver cuts any increment the update reports \
+         unreliable). Table 1 parameters, 20 bins, self-consistent interaction, θ0 = 295 K.\n"
     )
     .unwrap();
     for name in ["basalt", "pyrex"] {

@@ -4,10 +4,11 @@
 //! `Material::update` advances one point over one increment (§22.5), writing the Cauchy
 //! stress and the flat state, or leaving both untouched and returning an error (§22.6).
 //!
-//! The numerical defaults are §22.7's, which the accuracy study (docs/accuracy.md, `brittle
-//! study`) confirms. `integrator = 1` is an option that stops a wing at its K_I = K_IC
-//! equilibrium inside a sub-step instead of letting the Euler step carry it past (the exact
-//! solution at frozen load never crosses it); the impact scenes use it at tol_D = 1e-3.
+//! Two numerical defaults differ from §22.5–22.7, chosen by the accuracy study
+//! (docs/accuracy.md, `brittle study`): `damage_tolerance` is 1e-3, and `integrator` is 1,
+//! which stops a wing at its K_I = K_IC equilibrium inside a sub-step instead of letting the
+//! Euler step carry it past (the exact solution at frozen load never crosses it). With
+//! `integrator = 0` and `damage_tolerance = 1e-4` the update is §22 as printed.
 
 use std::f64::consts::PI;
 use std::fmt;

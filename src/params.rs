@@ -151,16 +151,16 @@ pub const PROPERTIES: [PropertyDef; idx::COUNT] = [
         "flaw bins: 0 exact-mass uniform edges, 1 exact-mass logarithmic edges, 2 paper/PTR midpoint rule (spec 6)"),
     prop!("num_bins", "-", 20.0, 20.0, 1.0, true, 4096.0, Integer,
         "number of flaw bins N_b (spec 22.7)"),
-    prop!("damage_tolerance", "-", 1.0e-4, 1.0e-4, 0.0, false, INF, Real,
-        "largest damage increment of one sub-step tol_D (spec 22.5, 22.7)"),
+    prop!("damage_tolerance", "-", 1.0e-3, 1.0e-3, 0.0, false, INF, Real,
+        "largest damage increment of one sub-step tol_D (spec 22.5; the default 1e-3 is chosen by the accuracy study, docs/accuracy.md, where spec 22.7 has 1e-4)"),
     prop!("length_tolerance", "-", 0.1, 0.1, 0.0, false, INF, Real,
         "largest relative wing-length increment of one sub-step tol_l (spec 22.5)"),
     prop!("max_evaluations", "-", 1000.0, 1000.0, 1.0, true, 1.0e9, Integer,
         "cap N_max on growth-rate evaluations per increment (spec 22.5)"),
     prop!("plane_strain", "-", 1.0, 1.0, 0.0, true, 1.0, Flag,
         "1: plane-strain compliance in the self-consistent solve, 0: plane stress (spec 7.4)"),
-    prop!("integrator", "-", 0.0, 0.0, 0.0, true, 1.0, Integer,
-        "damage integration: 0 adaptive explicit Euler (spec 22.5), 1 the same with each wing stopped at its K_I = K_IC equilibrium inside a sub-step"),
+    prop!("integrator", "-", 1.0, 1.0, 0.0, true, 1.0, Integer,
+        "damage integration: 0 adaptive explicit Euler (spec 22.5 as printed), 1 (the default, chosen by the accuracy study) the same with each wing stopped at its K_I = K_IC equilibrium inside a sub-step"),
 ];
 
 /// Which equation of state gives the undamaged pressure.
@@ -572,7 +572,8 @@ impl Params {
     pub fn max_evaluations(&self) -> u32 {
         self.values[idx::MAX_EVALUATIONS] as u32
     }
-    /// Damage integrator: 0 explicit Euler (§22.5, the default), 1 equilibrium-limited.
+    /// Damage integrator: 0 explicit Euler (§22.5 as printed), 1 equilibrium-limited (the
+    /// default).
     pub fn integrator(&self) -> u32 {
         self.values[idx::INTEGRATOR] as u32
     }

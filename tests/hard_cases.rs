@@ -595,9 +595,9 @@ fn regression_negative_dissipation_after_failure_overshoot() {
 /// §17.7: uniaxial compression of a single 100 µm flaw (no interaction) starts growing at
 /// σ_c = K_IC √(0.27πs) / (2s(½ sin 2φ − μ cos²φ)) = 253.61 MPa. Through the full update: at
 /// σ_c(1 − δ) nothing grows; at σ_c(1 + δ), for δ = 1e-3 and δ = 1e-6 (growth > 0):
-/// - explicit Euler (integrator 0, §22.5, the default): the wing grows at (C_R/α_c) δ/(½ + δ) (eq. 8 with
+/// - explicit Euler (integrator 0, §22.5): the wing grows at (C_R/α_c) δ/(½ + δ) (eq. 8 with
 ///   K_I ∝ σ; 1e-4 relative on the speed at δ = 1e-3);
-/// - equilibrium-limited (integrator 1): with σ^e_22 = 0, K_I = F_w/√(π(l +
+/// - equilibrium-limited (integrator 1, the default): with σ^e_22 = 0, K_I = F_w/√(π(l +
 ///   0.27s)) falls with l, so in a step far longer than the time to get there the wing stops
 ///   where K_I = K_IC: l = 0.27 s ((1 + δ)² − 1) (1e-8 relative at δ = 1e-3).
 #[test]

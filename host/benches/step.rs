@@ -3,8 +3,8 @@
 //! 1.2 µs: shock, damage and failure under way). Every timed iteration runs the same
 //! `STEPS` steps from a copy of that snapshot (the copy is not timed), so that the 1- and
 //! 2-thread runs do the same work; elastic (damage off in both materials), the full model
-//! with the scene's damage integration (equilibrium-limited, tol_D = 1e-3), and the full
-//! model with the library defaults (explicit Euler, tol_D = 1e-4, MODEL_SPEC §22.7).
+//! with the library's default damage integration (equilibrium-limited, tol_D = 1e-3), and
+//! the full model with the settings of MODEL_SPEC §22.7 (explicit Euler, tol_D = 1e-4).
 //! Throughput is in particle steps, so criterion prints particle-steps per second.
 //!
 //! `cargo bench -p brittle --bench step`
@@ -21,10 +21,10 @@ const STEPS: usize = 4;
 enum Model {
     /// Damage off in both materials.
     Elastic,
-    /// The full model with the scene's own settings.
+    /// The full model with the library defaults (the scene's own settings).
     Full,
-    /// The full model with the library defaults (§22.7's explicit Euler at tol_D = 1e-4).
-    FullLibraryDefault,
+    /// The full model with MODEL_SPEC §22.7's explicit Euler at tol_D = 1e-4.
+    FullSpec22,
 }
 
 fn simulation(model: Model) -> Simulation {
@@ -36,7 +36,7 @@ fn simulation(model: Model) -> Simulation {
         match model {
             Model::Elastic => sets.push(format!("materials.{m}.damage=off")),
             Model::Full => {}
-            Model::FullLibraryDefault => {
+            Model::FullSpec22 => {
                 sets.push(format!("materials.{m}.damage_tolerance=1e-4"));
                 sets.push(format!("materials.{m}.integrator=0"));
             }
@@ -56,7 +56,7 @@ fn bench_step(c: &mut Criterion) {
     for (label, model) in [
         ("elastic", Model::Elastic),
         ("full_model", Model::Full),
-        ("full_model_library_default", Model::FullLibraryDefault),
+        ("full_model_spec22", Model::FullSpec22),
     ] {
         for threads in [1usize, 2] {
             let pool = rayon::ThreadPoolBuilder::new()

@@ -50,11 +50,8 @@ pub struct Sample {
 
 const DEFAULT_STEP: f64 = 2e-5;
 
-/// The label of the default with a ten times larger evaluation cap.
-const CAP_1E4: &str = "N_max=1e4";
-
-/// The label of the impact scenes' damage integration.
-const SCENES: &str = "scenes: equilibrium-limited, tol_D=1e-3";
+/// The label of the MODEL_SPEC §22.7 setting (explicit Euler, tol_D = 1e-4).
+const SPEC22: &str = "§22.7: explicit, tol_D=1e-4";
 
 /// A run longer than this [s] is not repeated (its median is of one run).
 const REPEAT_BELOW_S: f64 = 5.0;
@@ -106,17 +103,11 @@ fn settings(quick: bool) -> Vec<Setting> {
             DEFAULT_STEP,
         ));
     }
-    // A larger evaluation cap, and the impact scenes' settings.
-    v.push(s(
-        "evaluation cap",
-        CAP_1E4.into(),
-        vec![("max_evaluations", 1e4)],
-        DEFAULT_STEP,
-    ));
+    // MODEL_SPEC §22.5–22.7 as printed: explicit Euler at tol_D = 1e-4.
     v.push(s(
         "integrator",
-        SCENES.into(),
-        vec![("integrator", 1.0), ("damage_tolerance", 1e-3)],
+        SPEC22.into(),
+        vec![("integrator", 0.0), ("damage_tolerance", 1e-4)],
         DEFAULT_STEP,
     ));
     for (m, name) in [(2.0, "on"), (1.0, "off")] {
@@ -199,22 +190,26 @@ pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
         vec![1.0, 1e3, 1e4]
     };
     let presets: [&'static str; 2] = ["basalt", "pyrex"];
-    // Converged reference: many bins, tight tolerances, small driver steps. The evaluation
-    // cap stays at its default: at 1 1/s an increment that reaches it is reported unreliable
-    // and the driver redoes it in smaller pieces, which is what converges the reference in
-    // the driver step there (the frozen-state lateral iteration of a coarse step lags the
-    // damage; see the `de` and `N_max=1e4` rows).
+    // Converged reference: many bins, tight tolerances, small driver steps, and the plain
+    // explicit integrator (as the sub-steps shrink, the equilibrium limit stops acting, so
+    // both integrators converge to the same solution; the reference does not depend on the
+    // default under test). The evaluation cap stays at its default: at 1 1/s the increments
+    // that reach it are reported unreliable and the driver redoes them in smaller pieces,
+    // which converges the reference in the driver step (uncapped, a 5e-6 strain step leaves
+    // Pyrex's peak 12 % low: the frozen-state lateral iteration lags the damage).
     let reference_sets: Vec<(&str, f64)> = if quick {
         vec![
             ("num_bins", 80.0),
             ("damage_tolerance", 1e-5),
             ("length_tolerance", 0.05),
+            ("integrator", 0.0),
         ]
     } else {
         vec![
             ("num_bins", 160.0),
             ("damage_tolerance", 1e-6),
             ("length_tolerance", 0.02),
+            ("integrator", 0.0),
         ]
     };
     let reference_step = if quick { 1e-5 } else { 5e-6 };
@@ -296,8 +291,8 @@ pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
     writeln!(
         md,
         "## Single material point\n\nEach setting changes one choice from the library default \
-         (20 exact-mass logarithmic bins, explicit Euler, tol_D = 1e-4, tol_l = 0.1, at most \
-         1000 rate evaluations per increment, interaction on) and drives \
+         (20 exact-mass logarithmic bins, the equilibrium-limited integrator, tol_D = 1e-3, \
+         tol_l = 0.1, interaction on) and drives \
          one point in uniaxial stress (`tonge_ramesh::driver::run_point`, strain increment 2e-5 \
          unless the setting changes it) to past its peak. Errors are against a converged \
          reference ({}, strain increment {reference_step:.0e}): the relative error of the peak \
@@ -305,7 +300,7 @@ pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
          the reference's peak strain. Cost is the wall time of the run ({} of {repeats} \
          repeat{}; runs over {REPEAT_BELOW_S} s are not repeated) on one core of this machine, \
          and the wall time per material update (Newton iterations of the driver included). \
-         The row `{SCENES}` is what the impact scenes use.\n",
+         The row `{SPEC22}` is MODEL_SPEC §22.5–22.7 as printed.\n",
         reference_sets
             .iter()
             .map(|(k, v)| format!("{k} = {v}"))
@@ -409,10 +404,10 @@ pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
     // integrator at the default tolerance, over every (preset, rate) case.
     writeln!(
         md,
-        "\n## Defaults\n\nThe library keeps MODEL_SPEC §22.7's settings (20 exact-mass \
-         logarithmic bins, explicit Euler, tol_D = 1e-4, tol_l = 0.1, at most 1000 evaluations \
-         per increment). The default, the same with a ten times larger cap, and the impact \
-         scenes' cheaper setting, over both presets and all rates of this study:\n\n\
+        "\n## Defaults\n\nThe library's defaults are 20 exact-mass logarithmic bins, the \
+         equilibrium-limited integrator (`integrator = 1`) and tol_D = 1e-3, where MODEL_SPEC \
+         §22.7 has explicit Euler at tol_D = 1e-4. The three compared over both presets and \
+         all rates of this study:\n\n\
          | setting | worst peak error | in | total wall s | slowest run s | on the Pareto front |\n\
          |---|---:|---|---:|---:|---:|"
     )
@@ -443,8 +438,8 @@ pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
     };
     let rows = [
         ("library default", "log bins=20"),
-        ("a cap of 1e4 evaluations", CAP_1E4),
-        ("the impact scenes' setting", SCENES),
+        ("MODEL_SPEC §22.7", SPEC22),
+        ("explicit at tol_D = 1e-3", "integrator explicit"),
     ];
     let mut measured = Vec::new();
     for (name, label) in rows {
@@ -457,36 +452,27 @@ pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
         .unwrap();
         measured.push((worst, total));
     }
-    let ((d_err, d_cost), (s_err, s_cost), (c_err, c_cost)) =
-        (measured[0], measured[1], measured[2]);
-    let compare = |err: f64, cost: f64| {
-        if d_err <= err && d_cost <= cost {
-            "the default is both more accurate in the worst case and cheaper"
-        } else if d_err <= err {
-            "the default is more accurate in the worst case and dearer"
-        } else if d_cost <= cost {
-            "the default is cheaper and less accurate in the worst case"
-        } else {
-            "the default is dearer and less accurate in the worst case"
-        }
-    };
+    let ((d_err, d_cost), (s_err, s_cost), (e_err, _)) = (measured[0], measured[1], measured[2]);
     writeln!(
         md,
-        "\nThe default's worst peak-strength error is {:.2} % against {:.2} % with the larger \
-         cap ({:.2} times its total wall time: {}) and {:.2} % for the scenes' setting ({:.2} \
-         times: {}). At quasi-static rates the cap is an accuracy signal: the increments that \
-         reach it are the ones where damage runs fastest, and the driver redoes them in smaller \
-         pieces; with a larger cap they pass in one 2e-5 strain step, whose frozen-state \
-         lateral iteration lags the damage. The scenes' tol_D = 1e-3 is fine at impact rates \
-         (the impact table below) but not for quasi-static strength. The recommendation table \
-         gives the cheapest setting for a looser target.\n",
+        "\nThe default's worst peak-strength error is {:.2} % against {:.2} % for §22.7, for \
+         {:.2} times its total wall time; {}. Without the equilibrium limit the same tolerance \
+         leaves a worst error of {:.2} %: at quasi-static rates every growing wing relaxes to \
+         K_I = K_IC within a small fraction of an increment, and an explicit step longer than \
+         that carries it past its equilibrium by up to the sub-step tolerances, which the tight \
+         tol_D of §22.7 has to suppress. The recommendation table gives the cheapest setting \
+         for a looser target.\n",
         d_err * 100.0,
         s_err * 100.0,
         d_cost / s_cost,
-        compare(s_err, s_cost),
-        c_err * 100.0,
-        d_cost / c_cost,
-        compare(c_err, c_cost),
+        if d_err <= s_err && d_cost <= s_cost {
+            "it is both more accurate in the worst case and cheaper"
+        } else if d_cost <= s_cost {
+            "it is cheaper but less accurate in the worst case"
+        } else {
+            "it is not cheaper"
+        },
+        e_err * 100.0
     )
     .unwrap();
     benchmark_section(&mut md);
@@ -597,8 +583,8 @@ fn plot_error_cost(path: &FsPath, title: &str, s: &[&Sample]) -> Result<(), Stri
     Ok(())
 }
 
-/// The label of the impact run with the library's default damage integration.
-const IMPACT_LIBRARY_DEFAULT: &str = "cell 3 mm, library default (explicit, tol_D = 1e-4)";
+/// The label of the impact run with MODEL_SPEC §22.7's settings.
+const IMPACT_SPEC22: &str = "cell 3 mm, §22.7: explicit, tol_D = 1e-4";
 
 /// One coarse impact run: the built-in default scene with `sets`, no VTU frames.
 fn impact_run(sets: &[String]) -> Result<serde_json::Value, String> {
@@ -664,8 +650,7 @@ fn impact_section(md: &mut String) -> Result<(), String> {
     let mut s = vec!["grid.cell_size=0.003".to_string()];
     s.extend(both("integrator", 0.0));
     s.extend(both("damage_tolerance", 1e-4));
-    s.extend(both("max_evaluations", 1e4));
-    cases.push((IMPACT_LIBRARY_DEFAULT.into(), s));
+    cases.push((IMPACT_SPEC22.into(), s));
     let measured = [
         "crater_depth_m",
         "crater_diameter_m",
@@ -691,12 +676,9 @@ fn impact_section(md: &mut String) -> Result<(), String> {
         let vals = measured.iter().map(|k| key(&v, k)).collect();
         by_label.push((label, vals, key(&v, "wall_s")));
     }
-    // The scenes' settings against the library default.
+    // The library default (the scenes' settings) against MODEL_SPEC §22.7.
     let pick = |l: &str| by_label.iter().find(|(x, _, _)| x == l);
-    if let (Some(loose), Some(tight)) = (
-        pick("cell 3 mm, tol_D = 1e-3"),
-        pick(IMPACT_LIBRARY_DEFAULT),
-    ) {
+    if let (Some(loose), Some(tight)) = (pick("cell 3 mm, tol_D = 1e-3"), pick(IMPACT_SPEC22)) {
         let worst = measured
             .iter()
             .enumerate()
@@ -712,13 +694,11 @@ fn impact_section(md: &mut String) -> Result<(), String> {
             .fold((0.0, ""), |m, x| if x.0 > m.0 { x } else { m });
         writeln!(
             md,
-            "\nThe scenes' damage integration (equilibrium-limited, tol_D = 1e-3, the `tol_D = \
-             1e-3` row; the rows above vary one choice from the scene) against the library \
-             default (explicit, tol_D = 1e-4): at 3 mm cells it changes the crater depth and \
-             diameter, the damage fronts, the cavity depth and the failed count by at most \
-             {:.2} % (`{}`), and takes {:.2} times the wall time. The built-in scene and \
-             `scenes/impact-*.toml` therefore set it; the library keeps its default \
-             (single-point strength, above).",
+            "\nThe library default (equilibrium-limited, tol_D = 1e-3; the `tol_D = 1e-3` row, \
+             which the built-in scene and `scenes/impact-*.toml` use) against MODEL_SPEC §22.7 \
+             (explicit, tol_D = 1e-4): at 3 mm cells it changes the crater depth and diameter, \
+             the damage fronts, the cavity depth and the failed count by at most {:.2} % (`{}`), \
+             and takes {:.2} times the wall time.",
             worst.0 * 100.0,
             worst.1,
             loose.2 / tight.2
@@ -775,8 +755,8 @@ fn benchmark_section(md: &mut String) {
             Some(0.5e-6),
         ),
         (
-            "update_damaging_path/scene_settings_interaction/20",
-            "damaging path, 20 bins, interaction, the impact scenes' settings (equilibrium-limited, tol_D = 1e-3)",
+            "update_damaging_path/spec22_interaction/20",
+            "damaging path, 20 bins, interaction, MODEL_SPEC §22.7 (explicit, tol_D = 1e-4)",
             None,
         ),
         (
@@ -891,10 +871,7 @@ fn benchmark_section(md: &mut String) {
              |---|---:|---:|---:|---:|"
         )
         .unwrap();
-        for (label, a, b) in [
-            ("elastic", e1, e2),
-            ("full model, the scene's settings", f1, f2),
-        ] {
+        for (label, a, b) in [("elastic", e1, e2), ("full model", f1, f2)] {
             writeln!(
                 md,
                 "| {label} | {:.2e} | {:.2e} | {:.2}× | {:.2}× |",
@@ -906,12 +883,12 @@ fn benchmark_section(md: &mut String) {
             .unwrap();
         }
         if let (Some(t1), Some(t2)) = (
-            host("full_model_library_default_1_threads"),
-            host("full_model_library_default_2_threads"),
+            host("full_model_spec22_1_threads"),
+            host("full_model_spec22_2_threads"),
         ) {
             writeln!(
                 md,
-                "| full model, library defaults (explicit, tol_D = 1e-4) | {:.2e} | {:.2e} | {:.2}× | {:.2}× |",
+                "| full model, MODEL_SPEC §22.7 (explicit, tol_D = 1e-4) | {:.2e} | {:.2e} | {:.2}× | {:.2}× |",
                 1.0 / t1,
                 1.0 / t2,
                 t1 / t2,
@@ -922,7 +899,7 @@ fn benchmark_section(md: &mut String) {
         writeln!(
             md,
             "\nTargets (issue 7): elastic at least 1.4e6 particle-steps/s per core: {}; \
-             full model at most about twice the elastic cost: {} with the scene's settings.",
+             full model at most about twice the elastic cost: {} with the library defaults.",
             met(1.0 / e1 >= 1.4e6),
             met(f1 / e1 <= 2.0)
         )
@@ -952,7 +929,7 @@ fn benchmark_section(md: &mut String) {
          evaluations is set by the sub-step controller of MODEL_SPEC §22.5: a point that goes \
          from onset to D_c needs about D_c/tol_D accepted sub-steps over its life, and every \
          trial after a cut doubles the step and is often rejected again, so that tol_D is the \
-         setting that buys the most time (compare the scenes' row of the table above with the \
+         setting that buys the most time (compare the §22.7 row of the table above with the \
          default).\n"
     )
     .unwrap();
