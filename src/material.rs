@@ -147,6 +147,21 @@ fn stress_intensity(wedge: f64, se22: f64, l: f64, s027: f64, s_sin_phi: f64) ->
     wedge.max(0.0) / (pi * (l + s027)).sqrt() + se22 * (pi * (l + s_sin_phi)).sqrt()
 }
 
+/// Paper eq. (7) in the form of the column loops: K_I = w s/√(π 0.27 s + π l) +
+/// σ^e_22 √(π s sin φ + π l), with `wedge` = w = max(0, 2 drive), `pi_s027` = π 0.27 s and
+/// `pi_s_sin_phi` = π s sin φ (the same value as [`stress_intensity`], without branches).
+#[inline(always)]
+fn stress_intensity_pi(
+    wedge: f64,
+    se22: f64,
+    s: f64,
+    pi_s027: f64,
+    pi_s_sin_phi: f64,
+    l: f64,
+) -> f64 {
+    wedge * s / (pi_s027 + PI * l).sqrt() + se22 * (pi_s_sin_phi + PI * l).sqrt()
+}
+
 /// e^x, by its Taylor polynomial to x⁴/24 when |x| < 1e-3 (the truncation error, below
 /// x⁵/120 < 1e-17, is under half an ulp of e^x) and by `f64::exp` otherwise. The isentropic
 /// factor of §22.3 d has x = −Γ0 ΔJ, almost always tiny inside one increment.
@@ -794,7 +809,7 @@ impl Material {
             let ldot = &mut ldot[..n];
             for k in 0..n {
                 let lk = l[k];
-                let k_i = wedge * s[k] / (a[k] + PI * lk).sqrt() + se22 * (b[k] + PI * lk).sqrt();
+                let k_i = stress_intensity_pi(wedge, se22, s[k], a[k], b[k], lk);
                 let v = v_max * (k_i - k_ic) / (k_i - half_k_ic);
                 // `&`, not `&&`: no branch, so the loop vectorizes.
                 let grows_here = (lk < cap[k]) & (k_i >= k_ic);
@@ -880,7 +895,7 @@ impl Material {
             let mut count = 0u32;
             for k in 0..n {
                 let y = lt[k];
-                let k_end = wedge * s[k] / (a[k] + PI * y).sqrt() + se22 * (b[k] + PI * y).sqrt();
+                let k_end = stress_intensity_pi(wedge, se22, s[k], a[k], b[k], y);
                 let below = (y > l[k]) & (k_end < k_ic);
                 limit[k] = if below { 1.0 } else { 0.0 };
                 count += u32::from(below);
