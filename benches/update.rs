@@ -209,6 +209,29 @@ fn bench_update(c: &mut Criterion) {
                 .collect()
         };
         let (fc, mut stc) = (cm(&fs, 9), cm(&st, ns));
+        // What a caller holding component-major arrays does without the batch: gather each
+        // point's values, call, scatter the results.
+        let mut sigc = vec![0.0; 6 * n];
+        g.bench_function(format!("{label}_component_major_single_calls"), |b| {
+            let (mut f, mut s, mut x) = ([0.0; 9], [0.0; 6], vec![0.0; ns]);
+            b.iter(|| {
+                for p in 0..n {
+                    for (c, v) in f.iter_mut().enumerate() {
+                        *v = fc[c * n + p];
+                    }
+                    for (c, v) in x.iter_mut().enumerate() {
+                        *v = stc[c * n + p];
+                    }
+                    black_box(m.update(1e-8, &f, &f, &mut s, &mut x).unwrap());
+                    for (c, v) in s.iter().enumerate() {
+                        sigc[c * n + p] = *v;
+                    }
+                    for (c, v) in x.iter().enumerate() {
+                        stc[c * n + p] = *v;
+                    }
+                }
+            })
+        });
         for (layout, f, state, fst, sst, gst) in [
             (
                 "point_major",

@@ -31,30 +31,9 @@ impl Strides {
         }
     }
 
-    #[inline]
+    #[cfg(test)]
     fn at(&self, p: usize, c: usize) -> usize {
         p * self.point + c * self.component
-    }
-
-    /// The `N` components of point `p`: a view into `v` when they are contiguous, else
-    /// gathered into `buf`.
-    #[inline]
-    fn view<'a, const N: usize>(
-        &self,
-        v: &'a [f64],
-        p: usize,
-        buf: &'a mut [f64; N],
-    ) -> &'a [f64; N] {
-        if self.component == 1 {
-            let start = p * self.point;
-            if let Ok(a) = <&[f64; N]>::try_from(&v[start..start + N]) {
-                return a;
-            }
-        }
-        for (c, x) in buf.iter_mut().enumerate() {
-            *x = v[self.at(p, c)];
-        }
-        buf
     }
 
     fn check(&self, name: &str, n: usize, ncomp: usize, len: usize) -> Result<(), UpdateError> {
@@ -96,9 +75,21 @@ pub struct BatchReport {
     pub first_error: Option<(usize, UpdateError)>,
 }
 
+/// Points per block when an array is strided (component stride ≠ 1): its components are
+/// copied a block at a time into point-major scratch rows, so that each component column
+/// is read and written as one contiguous run of `BLOCK` values rather than one scattered
+/// value per point and update. 32 points of a 20-bin state, F0, F1 and the stress are
+/// 12.5 KiB, well inside L1.
+const BLOCK: usize = 32;
+
 /// Updates `n` points over one increment `dt`. F arrays hold 9 row-major components per
 /// point, stress 6 (Voigt 11, 22, 33, 12, 13, 23), state `m.state_len()`. `infos`, when
 /// given, receives each point's report (left unchanged for a failed point).
+///
+/// Arrays whose components are contiguous (component stride 1, any point stride) are
+/// updated in place; the others are copied through point-major scratch `BLOCK` points at
+/// a time. Either way each point goes through [`Material::update`] exactly as a single
+/// call would, with the same result to the bit.
 #[allow(clippy::too_many_arguments)]
 pub fn update_batch(
     m: &Material,
@@ -135,74 +126,274 @@ pub fn update_batch(
         max_wave_speed: 0.0,
         first_error: None,
     };
-    let contiguous_state = state_strides.component == 1 || ns <= 1;
-    let mut scratch = if contiguous_state {
-        Vec::new()
+    if n == 0 {
+        return Ok(report);
+    }
+    // dt is the same for every point: checked once here, as is each point's state length
+    // (the row slices below have exactly `ns` values). A bad dt fails every point, with
+    // the error a single call would give.
+    if let Err(e) = m.check_call(dt, ns) {
+        report.min_pnewdt = report.min_pnewdt.min(e.pnewdt);
+        report.first_error = Some((0, e));
+        return Ok(report);
+    }
+    // An empty state is the empty slice at 0 for every point.
+    let state_strides = if ns == 0 {
+        Strides {
+            point: 0,
+            component: 1,
+        }
     } else {
-        vec![0.0; ns]
+        state_strides
     };
-    let (mut buf0, mut buf1, mut sig) = ([0.0; 9], [0.0; 9], [0.0; 6]);
-    // Contiguous stress: the update writes it in place (only on success, §22.6).
-    let in_place = stress_strides.component == 1;
-    for p in 0..n {
-        let a = f0_strides.view(f0, p, &mut buf0);
-        let b = f1_strides.view(f1, p, &mut buf1);
-        let result = {
-            let sig_out: &mut [f64; 6] = if in_place {
-                let start = p * stress_strides.point;
-                (&mut stress[start..start + 6])
-                    .try_into()
-                    .unwrap_or(&mut sig)
+    let strided = |s: Strides, ncomp: usize| s.component != 1 && ncomp > 1;
+    let (g0, g1, gs, gx) = (
+        strided(f0_strides, 9),
+        strided(f1_strides, 9),
+        strided(stress_strides, 6),
+        strided(state_strides, ns),
+    );
+    if !(g0 || g1 || gs || gx) {
+        update_rows(
+            m,
+            dt,
+            n,
+            Rows::new(f0, f0_strides.point),
+            Rows::new(f1, f1_strides.point),
+            RowsMut::new(stress, stress_strides.point),
+            RowsMut::new(state, state_strides.point),
+            infos,
+            0,
+            &mut report,
+        );
+        return Ok(report);
+    }
+
+    // Scratch rows for the strided arrays only (one allocation per batch, none per point).
+    let width = |g: bool, ncomp: usize| if g { BLOCK * ncomp } else { 0 };
+    let mut scratch = vec![0.0; width(g0, 9) + width(g1, 9) + width(gs, 6) + width(gx, ns)];
+    let (b0, rest) = scratch.split_at_mut(width(g0, 9));
+    let (b1, rest) = rest.split_at_mut(width(g1, 9));
+    let (bs, bx) = rest.split_at_mut(width(gs, 6));
+    let mut start = 0;
+    while start < n {
+        let k = BLOCK.min(n - start);
+        let rows_of = |v: &'_ [f64], s: Strides, g: bool, ncomp: usize, buf: &mut [f64]| {
+            if g {
+                gather(v, s, start, k, ncomp, buf);
+                (ncomp, true)
             } else {
-                &mut sig
-            };
-            if contiguous_state {
-                let start = if ns == 0 { 0 } else { state_strides.at(p, 0) };
-                m.update(dt, a, b, sig_out, &mut state[start..start + ns])
-            } else {
-                for (c, s) in scratch.iter_mut().enumerate() {
-                    *s = state[state_strides.at(p, c)];
-                }
-                let r = m.update(dt, a, b, sig_out, &mut scratch);
-                if r.is_ok() {
-                    for (c, s) in scratch.iter().enumerate() {
-                        state[state_strides.at(p, c)] = *s;
-                    }
-                }
-                r
+                (s.point, false)
             }
         };
+        let (p0, in0) = rows_of(f0, f0_strides, g0, 9, b0);
+        let (p1, in1) = rows_of(f1, f1_strides, g1, 9, b1);
+        let (ps, ins) = rows_of(stress, stress_strides, gs, 6, bs);
+        let (px, inx) = rows_of(state, state_strides, gx, ns, bx);
+        let at = |s: Strides| start * s.point;
+        update_rows(
+            m,
+            dt,
+            k,
+            Rows::new(if in0 { b0 } else { &f0[at(f0_strides)..] }, p0),
+            Rows::new(if in1 { b1 } else { &f1[at(f1_strides)..] }, p1),
+            RowsMut::new(
+                if ins {
+                    &mut *bs
+                } else {
+                    &mut stress[at(stress_strides)..]
+                },
+                ps,
+            ),
+            RowsMut::new(
+                if inx {
+                    &mut *bx
+                } else {
+                    &mut state[at(state_strides)..]
+                },
+                px,
+            ),
+            infos.as_deref_mut().map(|i| &mut i[start..start + k]),
+            start,
+            &mut report,
+        );
+        // A failed point's rows still hold what was gathered, so writing every row back
+        // leaves its stress and state as they were.
+        if gs {
+            scatter(bs, stress, stress_strides, start, k, 6);
+        }
+        if gx {
+            scatter(bx, state, state_strides, start, k, ns);
+        }
+        start += k;
+    }
+    Ok(report)
+}
+
+/// Rows of contiguous values, `stride` apart.
+struct Rows<'a> {
+    v: &'a [f64],
+    stride: usize,
+}
+
+impl<'a> Rows<'a> {
+    fn new(v: &'a [f64], stride: usize) -> Self {
+        Rows { v, stride }
+    }
+}
+
+/// Mutable rows, `stride` apart.
+struct RowsMut<'a> {
+    v: &'a mut [f64],
+    stride: usize,
+}
+
+impl<'a> RowsMut<'a> {
+    fn new(v: &'a mut [f64], stride: usize) -> Self {
+        RowsMut { v, stride }
+    }
+}
+
+/// The point loop over row-addressed arrays: each point through
+/// [`Material::update_checked`] (dt and the state length are checked once by the caller),
+/// its outcome folded into `report` (`first` is the batch index of row 0).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+fn update_rows(
+    m: &Material,
+    dt: f64,
+    n: usize,
+    f0: Rows,
+    f1: Rows,
+    stress: RowsMut,
+    state: RowsMut,
+    infos: Option<&mut [StepInfo]>,
+    first: usize,
+    report: &mut BatchReport,
+) {
+    let ns = m.state_len();
+    if ns > 0 && (f0.stride, f1.stride, stress.stride, state.stride) == (9, 9, 6, ns) {
+        // Packed rows: exact chunks, no bounds check per point.
+        let rows = f0.v[..9 * n]
+            .chunks_exact(9)
+            .zip(f1.v[..9 * n].chunks_exact(9))
+            .zip(stress.v[..6 * n].chunks_exact_mut(6))
+            .zip(state.v[..ns * n].chunks_exact_mut(ns));
+        let mut infos = infos.map(|i| i.iter_mut());
+        for (p, (((a, b), sig), x)) in rows.enumerate() {
+            let info = infos.as_mut().and_then(Iterator::next);
+            let result = match (a.try_into(), b.try_into(), sig.try_into()) {
+                (Ok(a), Ok(b), Ok(sig)) => m.update_checked(dt, a, b, sig, x),
+                _ => Err(outside(first + p)),
+            };
+            report.record(first + p, result, info);
+        }
+        return;
+    }
+    let mut infos = infos.map(|i| i.iter_mut());
+    // Row offsets advance by their strides (no multiply per point).
+    let (mut o0, mut o1, mut os, mut ox) = (0, 0, 0, 0);
+    for p in 0..n {
+        let a = f0.v.get(o0..).and_then(<[f64]>::first_chunk::<9>);
+        let b = f1.v.get(o1..).and_then(<[f64]>::first_chunk::<9>);
+        let sig = stress
+            .v
+            .get_mut(os..)
+            .and_then(<[f64]>::first_chunk_mut::<6>);
+        let result = match (a, b, sig, state.v.get_mut(ox..ox + ns)) {
+            (Some(a), Some(b), Some(sig), Some(x)) => m.update_checked(dt, a, b, sig, x),
+            _ => Err(outside(first + p)),
+        };
+        report.record(first + p, result, infos.as_mut().and_then(Iterator::next));
+        (o0, o1, os, ox) = (
+            o0 + f0.stride,
+            o1 + f1.stride,
+            os + stress.stride,
+            ox + state.stride,
+        );
+    }
+}
+
+/// A point whose rows do not fit its arrays: unreachable after the stride checks, and
+/// reported rather than trusted.
+#[cold]
+fn outside(p: usize) -> UpdateError {
+    UpdateError {
+        kind: UpdateErrorKind::InvalidArgument,
+        message: format!("point {p} lies outside its arrays"),
+        pnewdt: 1.0,
+    }
+}
+
+impl BatchReport {
+    /// Folds one point's outcome into the report, and its step report into `info`.
+    #[inline(always)]
+    fn record(
+        &mut self,
+        p: usize,
+        result: Result<StepInfo, UpdateError>,
+        info: Option<&mut StepInfo>,
+    ) {
         match result {
-            Ok(info) => {
-                if !in_place {
-                    for (c, s) in sig.iter().enumerate() {
-                        stress[stress_strides.at(p, c)] = *s;
-                    }
-                }
-                report.updated += 1;
-                if info.reliability == Reliability::Unreliable {
-                    report.unreliable += 1;
+            Ok(step) => {
+                self.updated += 1;
+                if step.reliability == Reliability::Unreliable {
+                    self.unreliable += 1;
                 }
                 // pnewdt and the wave speed are finite (H-22): plain comparisons suffice.
-                if info.pnewdt < report.min_pnewdt {
-                    report.min_pnewdt = info.pnewdt;
+                if step.pnewdt < self.min_pnewdt {
+                    self.min_pnewdt = step.pnewdt;
                 }
-                if info.wave_speed > report.max_wave_speed {
-                    report.max_wave_speed = info.wave_speed;
+                if step.wave_speed > self.max_wave_speed {
+                    self.max_wave_speed = step.wave_speed;
                 }
-                if let Some(inf) = infos.as_deref_mut() {
-                    inf[p] = info;
+                if let Some(i) = info {
+                    *i = step;
                 }
             }
             Err(e) => {
-                report.min_pnewdt = report.min_pnewdt.min(e.pnewdt);
-                if report.first_error.is_none() {
-                    report.first_error = Some((p, e));
+                self.min_pnewdt = self.min_pnewdt.min(e.pnewdt);
+                if self.first_error.is_none() {
+                    self.first_error = Some((p, e));
                 }
             }
         }
     }
-    Ok(report)
+}
+
+/// Copies points `start..start + k` of a strided array into point-major rows of `ncomp`,
+/// one component column at a time (contiguous reads when the point stride is 1).
+fn gather(v: &[f64], s: Strides, start: usize, k: usize, ncomp: usize, rows: &mut [f64]) {
+    let rows = &mut rows[..k * ncomp];
+    for c in 0..ncomp {
+        let base = start * s.point + c * s.component;
+        if s.point == 1 {
+            for (r, &x) in rows.chunks_exact_mut(ncomp).zip(&v[base..base + k]) {
+                r[c] = x;
+            }
+        } else {
+            for (i, r) in rows.chunks_exact_mut(ncomp).enumerate() {
+                r[c] = v[base + i * s.point];
+            }
+        }
+    }
+}
+
+/// Writes point-major rows back to points `start..start + k` of a strided array.
+fn scatter(rows: &[f64], v: &mut [f64], s: Strides, start: usize, k: usize, ncomp: usize) {
+    let rows = &rows[..k * ncomp];
+    for c in 0..ncomp {
+        let base = start * s.point + c * s.component;
+        if s.point == 1 {
+            for (r, x) in rows.chunks_exact(ncomp).zip(&mut v[base..base + k]) {
+                *x = r[c];
+            }
+        } else {
+            for (i, r) in rows.chunks_exact(ncomp).enumerate() {
+                v[base + i * s.point] = r[c];
+            }
+        }
+    }
 }
 
 #[cfg(test)]
@@ -210,9 +401,10 @@ mod tests {
     use super::*;
     use crate::tensor::IDENTITY;
 
-    /// Point-major, component-major and padded strides give the single-call results bit for
-    /// bit over 37 points (two full blocks and a partial one), and the one point with a bad
-    /// F (det F < 0) keeps its stress and state as they were in every layout.
+    /// Packed, padded and strided layouts (in place, and through the scratch rows of one
+    /// full block of 32 points and a partial one) give the single-call results bit for bit
+    /// over 37 points, and the one point with a bad F (det F < 0) keeps its stress and
+    /// state as they were in every layout.
     #[test]
     fn every_layout_matches_single_calls_and_leaves_a_failed_point_alone() {
         let m = Material::preset("basalt").unwrap();
@@ -255,10 +447,25 @@ mod tests {
             point: k + 3,
             component: 1,
         };
+        // The VUMAT adapter's case: F packed, stress and state by component.
+        let mixed: fn(usize) -> Strides = |k| {
+            if k == 9 {
+                Strides::point_major(9)
+            } else {
+                Strides::component_major(37)
+            }
+        };
+        // Neither stride 1: the gather's general branch.
+        let spread: fn(usize) -> Strides = |_| Strides {
+            point: 2,
+            component: 2 * 37 + 1,
+        };
         let layouts = [
             ("point-major", point_major),
             ("component-major", component_major),
             ("padded", padded),
+            ("mixed", mixed),
+            ("spread", spread),
         ];
         for (name, strides) in layouts {
             let (sf, ss, sx) = (strides(9), strides(6), strides(ns));
@@ -293,6 +500,38 @@ mod tests {
                     );
                 }
             }
+        }
+    }
+
+    /// A bad dt fails every point with the single call's message and writes nothing.
+    #[test]
+    fn a_bad_dt_fails_the_whole_batch_and_writes_nothing() {
+        let m = Material::preset("pyrex").unwrap();
+        let (n, ns) = (5, m.state_len());
+        let f: Vec<f64> = (0..n).flat_map(|_| IDENTITY).collect();
+        let mut sig = vec![3.0; 6 * n];
+        let mut state = vec![0.0; ns * n];
+        for x in state.chunks_exact_mut(ns) {
+            m.init_state(x).unwrap();
+        }
+        let before = state.clone();
+        for dt in [-1e-9, f64::NAN, f64::INFINITY] {
+            let (sf, ss, sx) = (
+                Strides::point_major(9),
+                Strides::point_major(6),
+                Strides::point_major(ns),
+            );
+            let rep = update_batch(
+                &m, dt, n, &f, sf, &f, sf, &mut sig, ss, &mut state, sx, None,
+            )
+            .unwrap();
+            assert_eq!(rep.updated, 0);
+            let (p, e) = rep.first_error.unwrap();
+            assert_eq!(p, 0);
+            assert_eq!(e.kind, UpdateErrorKind::InvalidArgument);
+            assert!(e.message.contains("dt must be finite"), "{}", e.message);
+            assert!(sig.iter().all(|&v| v == 3.0));
+            assert_eq!(state, before);
         }
     }
 }

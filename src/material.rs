@@ -1016,7 +1016,7 @@ impl Material {
     /// is written.
     ///
     /// Never inlined: inlined into the batch loop it ran 10–15 % slower per point than the
-    /// same calls made one by one (criterion, `batch_100k`), so every caller gets this one copy.
+    /// same calls made one by one (criterion, `batch_100k`), so every caller gets one copy.
     #[inline(never)]
     pub fn update(
         &self,
@@ -1026,14 +1026,34 @@ impl Material {
         stress: &mut Voigt,
         state: &mut [f64],
     ) -> Result<StepInfo, UpdateError> {
-        // Step 1: check inputs.
-        if state.len() != self.layout.len() {
+        self.check_call(dt, state.len())?;
+        self.update_point(dt, f0, f1, stress, state)
+    }
+
+    /// [`Material::update`] for a caller that has already passed `dt` and the state length
+    /// through [`Material::check_call`]: the batch checks them once for all its points.
+    #[inline(never)]
+    pub(crate) fn update_checked(
+        &self,
+        dt: f64,
+        f0: &Mat3,
+        f1: &Mat3,
+        stress: &mut Voigt,
+        state: &mut [f64],
+    ) -> Result<StepInfo, UpdateError> {
+        debug_assert!(self.check_call(dt, state.len()).is_ok());
+        self.update_point(dt, f0, f1, stress, state)
+    }
+
+    /// Step 1, the call's arguments: the state length and dt.
+    pub(crate) fn check_call(&self, dt: f64, state_len: usize) -> Result<(), UpdateError> {
+        if state_len != self.layout.len() {
             return Err(err(
                 UpdateErrorKind::InvalidArgument,
                 format!(
                     "state must hold {} values, got {}",
                     self.layout.len(),
-                    state.len()
+                    state_len
                 ),
             ));
         }
@@ -1043,6 +1063,20 @@ impl Material {
                 format!("dt must be finite and >= 0, got {dt:e}"),
             ));
         }
+        Ok(())
+    }
+
+    /// Steps 1 (the point's values) to 8 of §22.5, after [`Material::check_call`].
+    #[inline(always)]
+    fn update_point(
+        &self,
+        dt: f64,
+        f0: &Mat3,
+        f1: &Mat3,
+        stress: &mut Voigt,
+        state: &mut [f64],
+    ) -> Result<StepInfo, UpdateError> {
+        // Step 1: check the point's inputs.
         for (name, f) in [("F0", f0), ("F1", f1)] {
             if let Some(k) = f.iter().position(|v| !v.is_finite()) {
                 return Err(err(

@@ -12,6 +12,7 @@
 // `!(x > 0.0)` is used on purpose: it also rejects NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod batch_timing;
 pub mod cli;
 pub mod constitutive;
 pub mod contact;

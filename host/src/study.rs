@@ -476,6 +476,8 @@ pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
     )
     .unwrap();
     benchmark_section(&mut md);
+    let (points, rounds) = if quick { (20_000, 5) } else { (100_000, 21) };
+    crate::batch_timing::section(&mut md, &crate::batch_timing::measure(points, rounds)?);
     if !quick {
         impact_section(&mut md)?;
     } else {
@@ -823,15 +825,24 @@ fn benchmark_section(md: &mut String) {
         };
         writeln!(md, "| {label} | {:.3} µs | {tg} | {ok} |", t * 1e6).unwrap();
     }
-    // The batch against single calls over the same 100,000 points (same run, same arrays).
+    // The batch against single calls over the same 100,000 points (same run, same arrays):
+    // point-major against single calls on point-major arrays, component-major against
+    // single calls by a caller that gathers from component-major arrays itself.
     for (model, label) in [("damage_off", "damage off"), ("full_model", "full model")] {
-        let single = format!("batch_100k/{model}_single_calls");
-        for layout in ["point_major", "component_major"] {
+        for (layout, single, against) in [
+            ("point_major", "single_calls", "single calls"),
+            (
+                "component_major",
+                "component_major_single_calls",
+                "single calls with the caller's gather",
+            ),
+        ] {
             let id = format!("batch_100k/{model}_{layout}");
+            let single = format!("batch_100k/{model}_{single}");
             match (per_element(&id), per_element(&single)) {
                 (Some(b), Some(s1)) => writeln!(
                     md,
-                    "| batch of 100,000 points, {label}, {layout} | {:.3} µs per point | ≤ single calls ({:.3} µs) | {} |",
+                    "| batch of 100,000 points, {label}, {layout} | {:.3} µs per point | ≤ {against} ({:.3} µs) | {} |",
                     b * 1e6,
                     s1 * 1e6,
                     met(b <= s1)

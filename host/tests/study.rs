@@ -13,6 +13,8 @@ fn quick_study_report_and_bin_convergence() {
         "References:",
         "## Recommendation",
         "| setting | peak error |",
+        "### Batch against single calls, interleaved",
+        "| full model (25 state slots) | batch, component-major |",
     ] {
         assert!(md.contains(section), "accuracy.md lacks `{section}`");
     }
