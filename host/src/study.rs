@@ -38,7 +38,8 @@ pub struct Sample {
     pub rate: f64,
     /// Relative error of the peak strength against the reference.
     pub peak_error: f64,
-    /// Largest absolute damage difference against the reference up to the reference peak.
+    /// Largest damage difference against the reference up to the earlier of the two peak
+    /// strains, relative to the reference's damage at its peak.
     pub damage_error: f64,
     /// Wall time of the run [s] (median of the repeats).
     pub wall_s: f64,
@@ -169,14 +170,22 @@ fn damage_at(r: &PointResult, e: f64) -> f64 {
     }
 }
 
+/// How the damage grew: the largest difference of the damage histories up to the earlier
+/// of the two peak strains, relative to the reference's damage at its peak. Up to the
+/// later peak it would measure when failure happens (after its peak a point fails within a
+/// few increments and D jumps to D_fail, so that a run peaking a little early would read
+/// about D_fail / D_peak whatever its damage did before), which the peak error already
+/// measures.
 fn damage_error(r: &PointResult, reference: &PointResult) -> f64 {
-    let end = reference.strain_at_peak;
+    let end = r.strain_at_peak.min(reference.strain_at_peak);
+    let scale = reference.damage_at_peak.max(f64::MIN_POSITIVE);
     (1..=200)
         .map(|k| {
             let e = end * k as f64 / 200.0;
             (damage_at(r, e) - damage_at(reference, e)).abs()
         })
         .fold(0.0, f64::max)
+        / scale
 }
 
 /// Runs the single-point study and writes `accuracy.md` and its plots into `out`.
@@ -296,8 +305,10 @@ pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
          one point in uniaxial stress (`tonge_ramesh::driver::run_point`, strain increment 2e-5 \
          unless the setting changes it) to past its peak. Errors are against a converged \
          reference ({}, strain increment {reference_step:.0e}): the relative error of the peak \
-         compressive strength, and the largest absolute difference of the damage history up to \
-         the reference's peak strain. Cost is the wall time of the run ({} of {repeats} \
+         compressive strength, and the largest difference of the damage history up to the \
+         earlier of the two peak strains, relative to the reference's damage at its peak (up \
+         to the later one it would count the jump to D_fail of a point that peaks a little \
+         early, which the peak error already measures). Cost is the wall time of the run ({} of {repeats} \
          repeat{}; runs over {REPEAT_BELOW_S} s are not repeated) on one core of this machine, \
          and the wall time per material update (Newton iterations of the driver included). \
          The row `{SPEC22}` is MODEL_SPEC §22.5–22.7 as printed.\n",

@@ -1,5 +1,5 @@
 //! `brittle study --quick`: the report has its sections and plots, and the peak-strength
-//! error falls as the number of bins grows.
+//! and damage-history errors fall as the number of bins grows.
 
 use brittle::study::run_study;
 
@@ -32,7 +32,7 @@ fn quick_study_report_and_bin_convergence() {
     // Error against the converged reference falls with the number of (logarithmic) bins.
     for p in ["basalt", "pyrex"] {
         for rate in [1e3, 1e4] {
-            let err = |n: usize| {
+            let sample = |n: usize| {
                 samples
                     .iter()
                     .find(|s| {
@@ -40,9 +40,18 @@ fn quick_study_report_and_bin_convergence() {
                             && s.rate == rate
                             && s.setting.label == format!("log bins={n}")
                     })
-                    .map(|s| s.peak_error)
                     .unwrap()
             };
+            let err = |n: usize| sample(n).peak_error;
+            // So does the damage history's error, measured up to the earlier peak.
+            let d_err = |n: usize| sample(n).damage_error;
+            assert!(
+                d_err(1) > d_err(5) && d_err(5) > d_err(20),
+                "{p} {rate:e}: damage errors {} {} {}",
+                d_err(1),
+                d_err(5),
+                d_err(20)
+            );
             assert!(
                 err(1) > err(5) && err(5) > err(20),
                 "{p} {rate:e}: {} {} {}",
