@@ -1,7 +1,8 @@
 //! Batch update over n points with caller-owned flat arrays and explicit strides, so that
-//! point-major (MGIS-like) and component-major (VUMAT-like) layouts both work without copies.
-//! The C entry point `tr_material_update_batch` and the bundled host both call
-//! [`update_batch`].
+//! point-major (MGIS-like) and component-major (VUMAT-like) layouts both work. Arrays with
+//! contiguous components are updated in place; strided ones pass through point-major
+//! scratch rows a block of points at a time. The C entry point `tr_material_update_batch`
+//! and the bundled host both call [`update_batch`].
 
 use crate::material::{Material, Reliability, StepInfo, UpdateError, UpdateErrorKind};
 

@@ -939,7 +939,8 @@ fn merge(total: &mut TrBatchReport, r: &BatchReport, start: usize, n: usize) {
 /// batch, the same function the bundled host calls). `f0`, `f1`: 9 row-major components per
 /// point; `stress`: 6 (Voigt 11, 22, 33, 12, 13, 23); `state`: `tr_material_state_len(m)`.
 /// Each array has its own strides, so point-major and component-major layouts both work
-/// without copies; the writable arrays must not overlap each other or `f0`/`f1`.
+/// (strided arrays pass through point-major scratch 32 points at a time); the writable
+/// arrays must not overlap each other or `f0`/`f1`.
 ///
 /// Writable arrays must give every point and component its own element (points as blocks of
 /// components, or components as blocks of points); read-only arrays may share (a point

@@ -188,9 +188,10 @@ pub fn section(md: &mut String, timings: &[BatchTiming]) {
         for (v, name) in VARIANTS.iter().enumerate() {
             writeln!(
                 md,
-                "| {} ({} state slots) | {name} | {:.3} µs | {:.3} |",
+                "| {} ({} state slot{}) | {name} | {:.3} µs | {:.3} |",
                 t.model,
                 t.state_len,
+                if t.state_len == 1 { "" } else { "s" },
                 t.median[v] * 1e6,
                 t.ratio[v]
             )

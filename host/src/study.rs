@@ -877,6 +877,14 @@ fn benchmark_section(md: &mut String) {
         .unwrap(),
         _ => missing.push("abi_batch_100k"),
     }
+    writeln!(
+        md,
+        "\nThe batch rows compare criterion groups that ran one after the other, between \
+         which this machine's speed drifts by more than the few percent they differ by; \
+         the paired rounds of \"Batch against single calls, interleaved\" below are the \
+         measurement that decides the batch target."
+    )
+    .unwrap();
     // Host steps: particle-steps per second per core, and the full model against elastic.
     let host = |id: &str| per_element(&format!("host_step/{id}"));
     if let (Some(e1), Some(e2), Some(f1), Some(f2)) = (
