@@ -89,8 +89,8 @@ const BLOCK: usize = 32;
 ///
 /// Arrays whose components are contiguous (component stride 1, any point stride) are
 /// updated in place; the others are copied through point-major scratch `BLOCK` points at
-/// a time. Either way each point goes through [`Material::update`] exactly as a single
-/// call would, with the same result to the bit.
+/// a time. Either way each point gets the computation of [`Material::update`] (dt and the
+/// state length checked once for the batch), with the same result to the bit.
 #[allow(clippy::too_many_arguments)]
 pub fn update_batch(
     m: &Material,
@@ -179,40 +179,48 @@ pub fn update_batch(
     let mut start = 0;
     while start < n {
         let k = BLOCK.min(n - start);
-        let rows_of = |v: &'_ [f64], s: Strides, g: bool, ncomp: usize, buf: &mut [f64]| {
-            if g {
-                gather(v, s, start, k, ncomp, buf);
-                (ncomp, true)
-            } else {
-                (s.point, false)
-            }
-        };
-        let (p0, in0) = rows_of(f0, f0_strides, g0, 9, b0);
-        let (p1, in1) = rows_of(f1, f1_strides, g1, 9, b1);
-        let (ps, ins) = rows_of(stress, stress_strides, gs, 6, bs);
-        let (px, inx) = rows_of(state, state_strides, gx, ns, bx);
+        if g0 {
+            gather(f0, f0_strides, start, k, 9, b0);
+        }
+        if g1 {
+            gather(f1, f1_strides, start, k, 9, b1);
+        }
+        if gs {
+            gather(stress, stress_strides, start, k, 6, bs);
+        }
+        if gx {
+            gather(state, state_strides, start, k, ns, bx);
+        }
+        // Row strides: packed in the scratch, the caller's point stride in place.
+        let row = |s: Strides, g: bool, ncomp: usize| if g { ncomp } else { s.point };
         let at = |s: Strides| start * s.point;
         update_rows(
             m,
             dt,
             k,
-            Rows::new(if in0 { b0 } else { &f0[at(f0_strides)..] }, p0),
-            Rows::new(if in1 { b1 } else { &f1[at(f1_strides)..] }, p1),
+            Rows::new(
+                if g0 { b0 } else { &f0[at(f0_strides)..] },
+                row(f0_strides, g0, 9),
+            ),
+            Rows::new(
+                if g1 { b1 } else { &f1[at(f1_strides)..] },
+                row(f1_strides, g1, 9),
+            ),
             RowsMut::new(
-                if ins {
+                if gs {
                     &mut *bs
                 } else {
                     &mut stress[at(stress_strides)..]
                 },
-                ps,
+                row(stress_strides, gs, 6),
             ),
             RowsMut::new(
-                if inx {
+                if gx {
                     &mut *bx
                 } else {
                     &mut state[at(state_strides)..]
                 },
-                px,
+                row(state_strides, gx, ns),
             ),
             infos.as_deref_mut().map(|i| &mut i[start..start + k]),
             start,
