@@ -221,7 +221,19 @@ pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
             ("integrator", 0.0),
         ]
     };
-    let reference_step = if quick { 1e-5 } else { 5e-6 };
+    // At 1 1/s the reference peak still moves by 1 % (basalt) between strain steps of 5e-6
+    // and 1e-6; at 2.5e-7 both presets are within 0.06 % of the extrapolated limit. At 1e3
+    // and 1e4 1/s, 5e-6 and 1e-6 agree to 1e-5.
+    let quasi_static_step = 2.5e-7;
+    let reference_step = |rate: f64| {
+        if quick {
+            1e-5
+        } else if rate < 10.0 {
+            quasi_static_step
+        } else {
+            5e-6
+        }
+    };
     let repeats = if quick { 1 } else { 3 };
     let all = settings(quick);
     let mut jobs: Vec<(&'static str, f64, Option<usize>)> = Vec::new();
@@ -239,7 +251,7 @@ pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
         jobs.par_iter()
             .map(|&(p, r, i)| {
                 let (sets, step) = match i {
-                    None => (reference_sets.clone(), reference_step),
+                    None => (reference_sets.clone(), reference_step(r)),
                     Some(i) => (all[i].sets.clone(), all[i].strain_increment),
                 };
                 let mut best: Option<(PointResult, f64)> = None;
@@ -304,7 +316,7 @@ pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
          tol_l = 0.1, interaction on) and drives \
          one point in uniaxial stress (`tonge_ramesh::driver::run_point`, strain increment 2e-5 \
          unless the setting changes it) to past its peak. Errors are against a converged \
-         reference ({}, strain increment {reference_step:.0e}): the relative error of the peak \
+         reference ({}, strain increment {:.0e}{}): the relative error of the peak \
          compressive strength, and the largest difference of the damage history up to the \
          earlier of the two peak strains, relative to the reference's damage at its peak (up \
          to the later one it would count the jump to D_fail of a point that peaks a little \
@@ -317,6 +329,12 @@ pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
             .map(|(k, v)| format!("{k} = {v}"))
             .collect::<Vec<_>>()
             .join(", "),
+        reference_step(1e3),
+        if rates.iter().any(|&r| reference_step(r) != reference_step(1e3)) {
+            format!(", {quasi_static_step:.1e} at 1 1/s")
+        } else {
+            String::new()
+        },
         if repeats > 1 { "median" } else { "one" },
         if repeats > 1 { "s" } else { "" },
     )
