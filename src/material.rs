@@ -1015,8 +1015,9 @@ impl Material {
     /// `state`: the flat state of [`Material::layout`], updated in place. On error neither
     /// is written.
     ///
-    /// Never inlined: inlined into the batch loop it ran 10–15 % slower per point than the
-    /// same calls made one by one (criterion, `batch_100k`), so every caller gets one copy.
+    /// Never inlined, and neither is the batch's [`Material::update_checked`]: inlined into
+    /// the batch loop the update ran 10–15 % slower per point than the same calls made one
+    /// by one (criterion, `batch_100k`).
     #[inline(never)]
     pub fn update(
         &self,
