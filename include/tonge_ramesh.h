@@ -122,7 +122,7 @@ typedef struct TrStepInfo {
      */
     double stored_energy;
     /**
-     * Undamaged pressure P0 at the end of the increment [Pa].
+     * Undamaged pressure P0 at the end of the increment (Pa).
      */
     double pressure0;
     /**

@@ -69,7 +69,7 @@ pub struct BatchReport {
     pub unreliable: usize,
     /// Smallest PNEWDT over all points (1 when every point was reliable).
     pub min_pnewdt: f64,
-    /// Largest longitudinal wave speed over the updated points [m/s].
+    /// Largest longitudinal wave speed over the updated points \[m/s\].
     pub max_wave_speed: f64,
     /// First point that could not be updated, with its error; that point's stress and state
     /// are untouched (the other points are updated).

@@ -78,7 +78,7 @@ pub struct TrStepInfo {
     pub dissipated_energy: f64,
     /// Specific stored energy W/rho0 at the end of the increment [J/kg].
     pub stored_energy: f64,
-    /// Undamaged pressure P0 at the end of the increment [Pa].
+    /// Undamaged pressure P0 at the end of the increment (Pa).
     pub pressure0: f64,
     /// Empty on success; on error a NUL-terminated message naming the quantity and value.
     pub message: [c_char; TR_MESSAGE_LEN],

@@ -16,9 +16,9 @@ use crate::tensor::{Mat3, IDENTITY};
 /// What one Voigt component (11, 22, 33, 12, 13, 23) of the driver is held to.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Control {
-    /// Prescribed Hencky strain rate [1/s] (tensor shear components for 12, 13, 23).
+    /// Prescribed Hencky strain rate \[1/s\] (tensor shear components for 12, 13, 23).
     StrainRate(f64),
-    /// Prescribed Cauchy stress [Pa].
+    /// Prescribed Cauchy stress \[Pa\].
     Stress(f64),
 }
 
@@ -53,7 +53,7 @@ impl Path {
 /// Driver settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DriverOptions {
-    /// Strain rate magnitude [1/s] (compression for the axial paths).
+    /// Strain rate magnitude \[1/s\] (compression for the axial paths).
     pub rate: f64,
     /// Strain increment per step [-]; dt = increment / rate.
     pub strain_increment: f64,
@@ -80,22 +80,22 @@ impl Default for DriverOptions {
 /// One recorded step of a driver run.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CurvePoint {
-    /// Time [s].
+    /// Time \[s\].
     pub time: f64,
     /// Magnitude of the driving strain (axial Hencky strain, or γ) [-].
     pub strain: f64,
-    /// Cauchy stress, Voigt 11, 22, 33, 12, 13, 23 [Pa].
+    /// Cauchy stress, Voigt 11, 22, 33, 12, 13, 23 \[Pa\].
     pub stress: [f64; 6],
     /// Damage [-] (0 with damage off).
     pub damage: f64,
-    /// Temperature [K] (θ0 with heating off).
+    /// Temperature \[K\] (θ0 with heating off).
     pub temperature: f64,
 }
 
 /// Result of [`run_point`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct PointResult {
-    /// Magnitude of the peak axial compressive stress (−σ11 max) [Pa]; for simple shear the
+    /// Magnitude of the peak axial compressive stress (−σ11 max) \[Pa\]; for simple shear the
     /// peak |σ12|.
     pub peak_stress_pa: f64,
     /// Driving strain at the peak [-].
@@ -114,7 +114,7 @@ pub struct PointResult {
     /// (the response jumped across the controlled value, e.g. on entering the critical
     /// regime).
     pub control_misses: u64,
-    /// Largest residual of a stress-controlled component over the run [Pa].
+    /// Largest residual of a stress-controlled component over the run \[Pa\].
     pub max_control_residual_pa: f64,
     /// Recorded curve.
     pub curve: Vec<CurvePoint>,
@@ -148,9 +148,9 @@ impl std::error::Error for DriverError {}
 /// Result of [`calibrate`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Calibration {
-    /// Flaw density that gives the target strength [1/m^3].
+    /// Flaw density that gives the target strength \[1/m^3\].
     pub flaw_density: f64,
-    /// Strength reached with it [Pa].
+    /// Strength reached with it \[Pa\].
     pub strength_pa: f64,
     /// Driver runs used.
     pub iterations: u32,

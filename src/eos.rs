@@ -31,12 +31,12 @@ pub struct Eos {
 /// Pressure and its derivatives at one state.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EosPoint {
-    /// Undamaged pressure P0 [Pa], compression positive.
+    /// Undamaged pressure P0 \[Pa\], compression positive.
     pub pressure: f64,
-    /// Specific internal energy E = c_v (θ − θ0) + e_c(η) [J/kg] (ρ0 E is the volumetric
+    /// Specific internal energy E = c_v (θ − θ0) + e_c(η) \[J/kg\] (ρ0 E is the volumetric
     /// stored energy per reference volume, §23.2).
     pub energy: f64,
-    /// Tangent modulus K_t = dP0/dη along the isentrope [Pa] (§3.4, = K0 at η ≤ 0).
+    /// Tangent modulus K_t = dP0/dη along the isentrope \[Pa\] (§3.4, = K0 at η ≤ 0).
     pub tangent_modulus: f64,
 }
 

@@ -6,11 +6,11 @@ use crate::params::{BinRule, Params};
 /// One flaw family: number density, representative size and crack-length cap.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FlawBin {
-    /// Number density w_k [1/m^3].
+    /// Number density w_k \[1/m^3\].
     pub density: f64,
-    /// Representative flaw size s_k [m].
+    /// Representative flaw size s_k \[m\].
     pub size: f64,
-    /// Lower and upper edge of the bin [m] (equal for the midpoint rule's point bins).
+    /// Lower and upper edge of the bin \[m\] (equal for the midpoint rule's point bins).
     pub edges: (f64, f64),
     /// Wing-length cap l_max = max(0, w^{-1/3} − s) (eq. 8.7, clamped, H-16).
     pub max_wing_length: f64,
@@ -19,9 +19,9 @@ pub struct FlawBin {
 /// The bounded Pareto distribution on [s_min, s_max] with exponent α.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BoundedPareto {
-    /// s_min [m].
+    /// s_min \[m\].
     pub s_min: f64,
-    /// s_max [m].
+    /// s_max \[m\].
     pub s_max: f64,
     /// α [-].
     pub alpha: f64,

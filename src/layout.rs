@@ -19,7 +19,7 @@ pub struct Slot {
 pub struct StateLayout {
     /// All slots in order.
     pub slots: Vec<Slot>,
-    /// θ [K] (heating on).
+    /// θ \[K\] (heating on).
     pub temperature: Option<usize>,
     /// D [-] (damage on).
     pub damage: Option<usize>,
@@ -27,9 +27,9 @@ pub struct StateLayout {
     pub failed: Option<usize>,
     /// 1 once D > D_c has been reached, else 0 (damage on).
     pub localized: Option<usize>,
-    /// Accumulated dissipated energy per reference volume [J/m^3] (damage on).
+    /// Accumulated dissipated energy per reference volume \[J/m^3\] (damage on).
     pub dissipated_energy: Option<usize>,
-    /// First of the `num_bins` wing lengths [m] (damage on).
+    /// First of the `num_bins` wing lengths \[m\] (damage on).
     pub wing_lengths: Option<usize>,
     /// Number of wing-length slots.
     pub num_bins: usize,

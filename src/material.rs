@@ -24,7 +24,7 @@ use crate::tensor::{det, extreme_eigenvalues, left_cauchy_green, lerp, Mat3, Voi
 /// per update).
 const STACK_BINS: usize = 64;
 
-/// Lowest temperature the isentropic update writes [K] (reached only by expansions J ≫ 1).
+/// Lowest temperature the isentropic update writes \[K\] (reached only by expansions J ≫ 1).
 pub const THETA_FLOOR: f64 = 1.0;
 
 /// Whether a successful increment met its accuracy targets.
@@ -43,11 +43,11 @@ pub struct StepInfo {
     pub reliability: Reliability,
     /// Suggested ratio new/old time step (Abaqus PNEWDT): 1, or < 1 on a cut-back request.
     pub pnewdt: f64,
-    /// Longitudinal wave speed c_L at the end of the increment [m/s] (§23.7).
+    /// Longitudinal wave speed c_L at the end of the increment \[m/s\] (§23.7).
     pub wave_speed: f64,
-    /// Energy dissipated by damage in this increment, per reference volume [J/m^3].
+    /// Energy dissipated by damage in this increment, per reference volume \[J/m^3\].
     pub dissipated_energy: f64,
-    /// Specific stored energy W/ρ0 at the end of the increment [J/kg] (§22.3 g).
+    /// Specific stored energy W/ρ0 at the end of the increment \[J/kg\] (§22.3 g).
     pub stored_energy: f64,
     /// Accepted damage sub-steps.
     pub substeps: u32,
@@ -55,7 +55,7 @@ pub struct StepInfo {
     pub evaluations: u32,
     /// True when the point failed during this increment.
     pub failed_now: bool,
-    /// Undamaged pressure P0 at the end of the increment [Pa].
+    /// Undamaged pressure P0 at the end of the increment \[Pa\].
     pub pressure0: f64,
 }
 
@@ -296,7 +296,7 @@ struct Integration {
     d: f64,
     /// The failed flag.
     failed: bool,
-    /// Energy dissipated by damage growth in the increment [J/m^3].
+    /// Energy dissipated by damage growth in the increment \[J/m^3\].
     dissipated: f64,
     /// Damage at the instant of failure, when D_fail was reached (step 7).
     d_at_fail: Option<f64>,
@@ -483,12 +483,12 @@ impl Material {
         &self.bins
     }
 
-    /// Rayleigh wave speed C_R [m/s] (8.5).
+    /// Rayleigh wave speed C_R \[m/s\] (8.5).
     pub fn rayleigh_speed(&self) -> f64 {
         self.rayleigh_speed
     }
 
-    /// Limiting crack speed C_R/α_c [m/s].
+    /// Limiting crack speed C_R/α_c \[m/s\].
     pub fn limiting_crack_speed(&self) -> f64 {
         self.v_max
     }
@@ -503,7 +503,7 @@ impl Material {
         &self.eos
     }
 
-    /// Longitudinal wave speed of the undamaged material at rest [m/s].
+    /// Longitudinal wave speed of the undamaged material at rest \[m/s\].
     pub fn reference_wave_speed(&self) -> f64 {
         ((self.eos.k0() + 4.0 / 3.0 * self.g0) / self.rho0).sqrt()
     }
@@ -1015,7 +1015,7 @@ impl Material {
     /// `state`: the flat state of [`Material::layout`], updated in place. On error neither
     /// is written.
     ///
-    /// Never inlined, and neither is the batch's [`Material::update_checked`]: inlined into
+    /// Never inlined, and neither is the batch's `Material::update_checked`: inlined into
     /// the batch loop the update ran 10–15 % slower per point than the same calls made one
     /// by one (criterion, `batch_100k`).
     #[inline(never)]

@@ -493,39 +493,39 @@ macro_rules! getters {
 }
 
 getters! {
-    /// rho0 [kg/m^3].
+    /// rho0 \[kg/m^3\].
     density => DENSITY;
-    /// C0 [m/s].
+    /// C0 \[m/s\].
     bulk_sound_speed => BULK_SOUND_SPEED;
     /// S [-].
     hugoniot_slope => HUGONIOT_SLOPE;
     /// Gamma0 [-].
     gruneisen_gamma => GRUNEISEN_GAMMA;
-    /// G0 [Pa].
+    /// G0 \[Pa\].
     shear_modulus => SHEAR_MODULUS;
     /// c_v [J/(kg K)].
     specific_heat => SPECIFIC_HEAT;
-    /// theta0 [K].
+    /// theta0 \[K\].
     reference_temperature => REFERENCE_TEMPERATURE;
-    /// theta_init [K].
+    /// theta_init \[K\].
     initial_temperature => INITIAL_TEMPERATURE;
     /// K_IC [Pa m^0.5].
     fracture_toughness => FRACTURE_TOUGHNESS;
     /// mu [-].
     flaw_friction => FLAW_FRICTION;
-    /// phi [rad].
+    /// phi \[rad\].
     flaw_angle => FLAW_ANGLE;
     /// gamma_c [-].
     growth_exponent => GROWTH_EXPONENT;
     /// alpha_c [-].
     growth_alpha => GROWTH_ALPHA;
-    /// s_min [m].
+    /// s_min \[m\].
     min_flaw_size => MIN_FLAW_SIZE;
-    /// s_max [m].
+    /// s_max \[m\].
     max_flaw_size => MAX_FLAW_SIZE;
     /// alpha [-].
     pareto_exponent => PARETO_EXPONENT;
-    /// eta [1/m^3].
+    /// eta \[1/m^3\].
     flaw_density => FLAW_DENSITY;
     /// D_c [-].
     critical_damage => CRITICAL_DAMAGE;

@@ -32,7 +32,7 @@ pub struct BatchTiming {
     pub points: usize,
     /// Timed rounds.
     pub rounds: usize,
-    /// Per variant (in the order of [`VARIANTS`]): median time per point [s].
+    /// Per variant (in the order of [`VARIANTS`]): median time per point \[s\].
     pub median: [f64; 4],
     /// Per variant: median over rounds of its time over the single calls' time.
     pub ratio: [f64; 4],

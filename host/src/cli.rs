@@ -92,7 +92,7 @@ struct PointArgs {
     /// Loading path: uniaxial-stress, uniaxial-strain, hydrostatic, simple-shear.
     #[arg(long, default_value = "uniaxial-stress")]
     path: String,
-    /// Strain rate [1/s].
+    /// Strain rate \[1/s\].
     #[arg(long, default_value_t = 1.0)]
     rate: f64,
     /// Write the result as JSON.
@@ -117,10 +117,10 @@ struct CalibrateArgs {
     /// Preset name (basalt, pyrex) or a TOML parameter file.
     #[arg(long)]
     material: String,
-    /// Target peak uniaxial compressive strength [Pa].
+    /// Target peak uniaxial compressive strength \[Pa\].
     #[arg(long)]
     target_strength: f64,
-    /// Strain rate [1/s].
+    /// Strain rate \[1/s\].
     #[arg(long, default_value_t = 1.0)]
     rate: f64,
     /// Write the result as JSON.

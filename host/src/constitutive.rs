@@ -32,7 +32,7 @@ pub struct MatCtx<'a> {
     pub damage: Option<usize>,
     /// Failed-flag slot offset.
     pub failed: Option<usize>,
-    /// ρ0 [kg/m^3].
+    /// ρ0 \[kg/m^3\].
     pub rho0: f64,
     /// c_v [J/(kg K)].
     pub cv: f64,
@@ -46,7 +46,7 @@ pub struct MatCtx<'a> {
 }
 
 /// Evaluation budget of a retried update, in multiples of the material's own: as much as the
-/// largest sub-division [`MAX_SUBSTEPS`] of the step would allow.
+/// largest sub-division `MAX_SUBSTEPS` of the step would allow.
 pub const RETRY_BUDGET: u32 = MAX_SUBSTEPS as u32;
 
 /// The retry twin of a material with damage: `max_evaluations` raised by [`RETRY_BUDGET`]
@@ -108,7 +108,7 @@ fn pm(n: usize) -> Strides {
     Strides::point_major(n)
 }
 
-/// Lowest temperature the host lets a state hold [K].
+/// Lowest temperature the host lets a state hold \[K\].
 const TEMPERATURE_FLOOR: f64 = 1.0;
 
 /// Largest number of sub-increments of a retried point.

@@ -18,7 +18,7 @@ use crate::scene::ContactKind;
 
 /// Applies contact to the updated nodal velocities v* (slot F). The start-of-step velocities v
 /// (slot P) stay as interpolated, so the FLIP increment v* − v carries the contact impulse
-/// to the particles. Returns the nodal kinetic energy the corrections removed [J] (summed per
+/// to the particles. Returns the nodal kinetic energy the corrections removed \[J\] (summed per
 /// fixed node segment, then in order: independent of the thread count).
 pub fn exchange(nodes: &mut Nodes, mass_eps: f64, kind: ContactKind) -> f64 {
     let nf = nodes.nfields;

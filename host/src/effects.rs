@@ -28,7 +28,7 @@ use crate::run::{run, RunOptions};
 use crate::scene::{self, Scene};
 use crate::sim::Simulation;
 
-/// End time of the default scene's runs in the report [s] (the scene itself runs 20 µs).
+/// End time of the default scene's runs in the report \[s\] (the scene itself runs 20 µs).
 pub const DEFAULT_END: f64 = 8e-6;
 
 /// Arguments of `brittle effects`.
@@ -39,7 +39,7 @@ pub struct EffectsArgs {
     /// Output folder for effects.md and effects.json.
     #[arg(long, default_value = "docs")]
     pub out: PathBuf,
-    /// End time of every run [s] [default: 8e-6 for the built-in scene, else the scene's].
+    /// End time of every run \[s\] [default: 8e-6 for the built-in scene, else the scene's].
     #[arg(long)]
     pub end: Option<f64>,
     /// Override a scene key (as for `brittle run`); repeatable.
@@ -163,18 +163,18 @@ impl SceneRun {
     pub fn particle_steps(&self) -> f64 {
         self.f("particle_steps")
     }
-    /// Wall time of the step phases (P2G, grid, G2P, XPIC, material) [s].
+    /// Wall time of the step phases (P2G, grid, G2P, XPIC, material) \[s\].
     pub fn step_wall(&self) -> f64 {
         ["p2g", "grid", "g2p", "xpic", "material"]
             .iter()
             .map(|k| self.timing(k))
             .sum()
     }
-    /// Wall time of the material phase [s].
+    /// Wall time of the material phase \[s\].
     pub fn material_wall(&self) -> f64 {
         self.timing("material")
     }
-    /// CPU time (all threads) of the material phase [s].
+    /// CPU time (all threads) of the material phase \[s\].
     pub fn material_cpu(&self) -> f64 {
         self.timing("material_cpu")
     }
@@ -189,11 +189,11 @@ pub struct PointTiming {
     pub material: String,
     /// Exact shortcuts on.
     pub shortcuts: bool,
-    /// State [bytes].
+    /// State \[bytes\].
     pub state_bytes: usize,
-    /// Time per update of each repeat (`Instant`, wall) [s].
+    /// Time per update of each repeat (`Instant`, wall) \[s\].
     pub per_update_s: Vec<f64>,
-    /// CPU time of the timing thread per update of each repeat [s] (no waits for a core).
+    /// CPU time of the timing thread per update of each repeat \[s\] (no waits for a core).
     pub cpu_per_update_s: Vec<f64>,
     /// Updates performed per repeat (fewer than the path's when an update failed).
     pub updates: usize,
@@ -203,16 +203,16 @@ pub struct PointTiming {
     pub final_damage: f64,
     /// Whether the point failed on the path.
     pub failed: bool,
-    /// Largest compressive axial stress −σ11 on the path [Pa].
+    /// Largest compressive axial stress −σ11 on the path \[Pa\].
     pub peak_stress_pa: f64,
 }
 
 impl PointTiming {
-    /// Median time per update [s].
+    /// Median time per update \[s\].
     pub fn median(&self) -> f64 {
         median(&self.per_update_s)
     }
-    /// Median thread CPU time per update [s].
+    /// Median thread CPU time per update \[s\].
     pub fn cpu_median(&self) -> f64 {
         median(&self.cpu_per_update_s)
     }
@@ -228,7 +228,7 @@ fn median(v: &[f64]) -> f64 {
     }
 }
 
-/// Axial strain rate of the single-point path [1/s].
+/// Axial strain rate of the single-point path \[1/s\].
 pub const POINT_RATE: f64 = 1e4;
 /// Largest axial compressive strain of the single-point path [-].
 pub const POINT_STRAIN: f64 = 0.02;
@@ -250,7 +250,7 @@ pub fn point_path(n: usize) -> (Vec<[f64; 9]>, f64) {
     )
 }
 
-/// CPU time of the calling thread [s] (`CLOCK_THREAD_CPUTIME_ID`).
+/// CPU time of the calling thread \[s\] (`CLOCK_THREAD_CPUTIME_ID`).
 pub fn thread_cpu_seconds() -> f64 {
     let mut ts = libc::timespec {
         tv_sec: 0,
@@ -436,11 +436,11 @@ pub struct Measurements {
     pub points: Vec<PointTiming>,
     /// Load average at the start and at the end.
     pub load: (String, String),
-    /// Wall time of the whole command [s].
+    /// Wall time of the whole command \[s\].
     pub wall_s: f64,
     /// Worker threads.
     pub threads: usize,
-    /// Depth of the target's far face below the impact point, along the impact axis [m]
+    /// Depth of the target's far face below the impact point, along the impact axis \[m\]
     /// (scenes with impact measurements).
     pub target_depth_m: Option<f64>,
 }

@@ -30,7 +30,7 @@ pub struct PlanePanel {
     pub title: String,
     /// Particles of the plane layer.
     pub points: Vec<PlanePoint>,
-    /// Particle spacing [m] (the side of each drawn square).
+    /// Particle spacing \[m\] (the side of each drawn square).
     pub spacing: f64,
     /// Name of the lateral axis ("y").
     pub lateral_axis: String,
@@ -125,11 +125,11 @@ pub fn damage_planes(path: &Path, panels: &[PlanePanel], scale: f64) -> Result<(
 pub struct FrontRun {
     /// Legend prefix, e.g. "2.2 km/s".
     pub label: String,
-    /// Time after impact [s].
+    /// Time after impact \[s\].
     pub t: Vec<f64>,
-    /// Damage front in basalt [m] (None when not measured).
+    /// Damage front in basalt \[m\] (None when not measured).
     pub basalt: Option<Vec<f64>>,
-    /// Damage front in glass [m].
+    /// Damage front in glass \[m\].
     pub glass: Option<Vec<f64>>,
 }
 
@@ -175,7 +175,7 @@ const RUN_COLOURS: [RGBColor; 6] = [
 
 /// Damage-front position against time after impact for each run (basalt solid, glass dashed),
 /// with the P-wave (solid) and S-wave (dashed) lines of each material (black: glass, grey:
-/// basalt), clipped at `max_distance` (the farthest target point) [m].
+/// basalt), clipped at `max_distance` (the farthest target point) \[m\].
 pub fn fronts(
     path: &Path,
     runs: &[FrontRun],
@@ -270,9 +270,9 @@ pub fn fronts(
 pub struct ConvergenceLine {
     /// Legend label.
     pub label: String,
-    /// (cell size [m], value [m]).
+    /// (cell size \[m\], value \[m\]).
     pub points: Vec<(f64, f64)>,
-    /// The paper's simulated value [m] (a horizontal line in the same colour).
+    /// The paper's simulated value \[m\] (a horizontal line in the same colour).
     pub paper: Option<f64>,
 }
 

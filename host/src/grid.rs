@@ -20,19 +20,19 @@ pub enum Face {
 /// (then updated velocity v*). Index constants below.
 pub type NodeRec = [f64; 8];
 
-/// Mass [kg].
+/// Mass \[kg\].
 pub const M: usize = 0;
 /// Momentum p [kg m/s], replaced by the velocity v^n after the grid update.
 pub const P: usize = 1;
-/// Force f [N], replaced by the updated velocity v* after the grid update.
+/// Force f \[N\], replaced by the updated velocity v* after the grid update.
 pub const F: usize = 4;
 
 /// Geometry of the grid.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Grid {
-    /// Position of grid node (0, 0, 0) [m].
+    /// Position of grid node (0, 0, 0) \[m\].
     pub origin: [f64; 3],
-    /// Cell size h [m].
+    /// Cell size h \[m\].
     pub h: f64,
     /// Cells per axis.
     pub ncell: [usize; 3],
@@ -71,7 +71,7 @@ impl Grid {
         [1, self.dims[0], self.dims[0] * self.dims[1]]
     }
 
-    /// Upper end of the grid [m].
+    /// Upper end of the grid \[m\].
     pub fn max_corner(&self) -> [f64; 3] {
         [
             self.origin[0] + self.h * self.ncell[0] as f64,

@@ -1,6 +1,6 @@
 //! Energy and momentum balances.
 //!
-//! Energies [J] of the active particles:
+//! Energies \[J\] of the active particles:
 //! - kinetic Σ ½ m |v|²;
 //! - internal (stored) Σ m W/ρ0 from the library's step report (elastic + thermal energy,
 //!   including the heat the host adds from the artificial viscosity);
@@ -27,25 +27,25 @@
 /// Sums over one chunk's particles for one step.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Partial {
-    /// Σ ½ m v² [J].
+    /// Σ ½ m v² \[J\].
     pub kinetic: f64,
-    /// Σ m W/ρ0 [J].
+    /// Σ m W/ρ0 \[J\].
     pub internal: f64,
-    /// Energy dissipated by damage this step [J].
+    /// Energy dissipated by damage this step \[J\].
     pub dissipated: f64,
-    /// Viscous work this step [J].
+    /// Viscous work this step \[J\].
     pub viscous: f64,
-    /// Heat added to temperature slots this step [J].
+    /// Heat added to temperature slots this step \[J\].
     pub heat: f64,
     /// Σ m v [kg m/s].
     pub momentum: [f64; 3],
-    /// Energy that left with particles this step (kinetic + internal) [J].
+    /// Energy that left with particles this step (kinetic + internal) \[J\].
     pub outflow_energy: f64,
     /// Momentum that left with particles this step [kg m/s].
     pub outflow_momentum: [f64; 3],
-    /// Mass that left this step [kg].
+    /// Mass that left this step \[kg\].
     pub outflow_mass: f64,
-    /// Largest c + |v| [m/s].
+    /// Largest c + |v| \[m/s\].
     pub max_speed: f64,
     /// Smallest step-cut factor requested.
     pub min_pnewdt: f64,
@@ -64,7 +64,7 @@ pub struct Partial {
     pub eroded: usize,
     /// Particles that left the grid this step.
     pub left: usize,
-    /// Wall time spent re-running points in sub-increments (summed over threads) [s].
+    /// Wall time spent re-running points in sub-increments (summed over threads) \[s\].
     pub retry_s: f64,
 }
 
@@ -124,21 +124,21 @@ impl Partial {
 /// Cumulative balances of a run.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Balance {
-    /// Kinetic energy now [J].
+    /// Kinetic energy now \[J\].
     pub kinetic: f64,
-    /// Internal (stored) energy now [J].
+    /// Internal (stored) energy now \[J\].
     pub internal: f64,
-    /// Cumulative damage dissipation [J].
+    /// Cumulative damage dissipation \[J\].
     pub dissipated: f64,
-    /// Cumulative viscous work [J].
+    /// Cumulative viscous work \[J\].
     pub viscous: f64,
-    /// Cumulative heat added [J].
+    /// Cumulative heat added \[J\].
     pub heat: f64,
-    /// Cumulative outflow energy [J].
+    /// Cumulative outflow energy \[J\].
     pub outflow_energy: f64,
     /// Cumulative outflow momentum [kg m/s].
     pub outflow_momentum: [f64; 3],
-    /// Cumulative outflow mass [kg].
+    /// Cumulative outflow mass \[kg\].
     pub outflow_mass: f64,
     /// Momentum of the active particles now [kg m/s].
     pub momentum: [f64; 3],
@@ -157,18 +157,18 @@ pub struct Balance {
     pub evaluations: u64,
     /// Cumulative unreliable updates.
     pub unreliable: usize,
-    /// Cumulative time in sub-stepped retries (summed over threads) [s].
+    /// Cumulative time in sub-stepped retries (summed over threads) \[s\].
     pub retry_s: f64,
-    /// Cumulative nodal kinetic energy removed by grid contact [J] (an estimate of the energy
+    /// Cumulative nodal kinetic energy removed by grid contact \[J\] (an estimate of the energy
     /// the inelastic contact dissipates; not part of `total`).
     pub contact: f64,
-    /// Total energy at the start [J].
+    /// Total energy at the start \[J\].
     pub initial_total: f64,
     /// Momentum at the start [kg m/s].
     pub initial_momentum: [f64; 3],
     /// Reference momentum for the relative error [kg m/s].
     pub momentum_scale: f64,
-    /// Largest kinetic energy seen [J] (energy scale when the initial total is zero).
+    /// Largest kinetic energy seen \[J\] (energy scale when the initial total is zero).
     pub max_kinetic: f64,
     /// Components counted in the momentum error.
     pub free_axes: [bool; 3],
@@ -231,7 +231,7 @@ impl Balance {
         self.max_kinetic = self.max_kinetic.max(p.kinetic);
     }
 
-    /// kinetic + internal + dissipated + viscous − heat + outflow [J].
+    /// kinetic + internal + dissipated + viscous − heat + outflow \[J\].
     pub fn total(&self) -> f64 {
         self.kinetic + self.internal + self.dissipated + self.viscous - self.heat
             + self.outflow_energy

@@ -339,7 +339,7 @@ pub struct OutputFiles {
     pub summary: PathBuf,
 }
 
-/// CPU time of this process so far, user + system, all threads [s] (getrusage).
+/// CPU time of this process so far, user + system, all threads \[s\] (getrusage).
 pub fn process_cpu_seconds() -> f64 {
     // SAFETY: getrusage writes into the zero-initialised struct we own; RUSAGE_SELF is valid.
     unsafe {

@@ -62,30 +62,30 @@ impl Needs {
 /// are empty otherwise; read `q` through [`Particles::viscosity`].
 #[derive(Clone, Debug, Default)]
 pub struct Particles {
-    /// Position [m].
+    /// Position \[m\].
     pub x: Vec<[f64; 3]>,
-    /// Velocity [m/s].
+    /// Velocity \[m/s\].
     pub v: Vec<[f64; 3]>,
     /// Deformation gradient at the end of the step, row-major.
     pub f: Vec<[f64; 9]>,
     /// Deformation gradient at the start of the step (input of the material update).
     pub f_prev: Vec<[f64; 9]>,
-    /// Cauchy stress from the material, Voigt 11, 22, 33, 12, 13, 23 [Pa], tension positive.
+    /// Cauchy stress from the material, Voigt 11, 22, 33, 12, 13, 23 \[Pa\], tension positive.
     pub stress: Vec<[f64; 6]>,
-    /// Artificial bulk viscosity q [Pa] (compression positive, added to the pressure); empty
+    /// Artificial bulk viscosity q \[Pa\] (compression positive, added to the pressure); empty
     /// when the viscosity is off.
     pub q: Vec<f64>,
-    /// Viscous work of this step per current volume [J/m^3] (set in G2P, used for heating);
+    /// Viscous work of this step per current volume \[J/m^3\] (set in G2P, used for heating);
     /// empty when the viscosity is off.
     pub q_work: Vec<f64>,
-    /// Displacement of this step (MUSL keeps it between its two G2P passes) [m]; empty with
+    /// Displacement of this step (MUSL keeps it between its two G2P passes) \[m\]; empty with
     /// USL.
     pub dx: Vec<[f64; 3]>,
-    /// XPIC: the grid velocity projected to the particle, S+ v [m/s]; empty without XPIC.
+    /// XPIC: the grid velocity projected to the particle, S+ v \[m/s\]; empty without XPIC.
     pub u: Vec<[f64; 3]>,
-    /// Mass [kg].
+    /// Mass \[kg\].
     pub mass: Vec<f64>,
-    /// Initial volume [m^3].
+    /// Initial volume \[m^3\].
     pub vol0: Vec<f64>,
     /// GIMP half-width per axis, cell units (cpGIMP; uGIMP keeps its initial value).
     pub lp: Vec<[f64; 3]>,
@@ -136,7 +136,7 @@ impl Particles {
         &blk.state[i * blk.state_len..(i + 1) * blk.state_len]
     }
 
-    /// Artificial viscosity q of particle `p` [Pa]; 0 when the viscosity is off.
+    /// Artificial viscosity q of particle `p` \[Pa\]; 0 when the viscosity is off.
     #[inline(always)]
     pub fn viscosity(&self, p: usize) -> f64 {
         self.q.get(p).copied().unwrap_or(0.0)

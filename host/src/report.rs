@@ -46,7 +46,7 @@ struct ImpactArgs {
     /// Folder for the runs' outputs (one sub-folder per speed and resolution).
     #[arg(long, default_value = "out/impact-report")]
     runs: PathBuf,
-    /// Cell sizes [m], comma separated, run coarse to fine.
+    /// Cell sizes \[m\], comma separated, run coarse to fine.
     #[arg(
         long,
         value_delimiter = ',',
@@ -56,7 +56,7 @@ struct ImpactArgs {
     /// Particles per cell (1, 8, 27 or 64).
     #[arg(long, default_value_t = 8)]
     ppc: u32,
-    /// Wall-time budget for the runs [s].
+    /// Wall-time budget for the runs \[s\].
     #[arg(long, default_value_t = 1500.0)]
     budget: f64,
     /// Read the outputs of earlier runs where they exist instead of running again.
@@ -76,11 +76,11 @@ pub struct Case {
     pub file: &'static str,
     /// Folder-name key.
     pub key: &'static str,
-    /// The paper's simulated end time after impact [s] (§4).
+    /// The paper's simulated end time after impact \[s\] (§4).
     pub end_after_impact: f64,
-    /// The paper's simulated crater depth and diameter [m] (§4; 1 mm cells, 8 per cell).
+    /// The paper's simulated crater depth and diameter \[m\] (§4; 1 mm cells, 8 per cell).
     pub paper_sim: (f64, f64),
-    /// The experiments' crater depth and diameter [m] (§4).
+    /// The experiments' crater depth and diameter \[m\] (§4).
     pub experiment: (f64, f64),
 }
 
@@ -137,11 +137,11 @@ pub struct ImpactReport {
     pub scenes: PathBuf,
     /// Folder for the runs' outputs.
     pub runs: PathBuf,
-    /// Cell sizes [m].
+    /// Cell sizes \[m\].
     pub cells: Vec<f64>,
     /// Particles per cell.
     pub ppc: u32,
-    /// Wall-time budget [s].
+    /// Wall-time budget \[s\].
     pub budget_s: f64,
     /// Read earlier outputs where present.
     pub reuse: bool,
@@ -152,7 +152,7 @@ pub struct ImpactReport {
 pub struct Outcome {
     /// Index into [`CASES`].
     pub case: usize,
-    /// Cell size [m].
+    /// Cell size \[m\].
     pub cell: f64,
     /// Particles per cell.
     pub ppc: u32,
@@ -199,9 +199,9 @@ impl Outcome {
 pub struct Skipped {
     /// Index into [`CASES`].
     pub case: usize,
-    /// Cell size [m].
+    /// Cell size \[m\].
     pub cell: f64,
-    /// Estimated wall time [s].
+    /// Estimated wall time \[s\].
     pub estimate_s: f64,
 }
 
@@ -375,7 +375,7 @@ fn mm(x: f64) -> String {
 }
 
 /// Time after impact until which `front` stays ahead of c (t − t_impact), the last such
-/// time [s] (None when it never is).
+/// time \[s\] (None when it never is).
 fn ahead_until(r: &Outcome, front: impl Fn(&ImpactRecord) -> f64, c: f64) -> Option<f64> {
     let t0 = r.t_impact();
     r.records

@@ -234,16 +234,16 @@ struct RawBody {
 pub enum Geometry {
     /// Axis-aligned box [min, max].
     Box {
-        /// Lower corner [m].
+        /// Lower corner \[m\].
         min: [f64; 3],
-        /// Upper corner [m].
+        /// Upper corner \[m\].
         max: [f64; 3],
     },
     /// Sphere.
     Sphere {
-        /// Centre [m].
+        /// Centre \[m\].
         center: [f64; 3],
-        /// Radius [m].
+        /// Radius \[m\].
         radius: f64,
     },
 }
@@ -283,7 +283,7 @@ pub struct Body {
     pub field: usize,
     /// Geometry.
     pub geometry: Geometry,
-    /// Initial velocity [m/s].
+    /// Initial velocity \[m/s\].
     pub velocity: [f64; 3],
 }
 
@@ -330,11 +330,11 @@ pub enum ErrorPolicy {
 pub struct Scene {
     /// Source (file path or "built-in default").
     pub source: String,
-    /// Grid origin [m].
+    /// Grid origin \[m\].
     pub origin: [f64; 3],
     /// Cells per axis.
     pub ncell: [usize; 3],
-    /// Cell size [m].
+    /// Cell size \[m\].
     pub cell_size: f64,
     /// Particles per axis per cell (ppc = n³).
     pub per_axis: usize,
@@ -342,13 +342,13 @@ pub struct Scene {
     pub shape: ShapeKind,
     /// Boundary faces [axis][min, max].
     pub faces: [[Face; 2]; 3],
-    /// End time [s].
+    /// End time \[s\].
     pub end_time: f64,
     /// CFL number.
     pub cfl: f64,
     /// Step limit.
     pub max_steps: Option<u64>,
-    /// Time between VTU frames [s] (0: first and last only).
+    /// Time between VTU frames \[s\] (0: first and last only).
     pub output_every: f64,
     /// Write VTU frames.
     pub vtu: bool,

@@ -50,7 +50,7 @@ pub struct Axis {
     pub base: usize,
     /// Weights S.
     pub w: [f64; 3],
-    /// Gradients dS/dx [1/m].
+    /// Gradients dS/dx \[1/m\].
     pub dw: [f64; 3],
 }
 

@@ -24,7 +24,7 @@ use crate::scene::{Scene, Scheme};
 use crate::shape::ShapeKind;
 use crate::solver::{grid_update, next_dt};
 
-/// Wall time per phase [s].
+/// Wall time per phase \[s\].
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Timings {
     /// Particle-to-grid transfer.
@@ -37,7 +37,7 @@ pub struct Timings {
     pub xpic: f64,
     /// Material update (library batch calls), heating, sums.
     pub material: f64,
-    /// CPU time of the process (user + system, all threads) in the material phase [s]: less
+    /// CPU time of the process (user + system, all threads) in the material phase \[s\]: less
     /// sensitive than the wall time to other jobs on a shared machine.
     pub material_cpu: f64,
     /// Output writing.
@@ -66,13 +66,13 @@ pub struct Simulation {
     /// P2G / update chunks.
     pub chunks: Vec<Chunk>,
     bounds: Vec<(usize, usize, usize)>,
-    /// Simulated time [s].
+    /// Simulated time \[s\].
     pub time: f64,
     /// Steps taken.
     pub steps: u64,
-    /// Time step of the next step [s].
+    /// Time step of the next step \[s\].
     pub dt: f64,
-    /// Time step of the last step [s].
+    /// Time step of the last step \[s\].
     pub last_dt: f64,
     /// Energy and momentum balances.
     pub balance: Balance,
@@ -82,7 +82,7 @@ pub struct Simulation {
     pub timings: Timings,
     /// Particle updates performed (active particles summed over steps).
     pub particle_steps: u64,
-    /// Nodal kinetic energy removed by contact in the last step [J].
+    /// Nodal kinetic energy removed by contact in the last step \[J\].
     contact_loss: f64,
     /// Active particles.
     pub active: usize,

@@ -12,7 +12,7 @@ const SEGMENT: usize = 4096;
 
 /// Grid update of one step (explicit Euler on the nodal momentum). Nodes with mass at or
 /// below `mass_eps` get zero velocity (they carry no momentum a particle could receive).
-/// Returns the nodal kinetic energy removed by contact [J].
+/// Returns the nodal kinetic energy removed by contact \[J\].
 pub fn grid_update(
     grid: &Grid,
     nodes: &mut Nodes,

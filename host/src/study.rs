@@ -34,18 +34,18 @@ pub struct Sample {
     pub setting: Setting,
     /// Preset name.
     pub preset: &'static str,
-    /// Axial strain rate [1/s].
+    /// Axial strain rate \[1/s\].
     pub rate: f64,
     /// Relative error of the peak strength against the reference.
     pub peak_error: f64,
     /// Largest damage difference against the reference up to the earlier of the two peak
     /// strains, relative to the reference's damage at its peak.
     pub damage_error: f64,
-    /// Wall time of the run [s] (median of the repeats).
+    /// Wall time of the run \[s\] (median of the repeats).
     pub wall_s: f64,
-    /// Wall time per material update [s].
+    /// Wall time per material update \[s\].
     pub per_update_s: f64,
-    /// Peak strength [Pa].
+    /// Peak strength \[Pa\].
     pub peak_pa: f64,
 }
 
@@ -54,7 +54,7 @@ const DEFAULT_STEP: f64 = 2e-5;
 /// The label of the MODEL_SPEC §22.7 setting (explicit Euler, tol_D = 1e-4).
 const SPEC22: &str = "§22.7: explicit, tol_D=1e-4";
 
-/// A run longer than this [s] is not repeated (its median is of one run).
+/// A run longer than this \[s\] is not repeated (its median is of one run).
 const REPEAT_BELOW_S: f64 = 5.0;
 
 fn settings(quick: bool) -> Vec<Setting> {
@@ -739,7 +739,7 @@ fn impact_section(md: &mut String) -> Result<(), String> {
     Ok(())
 }
 
-/// One criterion benchmark: median time per iteration [s] and the iteration's throughput in
+/// One criterion benchmark: median time per iteration \[s\] and the iteration's throughput in
 /// elements (1 when the benchmark declares none), read from
 /// `target/criterion/<id>/new/{estimates,benchmark}.json`.
 fn criterion_result(id: &str) -> Option<(f64, f64)> {
@@ -759,7 +759,7 @@ fn criterion_result(id: &str) -> Option<(f64, f64)> {
     Some((median, elements))
 }
 
-/// Median time per element (update, point or particle step) of one benchmark [s].
+/// Median time per element (update, point or particle step) of one benchmark \[s\].
 fn per_element(id: &str) -> Option<f64> {
     criterion_result(id).map(|(t, n)| t / n)
 }
