@@ -102,10 +102,12 @@ fn main() {
         "Each value is the peak axial compressive stress of one material point driven by \
          `tonge_ramesh::driver::run_point` in uniaxial stress (lateral stresses held at zero by \
          Newton iteration, state frozen at t_n, MODEL_SPEC §23.5) at a constant axial Hencky \
-         strain rate, with strain increments of 2e-5 and the library's default damage \
-         integration (equilibrium-limited, tol_D = 1e-3, tol_l = 0.1, at most 1000 rate \
-         evaluations per increment; the driver cuts any increment the update reports \
-         unreliable). Table 1 parameters, 20 bins, self-consistent interaction, θ0 = 295 K.\n"
+         strain rate, with the driver's default strain increments of {:.0e} and the \
+         library's default damage integration (equilibrium-limited, tol_D = 1e-3, \
+         tol_l = 0.1, at most 1000 rate evaluations per increment; the driver cuts any \
+         increment the update reports unreliable). Table 1 parameters, 20 bins, \
+         self-consistent interaction, θ0 = 295 K.\n",
+        DriverOptions::default().strain_increment
     )
     .unwrap();
     for name in ["basalt", "pyrex"] {

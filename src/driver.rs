@@ -69,7 +69,12 @@ impl Default for DriverOptions {
     fn default() -> Self {
         DriverOptions {
             rate: 1.0,
-            strain_increment: 2e-5,
+            // Uniaxial stress at 1e-2 to 1e3 1/s, 20 bins: within 0.9 % of the peak at 2.5e-7
+            // steps (basalt 1e-2 1/s, the slowest to converge; 0.1–0.35 % elsewhere), where
+            // 2e-5 is up to 2.7 % off. The stress controls are solved with the state frozen
+            // at t_n (§23.5), and at quasi-static rates the lateral strains lag damage that
+            // reaches its K_I = K_IC equilibrium within a small part of the step.
+            strain_increment: 2e-6,
             max_strain: 0.05,
             stop_fraction: 0.5,
             record_every: 1,

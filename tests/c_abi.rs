@@ -253,9 +253,16 @@ fn header_compiles_as_cpp17_with_all_warnings() {
 }
 
 /// The uniaxial-stress settings shared by the C driver and the Rust reference (the harness
-/// hard-codes the same numbers: `DriverOptions::default()`).
+/// hard-codes the same numbers: rate 1/s, increments of 2e-5, up to 5 %, stop at half the
+/// peak).
 fn uniaxial_options() -> DriverOptions {
-    DriverOptions::default()
+    DriverOptions {
+        rate: 1.0,
+        strain_increment: 2e-5,
+        max_strain: 0.05,
+        stop_fraction: 0.5,
+        ..DriverOptions::default()
+    }
 }
 
 /// Basalt in uniaxial stress from `tonge_ramesh::driver::run_point`, or `None` while it is

@@ -107,7 +107,8 @@ struct PointArgs {
     /// Largest driving strain [-].
     #[arg(long)]
     max_strain: Option<f64>,
-    /// Strain increment per step [-].
+    /// Strain increment per step [-] (default 2e-6, within 1 % of converged peaks from
+    /// 1e-2 to 1e3 1/s).
     #[arg(long)]
     strain_increment: Option<f64>,
 }

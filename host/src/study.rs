@@ -49,7 +49,10 @@ pub struct Sample {
     pub peak_pa: f64,
 }
 
-const DEFAULT_STEP: f64 = 2e-5;
+/// The driver's default strain increment, which every setting but the driver-step ones uses.
+fn default_step() -> f64 {
+    DriverOptions::default().strain_increment
+}
 
 /// The label of the MODEL_SPEC §22.7 setting (explicit Euler, tol_D = 1e-4).
 const SPEC22: &str = "§22.7: explicit, tol_D=1e-4";
@@ -79,7 +82,7 @@ fn settings(quick: bool) -> Vec<Setting> {
                 &format!("bins ({name})"),
                 format!("{name} bins={n}"),
                 vec![("num_bins", n as f64), ("bin_rule", rule)],
-                DEFAULT_STEP,
+                default_step(),
             ));
         }
     }
@@ -93,7 +96,7 @@ fn settings(quick: bool) -> Vec<Setting> {
             "damage tolerance",
             format!("tol_D={t:.0e}"),
             vec![("damage_tolerance", t)],
-            DEFAULT_STEP,
+            default_step(),
         ));
     }
     for (i, name) in [(0.0, "explicit"), (1.0, "equilibrium-limited")] {
@@ -101,7 +104,7 @@ fn settings(quick: bool) -> Vec<Setting> {
             "integrator",
             format!("integrator {name}"),
             vec![("integrator", i)],
-            DEFAULT_STEP,
+            default_step(),
         ));
     }
     // MODEL_SPEC §22.5–22.7 as printed: explicit Euler at tol_D = 1e-4.
@@ -109,20 +112,20 @@ fn settings(quick: bool) -> Vec<Setting> {
         "integrator",
         SPEC22.into(),
         vec![("integrator", 0.0), ("damage_tolerance", 1e-4)],
-        DEFAULT_STEP,
+        default_step(),
     ));
     for (m, name) in [(2.0, "on"), (1.0, "off")] {
         v.push(s(
             "interaction",
             format!("interaction {name}"),
             vec![("damage_model", m)],
-            DEFAULT_STEP,
+            default_step(),
         ));
     }
     let steps: &[f64] = if quick {
-        &[1e-4, 4e-5, 2e-5]
+        &[1e-5, 4e-6, 2e-6]
     } else {
-        &[2e-4, 1e-4, 4e-5, 2e-5, 1e-5]
+        &[2e-5, 1e-5, 4e-6, 2e-6, 1e-6]
     };
     for &h in steps {
         v.push(s("driver step", format!("de={h:.0e}"), vec![], h));
@@ -221,17 +224,16 @@ pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
             ("integrator", 0.0),
         ]
     };
-    // At 1 1/s the reference peak still moves by 1 % (basalt) between strain steps of 5e-6
-    // and 1e-6; at 2.5e-7 both presets are within 0.06 % of the extrapolated limit. At 1e3
-    // and 1e4 1/s, 5e-6 and 1e-6 agree to 1e-5.
+    // Finer than the finest driver-step setting (1e-6). At 1 1/s the reference peak still
+    // moves by 1 % (basalt) between strain steps of 5e-6 and 1e-6; at 2.5e-7 both presets
+    // are within 0.06 % of the extrapolated limit. At 1e3 and 1e4 1/s, 5e-6 and 1e-6
+    // agree to 1e-5.
     let quasi_static_step = 2.5e-7;
     let reference_step = |rate: f64| {
-        if quick {
-            1e-5
-        } else if rate < 10.0 {
+        if rate < 10.0 {
             quasi_static_step
         } else {
-            5e-6
+            5e-7
         }
     };
     let repeats = if quick { 1 } else { 3 };
@@ -314,8 +316,8 @@ pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
         "## Single material point\n\nEach setting changes one choice from the library default \
          (20 exact-mass logarithmic bins, the equilibrium-limited integrator, tol_D = 1e-3, \
          tol_l = 0.1, interaction on) and drives \
-         one point in uniaxial stress (`tonge_ramesh::driver::run_point`, strain increment 2e-5 \
-         unless the setting changes it) to past its peak. Errors are against a converged \
+         one point in uniaxial stress (`tonge_ramesh::driver::run_point`, strain increment {:.0e} \
+         (the driver's default) unless the setting changes it) to past its peak. Errors are against a converged \
          reference ({}, strain increment {:.0e}{}): the relative error of the peak \
          compressive strength, and the largest difference of the damage history up to the \
          earlier of the two peak strains, relative to the reference's damage at its peak (up \
@@ -324,6 +326,7 @@ pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
          repeat{}; runs over {REPEAT_BELOW_S} s are not repeated) on one core of this machine, \
          and the wall time per material update (Newton iterations of the driver included). \
          The row `{SPEC22}` is MODEL_SPEC §22.5–22.7 as printed.\n",
+        default_step(),
         reference_sets
             .iter()
             .map(|(k, v)| format!("{k} = {v}"))

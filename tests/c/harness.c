@@ -1131,7 +1131,8 @@ static void test_uniaxial_stress(void) {
     TrMaterial *m = make("basalt", NULL, 0);
     double rho = basalt("density"), c0 = basalt("bulk_sound_speed"), g0 = basalt("shear_modulus");
     double k0 = rho * c0 * c0, young = 9 * k0 * g0 / (3 * k0 + g0);
-    /* The Rust driver's defaults: rate 1/s, increment 2e-5, up to 5 %, stop at half the peak. */
+    /* The settings of uniaxial_options() in tests/c_abi.rs: rate 1/s, increment 2e-5, up to 5 %,
+       stop at half the peak. */
     Uniaxial u = uniaxial_stress(m, 1.0, 2e-5, 0.05, 0.5);
     CHECK(u.status == TR_OK, "uniaxial driver: %s", tr_status_str(u.status));
     CHECK(fabs(u.first_slope / young - 1) < 0.01, "initial slope %g vs E = %g", u.first_slope,
