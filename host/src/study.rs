@@ -315,15 +315,16 @@ pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
         md,
         "## Single material point\n\nEach setting changes one choice from the library default \
          (20 exact-mass logarithmic bins, the equilibrium-limited integrator, tol_D = 1e-3, \
-         tol_l = 0.1, interaction on) and drives \
-         one point in uniaxial stress (`tonge_ramesh::driver::run_point`, strain increment {:.0e} \
-         (the driver's default) unless the setting changes it) to past its peak. Errors are against a converged \
+         tol_l = 0.1, interaction on) and drives one point in uniaxial stress \
+         (`tonge_ramesh::driver::run_point`, strain increment {:.0e}, the driver's default, \
+         unless the setting changes it) to past its peak. Errors are against a converged \
          reference ({}, strain increment {:.0e}{}): the relative error of the peak \
          compressive strength, and the largest difference of the damage history up to the \
          earlier of the two peak strains, relative to the reference's damage at its peak (up \
          to the later one it would count the jump to D_fail of a point that peaks a little \
-         early, which the peak error already measures). Cost is the wall time of the run ({} of {repeats} \
-         repeat{}; runs over {REPEAT_BELOW_S} s are not repeated) on one core of this machine, \
+         early, which the peak error already measures). Cost is the wall time of the run \
+         ({} of {repeats} repeat{}; runs over {REPEAT_BELOW_S} s are not repeated) on one \
+         core of this machine, \
          and the wall time per material update (Newton iterations of the driver included). \
          The row `{SPEC22}` is MODEL_SPEC §22.5–22.7 as printed.\n",
         default_step(),
@@ -333,7 +334,10 @@ pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
             .collect::<Vec<_>>()
             .join(", "),
         reference_step(1e3),
-        if rates.iter().any(|&r| reference_step(r) != reference_step(1e3)) {
+        if rates
+            .iter()
+            .any(|&r| reference_step(r) != reference_step(1e3))
+        {
             format!(", {quasi_static_step:.1e} at 1 1/s")
         } else {
             String::new()
