@@ -94,15 +94,14 @@ pub fn measure(n: usize, rounds: usize) -> Result<Vec<BatchTiming>, String> {
                 let start = Instant::now();
                 match v {
                     0 => {
-                        for ((f, s), x) in fs
-                            .chunks_exact(9)
-                            .zip(sig.chunks_exact_mut(6))
-                            .zip(st.chunks_exact_mut(ns.max(1)))
-                        {
-                            let f: &[f64; 9] = f.try_into().map_err(|_| "F row".to_string())?;
-                            let s: &mut [f64; 6] =
-                                s.try_into().map_err(|_| "stress row".to_string())?;
-                            let x = &mut x[..ns];
+                        for p in 0..n {
+                            let f: &[f64; 9] = fs[9 * p..9 * p + 9]
+                                .try_into()
+                                .map_err(|_| "F row".to_string())?;
+                            let s: &mut [f64; 6] = (&mut sig[6 * p..6 * p + 6])
+                                .try_into()
+                                .map_err(|_| "stress row".to_string())?;
+                            let x = &mut st[ns * p..ns * (p + 1)];
                             let info = m
                                 .update(1e-8, f, f, s, x)
                                 .map_err(|e| fail(VARIANTS[0], e.message))?;
