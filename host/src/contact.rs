@@ -1,103 +1,582 @@
-//! Contact between velocity fields on the grid (Bardenhagen et al. 2001, "An improved contact
-//! algorithm for the material point method"): at a node where several fields have mass, a
-//! field that approaches the others along the contact normal gets its normal relative
-//! velocity removed and its tangential relative velocity reduced by Coulomb friction.
+//! Contact between bodies in different velocity fields: particle-pair penalty contact
+//! ("pinball" contact; design note `CONTACT_NOTES.md` §6, after the pair penalty of Karamelo
+//! and the pinball contact of Su et al. 2025).
 //!
-//! For field f with velocity v_f, centre-of-mass velocity v_cm = Σ m_g v_g / Σ m_g and outward
-//! normal n_f = (g_f − Σ_{g≠f} g_g)/|·|, where g_f = Σ_p m_p ∇S_ip (which points out of the
-//! body: the nodal shape function grows toward its node, away from the particles): with Δv = v_f − v_cm and Δv_n = Δv·n_f > 0
-//! (approaching), v_f ← v_f − Δv_n n_f − min(μ, |Δv_t|/Δv_n) Δv_n t, t = Δv_t/|Δv_t|.
-//! With two fields the normals are exactly opposite, so the corrections conserve momentum.
-//! No slip is μ = ∞ (v_f ← v_cm while approaching). Contact acts on the updated velocities v*,
-//! as in the original method.
+//! Bodies that share a velocity field are bonded through the grid. Bodies in different fields
+//! never exchange anything on the grid; they interact only through forces between particle
+//! pairs whose contact balls overlap, so contact starts when the particle domains actually
+//! touch (not a cell early, as a grid contact does once the stencils overlap) and stores the
+//! energy of the approach as an elastic potential that the rebound returns.
+//!
+//! Per pair (p, q) of particles in different fields, with current positions x and velocities v:
+//! - contact radius r_p = ½ V0_p^{1/3} (half the initial particle spacing, fixed in time, so
+//!   that the potential is a function of the positions alone);
+//! - gap g = |x_q − x_p| − (r_p + r_q), normal n = (x_q − x_p)/|x_q − x_p|; active when g < 0;
+//! - stiffness k = β (r_p + r_q) M_pq with M_pq = 2 M_p M_q/(M_p + M_q) the series (harmonic)
+//!   mean of the reference P-wave moduli M = K0 + 4/3 G0 = ρ0 c_L² (the two half-balls
+//!   compressed in series; β = `contact.penalty`, default 1);
+//! - normal force on p: −k (−g) n, on q the opposite (equal and opposite: momentum is exact);
+//!   stored potential U = ½ k g²;
+//! - Coulomb friction with coefficient μ (`contact.friction`; μ = ∞ for `kind = "no-slip"`):
+//!   relative tangential velocity v_t = (I − n n)(v_q − v_p), impulse over the coming step
+//!   J_t = min(μ f_n Δt, m_red |v_t|) (capped at stick), force J_t/Δt along v̂_t on p and
+//!   against it on q. The friction work is booked from what the particles do: after the step
+//!   that applied them, the dissipation is −Σ_p F_f,p · Δx_p over the particles' friction
+//!   forces and their actual displacements in that step (the particles move with the grid
+//!   velocity, not with their own, so a pair estimate such as J_t (|v_t| − J_t/(2 m_red))
+//!   would over-book a sticking pair step after step);
+//! - deep-penetration guard: when g < −`guard_depth` (r_p + r_q) and the pair still approaches,
+//!   its normal relative velocity is removed at once by equal and opposite velocity changes
+//!   (a perfectly inelastic pair impulse); the kinetic energy this removes is booked exactly
+//!   from the particles' velocity changes. A healthy run never fires it; the summary counts it.
+//!
+//! The pair forces are computed at the end of a step from the positions the step produced and
+//! applied in the next step as external particle forces, scattered to the particle's own field
+//! through its shape functions after P2G (Σ_i S_ip = 1: the grid receives their sum, zero).
+//! The potential at those positions is part of the energy balance at the end of the step.
+//!
+//! Symmetric faces: the half model is the mirrored full model, so a particle near a symmetric
+//! face also meets the mirror images of the other fields' particles (images feel nothing; their
+//! originals meet the images of the first).
+//!
+//! Time step: a pair is a spring of frequency ω = √(k/m_red); explicit integration is stable
+//! for ωΔt < 2, and Δt ≤ `contact.max_omega_dt`/ω_max (default 1) keeps the contact resolved.
+//! ω_max is computed once from the bodies' smallest particles.
+//!
+//! Cost: the candidates are the particles inside another field's bounding box (dilated by the
+//! contact reach, mirrored across symmetric faces); they are sorted by cell and each looks at
+//! the candidates of its 27 neighbour cells. Scenes with one velocity field skip all of it.
 
 use rayon::prelude::*;
 
-use crate::grid::{NodeRec, Nodes, F, M};
-use crate::scene::ContactKind;
+use crate::grid::{Face, Grid};
+use crate::particles::{Particles, Status};
 
-/// Applies contact to the updated nodal velocities v* (slot F). The start-of-step velocities v
-/// (slot P) stay as interpolated, so the FLIP increment v* − v carries the contact impulse
-/// to the particles. Returns the nodal kinetic energy the corrections removed \[J\] (summed per
-/// fixed node segment, then in order: independent of the thread count).
-pub fn exchange(nodes: &mut Nodes, mass_eps: f64, kind: ContactKind) -> f64 {
-    let nf = nodes.nfields;
-    let mu = match kind {
-        ContactKind::Friction(mu) => mu,
-        ContactKind::NoSlip => f64::INFINITY,
-    };
-    let ke = |r: &[NodeRec]| -> f64 {
-        r.iter()
-            .map(|x| 0.5 * x[M] * (x[F] * x[F] + x[F + 1] * x[F + 1] + x[F + 2] * x[F + 2]))
-            .sum()
-    };
-    let lost: Vec<f64> = nodes
-        .rec
-        .par_chunks_mut(nf * 1024)
-        .zip(nodes.grad_m.par_chunks(nf * 1024))
-        .map(|(recs, gms)| {
-            let mut lost = 0.0;
-            for (r, g) in recs.chunks_mut(nf).zip(gms.chunks(nf)) {
-                let occupied = r.iter().filter(|x| x[M] > mass_eps).count();
-                if occupied >= 2 {
-                    let before = ke(r);
-                    if std::env::var("BRITTLE_CONTACT_BOTH").is_ok() {
-                        node(r, g, mass_eps, mu, crate::grid::P);
-                    }
-                    node(r, g, mass_eps, mu, F);
-                    lost += before - ke(r);
-                }
-            }
-            lost
-        })
-        .collect();
-    lost.iter().sum()
+/// The contact law of a scene (`[contact]`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ContactLaw {
+    /// Coulomb coefficient μ (∞: no slip).
+    pub friction: f64,
+    /// Penalty factor β of the stiffness k = β (r_p + r_q) M_pq.
+    pub penalty: f64,
+    /// Overlap, in units of r_p + r_q, beyond which an approaching pair is stopped inelastically.
+    pub guard_depth: f64,
+    /// Largest ω_max Δt of the time step.
+    pub max_omega_dt: f64,
 }
 
-fn node(r: &mut [NodeRec], g: &[[f64; 4]], mass_eps: f64, mu: f64, slot: usize) {
-    let mut mtot = 0.0;
-    let mut pcm = [0.0; 3];
-    let mut gsum = [0.0; 3];
-    for (x, gm) in r.iter().zip(g) {
-        if x[M] > mass_eps {
-            mtot += x[M];
+impl Default for ContactLaw {
+    fn default() -> Self {
+        ContactLaw {
+            friction: 0.0,
+            penalty: 1.0,
+            guard_depth: 0.5,
+            max_omega_dt: 0.5,
+        }
+    }
+}
+
+/// What one contact pass found and booked.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ContactSums {
+    /// Stored contact potential Σ ½ k g² at the current positions \[J\].
+    pub potential: f64,
+    /// Friction work done in the step that ended, booked from the friction forces of the
+    /// previous pass and the particles' displacements \[J\].
+    pub friction: f64,
+    /// Kinetic energy removed by the deep-penetration guard \[J\].
+    pub guard: f64,
+    /// Change of the particles' kinetic energy made by the guard \[J\] (−guard).
+    pub guard_kinetic: f64,
+    /// Active pairs (a pair with a mirror image counts once per image).
+    pub pairs: usize,
+    /// Pairs stopped by the guard.
+    pub guard_firings: usize,
+    /// Largest overlap −g/(r_p + r_q) of an active pair.
+    pub max_overlap: f64,
+    /// Candidate particles examined.
+    pub candidates: usize,
+}
+
+/// A candidate of the pair search: a particle or the mirror image of one.
+#[derive(Clone, Copy, Debug)]
+struct Entry {
+    key: u64,
+    x: [f64; 3],
+    v: [f64; 3],
+    r: f64,
+    m: f64,
+    modulus: f64,
+    field: u32,
+    particle: u32,
+    /// 0 for the particle itself, else 1 + the index of the mirroring face.
+    image: u8,
+}
+
+/// Result of one real candidate's pair loop.
+#[derive(Clone, Copy, Debug, Default)]
+struct Own {
+    force: [f64; 3],
+    friction_force: [f64; 3],
+    dv: [f64; 3],
+    potential: f64,
+    pairs: usize,
+    firings: usize,
+    overlap: f64,
+}
+
+/// Pair contact between the velocity fields of a run.
+#[derive(Clone, Debug)]
+pub struct PairContact {
+    law: ContactLaw,
+    /// Reference P-wave modulus M = K0 + 4/3 G0 of each material \[Pa\].
+    modulus: Vec<f64>,
+    /// Largest contact reach 2 max r_p \[m\].
+    reach: f64,
+    /// Largest pair frequency ω = √(k/m_red) over the bodies' smallest particles \[1/s\].
+    pub omega_max: f64,
+    /// Mirror planes of the symmetric faces: (axis, coordinate).
+    mirrors: Vec<(usize, f64)>,
+    entries: Vec<Entry>,
+    /// Forces of the last pass on their particles (particle, force \[N\]), in particle order.
+    pub forces: Vec<(u32, [f64; 3])>,
+    /// Friction parts of those forces with the particles' positions when they were found
+    /// (particle, force \[N\], position \[m\]).
+    frictions: Vec<(u32, [f64; 3], [f64; 3])>,
+}
+
+/// Series mean 2 a b/(a + b) of two moduli.
+fn series(a: f64, b: f64) -> f64 {
+    2.0 * a * b / (a + b)
+}
+
+impl PairContact {
+    /// Contact for a run whose particles are seeded; `modulus[m]` is material m's reference
+    /// P-wave modulus \[Pa\]. None with fewer than two velocity fields.
+    pub fn new(
+        law: ContactLaw,
+        grid: &Grid,
+        particles: &Particles,
+        nfields: usize,
+        modulus: Vec<f64>,
+    ) -> Option<PairContact> {
+        if nfields < 2 {
+            return None;
+        }
+        // smallest particle of each field and material: (mass, radius)
+        let mut smallest: Vec<(usize, usize, f64, f64)> = Vec::new();
+        let mut rmax = 0.0f64;
+        for b in &particles.blocks {
+            let mut best: Option<(f64, f64)> = None;
+            for i in b.start..b.end {
+                let r = 0.5 * particles.vol0[i].cbrt();
+                rmax = rmax.max(r);
+                if best.is_none_or(|(m, _)| particles.mass[i] < m) {
+                    best = Some((particles.mass[i], r));
+                }
+            }
+            if let Some((m, r)) = best {
+                smallest.push((b.field, b.material, m, r));
+            }
+        }
+        let mut omega2 = 0.0f64;
+        for &(fa, ma, mass_a, ra) in &smallest {
+            for &(fb, mb, mass_b, rb) in &smallest {
+                if fa == fb {
+                    continue;
+                }
+                let k = law.penalty * (ra + rb) * series(modulus[ma], modulus[mb]);
+                let m_red = mass_a * mass_b / (mass_a + mass_b);
+                omega2 = omega2.max(k / m_red);
+            }
+        }
+        let mut mirrors = Vec::new();
+        let top = grid.max_corner();
+        for axis in 0..3 {
+            for (side, at) in [(0, grid.origin[axis]), (1, top[axis])] {
+                if grid.faces[axis][side] == Face::Symmetric {
+                    mirrors.push((axis, at));
+                }
+            }
+        }
+        Some(PairContact {
+            law,
+            modulus,
+            reach: 2.0 * rmax,
+            omega_max: omega2.sqrt(),
+            mirrors,
+            entries: Vec::new(),
+            forces: Vec::new(),
+            frictions: Vec::new(),
+        })
+    }
+
+    /// The law in use.
+    pub fn law(&self) -> &ContactLaw {
+        &self.law
+    }
+
+    /// Largest time step the contact allows \[s\] (∞ when no pair can form).
+    pub fn max_dt(&self) -> f64 {
+        if self.omega_max > 0.0 {
+            self.law.max_omega_dt / self.omega_max
+        } else {
+            f64::INFINITY
+        }
+    }
+
+    /// Finds the overlapping pairs at the current positions, stores their forces for the next
+    /// step of length `dt`, applies the guard's velocity changes to `particles`, and returns
+    /// what it booked.
+    pub fn update(&mut self, grid: &Grid, particles: &mut Particles, dt: f64) -> ContactSums {
+        // friction work of the step that just ended: −Σ F_f · Δx
+        let mut friction = 0.0;
+        for &(p, f, x0) in &self.frictions {
+            let p = p as usize;
+            if particles.status[p] == Status::Active {
+                let x = particles.x[p];
+                friction -= f[0] * (x[0] - x0[0]) + f[1] * (x[1] - x0[1]) + f[2] * (x[2] - x0[2]);
+            }
+        }
+        self.frictions.clear();
+        self.collect(grid, particles);
+        let mut sums = ContactSums {
+            candidates: self.entries.iter().filter(|e| e.image == 0).count(),
+            friction,
+            ..ContactSums::default()
+        };
+        self.forces.clear();
+        if self.entries.is_empty() {
+            return sums;
+        }
+        let entries = &self.entries;
+        let law = self.law;
+        let h = grid.h;
+        let dims = key_dims(grid);
+        let own: Vec<(u32, Own)> = entries
+            .par_iter()
+            .with_min_len(256)
+            .filter(|e| e.image == 0)
+            .map(|e| (e.particle, pair_loop(entries, e, &law, dt, h, grid, dims)))
+            .collect();
+        for (p, o) in own {
+            sums.potential += o.potential;
+            if o.friction_force != [0.0; 3] {
+                self.frictions
+                    .push((p, o.friction_force, particles.x[p as usize]));
+            }
+            sums.pairs += o.pairs;
+            sums.guard_firings += o.firings;
+            sums.max_overlap = sums.max_overlap.max(o.overlap);
+            if o.dv != [0.0; 3] {
+                let (m, v) = (particles.mass[p as usize], &mut particles.v[p as usize]);
+                let mut dk = 0.0;
+                for d in 0..3 {
+                    dk += m * (v[d] * o.dv[d] + 0.5 * o.dv[d] * o.dv[d]);
+                    v[d] += o.dv[d];
+                }
+                sums.guard_kinetic += dk;
+            }
+            if o.force != [0.0; 3] {
+                self.forces.push((p, o.force));
+            }
+        }
+        // every pair is seen from both sides: halve the pair energies and counts
+        sums.potential *= 0.5;
+        sums.pairs /= 2;
+        sums.guard_firings /= 2;
+        sums.guard = -sums.guard_kinetic;
+        sums
+    }
+
+    /// Gathers the candidates (and their mirror images) sorted by cell.
+    fn collect(&mut self, grid: &Grid, p: &Particles) {
+        self.entries.clear();
+        let reach = self.reach;
+        // bounding boxes of the active particles of each field, dilated by the reach
+        let nf = p.blocks.iter().map(|b| b.field + 1).max().unwrap_or(0);
+        let mut boxes = vec![([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]); nf];
+        for b in &p.blocks {
+            let (lo, hi) = (b.start..b.end)
+                .into_par_iter()
+                .with_min_len(4096)
+                .filter(|&i| p.status[i] == Status::Active)
+                .map(|i| (p.x[i], p.x[i]))
+                .reduce(
+                    || ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]),
+                    |a, c| {
+                        (
+                            [0, 1, 2].map(|d| a.0[d].min(c.0[d])),
+                            [0, 1, 2].map(|d| a.1[d].max(c.1[d])),
+                        )
+                    },
+                );
+            let bx = &mut boxes[b.field];
             for d in 0..3 {
-                pcm[d] += x[M] * x[slot + d];
-                gsum[d] += gm[d];
+                bx.0[d] = bx.0[d].min(lo[d] - reach);
+                bx.1[d] = bx.1[d].max(hi[d] + reach);
+            }
+        }
+        // each field's boxes of the others, with their mirror images
+        let mut near: Vec<Vec<([f64; 3], [f64; 3])>> = vec![Vec::new(); nf];
+        for (f, list) in near.iter_mut().enumerate() {
+            for (g, bx) in boxes.iter().enumerate() {
+                if g == f || !(bx.0[0] <= bx.1[0]) {
+                    continue;
+                }
+                list.push(*bx);
+                for &(axis, at) in &self.mirrors {
+                    let mut m = *bx;
+                    m.0[axis] = 2.0 * at - bx.1[axis];
+                    m.1[axis] = 2.0 * at - bx.0[axis];
+                    list.push(m);
+                }
+            }
+        }
+        let inside = |x: &[f64; 3], b: &([f64; 3], [f64; 3])| {
+            (0..3).all(|d| x[d] >= b.0[d] && x[d] <= b.1[d])
+        };
+        let dims = key_dims(grid);
+        for b in &p.blocks {
+            let boxes = &near[b.field];
+            if boxes.is_empty() {
+                continue;
+            }
+            let modulus = self.modulus[b.material];
+            let mirrors = &self.mirrors;
+            let found: Vec<Entry> = (b.start..b.end)
+                .into_par_iter()
+                .with_min_len(4096)
+                .filter(|&i| {
+                    p.status[i] == Status::Active && boxes.iter().any(|bx| inside(&p.x[i], bx))
+                })
+                .flat_map_iter(|i| {
+                    let e = Entry {
+                        key: 0,
+                        x: p.x[i],
+                        v: p.v[i],
+                        r: 0.5 * p.vol0[i].cbrt(),
+                        m: p.mass[i],
+                        modulus,
+                        field: b.field as u32,
+                        particle: i as u32,
+                        image: 0,
+                    };
+                    let images = mirrors
+                        .iter()
+                        .enumerate()
+                        .filter_map(move |(k, &(axis, at))| {
+                            ((e.x[axis] - at).abs() < reach).then(|| {
+                                let mut m = e;
+                                m.x[axis] = 2.0 * at - e.x[axis];
+                                m.v[axis] = -e.v[axis];
+                                m.image = k as u8 + 1;
+                                m
+                            })
+                        });
+                    std::iter::once(e).chain(images)
+                })
+                .collect();
+            self.entries.extend(found);
+        }
+        for e in &mut self.entries {
+            e.key = cell_key(grid, dims, &e.x);
+        }
+        self.entries
+            .par_sort_unstable_by_key(|e| (e.key, e.particle, e.image));
+    }
+}
+
+/// Dimensions of the cell-key lattice: the grid's cells plus two on each side (room for
+/// mirror images and particles at the grid's edge).
+fn key_dims(grid: &Grid) -> [u64; 3] {
+    [0, 1, 2].map(|d| grid.ncell[d] as u64 + 4)
+}
+
+/// Cell coordinates (offset by 2) of a position, clamped to the key lattice.
+fn cell_of(grid: &Grid, dims: [u64; 3], x: &[f64; 3]) -> [u64; 3] {
+    [0, 1, 2].map(|d| {
+        let c = ((x[d] - grid.origin[d]) / grid.h).floor() + 2.0;
+        c.clamp(0.0, (dims[d] - 1) as f64) as u64
+    })
+}
+
+fn cell_key(grid: &Grid, dims: [u64; 3], x: &[f64; 3]) -> u64 {
+    let c = cell_of(grid, dims, x);
+    c[0] + dims[0] * (c[1] + dims[1] * c[2])
+}
+
+/// The pair loop of one real candidate `e` over the candidates of its 27 neighbour cells.
+fn pair_loop(
+    entries: &[Entry],
+    e: &Entry,
+    law: &ContactLaw,
+    dt: f64,
+    h: f64,
+    grid: &Grid,
+    dims: [u64; 3],
+) -> Own {
+    debug_assert!(2.0 * e.r <= h * (1.0 + 1e-9));
+    let mut o = Own::default();
+    let c = cell_of(grid, dims, &e.x);
+    for dz in -1i64..=1 {
+        for dy in -1i64..=1 {
+            let cy = c[1] as i64 + dy;
+            let cz = c[2] as i64 + dz;
+            if cy < 0 || cz < 0 || cy >= dims[1] as i64 || cz >= dims[2] as i64 {
+                continue;
+            }
+            let row = dims[0] * (cy as u64 + dims[1] * cz as u64);
+            let lo = row + c[0].saturating_sub(1);
+            let hi = row + (c[0] + 1).min(dims[0] - 1);
+            let start = entries.partition_point(|q| q.key < lo);
+            for q in entries[start..].iter().take_while(|q| q.key <= hi) {
+                if q.field != e.field {
+                    pair(e, q, law, dt, &mut o);
+                }
             }
         }
     }
-    let vcm = [pcm[0] / mtot, pcm[1] / mtot, pcm[2] / mtot];
-    for (x, gm) in r.iter_mut().zip(g) {
-        if x[M] <= mass_eps {
-            continue;
-        }
-        let mut n = [
-            2.0 * gm[0] - gsum[0],
-            2.0 * gm[1] - gsum[1],
-            2.0 * gm[2] - gsum[2],
+    o
+}
+
+/// The force of `q` on `p` (and the pair's energies, counted from p's side).
+#[inline]
+fn pair(p: &Entry, q: &Entry, law: &ContactLaw, dt: f64, o: &mut Own) {
+    let d = [q.x[0] - p.x[0], q.x[1] - p.x[1], q.x[2] - p.x[2]];
+    let sum_r = p.r + q.r;
+    let dist2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    if !(dist2 < sum_r * sum_r) || dist2 == 0.0 {
+        return;
+    }
+    let dist = dist2.sqrt();
+    let n = [d[0] / dist, d[1] / dist, d[2] / dist];
+    let gap = dist - sum_r; // < 0
+                            // k = β (r_p + r_q) M_pq; f_n = k (−g) ≥ 0 pushes p along −n
+    let k = law.penalty * sum_r * series(p.modulus, q.modulus);
+    let fn_ = -k * gap;
+    o.potential += 0.5 * k * gap * gap;
+    o.pairs += 1;
+    o.overlap = o.overlap.max(-gap / sum_r);
+    for a in 0..3 {
+        o.force[a] -= fn_ * n[a];
+    }
+    let vrel = [q.v[0] - p.v[0], q.v[1] - p.v[1], q.v[2] - p.v[2]];
+    let vn = vrel[0] * n[0] + vrel[1] * n[1] + vrel[2] * n[2];
+    let m_red = p.m * q.m / (p.m + q.m);
+    if law.friction > 0.0 && dt > 0.0 {
+        let vt = [
+            vrel[0] - vn * n[0],
+            vrel[1] - vn * n[1],
+            vrel[2] - vn * n[2],
         ];
-        let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
-        if !(len > 0.0) {
-            continue;
-        }
-        for c in &mut n {
-            *c /= len;
-        }
-        let dv = [x[slot] - vcm[0], x[slot + 1] - vcm[1], x[slot + 2] - vcm[2]];
-        let dn = dv[0] * n[0] + dv[1] * n[1] + dv[2] * n[2];
-        if dn <= 0.0 {
-            continue; // separating
-        }
-        let vt = [dv[0] - dn * n[0], dv[1] - dn * n[1], dv[2] - dn * n[2]];
         let vt_len = (vt[0] * vt[0] + vt[1] * vt[1] + vt[2] * vt[2]).sqrt();
-        let ratio = if vt_len > 0.0 {
-            (mu * dn).min(vt_len) / vt_len
-        } else {
-            0.0
-        };
-        for d in 0..3 {
-            x[slot + d] -= dn * n[d] + ratio * vt[d];
+        if vt_len > 0.0 {
+            let jt = (law.friction * fn_ * dt).min(m_red * vt_len);
+            for a in 0..3 {
+                let f = jt / dt * vt[a] / vt_len;
+                o.force[a] += f;
+                o.friction_force[a] += f;
+            }
         }
+    }
+    if gap < -law.guard_depth * sum_r && vn < 0.0 {
+        // perfectly inelastic normal impulse m_red vn n on p (towards −n), its opposite on q
+        let s = m_red * vn / p.m;
+        for a in 0..3 {
+            o.dv[a] += s * n[a];
+        }
+        o.firings += 1;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn entry(x: [f64; 3], v: [f64; 3], field: u32, particle: u32) -> Entry {
+        Entry {
+            key: 0,
+            x,
+            v,
+            r: 0.5e-3,
+            m: 1e-6,
+            modulus: 70e9,
+            field,
+            particle,
+            image: 0,
+        }
+    }
+
+    #[test]
+    fn pair_forces_are_equal_and_opposite_and_the_potential_is_half_k_g2() {
+        let law = ContactLaw {
+            friction: 0.3,
+            ..ContactLaw::default()
+        };
+        let p = entry([0.0, 0.0, 0.0], [1.0, 0.5, 0.0], 0, 0);
+        let q = entry([0.9e-3, 0.1e-3, 0.0], [-1.0, 0.0, 0.2], 1, 1);
+        let (mut a, mut b) = (Own::default(), Own::default());
+        pair(&p, &q, &law, 1e-8, &mut a);
+        pair(&q, &p, &law, 1e-8, &mut b);
+        for d in 0..3 {
+            assert_eq!(a.force[d], -b.force[d], "component {d}");
+        }
+        let dist = (0.9e-3f64.powi(2) + 0.1e-3f64.powi(2)).sqrt();
+        let g = dist - 1e-3;
+        let k = 1e-3 * 70e9;
+        assert!((a.potential - 0.5 * k * g * g).abs() <= 1e-12 * a.potential);
+        assert_eq!(a.potential, b.potential);
+        for d in 0..3 {
+            assert_eq!(a.friction_force[d], -b.friction_force[d]);
+        }
+        // the friction force of p points along q's tangential motion relative to p
+        let vt_dot =
+            a.friction_force[0] * (-2.0) + a.friction_force[1] * (-0.5) + a.friction_force[2] * 0.2;
+        assert!(vt_dot > 0.0, "{vt_dot}");
+        // normal part of the force: k (−g) against n
+        let n = [0.9e-3 / dist, 0.1e-3 / dist, 0.0];
+        let fdotn = a.force[0] * n[0] + a.force[1] * n[1] + a.force[2] * n[2];
+        assert!((fdotn + k * (-g)).abs() <= 1e-9 * k * (-g), "{fdotn}");
+    }
+
+    #[test]
+    fn separated_pairs_feel_nothing() {
+        let law = ContactLaw::default();
+        let p = entry([0.0; 3], [0.0; 3], 0, 0);
+        let q = entry([1.0001e-3, 0.0, 0.0], [0.0; 3], 1, 1);
+        let mut o = Own::default();
+        pair(&p, &q, &law, 1e-8, &mut o);
+        assert_eq!(o.pairs, 0);
+        assert_eq!(o.force, [0.0; 3]);
+    }
+
+    #[test]
+    fn friction_impulse_stops_at_stick() {
+        // a huge μ caps the tangential impulse at m_red |v_t|: the pair would stick
+        let law = ContactLaw {
+            friction: 1e9,
+            ..ContactLaw::default()
+        };
+        let p = entry([0.0; 3], [0.0; 3], 0, 0);
+        let q = entry([0.99e-3, 0.0, 0.0], [0.0, 2.0, 0.0], 1, 1);
+        let mut o = Own::default();
+        pair(&p, &q, &law, 1e-8, &mut o);
+        let m_red = 0.5e-6;
+        assert!((o.friction_force[1] * 1e-8 - m_red * 2.0).abs() < 1e-12 * m_red);
+        assert_eq!(o.force[1], o.friction_force[1]);
+    }
+
+    #[test]
+    fn the_guard_stops_an_approaching_deep_pair() {
+        let law = ContactLaw::default();
+        let p = entry([0.0; 3], [1.0, 0.0, 0.0], 0, 0);
+        let q = entry([0.4e-3, 0.0, 0.0], [-1.0, 0.0, 0.0], 1, 1);
+        let (mut a, mut b) = (Own::default(), Own::default());
+        pair(&p, &q, &law, 1e-8, &mut a);
+        pair(&q, &p, &law, 1e-8, &mut b);
+        assert_eq!(a.firings, 1);
+        // equal masses: each loses its approach speed
+        assert!((a.dv[0] + 1.0).abs() < 1e-15 && (b.dv[0] - 1.0).abs() < 1e-15);
     }
 }

@@ -725,14 +725,15 @@ pub fn report(a: &EffectsArgs, m: &Measurements, command: &str) -> String {
         .any(|r| IMPACT_KEYS.iter().any(|k| r.summary.get(*k).is_some()));
     let _ = writeln!(
         s,
-        "At the end of each run: `energy_error` (relative change of kinetic + internal + \
-         dissipated + viscous − heat + outflow; grid-contact dissipation not included), the \
-         same with the contact dissipation booked, the largest damage, the failed and eroded \
-         particles.\n"
+        "At the end of each run: `energy_error` (relative change of the total energy with \
+         every sink booked: kinetic + internal + contact potential + dissipated + viscous − \
+         heat + friction + contact guard + outflow), the contact's booked dissipation \
+         (friction and guard) relative to the initial total, the largest damage, the failed \
+         and eroded particles.\n"
     );
     let _ = writeln!(
         s,
-        "| combination | energy error | energy error with contact | max damage | failed particles | eroded |"
+        "| combination | energy error | contact dissipated / E0 | max damage | failed particles | eroded |"
     );
     let _ = writeln!(s, "|---|---|---|---|---|---|");
     for r in &m.runs {
@@ -742,7 +743,10 @@ pub fn report(a: &EffectsArgs, m: &Measurements, command: &str) -> String {
             "| {} | {:.3e} | {:.3e} | {:.4} | {} | {} |",
             COMBOS[r.combo].label,
             r.f("energy_error"),
-            r.f("energy_error_with_contact"),
+            v["energy_j"]["contact_dissipated"]
+                .as_f64()
+                .unwrap_or(f64::NAN)
+                / v["energy_j"]["initial_total"].as_f64().unwrap_or(f64::NAN),
             r.f("max_damage"),
             v["failed_particles"],
             v["eroded_particles"],

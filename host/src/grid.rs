@@ -88,8 +88,6 @@ pub struct Nodes {
     pub nfields: usize,
     /// Mass, momentum/velocity, force/updated velocity.
     pub rec: Vec<NodeRec>,
-    /// Mass gradients Σ m_p ∇S (contact normals), only with more than one field.
-    pub grad_m: Vec<[f64; 4]>,
 }
 
 impl Nodes {
@@ -98,11 +96,6 @@ impl Nodes {
         Nodes {
             nfields,
             rec: vec![[0.0; 8]; n * nfields],
-            grad_m: if nfields > 1 {
-                vec![[0.0; 4]; n * nfields]
-            } else {
-                Vec::new()
-            },
         }
     }
 }
@@ -131,18 +124,6 @@ pub fn fold_symmetric(grid: &Grid, nodes: &mut Nodes) {
                 };
                 r[P + d] += sgn * g[P + d];
                 r[F + d] += sgn * g[F + d];
-            }
-            if !nodes.grad_m.is_empty() {
-                let gg = nodes.grad_m[ghost * nf + f];
-                let rr = &mut nodes.grad_m[mirror * nf + f];
-                for d in 0..3 {
-                    let sgn = if d == axis || kind == Face::Fixed {
-                        -1.0
-                    } else {
-                        1.0
-                    };
-                    rr[d] += sgn * gg[d];
-                }
             }
         }
     });

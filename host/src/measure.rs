@@ -4,20 +4,24 @@
 //! - kinetic Σ ½ m |v|²;
 //! - internal (stored) Σ m W/ρ0 from the library's step report (elastic + thermal energy,
 //!   including the heat the host adds from the artificial viscosity);
+//! - contact potential Σ ½ k g² of the overlapping particle pairs in contact (`contact`),
+//!   stored energy that the rebound returns;
 //! - dissipated by damage, cumulative Σ V0 Δ(dissipated energy density);
 //! - viscous, cumulative work of the artificial viscosity Σ (−q tr d) V dt;
 //! - heat, cumulative Σ κ_p m c_v Δθ: the share of the heat added to temperature slots from
 //!   that work that the library's stored energy W = κ_p ρ0 E + ... reflects (κ_p the bulk
 //!   degradation factor of the point when it is heated; 0 for a failed point in tension).
 //!   It is already part of the internal energy, so it is subtracted once in the total;
+//! - friction, cumulative work of the contact pairs' Coulomb forces on the particles' actual
+//!   displacements, −Σ F_f · Δx per step;
+//! - contact guard, cumulative kinetic energy removed by the deep-penetration guard, booked
+//!   from the particles' velocity changes;
 //! - outflow: energy carried by particles that left the grid or were eroded.
 //!
-//! total = kinetic + internal + dissipated + viscous − heat + outflow, and `energy_error` is
-//! its relative change from the start, against the initial total (or the largest kinetic
-//! energy seen when that is zero). Energy dissipated by inelastic grid contact is not in the
-//! total: it shows as a negative error. It is estimated separately as the nodal kinetic
-//! energy the contact corrections remove (`contact`), and `energy_error_with_contact` adds
-//! that estimate back.
+//! total = kinetic + internal + contact potential + dissipated + viscous − heat + friction
+//! + contact guard + outflow, and `energy_error` is its relative change from the start, against
+//! the initial total (or the largest kinetic energy seen when that is zero): what no sink books
+//! is the scheme's own numerical error.
 //!
 //! Momentum: Σ m v of the active particles plus outflow. Components normal to a fixed or
 //! symmetric face are constrained (the face exerts reactions) and are left out of
@@ -159,9 +163,12 @@ pub struct Balance {
     pub unreliable: usize,
     /// Cumulative time in sub-stepped retries (summed over threads) \[s\].
     pub retry_s: f64,
-    /// Cumulative nodal kinetic energy removed by grid contact \[J\] (an estimate of the energy
-    /// the inelastic contact dissipates; not part of `total`).
-    pub contact: f64,
+    /// Contact potential of the pairs in contact now \[J\].
+    pub contact_potential: f64,
+    /// Cumulative friction work of the contact pairs \[J\].
+    pub friction: f64,
+    /// Cumulative kinetic energy removed by the contact's deep-penetration guard \[J\].
+    pub contact_guard: f64,
     /// Total energy at the start \[J\].
     pub initial_total: f64,
     /// Momentum at the start [kg m/s].
@@ -196,7 +203,9 @@ impl Balance {
             evaluations: 0,
             unreliable: 0,
             retry_s: 0.0,
-            contact: 0.0,
+            contact_potential: 0.0,
+            friction: 0.0,
+            contact_guard: 0.0,
             initial_total: 0.0,
             initial_momentum: p.momentum,
             momentum_scale: if pm > 0.0 { pm } else { total_mass * max_speed },
@@ -231,9 +240,27 @@ impl Balance {
         self.max_kinetic = self.max_kinetic.max(p.kinetic);
     }
 
-    /// kinetic + internal + dissipated + viscous − heat + outflow \[J\].
+    /// Books a contact pass at the end of a step: the potential at the current positions and
+    /// the guard's loss with the kinetic-energy change it made after the step's sums.
+    pub fn book_contact(&mut self, c: &crate::contact::ContactSums) {
+        self.contact_potential = c.potential;
+        self.friction += c.friction;
+        self.contact_guard += c.guard;
+        self.kinetic += c.guard_kinetic;
+    }
+
+    /// Restarts the balance's reference total (after the initial contact pass).
+    pub fn restart_total(&mut self) {
+        self.initial_total = self.total();
+    }
+
+    /// kinetic + internal + contact potential + dissipated + viscous − heat + friction
+    /// + contact guard + outflow \[J\].
     pub fn total(&self) -> f64 {
-        self.kinetic + self.internal + self.dissipated + self.viscous - self.heat
+        self.kinetic + self.internal + self.contact_potential + self.dissipated + self.viscous
+            - self.heat
+            + self.friction
+            + self.contact_guard
             + self.outflow_energy
     }
 
@@ -245,16 +272,6 @@ impl Balance {
             self.max_kinetic.max(f64::MIN_POSITIVE)
         };
         (self.total() - self.initial_total) / scale
-    }
-
-    /// Relative change of total + contact loss.
-    pub fn energy_error_with_contact(&self) -> f64 {
-        let scale = if self.initial_total.abs() > 0.0 {
-            self.initial_total.abs()
-        } else {
-            self.max_kinetic.max(f64::MIN_POSITIVE)
-        };
-        (self.total() + self.contact - self.initial_total) / scale
     }
 
     /// Momentum including outflow [kg m/s].

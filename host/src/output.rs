@@ -279,7 +279,7 @@ pub struct History {
 }
 
 /// Columns of the history CSV.
-pub const HISTORY_COLUMNS: &str = "time_s,step,dt_s,kinetic_j,internal_j,dissipated_j,viscous_j,heat_j,outflow_j,total_j,energy_error,contact_dissipated_j,momentum_x,momentum_y,momentum_z,momentum_error,active,failed,max_damage,eroded,left_grid";
+pub const HISTORY_COLUMNS: &str = "time_s,step,dt_s,kinetic_j,internal_j,dissipated_j,viscous_j,heat_j,contact_potential_j,friction_j,contact_guard_j,outflow_j,total_j,energy_error,momentum_x,momentum_y,momentum_z,momentum_error,active,failed,max_damage,eroded,left_grid";
 
 impl History {
     /// Creates the file and writes the header.
@@ -295,7 +295,7 @@ impl History {
         let p = b.total_momentum();
         writeln!(
             self.w,
-            "{:e},{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{},{},{:e},{},{}",
+            "{:e},{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{},{},{:e},{},{}",
             sim.time,
             sim.steps,
             sim.last_dt,
@@ -304,10 +304,12 @@ impl History {
             b.dissipated,
             b.viscous,
             b.heat,
+            b.contact_potential,
+            b.friction,
+            b.contact_guard,
             b.outflow_energy,
             b.total(),
             b.energy_error(),
-            b.contact,
             p[0],
             p[1],
             p[2],
@@ -392,7 +394,6 @@ pub fn summary(
         "cpu_s": cpu_s,
         "particle_steps_per_cpu_s": if cpu_s > 0.0 { sim.particle_steps as f64 / cpu_s } else { 0.0 },
         "energy_error": b.energy_error(),
-        "energy_error_with_contact": b.energy_error_with_contact(),
         "momentum_error": b.momentum_error(),
         "energy_j": {
             "kinetic": b.kinetic,
@@ -401,10 +402,22 @@ pub fn summary(
             "viscous": b.viscous,
             "heat": b.heat,
             "outflow": b.outflow_energy,
-            "contact_dissipated": b.contact,
+            "contact_potential": b.contact_potential,
+            "friction": b.friction,
+            "contact_guard": b.contact_guard,
+            "contact_dissipated": b.friction + b.contact_guard,
             "total": b.total(),
             "initial_total": b.initial_total,
         },
+        "contact": sim.contact.as_ref().map(|c| json!({
+            "penalty": c.law().penalty,
+            "friction": if c.law().friction.is_finite() { json!(c.law().friction) } else { json!("no-slip") },
+            "omega_max_per_s": c.omega_max,
+            "omega_dt": c.omega_max * sim.last_dt,
+            "pairs_now": sim.contact_sums.pairs,
+            "guard_firings": sim.guard_firings,
+            "max_overlap": sim.max_contact_overlap,
+        })),
         "momentum": b.total_momentum(),
         "initial_momentum": b.initial_momentum,
         "failed_particles": b.failed,
@@ -421,6 +434,7 @@ pub fn summary(
             "setup": t.setup,
             "p2g": t.p2g,
             "grid": t.grid,
+            "contact": t.contact,
             "g2p": t.g2p,
             "xpic": t.xpic,
             "material": t.material,

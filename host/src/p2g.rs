@@ -1,5 +1,5 @@
-//! Particle-to-grid transfer: mass, momentum and internal force (and, with several velocity
-//! fields, mass gradients for contact normals).
+//! Particle-to-grid transfer: mass, momentum and internal force, and the external contact
+//! forces of the particles in contact.
 //!
 //! Determinism: particles are cut into fixed chunks (contiguous particle ranges whose size
 //! depends on the particle count, never on the thread count). Each chunk scatters serially
@@ -37,8 +37,6 @@ pub struct Chunk {
     pub hi: usize,
     /// Mass, momentum, force per node of [lo, hi).
     pub acc: Vec<NodeRec>,
-    /// Mass gradients per node of [lo, hi) (several fields only).
-    pub gm: Vec<[f64; 4]>,
     /// Sums of this chunk's particles, filled by the later phases of the step.
     pub partial: Partial,
     /// First particle eroded in this chunk this step, with the library's message.
@@ -126,23 +124,72 @@ fn scatter_all<const FORCES: bool>(
     chunks: &mut [Chunk],
     nodes: &mut Nodes,
 ) {
-    let normals = nodes.nfields > 1;
-    chunks.par_iter_mut().for_each(|c| {
-        if normals {
-            scatter_chunk::<true, FORCES>(grid, particles, vel, c)
-        } else {
-            scatter_chunk::<false, FORCES>(grid, particles, vel, c)
-        }
-    });
+    chunks
+        .par_iter_mut()
+        .for_each(|c| scatter_chunk::<FORCES>(grid, particles, vel, c));
     reduce(chunks, nodes);
 }
 
-fn scatter_chunk<const NORMALS: bool, const FORCES: bool>(
+/// Adds external particle forces (particle, force \[N\]) to their particles' own velocity
+/// fields through the shape functions: f_i += S_ip f_p (Σ_i S_ip = 1, so the grid receives
+/// their sum). Serial over the list, in its order (deterministic).
+pub fn scatter_point_forces(
     grid: &Grid,
-    p: &Particles,
-    vel: &[[f64; 3]],
-    c: &mut Chunk,
+    particles: &Particles,
+    forces: &[(u32, [f64; 3])],
+    nodes: &mut Nodes,
 ) {
+    let st = grid.strides();
+    let nf = nodes.nfields;
+    let blocks = &particles.blocks;
+    let mut b = 0;
+    for &(p, f) in forces {
+        let p = p as usize;
+        if p < blocks[b].start || p >= blocks[b].end {
+            b = blocks.partition_point(|blk| blk.end <= p);
+        }
+        let field = blocks[b].field;
+        let Some(s) = stencil(grid, &particles.x[p], &particles.lp[p]) else {
+            continue; // cannot happen: active particles are inside the grid
+        };
+        let base = grid.index([s.ax[0].base, s.ax[1].base, s.ax[2].base]);
+        for_each_node(&s, st, base, |node, w, _| {
+            let r = &mut nodes.rec[node * nf + field];
+            for d in 0..3 {
+                r[F + d] += w * f[d];
+            }
+        });
+    }
+}
+
+/// Calls `f(linear node, weight, weight gradient)` for the 27 nodes of a stencil whose first
+/// node has linear index `base`.
+#[inline(always)]
+pub fn for_each_node(
+    s: &Stencil,
+    st: [usize; 3],
+    base: usize,
+    mut f: impl FnMut(usize, f64, [f64; 3]),
+) {
+    let [ax, ay, az] = &s.ax;
+    for cz in 0..3 {
+        for cy in 0..3 {
+            let row = base + cz * st[2] + cy * st[1];
+            let wyz = ay.w[cy] * az.w[cz];
+            let gy = ay.dw[cy] * az.w[cz];
+            let gz = ay.w[cy] * az.dw[cz];
+            for cx in 0..3 {
+                f(
+                    row + cx,
+                    ax.w[cx] * wyz,
+                    [ax.dw[cx] * wyz, ax.w[cx] * gy, ax.w[cx] * gz],
+                );
+            }
+        }
+    }
+}
+
+fn scatter_chunk<const FORCES: bool>(grid: &Grid, p: &Particles, vel: &[[f64; 3]], c: &mut Chunk) {
     let st = grid.strides();
     let reach = st[0] + st[1] + st[2];
     // Node range of the chunk's stencils.
@@ -175,10 +222,6 @@ fn scatter_chunk<const NORMALS: bool, const FORCES: bool>(
     let len = hi - lo;
     c.acc.clear();
     c.acc.resize(len, [0.0; 8]);
-    if NORMALS {
-        c.gm.clear();
-        c.gm.resize(len, [0.0; 4]);
-    }
     for i in c.start..c.end {
         if p.status[i] != Status::Active {
             continue;
@@ -222,12 +265,6 @@ fn scatter_chunk<const NORMALS: bool, const FORCES: bool>(
                         r[F + 1] += a[3] * g[0] + a[1] * g[1] + a[5] * g[2];
                         r[F + 2] += a[4] * g[0] + a[5] * g[1] + a[2] * g[2];
                     }
-                    if NORMALS {
-                        let gm = &mut c.gm[row + cx];
-                        gm[0] += mp * g[0];
-                        gm[1] += mp * g[1];
-                        gm[2] += mp * g[2];
-                    }
                 }
             }
         }
@@ -237,29 +274,15 @@ fn scatter_chunk<const NORMALS: bool, const FORCES: bool>(
 /// Adds the chunk buffers into the nodes, segment by segment, chunks in order.
 fn reduce(chunks: &[Chunk], nodes: &mut Nodes) {
     let nf = nodes.nfields;
-    let normals = !nodes.grad_m.is_empty();
-    let recs = nodes.rec.par_chunks_mut(SEGMENT * nf);
-    if normals {
-        recs.zip(nodes.grad_m.par_chunks_mut(SEGMENT * nf))
-            .enumerate()
-            .for_each(|(s, (rec, gm))| reduce_segment(chunks, s * SEGMENT, nf, rec, Some(gm)));
-    } else {
-        recs.enumerate()
-            .for_each(|(s, rec)| reduce_segment(chunks, s * SEGMENT, nf, rec, None));
-    }
+    nodes
+        .rec
+        .par_chunks_mut(SEGMENT * nf)
+        .enumerate()
+        .for_each(|(s, rec)| reduce_segment(chunks, s * SEGMENT, nf, rec));
 }
 
-fn reduce_segment(
-    chunks: &[Chunk],
-    seg_lo: usize,
-    nf: usize,
-    rec: &mut [NodeRec],
-    mut gm: Option<&mut [[f64; 4]]>,
-) {
+fn reduce_segment(chunks: &[Chunk], seg_lo: usize, nf: usize, rec: &mut [NodeRec]) {
     rec.fill([0.0; 8]);
-    if let Some(g) = gm.as_deref_mut() {
-        g.fill([0.0; 4]);
-    }
     let seg_hi = seg_lo + rec.len() / nf;
     for c in chunks {
         let (lo, hi) = (c.lo.max(seg_lo), c.hi.min(seg_hi));
@@ -271,15 +294,6 @@ fn reduce_segment(
             let dst = &mut rec[(node - seg_lo) * nf + c.field];
             for k in 0..7 {
                 dst[k] += src[k];
-            }
-        }
-        if let Some(g) = gm.as_deref_mut() {
-            for node in lo..hi {
-                let src = &c.gm[node - c.lo];
-                let dst = &mut g[(node - seg_lo) * nf + c.field];
-                for k in 0..3 {
-                    dst[k] += src[k];
-                }
             }
         }
     }

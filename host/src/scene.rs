@@ -23,9 +23,12 @@
 //! linear = 0.2
 //! quadratic = 2.0
 //!
-//! [contact]
-//! kind = "friction"              # or "no-slip"
-//! friction = 0.0
+//! [contact]                     # pair (penalty) contact between velocity fields, see `contact`
+//! kind = "friction"              # Coulomb friction, or "no-slip" (tangential stick)
+//! friction = 0.0                 # Coulomb coefficient mu
+//! penalty = 1.0                  # beta of the stiffness k = beta (r_p + r_q) M_pq
+//! guard_depth = 0.5              # overlap / (r_p + r_q) past which an approaching pair is stopped
+//! max_omega_dt = 0.5             # time step limit omega_max dt of the contact springs
 //!
 //! [materials.glass]
 //! preset = "pyrex"
@@ -45,6 +48,7 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
+use crate::contact::ContactLaw;
 use crate::grid::Face;
 use crate::matspec::{self, MaterialSpec};
 use crate::shape::ShapeKind;
@@ -185,6 +189,12 @@ struct RawContact {
     kind: String,
     #[serde(default)]
     friction: f64,
+    #[serde(default = "default_penalty")]
+    penalty: f64,
+    #[serde(default = "default_guard_depth")]
+    guard_depth: f64,
+    #[serde(default = "default_max_omega_dt")]
+    max_omega_dt: f64,
 }
 
 impl Default for RawContact {
@@ -192,8 +202,21 @@ impl Default for RawContact {
         RawContact {
             kind: default_contact(),
             friction: 0.0,
+            penalty: default_penalty(),
+            guard_depth: default_guard_depth(),
+            max_omega_dt: default_max_omega_dt(),
         }
     }
+}
+
+fn default_penalty() -> f64 {
+    ContactLaw::default().penalty
+}
+fn default_guard_depth() -> f64 {
+    ContactLaw::default().guard_depth
+}
+fn default_max_omega_dt() -> f64 {
+    ContactLaw::default().max_omega_dt
 }
 
 fn default_contact() -> String {
@@ -296,15 +319,6 @@ pub struct SceneMaterial {
     pub spec: MaterialSpec,
 }
 
-/// Contact between velocity fields.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum ContactKind {
-    /// Bardenhagen frictional contact with Coulomb coefficient μ (0: frictionless).
-    Friction(f64),
-    /// No slip: approaching fields take the centre-of-mass velocity (free to separate).
-    NoSlip,
-}
-
 /// Explicit step variant.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Scheme {
@@ -358,8 +372,8 @@ pub struct Scene {
     pub history_every: u64,
     /// Artificial viscosity (A1, A2), None when off.
     pub viscosity: Option<(f64, f64)>,
-    /// Contact between fields.
-    pub contact: ContactKind,
+    /// Pair contact between velocity fields.
+    pub contact: ContactLaw,
     /// Step variant.
     pub scheme: Scheme,
     /// PIC fraction β of the velocity update (0 = FLIP).
@@ -623,14 +637,29 @@ fn validate(raw: RawScene, source: &str, base_dir: &Path) -> Result<Scene, Strin
             c.friction
         )));
     }
-    let contact = match c.kind.as_str() {
-        "friction" => ContactKind::Friction(c.friction),
-        "no-slip" => ContactKind::NoSlip,
+    let friction = match c.kind.as_str() {
+        "friction" => c.friction,
+        "no-slip" => f64::INFINITY,
         s => {
             return Err(e(format!(
                 "contact.kind = \"{s}\": expected \"friction\" or \"no-slip\""
             )))
         }
+    };
+    for (k, x, lo, hi) in [
+        ("penalty", c.penalty, 1e-3, 1e3),
+        ("guard_depth", c.guard_depth, 0.0, 1.0),
+        ("max_omega_dt", c.max_omega_dt, 1e-3, 2.0),
+    ] {
+        if !(x >= lo && x <= hi) {
+            return Err(e(format!("contact.{k} must be in [{lo}, {hi}], got {x}")));
+        }
+    }
+    let contact = ContactLaw {
+        friction,
+        penalty: c.penalty,
+        guard_depth: c.guard_depth,
+        max_omega_dt: c.max_omega_dt,
     };
     // solver
     let s = &raw.solver;

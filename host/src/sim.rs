@@ -1,9 +1,10 @@
 //! The simulation: state of a run and the explicit update-stress-last step.
 //!
 //! ```text
-//! step(dt):  P2G (mass, momentum, internal force)  ->  grid update (v, v*, contact, faces)
-//!            ->  G2P (velocity, position, L, F, viscosity)  ->  material update (library batch)
-//!            ->  sums, balances, next dt
+//! step(dt):  P2G (mass, momentum, internal force, contact forces)  ->  grid update (v, v*,
+//!            faces)  ->  G2P (velocity, position, L, F, viscosity)  ->  material update
+//!            (library batch)  ->  sums, balances, next dt  ->  pair contact at the new
+//!            positions (forces for the next step, contact potential for the balance)
 //! MUSL:      G2P splits into velocity pass -> momentum re-map (P2G) -> grid velocities ->
 //!            deformation pass (L, F, viscosity, positions)
 //! ```
@@ -13,11 +14,13 @@ use std::time::Instant;
 use tonge_ramesh::Material;
 
 use crate::constitutive::{update_materials, MatCtx};
+use crate::contact::{ContactSums, PairContact};
 use crate::g2p::{grid_to_particles, project_velocity, xpic_velocity, G2pConfig, Pass};
 use crate::grid::{Face, Grid, Nodes};
 use crate::measure::{Balance, Partial};
 use crate::p2g::{
-    default_chunk_size, make_chunks, particles_to_grid, remap_momentum, scatter_projected, Chunk,
+    default_chunk_size, make_chunks, particles_to_grid, remap_momentum, scatter_point_forces,
+    scatter_projected, Chunk,
 };
 use crate::particles::Particles;
 use crate::scene::{Scene, Scheme};
@@ -29,8 +32,10 @@ use crate::solver::{grid_update, next_dt};
 pub struct Timings {
     /// Particle-to-grid transfer.
     pub p2g: f64,
-    /// Grid update, contact and boundary faces.
+    /// Grid update and boundary faces.
     pub grid: f64,
+    /// Pair contact: search, forces and their scatter to the grid.
+    pub contact: f64,
     /// Grid-to-particle transfer.
     pub g2p: f64,
     /// XPIC smoothing (projection and re-scatter).
@@ -82,8 +87,14 @@ pub struct Simulation {
     pub timings: Timings,
     /// Particle updates performed (active particles summed over steps).
     pub particle_steps: u64,
-    /// Nodal kinetic energy removed by contact in the last step \[J\].
-    contact_loss: f64,
+    /// Pair contact between velocity fields (None with one field).
+    pub contact: Option<PairContact>,
+    /// What the last contact pass found.
+    pub contact_sums: ContactSums,
+    /// Pairs stopped by the contact's deep-penetration guard, cumulative.
+    pub guard_firings: u64,
+    /// Largest overlap −g/(r_p + r_q) of a contact pair seen.
+    pub max_contact_overlap: f64,
     /// Active particles.
     pub active: usize,
     mass_eps: f64,
@@ -142,6 +153,13 @@ impl Simulation {
             .iter()
             .map(crate::constitutive::retry_material)
             .collect();
+        // reference P-wave modulus M = ρ0 c_L² = K0 + 4/3 G0 of each material (contact stiffness)
+        let moduli = materials
+            .iter()
+            .map(|m| m.params().density() * m.reference_wave_speed().powi(2))
+            .collect();
+        let contact =
+            PairContact::new(scene.contact, &grid, &particles, scene.fields.len(), moduli);
         let mut sim = Simulation {
             grid,
             nodes,
@@ -159,7 +177,10 @@ impl Simulation {
             last: Partial::default(),
             timings: Timings::default(),
             particle_steps: 0,
-            contact_loss: 0.0,
+            contact,
+            contact_sums: ContactSums::default(),
+            guard_firings: 0,
+            max_contact_overlap: 0.0,
             active: 0,
             mass_eps: 1e-12 * min_mass,
             g2p,
@@ -195,6 +216,8 @@ impl Simulation {
         self.balance = Balance::new(&p, total_mass, vmax, self.balance.free_axes);
         self.last = p;
         self.dt = self.compute_dt(&p, 0.0);
+        self.contact_pass();
+        self.balance.restart_total();
         Ok(())
     }
 
@@ -229,13 +252,11 @@ impl Simulation {
             &mut self.nodes,
         );
         let t = self.lap(t, |tm| &mut tm.p2g);
-        self.contact_loss = grid_update(
-            &self.grid,
-            &mut self.nodes,
-            dt,
-            self.mass_eps,
-            self.scene.contact,
-        );
+        if let Some(c) = &self.contact {
+            scatter_point_forces(&self.grid, &self.particles, &c.forces, &mut self.nodes);
+        }
+        let t = self.lap(t, |tm| &mut tm.contact);
+        grid_update(&self.grid, &mut self.nodes, dt, self.mass_eps);
         let t = self.lap(t, |tm| &mut tm.grid);
         let t = self.xpic(t);
         let t = match self.scene.scheme {
@@ -249,13 +270,7 @@ impl Simulation {
                     &mut self.nodes,
                 );
                 let t = self.lap(t, |tm| &mut tm.p2g);
-                grid_update(
-                    &self.grid,
-                    &mut self.nodes,
-                    0.0,
-                    self.mass_eps,
-                    self.scene.contact,
-                );
+                grid_update(&self.grid, &mut self.nodes, 0.0, self.mass_eps);
                 let t = self.lap(t, |tm| &mut tm.grid);
                 self.g2p_pass(t, dt, Pass::Deformation)
             }
@@ -265,6 +280,9 @@ impl Simulation {
         self.timings.material_cpu += crate::output::process_cpu_seconds() - cpu;
         self.lap(t, |tm| &mut tm.material);
         self.finish_step(dt);
+        let t = Instant::now();
+        self.contact_pass();
+        self.lap(t, |tm| &mut tm.contact);
         Ok(())
     }
 
@@ -292,7 +310,7 @@ impl Simulation {
         let views = self.particles.views(&self.bounds);
         project_velocity(&self.grid, &self.nodes, views, &self.chunks);
         scatter_projected(&self.grid, &self.particles, &mut self.chunks, &mut xn);
-        grid_update(&self.grid, &mut xn, 0.0, self.mass_eps, self.scene.contact);
+        grid_update(&self.grid, &mut xn, 0.0, self.mass_eps);
         xpic_velocity(&self.nodes, &mut xn);
         self.xnodes = Some(xn);
         self.lap(t, |tm| &mut tm.xpic)
@@ -359,6 +377,7 @@ impl Simulation {
         } else {
             self.max_reference_speed
         };
+        let contact_dt = self.contact.as_ref().map_or(f64::INFINITY, |c| c.max_dt());
         next_dt(
             self.scene.cfl,
             self.grid.h,
@@ -367,12 +386,23 @@ impl Simulation {
             dt_last,
             self.scene.end_time - self.time,
         )
+        .min(contact_dt)
+    }
+
+    /// Pair contact at the current positions: forces for the next step (of length `self.dt`),
+    /// the contact potential and the guard's loss in the balance.
+    fn contact_pass(&mut self) {
+        let Some(c) = &mut self.contact else { return };
+        let sums = c.update(&self.grid, &mut self.particles, self.dt);
+        self.balance.book_contact(&sums);
+        self.guard_firings += sums.guard_firings as u64;
+        self.max_contact_overlap = self.max_contact_overlap.max(sums.max_overlap);
+        self.contact_sums = sums;
     }
 
     fn finish_step(&mut self, dt: f64) {
         let p = self.sum_partials();
         self.balance.step(&p);
-        self.balance.contact += self.contact_loss;
         self.active -= p.left + p.eroded;
         self.last = p;
         self.time += dt;

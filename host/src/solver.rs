@@ -1,25 +1,17 @@
-//! Grid update and time step: nodal velocities v = p/m and v* = v + (f/m) dt on every field,
-//! contact between fields, then the boundary faces; the CFL time step.
+//! Grid update and time step: nodal velocities v = p/m and v* = v + (f/m) dt on every field
+//! (the fields never meet on the grid: bodies in different fields interact through the pair
+//! contact of [`crate::contact`]), then the boundary faces; the CFL time step.
 
 use rayon::prelude::*;
 
-use crate::contact;
 use crate::grid::{apply_faces, fold_symmetric, Grid, Nodes, F, M, P};
-use crate::scene::ContactKind;
 
 /// Nodes per parallel task.
 const SEGMENT: usize = 4096;
 
 /// Grid update of one step (explicit Euler on the nodal momentum). Nodes with mass at or
 /// below `mass_eps` get zero velocity (they carry no momentum a particle could receive).
-/// Returns the nodal kinetic energy removed by contact \[J\].
-pub fn grid_update(
-    grid: &Grid,
-    nodes: &mut Nodes,
-    dt: f64,
-    mass_eps: f64,
-    contact: ContactKind,
-) -> f64 {
+pub fn grid_update(grid: &Grid, nodes: &mut Nodes, dt: f64, mass_eps: f64) {
     fold_symmetric(grid, nodes);
     nodes.rec.par_chunks_mut(SEGMENT).for_each(|recs| {
         for r in recs {
@@ -38,13 +30,7 @@ pub fn grid_update(
             }
         }
     });
-    let lost = if nodes.nfields > 1 {
-        contact::exchange(nodes, mass_eps, contact)
-    } else {
-        0.0
-    };
     apply_faces(grid, nodes);
-    lost
 }
 
 /// CFL time step: dt = cfl h / max over particles of (c_p + |v_p|), reduced by the largest

@@ -22,7 +22,7 @@ cell_size = 0.001
 [boundary]
 x_min = "symmetric"
 [time]
-end = 0.3e-6
+end = 0.6e-6
 {extra}
 [materials.glass]
 preset = "pyrex"

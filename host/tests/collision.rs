@@ -1,18 +1,18 @@
 //! Two identical soft elastic disks (plane strain: a one-cell slab between symmetric faces;
 //! c_L ≈ 280 m/s so that the contact flattening spans several cells, as in the classic disk
-//! test of Sulsky et al. 1995) collide head-on through frictionless grid contact, disk A at
+//! test of Sulsky et al. 1995) collide head-on through frictionless pair contact, disk A at
 //! v = 20 m/s onto disk B at rest, all in-plane faces free.
 //!
 //! - Mass is conserved exactly (no particle leaves) and in-plane linear momentum to round-off
 //!   (relative 1e-10 over the ~500 steps), with both step schemes: P2G, the grid update
-//!   (Σ ∇S = 0) and the pairwise contact correction all conserve it.
-//! - Equal masses exchange momentum: after separation the struck disk B carries more than
-//!   70 % of it (a coefficient of restitution above 0.4; an elastic collision gives 100 %).
-//!   Grid contact is dissipative at first order in the cell size (Bardenhagen 2002; the
-//!   restitution of this test rises from about 0.5 to 0.7 when h is halved), so the bound
-//!   is loose and checked with MUSL, which removes the larger update-stress-last dissipation.
-//! - The total energy (kinetic + stored) does not grow by more than 5 % and loses less than
-//!   25 % (MUSL).
+//!   (Σ ∇S = 0) and the equal and opposite pair forces all conserve it.
+//! - Equal masses exchange momentum: an elastic collision leaves A at rest and B at V. The pair
+//!   contact stores the approach as a potential and returns it, so with MUSL the struck disk
+//!   carries more than 90 % of the momentum after separation (restitution above 0.8; what is
+//!   missing stays as vibration of the disks).
+//! - The total energy (kinetic + stored + contact potential) stays within 1 % with MUSL. The
+//!   update-stress-last run (to 150 µs) is more dissipative (its velocity gradient comes from
+//!   v*, not from the re-mapped momenta): within −5 % and +1 %.
 #![allow(clippy::needless_range_loop)]
 
 mod common;
@@ -142,20 +142,21 @@ fn disks_exchange_momentum_conserving_mass_and_momentum() {
         o.va
     );
     assert!(
-        o.vb / V > 0.7,
+        o.vb / V > 0.9,
         "struck disk carries {:.3} of the momentum",
         o.vb / V
     );
-    assert!(
-        o.drift < 0.05 && o.drift > -0.25,
-        "energy drift {}",
-        o.drift
-    );
+    assert!((o.vb - o.va) / V > 0.8, "restitution {}", (o.vb - o.va) / V);
+    assert!(o.drift.abs() < 0.01, "energy drift {}", o.drift);
 }
 
 #[test]
 fn update_stress_last_conserves_mass_and_momentum() {
     // mass and momentum are asserted inside `collide`
     let o = collide("usl", 150e-6);
-    assert!(o.drift < 0.05, "energy grew by {}", o.drift);
+    assert!(
+        o.drift < 0.01 && o.drift > -0.05,
+        "energy drift {}",
+        o.drift
+    );
 }

@@ -1,0 +1,144 @@
+//! Pair contact between elastic bodies: an elastic Pyrex sphere (radius 3.25 mm, the paper's
+//! projectile) at 100 m/s on a Pyrex block (half model about the symmetric plane x = 0; damage
+//! off, linear EOS, no heating, no viscosity: nothing in it may dissipate), MUSL, 1 mm cells,
+//! 8 particles per cell, over impact and rebound (20 µs; the Hertz contact time
+//! t_c ≈ 2.87 (m*²/(R* E*² v))^{1/5} is about 9 µs here, and contact starts at 3.5 µs).
+//!
+//! - Frictionless: the total energy with every sink booked stays within 2 % of E0 at the end
+//!   (the contact stores its energy as the pair potential and returns it; the single-field MUSL
+//!   run of the same bodies stays within about 1 %), the contact books no loss (no friction, the
+//!   deep-penetration guard never fires at 100 m/s: the overlap stays near v/(2 β c_L) ≈ 1 % of
+//!   the particle size), the sphere rebounds, and linear momentum along the free axes y and z
+//!   is conserved to 1e-10 (the pair forces are equal and opposite, P2G keeps their sum).
+//! - With Coulomb friction μ = 0.3 in an oblique impact: friction work is booked (> 0) and the
+//!   balance still closes to 2 %; the tangential momentum the sphere loses is at most μ times
+//!   the normal momentum it gains (the Coulomb bound of every pair impulse), and momentum is
+//!   conserved to 1e-10.
+
+mod common;
+
+use brittle::sim::Simulation;
+
+fn scene(velocity: [f64; 3], friction: f64) -> String {
+    format!(
+        r#"
+[grid]
+min = [0.0, -0.013, -0.013]
+max = [0.013, 0.013, 0.008]
+cell_size = 0.001
+ppc = 8
+[boundary]
+x_min = "symmetric"
+[time]
+end = 20e-6
+[viscosity]
+enabled = false
+[solver]
+scheme = "musl"
+[contact]
+kind = "friction"
+friction = {friction}
+[materials.glass]
+preset = "pyrex"
+damage = "off"
+eos = "linear"
+heating = false
+[[bodies]]
+name = "block"
+material = "glass"
+shape = "box"
+min = [0.0, -0.01, -0.01]
+max = [0.01, 0.01, 0.0]
+[[bodies]]
+name = "sphere"
+material = "glass"
+shape = "sphere"
+center = [0.0, 0.0, 0.0035]
+radius = 0.00325
+velocity = [{}, {}, {}]
+"#,
+        velocity[0], velocity[1], velocity[2]
+    )
+}
+
+struct Outcome {
+    sim: Simulation,
+    worst_momentum: f64,
+    p0_sphere: [f64; 3],
+}
+
+fn run(velocity: [f64; 3], friction: f64) -> Outcome {
+    let mut sim = common::sim(&scene(velocity, friction));
+    let total0 = common::momentum(&sim, |_| true);
+    let scale = (total0[1].powi(2) + total0[2].powi(2)).sqrt();
+    let p0_sphere = common::momentum(&sim, |i| sim.particles.body[i] == 1);
+    let mut worst: f64 = 0.0;
+    while !sim.done() {
+        sim.step().expect("step");
+        let p = common::momentum(&sim, |_| true);
+        // x is normal to the symmetric face: its reaction is external
+        let err = ((p[1] - total0[1]).powi(2) + (p[2] - total0[2]).powi(2)).sqrt() / scale;
+        worst = worst.max(err);
+    }
+    Outcome {
+        sim,
+        worst_momentum: worst,
+        p0_sphere,
+    }
+}
+
+#[test]
+fn frictionless_elastic_sphere_rebounds_keeping_its_energy() {
+    let o = run([0.0, 0.0, -100.0], 0.0);
+    let sim = &o.sim;
+    let b = &sim.balance;
+    let e0 = b.initial_total;
+    let err = b.energy_error();
+    let lost = (b.friction + b.contact_guard) / e0;
+    let vz = common::momentum(sim, |i| sim.particles.body[i] == 1)[2];
+    eprintln!(
+        "elastic sphere: energy error {err:.4}, contact loss {lost:.2e} E0, guard firings {}, max overlap {:.3}, momentum error {:.2e}, sphere p_z {vz:.3e}",
+        sim.guard_firings, sim.max_contact_overlap, o.worst_momentum
+    );
+    assert!(vz > 0.0, "the sphere did not rebound: p_z = {vz}");
+    assert_eq!(sim.contact_sums.pairs, 0, "still in contact at the end");
+    assert!(err.abs() <= 0.02, "energy error {err}");
+    assert!(lost <= 0.02, "contact loss {lost} E0");
+    assert_eq!(sim.guard_firings, 0, "the guard fired at 100 m/s");
+    assert!(
+        o.worst_momentum <= 1e-10,
+        "momentum error {}",
+        o.worst_momentum
+    );
+}
+
+#[test]
+fn coulomb_friction_is_booked_and_bounded_by_mu() {
+    let mu = 0.3;
+    let o = run([0.0, 40.0, -100.0], mu);
+    let sim = &o.sim;
+    let b = &sim.balance;
+    let err = b.energy_error();
+    let p1 = common::momentum(sim, |i| sim.particles.body[i] == 1);
+    let dp_t = o.p0_sphere[1] - p1[1];
+    let dp_n = p1[2] - o.p0_sphere[2];
+    eprintln!(
+        "oblique sphere: energy error {err:.4}, friction {:.3e} E0, dp_t/dp_n = {:.3} (mu = {mu}), momentum error {:.2e}",
+        b.friction / b.initial_total,
+        dp_t / dp_n,
+        o.worst_momentum
+    );
+    assert!(b.friction > 0.0, "no friction work booked");
+    assert!(dp_n > 0.0 && dp_t > 0.0, "dp_t = {dp_t}, dp_n = {dp_n}");
+    assert!(
+        dp_t <= mu * dp_n * (1.0 + 1e-9),
+        "dp_t/dp_n = {}",
+        dp_t / dp_n
+    );
+    assert!(err.abs() <= 0.02, "energy error {err}");
+    assert!(
+        o.worst_momentum <= 1e-10,
+        "momentum error {}",
+        o.worst_momentum
+    );
+}
