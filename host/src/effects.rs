@@ -544,9 +544,12 @@ fn opt_m(v: &Value, key: &str) -> String {
     }
 }
 
-const IMPACT_KEYS: [&str; 4] = [
+/// Summary keys of the impact measurements in the report's table (see `crate::impact`).
+const IMPACT_KEYS: [&str; 6] = [
     "crater_depth_m",
     "crater_diameter_m",
+    "failed_zone_depth_basalt_m",
+    "failed_zone_depth_glass_m",
     "damage_front_basalt_m",
     "damage_front_glass_m",
 ];
@@ -753,18 +756,20 @@ pub fn report(a: &EffectsArgs, m: &Measurements, command: &str) -> String {
         let _ = writeln!(
             s,
             "The run's impact measurements (`crater_depth_m`, `crater_diameter_m`, \
-             `cavity_depth_m`, `damage_front_basalt_m`, `damage_front_glass_m` and the particle \
-             counts under `impact` in the summary; definitions in `host/src/impact.rs`). The \
-             crater is the failed or ejected target material connected to the impact site, so \
-             it is empty without failure; the cavity is the open hole on the impact axis; a \
-             damage front is the farthest initial distance from the impact point of a target \
-             particle of that material with D at or above the threshold.{}\n",
+             `failed_zone_depth_basalt_m`, `failed_zone_depth_glass_m`, \
+             `damage_front_basalt_m`, `damage_front_glass_m` and the particle counts under \
+             `impact` in the summary; definitions in `host/src/impact.rs`). The crater is the \
+             open hole left in the target (current positions); the failed zone is the failed \
+             target material connected to the impact site (initial positions, outside the band \
+             along the glass–basalt interface), so it is empty without failure; a damage front \
+             is the farthest initial distance from the impact point of a target particle of \
+             that material with D at or above the threshold.{}\n",
             match m.target_depth_m {
                 Some(d) => format!(
-                    " The target's far face lies {:.2} mm below the impact point; a crater \
-                     depth marked * reaches it (within a particle spacing): the crater has \
-                     gone through the target and its depth cannot show what a switch does, so \
-                     compare the damage fronts, the damaged counts and the cavity depth.",
+                    " The target's far face lies {:.2} mm below the impact point; a depth \
+                     marked * reaches it (within a particle spacing): the hole or the failed \
+                     zone has gone through the target and its depth cannot show what a switch \
+                     does, so compare the damage fronts and the damaged counts.",
                     d * 1e3
                 ),
                 None => String::new(),
@@ -772,9 +777,9 @@ pub fn report(a: &EffectsArgs, m: &Measurements, command: &str) -> String {
         );
         let _ = writeln!(
             s,
-            "| combination | crater depth [mm] | crater diameter [mm] | cavity depth [mm] | damage front basalt [mm] | damage front glass [mm] | damaged basalt particles | damaged glass particles | failed target particles |"
+            "| combination | crater depth [mm] | crater diameter [mm] | failed-zone depth basalt [mm] | failed-zone depth glass [mm] | damage front basalt [mm] | damage front glass [mm] | damaged basalt particles | damaged glass particles | failed target particles |"
         );
-        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|");
+        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
         for r in &m.runs {
             let v = &r.summary;
             let imp = |k: &str| match v["impact"].get(k) {
@@ -782,20 +787,24 @@ pub fn report(a: &EffectsArgs, m: &Measurements, command: &str) -> String {
                 None => "—".into(),
             };
             let spacing = v["impact"]["particle_spacing_m"].as_f64().unwrap_or(0.0);
-            let through = match (m.target_depth_m, v[IMPACT_KEYS[0]].as_f64()) {
-                (Some(d), Some(c)) => c > 0.0 && c >= d - spacing,
-                _ => false,
+            // a depth that reaches the far face, marked *
+            let depth = |key: &str| {
+                let through = match (m.target_depth_m, v[key].as_f64()) {
+                    (Some(d), Some(c)) => c > 0.0 && c >= d - spacing,
+                    _ => false,
+                };
+                format!("{}{}", opt_m(v, key), if through { " *" } else { "" })
             };
             let _ = writeln!(
                 s,
-                "| {} | {}{} | {} | {} | {} | {} | {} | {} | {} |",
+                "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
                 COMBOS[r.combo].label,
-                opt_m(v, IMPACT_KEYS[0]),
-                if through { " *" } else { "" },
+                depth(IMPACT_KEYS[0]),
                 opt_m(v, IMPACT_KEYS[1]),
-                opt_m(v, "cavity_depth_m"),
-                opt_m(v, IMPACT_KEYS[2]),
-                opt_m(v, IMPACT_KEYS[3]),
+                depth(IMPACT_KEYS[2]),
+                depth(IMPACT_KEYS[3]),
+                opt_m(v, IMPACT_KEYS[4]),
+                opt_m(v, IMPACT_KEYS[5]),
                 imp("damaged_basalt_particles"),
                 imp("damaged_glass_particles"),
                 imp("failed_target_particles"),

@@ -1,6 +1,6 @@
 //! PNG figures of the impact runs (plotters): the damage field on the symmetry plane at the
 //! end time (like the paper's Fig. 2), the damage-front position against time with the P- and
-//! S-wave lines (like its Fig. 3), and crater size against cell size.
+//! S-wave lines (like its Fig. 3), and crater and failed-zone size against cell size.
 
 use std::path::Path;
 
@@ -164,13 +164,16 @@ impl FrontRun {
     }
 }
 
-const RUN_COLOURS: [RGBColor; 6] = [
+/// Line colours, one per run (fronts) or per line (convergence: four lines per impact).
+const RUN_COLOURS: [RGBColor; 8] = [
     RGBColor(200, 30, 30),
     RGBColor(30, 60, 200),
     RGBColor(230, 140, 0),
     RGBColor(20, 140, 40),
     RGBColor(150, 60, 160),
     RGBColor(0, 170, 190),
+    RGBColor(120, 80, 30),
+    RGBColor(230, 90, 160),
 ];
 
 /// Damage-front position against time after impact for each run (basalt solid, glass dashed),
@@ -276,8 +279,8 @@ pub struct ConvergenceLine {
     pub paper: Option<f64>,
 }
 
-/// Crater size against cell size, with the paper's simulated values as horizontal dotted
-/// lines.
+/// Crater and failed-zone sizes against cell size, with the paper's simulated values as
+/// horizontal dotted lines.
 pub fn convergence(path: &Path, lines: &[ConvergenceLine]) -> Result<(), String> {
     let mm = |x: f64| x * 1e3;
     let (mut hmax, mut vmax) = (0.0f64, 1e-3f64);
@@ -296,7 +299,10 @@ pub fn convergence(path: &Path, lines: &[ConvergenceLine]) -> Result<(), String>
     let root = BitMapBackend::new(path, (800, 520)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
     let mut chart = ChartBuilder::on(&root)
-        .caption("crater size against cell size", ("sans-serif", 20))
+        .caption(
+            "crater and failed zone against cell size",
+            ("sans-serif", 20),
+        )
         .margin(12)
         .x_label_area_size(45)
         .y_label_area_size(60)

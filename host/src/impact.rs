@@ -1,4 +1,5 @@
-//! Impact measurements: crater depth and diameter, damage fronts in basalt and glass, P- and
+//! Impact measurements: the crater (the open hole in the target), the failed zone and the
+//! failed sheet along the glass–basalt interface, damage fronts in basalt and glass, P- and
 //! S-wave positions (Tonge & Ramesh, sections 3–4: the sphere-on-cube experiments; issue 8).
 //!
 //! A scene turns them on with an `[impact]` table:
@@ -6,8 +7,8 @@
 //! ```toml
 //! [impact]
 //! projectile = "projectile"   # body name; every body in another velocity field is the target
-//! basalt = "basalt"           # target material reported as damage_front_basalt_m
-//! glass = "glass"             # target material reported as damage_front_glass_m
+//! basalt = "basalt"           # target material reported as *_basalt_m
+//! glass = "glass"             # target material reported as *_glass_m
 //! damage_threshold = 0.1      # D at or above which a point is in the damage zone [-]
 //! every = 0.5e-6              # time between measurements \[s\]
 //! ```
@@ -21,19 +22,64 @@
 //!   distance from the projectile's leading point to the top face.
 //! - **Depth and radius** of a point X: depth d(X) = (X − P)·u along the direction of travel u
 //!   from the impact point P (positive below the top face), radius r(X) = |(X − P) − d u|.
-//! - **Crater material**: target particles that have failed (library state `failed` = 1, or
-//!   eroded by the host after a failed update) or were ejected (current position above the top
-//!   face, d(x) < 0), and that are connected to the impact site: a flood fill over the initial
-//!   particle lattice (6 neighbours) from the crater particles whose initial position lies
-//!   within one cell h of the impact point. All positions below are initial positions X.
-//! - **Crater depth** = max over crater particles with r(X) ≤ h of d(X) + h_p/2, and
-//!   **crater diameter** = 2 max over crater particles with d(X) ≤ h of r(X) + h_p/2, with
-//!   h_p = h/n the particle spacing (ppc = n³): the crater reaches the far edge of the
-//!   particle's initial sub-cell.
-//! - **Cavity depth** (the open crater, current positions x): min over the active target
-//!   particles with r(x) ≤ h and d(x) ≥ 0 of d(x) − h_p/2, the top of the shallowest sub-cell
-//!   left on the axis (0 before the surface moves). MPM keeps failed material in place unless
-//!   it is pushed away, so this is the depth of the hole, not of the failed zone.
+//!   h is the cell size, h_p = h/n the particle spacing (ppc = n³). Target particles are the
+//!   particles of the bodies outside the projectile's velocity field.
+//! - **Crater** (`crater_depth_m`, `crater_diameter_m`, `crater_rim_diameter_m`): the open hole
+//!   of the recovered target, the paper's post-mortem crater, measured on the *current*
+//!   positions x of the active target particles (neither eroded nor gone through a free
+//!   face), failed or not: failed material still in place is material, only material pushed
+//!   away opens a hole.
+//!   - *Columns*: annuli around the impact axis, full circles: the axis column r ≤ r_0 =
+//!     max(h, 2 h_p), then annuli r_0 + (k − 1) h_p < r ≤ r_0 + k h_p (k = 1, 2, ...). Each
+//!     column is cut into depth bins j h_p ≤ d < (j + 1) h_p, −n ≤ j < n with
+//!     n = ⌈d_max/h_p⌉ + 2 and d_max the deepest initial target particle: from about the
+//!     target's thickness above the top face (j < 0) to 2 h_p below its far face; particles
+//!     outside that range are not counted.
+//!   - *Filled bin*: it holds at least half the reference count N_k of its column, N_k being
+//!     the number of target particles whose initial position lies in the column's top layer
+//!     0 ≤ d(X) < h_p (counted once from the initial positions; so a half model's symmetry
+//!     plane, the target's edges, the annulus areas and the lattice are accounted for). Columns
+//!     with N_k = 0 lie outside the top face and end every radial search.
+//!   - *Surface depth* z_s of a column: scanning its bins from above, the first filled bin that
+//!     starts a run of at least 2 filled bins (so that a sparse ejecta cloud or a lone fragment
+//!     one layer thick is not the surface); z_s = (shallowest particle depth in that bin) − h_p/2,
+//!     the top of that particle's sub-cell (0 for an undisturbed face on the lattice; values
+//!     within 1e-9 h_p of 0 are round-off and set to 0). A column with no such run has
+//!     nothing left: z_s = its initial bottom (deepest initial d + h_p/2).
+//!   - **Crater depth** = max(z_s of the axis column, 0).
+//!   - **Crater diameter** (the opening at the original top face) = 2 R_o, R_o the outer edge
+//!     r_0 + (k − 1) h_p of the last column k − 1 before the first column k ≥ 1 (going outward)
+//!     whose surface is back at the face, z_s ≤ h_p/2; R_o is the outer edge of the last column
+//!     with N_k > 0 when none is. 0 when the axis column is not below the face (z_s ≤ h_p/2).
+//!   - **Rim diameter** = 2 × the mid radius r_0 + (k − 1/2) h_p of the column with the
+//!     highest surface (most negative z_s; the innermost of equals) among the columns from the
+//!     first one back at the face out to mid radius 3 R_o (or the target's edge), provided it
+//!     rises above the face, z_s < −h_p/2; without such a raised rim the rim diameter is the
+//!     opening diameter 2 R_o. 0 when there is no hole.
+//! - **Failed zone**, on *initial* positions X (Lagrangian, like the damage fronts): target
+//!   particles that have failed (library state `failed` = 1, or eroded by the host after a
+//!   failed update) and are connected to the impact site: a flood fill over the initial
+//!   particle lattice (6 neighbours) from the failed target particles whose initial position
+//!   lies within one cell h of P. `failed_zone_particles` counts them.
+//!   - *Interface*: the plane between the basalt and the glass target particles: along an axis
+//!     on which every initial glass coordinate lies below every basalt one (or every basalt one
+//!     below every glass one), the plane at the midpoint of the gap (the largest gap when
+//!     several axes qualify); none without such an axis or without both materials. The *band*
+//!     is the failed zone's particles whose initial position lies within 2h of that plane.
+//!   - **Failed-zone depth** in material M (`failed_zone_depth_basalt_m`,
+//!     `failed_zone_depth_glass_m`) = max over the failed zone's particles of M outside the
+//!     band of d(X) + h_p/2 (the far edge of the particle's initial sub-cell); **failed-zone
+//!     radius** (`failed_zone_radius_basalt_m`, `failed_zone_radius_glass_m`) = max over the
+//!     same particles of |X − P| + h_p/2. Outside the band, so that the failed sheet along the
+//!     interface does not count: the band removes a slab of half-width 2h around the plane,
+//!     so on a hemispherical zone of radius R through P (the interface containing the axis) the
+//!     depth is about that of the sphere 2h off the plane, sqrt(R² − (2h)²), close to R for
+//!     R ≫ h.
+//!   - **Interface failed length** (`interface_failed_length_m`) = max over the band of
+//!     |X − P| + h_p/2: the reach of the failed sheet along the interface (0 when none; null in
+//!     the summary when there is no interface).
+//!   - All of these are 0 (null in the summary for a material the scene does not name) until
+//!     a target particle within h of P fails.
 //! - **Damage front** in material M at time t = max |X − P| over the target particles of M
 //!   with damage D ≥ `damage_threshold` (default 0.1, the critical damage D_c of Table 1), 0 when
 //!   there are none. Initial positions make the front a Lagrangian distance: ejecta do not
@@ -317,34 +363,310 @@ impl ImpactSpec {
     }
 }
 
-/// Crater size (see the module docs).
+/// Crater: the open hole at the current positions (see the module docs).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Crater {
-    /// Crater depth \[m\].
+    /// Crater depth: surface depth of the axis column, ≥ 0 \[m\].
     pub depth: f64,
-    /// Crater diameter \[m\].
+    /// Opening diameter at the original top face \[m\] (0 without a hole).
     pub diameter: f64,
-    /// Crater particles connected to the impact site.
-    pub particles: usize,
+    /// Rim-to-rim diameter \[m\] (0 without a hole).
+    pub rim_diameter: f64,
 }
 
-/// Crater depth and diameter from the initial positions `x0`, the current positions `x`, the
-/// target flags and the failed flags (see the module docs for the definition).
-pub fn crater(
+/// Radial search for the rim: out to this many opening radii.
+pub const RIM_SEARCH_RADII: f64 = 3.0;
+
+/// The reference of the open-hole measurement: the annular columns around the impact axis,
+/// the number of initial target particles in each column's top layer and each column's
+/// initial bottom (see the module docs). Built once from the initial positions.
+#[derive(Clone, Debug, PartialEq)]
+pub struct HoleReference {
+    /// Radius of the axis column r_0 = max(h, 2 h_p) \[m\].
+    pub inner: f64,
+    /// Width of the annuli and height of the depth bins: the particle spacing h_p \[m\].
+    pub spacing: f64,
+    /// Per column: initial target particles with 0 ≤ d(X) < h_p (N_k).
+    pub reference: Vec<usize>,
+    /// Per column: the deepest initial d(X) + h_p/2 \[m\] (0 for an empty column).
+    pub bottom: Vec<f64>,
+    /// Depth bins above the top face: j = −above, ..., −1.
+    pub above: i64,
+    /// Depth bins from the top face down: j = 0, ..., below − 1.
+    pub below: i64,
+}
+
+impl HoleReference {
+    /// The reference from the initial positions `x0` of the target particles (`selected`).
+    pub fn new(
+        g: &ImpactGeometry,
+        lattice: &Lattice,
+        x0: &[[f64; 3]],
+        selected: impl Fn(usize) -> bool,
+    ) -> HoleReference {
+        let hp = lattice.spacing;
+        let mut h = HoleReference {
+            inner: lattice.cell.max(2.0 * hp),
+            spacing: hp,
+            reference: Vec::new(),
+            bottom: Vec::new(),
+            above: 0,
+            below: 0,
+        };
+        let mut deepest = 0.0f64;
+        for (i, x) in x0.iter().enumerate() {
+            if !selected(i) {
+                continue;
+            }
+            let k = h.column(g.radius(x));
+            if k >= h.reference.len() {
+                h.reference.resize(k + 1, 0);
+                h.bottom.resize(k + 1, 0.0);
+            }
+            let d = g.depth(x);
+            if (0.0..hp).contains(&d) {
+                h.reference[k] += 1;
+            }
+            h.bottom[k] = h.bottom[k].max(d + 0.5 * hp);
+            deepest = deepest.max(d);
+        }
+        // down to below the far face; up to the target's thickness above the top face
+        h.below = (deepest / hp).ceil() as i64 + 2;
+        h.above = h.below;
+        h
+    }
+
+    /// Column of radius r: 0 for r ≤ r_0, else k with r_0 + (k − 1) h_p < r ≤ r_0 + k h_p.
+    pub fn column(&self, r: f64) -> usize {
+        if r <= self.inner {
+            0
+        } else {
+            ((r - self.inner) / self.spacing).ceil() as usize
+        }
+    }
+
+    /// Outer edge of column k \[m\].
+    pub fn outer_edge(&self, k: usize) -> f64 {
+        self.inner + k as f64 * self.spacing
+    }
+
+    /// Mid radius of annulus k ≥ 1 (r_0/2 for the axis column) \[m\].
+    pub fn mid_radius(&self, k: usize) -> f64 {
+        if k == 0 {
+            0.5 * self.inner
+        } else {
+            self.inner + (k as f64 - 0.5) * self.spacing
+        }
+    }
+
+    /// Surface depth z_s of every column from the current positions `x` of the active target
+    /// particles (`selected`) \[m\]; None for a column outside the top face (N_k = 0).
+    pub fn surface(
+        &self,
+        g: &ImpactGeometry,
+        x: &[[f64; 3]],
+        selected: impl Fn(usize) -> bool,
+    ) -> Vec<Option<f64>> {
+        let hp = self.spacing;
+        let nk = self.reference.len();
+        let nj = (self.above + self.below) as usize;
+        let mut count = vec![0usize; nk * nj];
+        let mut shallowest = vec![f64::INFINITY; nk * nj];
+        for (i, xi) in x.iter().enumerate() {
+            if !selected(i) {
+                continue;
+            }
+            let k = self.column(g.radius(xi));
+            let d = g.depth(xi);
+            let j = (d / hp).floor();
+            if k >= nk || !(j >= -(self.above as f64) && j < self.below as f64) {
+                continue;
+            }
+            let b = k * nj + (j as i64 + self.above) as usize;
+            count[b] += 1;
+            shallowest[b] = shallowest[b].min(d);
+        }
+        (0..nk)
+            .map(|k| {
+                let n = self.reference[k];
+                if n == 0 {
+                    return None;
+                }
+                let filled = |j: usize| 2 * count[k * nj + j] >= n;
+                let top = (0..nj.saturating_sub(1)).find(|&j| filled(j) && filled(j + 1));
+                Some(match top {
+                    // the lattice's round-off on an undisturbed face is no depth
+                    Some(j) => snap(shallowest[k * nj + j] - 0.5 * hp, hp),
+                    None => self.bottom[k],
+                })
+            })
+            .collect()
+    }
+
+    /// Crater depth, opening diameter and rim diameter from the surface profile of
+    /// [`HoleReference::surface`] (see the module docs).
+    pub fn crater(&self, surface: &[Option<f64>]) -> Crater {
+        let half = 0.5 * self.spacing;
+        let Some(Some(z0)) = surface.first().copied() else {
+            return Crater::default();
+        };
+        let depth = z0.max(0.0);
+        if z0 <= half {
+            return Crater {
+                depth,
+                ..Crater::default()
+            };
+        }
+        // the first column back at the face, going outward
+        let mut back = None;
+        let mut last = 0;
+        for (k, z) in surface.iter().enumerate().skip(1) {
+            let Some(z) = *z else { break };
+            last = k;
+            if z <= half {
+                back = Some(k);
+                break;
+            }
+        }
+        let opening = match back {
+            Some(k) => self.outer_edge(k - 1),
+            None => self.outer_edge(last),
+        };
+        let mut rim = opening;
+        if let Some(k0) = back {
+            let mut highest = -half;
+            for (k, z) in surface.iter().enumerate().skip(k0) {
+                let Some(z) = *z else { break };
+                if self.mid_radius(k) > RIM_SEARCH_RADII * opening {
+                    break;
+                }
+                if z < highest {
+                    highest = z;
+                    rim = self.mid_radius(k);
+                }
+            }
+        }
+        Crater {
+            depth,
+            diameter: 2.0 * opening,
+            rim_diameter: 2.0 * rim,
+        }
+    }
+
+    /// The crater from the current positions (see [`HoleReference::surface`]).
+    pub fn measure(
+        &self,
+        g: &ImpactGeometry,
+        x: &[[f64; 3]],
+        selected: impl Fn(usize) -> bool,
+    ) -> Crater {
+        self.crater(&self.surface(g, x, selected))
+    }
+}
+
+/// `z`, or 0 when it is within 1e-9 `scale` of 0 (round-off).
+fn snap(z: f64, scale: f64) -> f64 {
+    if z.abs() <= 1e-9 * scale {
+        0.0
+    } else {
+        z
+    }
+}
+
+/// What a particle is for the failed-zone measurement.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Part {
+    /// Not a target particle (the projectile's velocity field).
+    Projectile,
+    /// Target particle of the material named `basalt`.
+    Basalt,
+    /// Target particle of the material named `glass`.
+    Glass,
+    /// Target particle of another material.
+    Other,
+}
+
+/// The plane between the basalt and the glass target material (see the module docs).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Interface {
+    /// Coordinate axis normal to the plane (0, 1, 2).
+    pub axis: usize,
+    /// Coordinate of the plane along `axis` \[m\].
+    pub at: f64,
+}
+
+/// The interface plane from the initial positions `x0` (None when one of the two materials
+/// is missing or no coordinate axis separates them).
+pub fn find_interface(x0: &[[f64; 3]], part: impl Fn(usize) -> Part) -> Option<Interface> {
+    let mut lo = [[f64::INFINITY; 3]; 2];
+    let mut hi = [[f64::NEG_INFINITY; 3]; 2];
+    let mut any = [false; 2];
+    for (i, x) in x0.iter().enumerate() {
+        let m = match part(i) {
+            Part::Basalt => 0,
+            Part::Glass => 1,
+            _ => continue,
+        };
+        any[m] = true;
+        for d in 0..3 {
+            lo[m][d] = lo[m][d].min(x[d]);
+            hi[m][d] = hi[m][d].max(x[d]);
+        }
+    }
+    if !(any[0] && any[1]) {
+        return None;
+    }
+    let mut best: Option<(f64, Interface)> = None;
+    for d in 0..3 {
+        for (below, above) in [(1, 0), (0, 1)] {
+            let gap = lo[above][d] - hi[below][d];
+            let wider = match best {
+                None => true,
+                Some((widest, _)) => gap > widest,
+            };
+            if gap > 0.0 && wider {
+                let at = 0.5 * (lo[above][d] + hi[below][d]);
+                best = Some((gap, Interface { axis: d, at }));
+            }
+        }
+    }
+    best.map(|(_, f)| f)
+}
+
+/// The failed zone (see the module docs).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FailedZone {
+    /// Failed target particles connected to the impact site.
+    pub particles: usize,
+    /// Failed-zone depth in basalt, outside the interface band \[m\].
+    pub depth_basalt: f64,
+    /// Failed-zone depth in glass, outside the interface band \[m\].
+    pub depth_glass: f64,
+    /// Failed-zone radius (from the impact point) in basalt, outside the band \[m\].
+    pub radius_basalt: f64,
+    /// Failed-zone radius in glass, outside the band \[m\].
+    pub radius_glass: f64,
+    /// Reach of the failed sheet inside the interface band \[m\] (0 without an interface).
+    pub interface_length: f64,
+}
+
+/// The failed zone from the initial positions `x0`, what each particle is (`part`), the
+/// failed flags and the interface (see the module docs).
+pub fn failed_zone(
     g: &ImpactGeometry,
     lattice: &Lattice,
     x0: &[[f64; 3]],
-    x: &[[f64; 3]],
-    target: &[bool],
+    part: impl Fn(usize) -> Part,
     failed: &[bool],
-) -> Crater {
+    interface: Option<&Interface>,
+) -> FailedZone {
     let h = lattice.cell;
-    let hp = lattice.spacing;
+    let half = 0.5 * lattice.spacing;
     let mut at: HashMap<[i64; 3], usize> = HashMap::new();
     let mut queue = Vec::new();
     let mut seen = vec![false; x0.len()];
     for i in 0..x0.len() {
-        if target[i] && (failed[i] || g.depth(&x[i]) < 0.0) {
+        if failed[i] && part(i) != Part::Projectile {
             at.insert(lattice.index(&x0[i]), i);
             if g.distance(&x0[i]) <= h {
                 seen[i] = true;
@@ -352,17 +674,28 @@ pub fn crater(
             }
         }
     }
-    let mut c = Crater::default();
+    let mut z = FailedZone::default();
     while let Some(i) = queue.pop() {
-        c.particles += 1;
-        let (d, r) = (g.depth(&x0[i]), g.radius(&x0[i]));
-        if r <= h {
-            c.depth = c.depth.max(d + 0.5 * hp);
+        z.particles += 1;
+        let x = &x0[i];
+        let reach = g.distance(x) + half;
+        if interface.is_some_and(|f| (x[f.axis] - f.at).abs() <= 2.0 * h) {
+            z.interface_length = z.interface_length.max(reach);
+        } else {
+            let d = g.depth(x) + half;
+            match part(i) {
+                Part::Basalt => {
+                    z.depth_basalt = z.depth_basalt.max(d);
+                    z.radius_basalt = z.radius_basalt.max(reach);
+                }
+                Part::Glass => {
+                    z.depth_glass = z.depth_glass.max(d);
+                    z.radius_glass = z.radius_glass.max(reach);
+                }
+                _ => {}
+            }
         }
-        if d <= h {
-            c.diameter = c.diameter.max(2.0 * (r + 0.5 * hp));
-        }
-        let k = lattice.index(&x0[i]);
+        let k = lattice.index(x);
         for axis in 0..3 {
             for step in [-1, 1] {
                 let mut n = k;
@@ -376,31 +709,7 @@ pub fn crater(
             }
         }
     }
-    c
-}
-
-/// Cavity depth from the current positions `x` of the active target particles (see the
-/// module docs) \[m\].
-pub fn cavity_depth(
-    g: &ImpactGeometry,
-    lattice: &Lattice,
-    x: &[[f64; 3]],
-    selected: impl Fn(usize) -> bool,
-) -> f64 {
-    let mut shallowest = f64::INFINITY;
-    for (i, xi) in x.iter().enumerate() {
-        if selected(i) && g.radius(xi) <= lattice.cell {
-            let d = g.depth(xi);
-            if d >= 0.0 {
-                shallowest = shallowest.min(d);
-            }
-        }
-    }
-    if shallowest.is_finite() {
-        (shallowest - 0.5 * lattice.spacing).max(0.0)
-    } else {
-        0.0
-    }
+    z
 }
 
 /// Damage front: the largest distance from the impact point of the initial positions of the
@@ -443,10 +752,10 @@ pub fn wave_speeds(m: &tonge_ramesh::Material) -> (f64, f64) {
 pub struct ImpactRecord {
     /// Time \[s\].
     pub time: f64,
-    /// Crater.
+    /// Crater: the open hole (current positions).
     pub crater: Crater,
-    /// Cavity depth \[m\].
-    pub cavity_depth: f64,
+    /// Failed zone (initial positions).
+    pub zone: FailedZone,
     /// Damage front in basalt \[m\] (0 without a basalt material).
     pub front_basalt: f64,
     /// Damage front in glass \[m\].
@@ -508,9 +817,9 @@ pub fn damage_and_failed(sim: &Simulation) -> (Vec<f64>, Vec<bool>) {
     (damage, failed)
 }
 
-/// Measures a run: keeps the initial positions, records crater, fronts and counts every
-/// `spec.every` seconds and at the end, and writes `impact.csv`, `impact_plane.csv` and the
-/// figures.
+/// Measures a run: keeps the initial positions, records crater, failed zone, fronts and
+/// counts every `spec.every` seconds and at the end, and writes `impact.csv`,
+/// `impact_plane.csv` and the figures.
 #[derive(Clone, Debug)]
 pub struct ImpactTracker {
     /// The scene's `[impact]` specification.
@@ -523,6 +832,10 @@ pub struct ImpactTracker {
     pub target: Vec<bool>,
     /// Particle material indices.
     pub material: Vec<u16>,
+    /// Reference of the open-hole measurement (from the initial positions).
+    pub hole: HoleReference,
+    /// Plane between the basalt and the glass target material (initial positions).
+    pub interface: Option<Interface>,
     /// Wave speeds of the reported materials.
     pub waves: Vec<WaveSpeeds>,
     /// Measurements in time order.
@@ -604,9 +917,15 @@ impl ImpactTracker {
             }
             _ => None,
         };
+        let lattice = Lattice::of(scene);
+        let hole = HoleReference::new(g, &lattice, &p.x, |i| target[i]);
+        let part = |i: usize| part_of(&spec, &target, &p.material, i);
+        let interface = find_interface(&p.x, part);
         Some(ImpactTracker {
-            lattice: Lattice::of(scene),
+            lattice,
             x0: p.x.clone(),
+            hole,
+            interface,
             target,
             material: p.material.clone(),
             waves,
@@ -646,18 +965,18 @@ impl ImpactTracker {
         }
         let (damage, failed) = damage_and_failed(sim);
         let g = &self.spec.geometry;
-        let c = crater(
+        let p = &sim.particles;
+        let crater = self
+            .hole
+            .measure(g, &p.x, |i| self.target[i] && p.status[i] == Status::Active);
+        let zone = failed_zone(
             g,
             &self.lattice,
             &self.x0,
-            &sim.particles.x,
-            &self.target,
+            |i| self.part(i),
             &failed,
+            self.interface.as_ref(),
         );
-        let p = &sim.particles;
-        let cavity = cavity_depth(g, &self.lattice, &p.x, |i| {
-            self.target[i] && p.status[i] == Status::Active
-        });
         let thr = self.spec.damage_threshold;
         let front = |mi: Option<usize>| match mi {
             None => (0.0, 0),
@@ -676,14 +995,19 @@ impl ImpactTracker {
             .count();
         self.records.push(ImpactRecord {
             time: sim.time,
-            crater: c,
-            cavity_depth: cavity,
+            crater,
+            zone,
             front_basalt: fb,
             front_glass: fg,
             damaged_basalt: nb,
             damaged_glass: ng,
             failed_target,
         });
+    }
+
+    /// What particle i is for the failed zone.
+    pub fn part(&self, i: usize) -> Part {
+        part_of(&self.spec, &self.target, &self.material, i)
     }
 
     /// The last measurement.
@@ -741,14 +1065,21 @@ impl ImpactTracker {
             };
             let (pb, sb) = wave("basalt");
             let (pg, sg) = wave("glass");
+            let z = &r.zone;
             writeln!(
                 w,
-                "{:e},{:e},{:e},{:e},{},{:e},{:e},{:e},{:e},{:e},{:e},{},{},{},{:e}",
+                "{:e},{:e},{:e},{:e},{:e},{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{},{},{}",
                 r.time,
                 r.time - t0,
                 r.crater.depth,
                 r.crater.diameter,
-                r.crater.particles,
+                r.crater.rim_diameter,
+                z.particles,
+                z.depth_basalt,
+                z.depth_glass,
+                z.radius_basalt,
+                z.radius_glass,
+                z.interface_length,
                 r.front_basalt,
                 r.front_glass,
                 pb,
@@ -758,30 +1089,51 @@ impl ImpactTracker {
                 r.damaged_basalt,
                 r.damaged_glass,
                 r.failed_target,
-                r.cavity_depth
             )?;
         }
         w.flush()
     }
 
     /// Adds the measurements to a run's JSON summary: the final values under
-    /// `crater_depth_m`, `crater_diameter_m`, `damage_front_basalt_m`, `damage_front_glass_m`
-    /// (null for a material the scene does not name) and the details under `impact`.
+    /// `crater_depth_m`, `crater_diameter_m`, `crater_rim_diameter_m`,
+    /// `failed_zone_depth_basalt_m`, `failed_zone_depth_glass_m`,
+    /// `failed_zone_radius_basalt_m`, `failed_zone_radius_glass_m`,
+    /// `interface_failed_length_m`, `damage_front_basalt_m`, `damage_front_glass_m` (null for
+    /// a material the scene does not name, and the interface length null without an
+    /// interface) and the details under `impact`.
     pub fn add_to_summary(&self, s: &mut serde_json::Value, files: &[PathBuf]) {
         let Some(obj) = s.as_object_mut() else { return };
         let r = self.last().copied().unwrap_or_default();
         let g = &self.spec.geometry;
-        obj.insert("crater_depth_m".into(), json!(r.crater.depth));
-        obj.insert("crater_diameter_m".into(), json!(r.crater.diameter));
-        obj.insert("cavity_depth_m".into(), json!(r.cavity_depth));
-        obj.insert(
-            "damage_front_basalt_m".into(),
-            json!(self.spec.basalt.map(|_| r.front_basalt)),
-        );
-        obj.insert(
-            "damage_front_glass_m".into(),
-            json!(self.spec.glass.map(|_| r.front_glass)),
-        );
+        let (basalt, glass) = (self.spec.basalt.is_some(), self.spec.glass.is_some());
+        let z = &r.zone;
+        let values = [
+            ("crater_depth_m", Some(r.crater.depth)),
+            ("crater_diameter_m", Some(r.crater.diameter)),
+            ("crater_rim_diameter_m", Some(r.crater.rim_diameter)),
+            (
+                "failed_zone_depth_basalt_m",
+                basalt.then_some(z.depth_basalt),
+            ),
+            ("failed_zone_depth_glass_m", glass.then_some(z.depth_glass)),
+            (
+                "failed_zone_radius_basalt_m",
+                basalt.then_some(z.radius_basalt),
+            ),
+            (
+                "failed_zone_radius_glass_m",
+                glass.then_some(z.radius_glass),
+            ),
+            (
+                "interface_failed_length_m",
+                self.interface.map(|_| z.interface_length),
+            ),
+            ("damage_front_basalt_m", basalt.then_some(r.front_basalt)),
+            ("damage_front_glass_m", glass.then_some(r.front_glass)),
+        ];
+        for (k, v) in values {
+            obj.insert(k.into(), json!(v));
+        }
         let waves: serde_json::Map<String, serde_json::Value> = self
             .waves
             .iter()
@@ -805,7 +1157,11 @@ impl ImpactTracker {
                 "every_s": self.spec.every,
                 "cell_size_m": self.lattice.cell,
                 "particle_spacing_m": self.lattice.spacing,
-                "crater_particles": r.crater.particles,
+                "failed_zone_particles": z.particles,
+                "interface": self.interface.map(|f| {
+                    let axis = ["x", "y", "z"][f.axis];
+                    json!({"axis": axis, "at_m": f.at})
+                }),
                 "failed_target_particles": r.failed_target,
                 "damaged_basalt_particles": r.damaged_basalt,
                 "damaged_glass_particles": r.damaged_glass,
@@ -863,6 +1219,20 @@ impl ImpactTracker {
     }
 }
 
+/// What particle i is: projectile, or target of the named basalt, glass or another material.
+fn part_of(spec: &ImpactSpec, target: &[bool], material: &[u16], i: usize) -> Part {
+    let m = Some(material[i] as usize);
+    if !target[i] {
+        Part::Projectile
+    } else if spec.basalt.is_some() && m == spec.basalt {
+        Part::Basalt
+    } else if spec.glass.is_some() && m == spec.glass {
+        Part::Glass
+    } else {
+        Part::Other
+    }
+}
+
 /// Upper end of the damage colour scale: the largest damage at failure D_fail of the
 /// materials with damage (0.3 when none reports one).
 pub fn damage_scale(sim: &Simulation) -> f64 {
@@ -880,7 +1250,7 @@ pub fn damage_scale(sim: &Simulation) -> f64 {
 }
 
 /// Header of `impact.csv`.
-pub const HISTORY_HEADER: &str = "time_s,time_after_impact_s,crater_depth_m,crater_diameter_m,crater_particles,damage_front_basalt_m,damage_front_glass_m,p_wave_basalt_m,s_wave_basalt_m,p_wave_glass_m,s_wave_glass_m,damaged_basalt,damaged_glass,failed_target,cavity_depth_m";
+pub const HISTORY_HEADER: &str = "time_s,time_after_impact_s,crater_depth_m,crater_diameter_m,crater_rim_diameter_m,failed_zone_particles,failed_zone_depth_basalt_m,failed_zone_depth_glass_m,failed_zone_radius_basalt_m,failed_zone_radius_glass_m,interface_failed_length_m,damage_front_basalt_m,damage_front_glass_m,p_wave_basalt_m,s_wave_basalt_m,p_wave_glass_m,s_wave_glass_m,damaged_basalt,damaged_glass,failed_target";
 
 /// Header of `impact_plane.csv`.
 pub const PLANE_HEADER: &str = "lateral_m,height_m,damage,failed,target";
@@ -937,26 +1307,39 @@ fn field<T: std::str::FromStr>(path: &Path, row: usize, col: &str, s: &str) -> R
     })
 }
 
-/// Reads `impact.csv` back: the records (crater particles and counts included).
+/// Reads `impact.csv` back: the records (failed-zone particles and counts included; the
+/// wave columns follow from the scene and are not read).
 pub fn read_history_csv(path: &Path) -> Result<Vec<ImpactRecord>, String> {
     let cols: Vec<&str> = HISTORY_HEADER.split(',').collect();
+    let at = |name: &str| {
+        cols.iter()
+            .position(|&c| c == name)
+            .expect("a column of HISTORY_HEADER")
+    };
     let mut out = Vec::new();
     for (k, r) in csv_rows(path, HISTORY_HEADER)?.iter().enumerate() {
-        let f = |c: usize| field::<f64>(path, k + 1, cols[c], &r[c]);
-        let u = |c: usize| field::<usize>(path, k + 1, cols[c], &r[c]);
+        let f = |name: &str| field::<f64>(path, k + 1, name, &r[at(name)]);
+        let u = |name: &str| field::<usize>(path, k + 1, name, &r[at(name)]);
         out.push(ImpactRecord {
-            time: f(0)?,
+            time: f("time_s")?,
             crater: Crater {
-                depth: f(2)?,
-                diameter: f(3)?,
-                particles: u(4)?,
+                depth: f("crater_depth_m")?,
+                diameter: f("crater_diameter_m")?,
+                rim_diameter: f("crater_rim_diameter_m")?,
             },
-            front_basalt: f(5)?,
-            front_glass: f(6)?,
-            damaged_basalt: u(11)?,
-            damaged_glass: u(12)?,
-            failed_target: u(13)?,
-            cavity_depth: f(14)?,
+            zone: FailedZone {
+                particles: u("failed_zone_particles")?,
+                depth_basalt: f("failed_zone_depth_basalt_m")?,
+                depth_glass: f("failed_zone_depth_glass_m")?,
+                radius_basalt: f("failed_zone_radius_basalt_m")?,
+                radius_glass: f("failed_zone_radius_glass_m")?,
+                interface_length: f("interface_failed_length_m")?,
+            },
+            front_basalt: f("damage_front_basalt_m")?,
+            front_glass: f("damage_front_glass_m")?,
+            damaged_basalt: u("damaged_basalt")?,
+            damaged_glass: u("damaged_glass")?,
+            failed_target: u("failed_target")?,
         });
     }
     Ok(out)
@@ -1055,96 +1438,326 @@ mod tests {
         }
     }
 
-    /// A hemispherical crater of radius R centred on the impact point, aligned with the
-    /// lattice: its depth is R (the deepest sub-cell on the axis ends at R when R is a whole
-    /// number of spacings) and its diameter 2R to within the lattice steps.
+    /// The seeding lattice's sites whose centre lies inside the box lo < X < hi.
+    fn sites(lat: &Lattice, lo: [f64; 3], hi: [f64; 3]) -> Vec<[f64; 3]> {
+        let hp = lat.spacing;
+        let range = |d: usize| {
+            let a = ((lo[d] - lat.origin[d]) / hp).floor() as i64 - 1;
+            let b = ((hi[d] - lat.origin[d]) / hp).ceil() as i64 + 1;
+            a..b
+        };
+        let at = |d: usize, i: i64| lat.origin[d] + hp * (i as f64 + 0.5);
+        let mut x = Vec::new();
+        for k in range(2) {
+            for j in range(1) {
+                for i in range(0) {
+                    let p = [at(0, i), at(1, j), at(2, k)];
+                    if (0..3).all(|d| p[d] > lo[d] && p[d] < hi[d]) {
+                        x.push(p);
+                    }
+                }
+            }
+        }
+        x
+    }
+
+    /// Glass for y < 0, basalt for y > 0 (the paper scenes' interface y = 0).
+    fn halves(x: &[[f64; 3]]) -> impl Fn(usize) -> Part + '_ {
+        |i| {
+            if x[i][1] < 0.0 {
+                Part::Glass
+            } else {
+                Part::Basalt
+            }
+        }
+    }
+
     #[test]
-    fn hemispherical_crater() {
+    fn interface_plane_between_the_materials() {
         let lat = lattice();
+        let x0 = block(&lat);
+        // glass y <= -0.5 mm, basalt y >= 0.5 mm: the plane y = 0
+        let f = find_interface(&x0, halves(&x0)).expect("an interface");
+        assert_eq!(f.axis, 1);
+        assert!(f.at.abs() < 1e-12, "at {}", f.at);
+        // one material only: none
+        assert_eq!(find_interface(&x0, |_| Part::Glass), None);
+        assert_eq!(find_interface(&x0, |_| Part::Basalt), None);
+        // glass on both sides of the basalt along y and interleaved along x and z: none
+        let mixed = |i: usize| {
+            if x0[i][1].abs() < 0.005 {
+                Part::Basalt
+            } else {
+                Part::Glass
+            }
+        };
+        assert_eq!(find_interface(&x0, mixed), None);
+        // basalt below the glass along z (depth > 10 mm): the plane z = -10 mm
+        let stacked = |i: usize| {
+            if x0[i][2] < -0.010 {
+                Part::Basalt
+            } else {
+                Part::Glass
+            }
+        };
+        let f = find_interface(&x0, stacked).expect("an interface");
+        assert_eq!(f.axis, 2);
+        assert!((f.at + 0.010).abs() < 1e-12, "at {}", f.at);
+        // the projectile and other materials do not count
+        let with_projectile = |i: usize| match i % 7 {
+            0 => Part::Projectile,
+            1 => Part::Other,
+            _ => halves(&x0)(i),
+        };
+        assert_eq!(
+            find_interface(&x0, with_projectile).map(|f| f.axis),
+            Some(1)
+        );
+    }
+
+    /// A failed hemisphere of radius R = 12 mm around the impact point on the interface y = 0,
+    /// plus a failed sheet one particle thick (the glass layer y = -h_p/2) over the whole
+    /// interface: the sheet lies in the band |y| <= 2h and gives the interface length only;
+    /// the depth and radius of each material are the hemisphere's.
+    #[test]
+    fn failed_zone_of_a_hemisphere_and_an_interface_sheet() {
+        let lat = Lattice {
+            origin: [0.0, -0.020, -0.020],
+            cell: 0.001,
+            spacing: 0.0005,
+        };
+        let hp = lat.spacing;
         let g = geom();
         let x0 = block(&lat);
-        let r_c = 0.005;
-        let failed: Vec<bool> = x0.iter().map(|x| g.distance(x) < r_c).collect();
-        let target = vec![true; x0.len()];
-        let c = crater(&g, &lat, &x0, &x0, &target, &failed);
-        assert!((c.depth - r_c).abs() < 1e-12, "depth {}", c.depth);
-        // the widest failed centre lies within R, at least R - hp/2 on the y axis row
+        let r_big = 0.012;
+        let sheet = |x: &[f64; 3]| (x[1] + 0.5 * hp).abs() < 1e-9;
+        // failed basalt 14..18 mm off in x, y and depth: not connected to the impact site
+        let patch = |x: &[f64; 3]| {
+            let d = g.depth(x);
+            (0.014..0.018).contains(&x[0])
+                && (0.014..0.018).contains(&x[1])
+                && (0.014..0.018).contains(&d)
+        };
+        // projectile particles (failed) from 11 to 19 mm deep at y = 5.25 mm, touching the
+        // hemisphere: not target, so neither counted nor a path for the fill
+        let projectile = |x: &[f64; 3]| {
+            (x[0] - 0.25 * 1e-3).abs() < 1e-9
+                && (x[1] - 5.25e-3).abs() < 1e-9
+                && (0.011..0.019).contains(&g.depth(x))
+        };
+        let failed: Vec<bool> = x0
+            .iter()
+            .map(|x| g.distance(x) < r_big || sheet(x) || patch(x) || projectile(x))
+            .collect();
+        let glass_or_basalt = halves(&x0);
+        let part = |i: usize| {
+            if projectile(&x0[i]) {
+                Part::Projectile
+            } else {
+                glass_or_basalt(i)
+            }
+        };
+        let f = find_interface(&x0, part).expect("an interface");
+        let z = failed_zone(&g, &lat, &x0, part, &failed, Some(&f));
+        // The deepest sites outside the band |y| <= 2h = 2 mm lie at |y| = 2.25 mm, x = 0.25 mm:
+        // inside R when d^2 < 144 - 2.25^2 - 0.25^2 = 138.875 mm^2, so d = 11.75 mm (the sites
+        // lie at odd multiples of h_p/2 = 0.25 mm) and the depth is 11.75 + 0.25 = 12 mm = R.
+        for (depth, m) in [(z.depth_basalt, "basalt"), (z.depth_glass, "glass")] {
+            assert!((depth - r_big).abs() < 1e-12, "{m} depth {depth}");
+        }
+        // the farthest site inside R lies within h_p sqrt(3)/2 of the sphere (every cube of
+        // side h_p holds a site), so with + h_p/2 the radius is R to within h_p/2
+        for (radius, m) in [(z.radius_basalt, "basalt"), (z.radius_glass, "glass")] {
+            assert!((radius - r_big).abs() <= 0.5 * hp, "{m} radius {radius}");
+        }
+        // the sheet's far corner: x = 19.75 mm, y = -0.25 mm, depth 19.75 mm
+        let corner = (2.0 * 0.01975f64.powi(2) + 0.00025f64.powi(2)).sqrt() + 0.5 * hp;
         assert!(
-            c.diameter <= 2.0 * (r_c + 0.5 * lat.spacing) + 1e-12
-                && c.diameter >= 2.0 * r_c - 1e-12,
+            (z.interface_length - corner).abs() < 1e-12,
+            "interface length {} against {corner}",
+            z.interface_length
+        );
+        let connected = x0
+            .iter()
+            .filter(|x| (g.distance(x) < r_big || sheet(x)) && !projectile(x))
+            .count();
+        assert_eq!(z.particles, connected);
+        // without an interface there is no band: the sheet is glass like the rest, and the
+        // glass zone reaches the far corner of the block at depth 19.75 + 0.25 mm
+        let z = failed_zone(&g, &lat, &x0, part, &failed, None);
+        assert_eq!(z.interface_length, 0.0);
+        assert!((z.depth_glass - 0.020).abs() < 1e-12, "{}", z.depth_glass);
+        assert!((z.radius_glass - corner).abs() < 1e-12);
+        assert!((z.depth_basalt - r_big).abs() <= hp, "{}", z.depth_basalt);
+        // nothing failed within h of the impact point: no failed zone
+        let far: Vec<bool> = x0.iter().map(patch).collect();
+        assert_eq!(
+            failed_zone(&g, &lat, &x0, part, &far, Some(&f)),
+            FailedZone::default()
+        );
+    }
+
+    /// The target's top layer sites with radius in (lo, hi], copied one and two layers of h_p
+    /// higher: a ring of full density two particles thick on the face.
+    fn ring(g: &ImpactGeometry, lat: &Lattice, x0: &[[f64; 3]], lo: f64, hi: f64) -> Vec<[f64; 3]> {
+        let hp = lat.spacing;
+        let mut out = Vec::new();
+        for x in x0 {
+            let r = g.radius(x);
+            if g.depth(x) < hp && r > lo && r <= hi {
+                for layer in [1.0, 2.0] {
+                    let mut y = *x;
+                    y[2] += layer * hp;
+                    out.push(y);
+                }
+            }
+        }
+        out
+    }
+
+    /// A sparse cloud above the face: one site in 27 of a lattice of spacing 3 h_p (density 1/27
+    /// in every third layer), `n` particles from 5 mm above the face up.
+    fn cloud(lat: &Lattice, n: usize) -> Vec<[f64; 3]> {
+        let s = 3.0 * lat.spacing;
+        (0..n)
+            .map(|m| {
+                [
+                    0.0005 + s * (m % 6) as f64,
+                    -0.0095 + s * ((m / 6) % 7) as f64,
+                    0.0055 + s * (m / 42) as f64,
+                ]
+            })
+            .collect()
+    }
+
+    /// A bowl removed from the top face: the spherical cap of opening radius a = 10 mm and depth
+    /// b = 4 mm (sphere radius R_s = (a^2 + b^2)/(2b) = 14.5 mm, centre 10.5 mm above the face),
+    /// the removed particles thrown above the face as a sparse cloud; on the half model
+    /// (symmetric plane x = 0) and on the full target (full annuli).
+    #[test]
+    fn crater_of_a_displaced_bowl_with_a_rim() {
+        let lat = lattice();
+        let hp = lat.spacing;
+        let g = geom();
+        let (a, b) = (0.010, 0.004);
+        let rs = (a * a + b * b) / (2.0 * b);
+        let centre = [0.0, 0.0, rs - b];
+        let in_cap = |x: &[f64; 3]| {
+            let d2: f64 = (0..3).map(|k| (x[k] - centre[k]).powi(2)).sum();
+            d2 < rs * rs && g.depth(x) >= 0.0
+        };
+        for x_lo in [0.0, -0.020] {
+            let x0 = sites(&lat, [x_lo, -0.020, -0.020], [0.020, 0.020, 0.0]);
+            let hole = HoleReference::new(&g, &lat, &x0, |_| true);
+            let mut x: Vec<[f64; 3]> = x0.iter().copied().filter(|p| !in_cap(p)).collect();
+            let removed = x0.len() - x.len();
+            assert!(removed > 100, "{removed} removed");
+            x.extend(cloud(&lat, removed));
+            let c = hole.measure(&g, &x, |_| true);
+            // Axis column (r <= max(h, 2 h_p) = 2 mm): the layer at d = 3.5 mm is in the cap out
+            // to r^2 < 14.5^2 - 14^2 (3.77 mm), the layer at 4.5 mm is below the sphere's
+            // bottom: the surface is 4.5 - 0.5 = 4 mm = b.
+            assert!(
+                (c.depth - b).abs() < 1e-12,
+                "x >= {x_lo}: depth {}",
+                c.depth
+            );
+            // The top layer (d = h_p/2) is cut out to r^2 < 14.5^2 - 11^2 (9.45 mm), the layer
+            // below (d = 1.5 mm) out to r^2 < 14.5^2 - 12^2 (8.14 mm): the columns out to the
+            // 9 mm edge are below the face, the annulus (9, 10] mm is partly cut at the face
+            // (and back at it when at least half its top layer is left), the next one is intact.
+            // The opening radius is the 9 or the 10 mm edge: the diameter is 2a to within 2 h_p,
+            // the general tolerance (the radius is an annulus edge, h_p apart, and the surface
+            // counts as back at the face within h_p/2 of it, slightly inside a).
+            assert!(
+                [0.018, 0.020]
+                    .iter()
+                    .any(|d| (c.diameter - d).abs() < 1e-12),
+                "x >= {x_lo}: diameter {}",
+                c.diameter
+            );
+            assert!((c.diameter - 2.0 * a).abs() <= 2.0 * hp + 1e-12);
+            // no raised rim: rim to rim is the opening
+            assert_eq!(c.rim_diameter, c.diameter);
+            // a ring two particles high above the face over 13 < r <= 14 mm (the annulus
+            // (13, 14] mm of the columns, mid radius 13.5 mm)
+            x.extend(ring(&g, &lat, &x0, 0.013, 0.014));
+            let c = hole.measure(&g, &x, |_| true);
+            assert!((c.depth - b).abs() < 1e-12);
+            assert!((c.diameter - 2.0 * a).abs() <= 2.0 * hp + 1e-12);
+            assert!(
+                (c.rim_diameter - 2.0 * 0.0135).abs() <= hp,
+                "x >= {x_lo}: rim {}",
+                c.rim_diameter
+            );
+            // the ring's surface: 2 h_p above the face
+            let s = hole.surface(&g, &x, |_| true);
+            let k = hole.column(0.0135);
+            assert!((s[k].unwrap() + 2.0 * hp).abs() < 1e-12, "{:?}", s[k]);
+        }
+    }
+
+    #[test]
+    fn undisturbed_block_has_no_crater_even_under_ejecta() {
+        let lat = lattice();
+        let hp = lat.spacing;
+        let g = geom();
+        let x0 = block(&lat);
+        let hole = HoleReference::new(&g, &lat, &x0, |_| true);
+        assert_eq!(hole.inner, 0.002);
+        assert_eq!((hole.column(0.002), hole.column(0.0021)), (0, 1));
+        assert_eq!(hole.column(0.003), 1);
+        // the top layer of the half block within r <= 2 mm: (x, y) = (0.5, +-0.5), (0.5, +-1.5),
+        // (1.5, +-0.5) mm
+        assert_eq!(hole.reference[0], 6);
+        assert_eq!(hole.measure(&g, &x0, |_| true), Crater::default());
+        for z in hole.surface(&g, &x0, |_| true) {
+            assert_eq!(z, Some(0.0));
+        }
+        // a sparse ejecta cloud and a lone fragment one layer thick (a full disc r < 6 mm at
+        // 5.5 mm above the face) are not the surface
+        let mut x = x0.clone();
+        x.extend(cloud(&lat, 500));
+        x.extend(
+            x0.iter()
+                .filter(|p| g.depth(p) < hp && g.radius(p) < 0.006)
+                .map(|p| [p[0], p[1], p[2] + 0.006]),
+        );
+        assert_eq!(hole.measure(&g, &x, |_| true), Crater::default());
+        // the same fragment two layers thick is material on the face: a mound, no hole
+        x.extend(
+            x0.iter()
+                .filter(|p| g.depth(p) < hp && g.radius(p) < 0.006)
+                .map(|p| [p[0], p[1], p[2] + 0.005]),
+        );
+        let s = hole.surface(&g, &x, |_| true);
+        assert!((s[0].unwrap() + 0.006).abs() < 1e-12, "{:?}", s[0]);
+        assert_eq!(hole.measure(&g, &x, |_| true).diameter, 0.0);
+        // all material pushed below the face by 3 h_p within r <= 5 mm (columns 0..3): a hole
+        // 3 mm deep and 2 x 5 mm wide
+        let x: Vec<[f64; 3]> = x0
+            .iter()
+            .map(|p| {
+                if g.radius(p) <= 0.005 {
+                    [p[0], p[1], p[2] - 3.0 * hp]
+                } else {
+                    *p
+                }
+            })
+            .collect();
+        let c = hole.measure(&g, &x, |_| true);
+        assert!((c.depth - 0.003).abs() < 1e-12, "depth {}", c.depth);
+        assert!(
+            (c.diameter - 0.010).abs() < 1e-12,
             "diameter {}",
             c.diameter
         );
-        assert_eq!(c.particles, failed.iter().filter(|&&f| f).count());
-    }
-
-    #[test]
-    fn crater_ignores_disconnected_failure_projectile_and_counts_ejecta() {
-        let lat = lattice();
-        let g = geom();
-        let x0 = block(&lat);
-        // a failed column on the axis, 4 sub-cells deep
-        let mut failed: Vec<bool> = x0
-            .iter()
-            .map(|x| g.radius(x) < 0.001 && g.depth(x) < 0.004)
-            .collect();
-        // a far failed patch at the surface, not connected
-        for (i, x) in x0.iter().enumerate() {
-            if g.depth(x) < 0.001 && (x[1] - 0.015).abs() < 0.002 {
-                failed[i] = true;
-            }
-        }
-        let mut target = vec![true; x0.len()];
-        // projectile-like failed particles deeper on the axis are not target
-        for (i, x) in x0.iter().enumerate() {
-            if g.radius(x) < 0.001 && (0.004..0.008).contains(&g.depth(x)) {
-                failed[i] = true;
-                target[i] = false;
-            }
-        }
-        let c = crater(&g, &lat, &x0, &x0, &target, &failed);
-        assert!((c.depth - 0.004).abs() < 1e-12, "depth {}", c.depth);
-        assert!((c.diameter - 2.0 * (g.radius(&[0.0005, 0.0005, 0.0]) + 0.0005)).abs() < 1e-12);
-        // a surface particle 6 mm out moved above the top face and the ring to it: ejecta
-        let mut x = x0.clone();
-        for (i, p) in x0.iter().enumerate() {
-            if g.depth(p) < 0.001 && p[0] < 0.001 && p[1] > 0.0 && p[1] < 0.006 {
-                x[i][2] = 0.0002;
-            }
-        }
-        let c = crater(&g, &lat, &x0, &x, &target, &failed);
-        assert!((c.diameter - 2.0 * (g.radius(&[0.0005, 0.0055, 0.0]) + 0.0005)).abs() < 1e-12);
-        // nothing failed near the impact point: no crater
-        let far: Vec<bool> = x0
-            .iter()
-            .map(|x| g.distance(x) > 0.01 && g.distance(x) < 0.012)
-            .collect();
-        assert_eq!(crater(&g, &lat, &x0, &x0, &target, &far), Crater::default());
-    }
-
-    #[test]
-    fn cavity_depth_is_the_shallowest_material_left_on_the_axis() {
-        let lat = lattice();
-        let g = geom();
-        let mut x = block(&lat);
-        assert!(cavity_depth(&g, &lat, &x, |_| true).abs() < 1e-12);
-        // push the material within 3 mm of the axis down by 4 mm (current positions)
-        for p in x.iter_mut() {
-            if g.radius(p) < 0.003 {
-                p[2] -= 0.004;
-            }
-        }
-        assert!((cavity_depth(&g, &lat, &x, |_| true) - 0.004).abs() < 1e-12);
-        // material thrown above the top face is not the crater floor
-        let near = (0..x.len())
-            .find(|&i| g.radius(&x[i]) < 0.001 && g.depth(&x[i]) < 0.005)
-            .expect("a particle at the floor on the axis");
-        x[near][2] = 0.001;
-        assert!((cavity_depth(&g, &lat, &x, |_| true) - 0.004).abs() < 1e-12);
-        // unselected particles are ignored: drop the floor layer on the axis
-        let floor = |i: usize| g.radius(&x[i]) <= 0.002 && g.depth(&x[i]) < 0.005 + 1e-12;
-        assert!((cavity_depth(&g, &lat, &x, |i| !floor(i)) - 0.005).abs() < 1e-12);
-        assert_eq!(cavity_depth(&g, &lat, &x, |_| false), 0.0);
+        // nothing left: the hole goes through the 20 mm target
+        let c = hole.measure(&g, &x0, |_| false);
+        assert!((c.depth - 0.020).abs() < 1e-12, "depth {}", c.depth);
+        // an empty reference (no target): nothing to measure
+        let empty = HoleReference::new(&g, &lat, &[], |_| true);
+        assert_eq!(empty.measure(&g, &x0, |_| true), Crater::default());
     }
 
     #[test]
@@ -1268,18 +1881,28 @@ velocity = [0.0, 0.0, -2000.0]
                 crater: Crater {
                     depth: 0.004,
                     diameter: 0.011,
-                    particles: 17,
+                    rim_diameter: 0.0155,
                 },
-                cavity_depth: 0.001,
+                zone: FailedZone {
+                    particles: 17,
+                    depth_basalt: 0.0065,
+                    depth_glass: 0.0072,
+                    radius_basalt: 0.0081,
+                    radius_glass: 0.0093,
+                    interface_length: 0.0311,
+                },
                 front_basalt: 0.0,
                 front_glass: 0.009,
                 damaged_basalt: 0,
                 damaged_glass: 5,
-                failed_target: 17,
+                failed_target: 19,
             },
         ];
+        let lattice = Lattice::of(&scene);
         let t = ImpactTracker {
-            lattice: Lattice::of(&scene),
+            hole: HoleReference::new(&spec.geometry, &lattice, &[], |_| true),
+            interface: None,
+            lattice,
             x0: Vec::new(),
             target: Vec::new(),
             material: Vec::new(),
@@ -1311,12 +1934,31 @@ velocity = [0.0, 0.0, -2000.0]
             .split(',')
             .map(|x| x.parse().unwrap())
             .collect();
-        assert!((row[1] - 2e-6).abs() < 1e-15);
-        assert!((row[9] - 0.012).abs() < 1e-12 && (row[10] - 0.007).abs() < 1e-12);
+        let col = |name: &str| {
+            let k = HISTORY_HEADER.split(',').position(|c| c == name).unwrap();
+            row[k]
+        };
+        assert!((col("time_after_impact_s") - 2e-6).abs() < 1e-15);
+        assert!((col("p_wave_glass_m") - 0.012).abs() < 1e-12);
+        assert!((col("s_wave_glass_m") - 0.007).abs() < 1e-12);
         assert!(
-            row[7].is_nan() && row[8].is_nan(),
+            col("p_wave_basalt_m").is_nan() && col("s_wave_basalt_m").is_nan(),
             "no basalt named: NaN wave columns"
         );
+        assert_eq!(col("crater_rim_diameter_m"), 0.0155);
+        assert_eq!(col("interface_failed_length_m"), 0.0311);
+        assert_eq!(col("failed_zone_particles"), 17.0);
+        // the summary: null for the unnamed basalt and the missing interface
+        let mut summary = json!({});
+        t.add_to_summary(&mut summary, &[]);
+        assert_eq!(summary["crater_rim_diameter_m"], json!(0.0155));
+        assert_eq!(summary["failed_zone_depth_glass_m"], json!(0.0072));
+        assert_eq!(summary["failed_zone_radius_glass_m"], json!(0.0093));
+        assert!(summary["failed_zone_depth_basalt_m"].is_null());
+        assert!(summary["interface_failed_length_m"].is_null());
+        assert!(summary.get("cavity_depth_m").is_none());
+        assert_eq!(summary["impact"]["failed_zone_particles"], json!(17));
+        assert!(summary["impact"].get("crater_particles").is_none());
         let _ = std::fs::remove_dir_all(&dir);
     }
 

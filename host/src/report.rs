@@ -1,9 +1,10 @@
 //! `brittle report impact`: runs the paper's two impacts (`scenes/impact-1.0kms.toml`,
 //! `scenes/impact-2.2kms.toml`) at several resolutions, or reads the outputs of earlier runs,
 //! and writes `impact.md` with its figures: the damage field on the symmetry plane (like the
-//! paper's Fig. 2), the damage fronts with the P- and S-wave lines (like Fig. 3), crater size
-//! against the paper's simulated and experimental values, and a convergence table with the
-//! wall time and particle count of each run.
+//! paper's Fig. 2), the damage fronts with the P- and S-wave lines (like Fig. 3), the crater
+//! (the open hole) against the paper's simulated and experimental values, the failed zone per
+//! material and along the interface, and a convergence table with the wall time and particle
+//! count of each run.
 //!
 //! Resolutions run coarse to fine, both speeds at each, within a time budget: before each run
 //! its wall time is estimated from the same speed's previous run as w (h_prev/h)^4 (particles
@@ -17,7 +18,9 @@ use std::time::Instant;
 use clap::{Args, Subcommand};
 
 use crate::figures::{self, ConvergenceLine, FrontRun, PlanePanel};
-use crate::impact::{read_history_csv, read_plane_csv, ImpactRecord, PlanePoint, WaveSpeeds};
+use crate::impact::{
+    read_history_csv, read_plane_csv, ImpactRecord, PlanePoint, WaveSpeeds, HISTORY_HEADER,
+};
 use crate::run::{run, RunOptions};
 use crate::sim::Simulation;
 
@@ -390,19 +393,41 @@ const DEFINITIONS: &str = "\
   the sphere's centre along its velocity, the impact point P = (0, 0, 50 mm) is where it pierces
   the target's top face z = 50 mm: the first contact point of the undiscretised sphere, reached
   at t_impact = gap / speed = 0.5 µs in both scenes. Depth below the top face d(X) = 50 mm − z,
-  radius from the axis r(X) = (x² + y²)^½.
-- **Crater material**: target particles that have failed (library state `failed` = 1, or eroded
-  by the host after a failed update) or were ejected (current position above the top face), and
-  that are connected to the impact site — a flood fill over the initial particle lattice (6
-  neighbours) from the crater particles whose initial position lies within one cell h of P.
-  Positions below are initial positions X.
-- **Crater depth** (`crater_depth_m`) = max over crater particles with r(X) ≤ h of
-  d(X) + h_p/2; **crater diameter** (`crater_diameter_m`) = 2 max over crater particles with
-  d(X) ≤ h of (r(X) + h_p/2), with h_p = h/2 the particle spacing for 8 particles per cell: the
-  crater reaches the far edge of the particle's initial sub-cell.
-- **Cavity depth** (`cavity_depth_m`, the open hole; current positions x) = min over the active
-  target particles with r(x) ≤ h and d(x) ≥ 0 of d(x) − h_p/2. Failed material stays in place in
-  MPM unless it is pushed away, so the cavity is smaller than the failed zone.
+  radius from the axis r(X) = (x² + y²)^½; h is the cell size, h_p = h/2 the particle spacing
+  for 8 particles per cell.
+- **Crater** (the open hole, like the paper's post-mortem crater; *current* positions x of the
+  active target particles, failed or not: failed material still in place is material, only
+  material pushed away opens a hole). The target around the axis is cut into columns, the axis
+  column r ≤ max(h, 2 h_p) and annuli h_p wide outside it (full circles: the reference counts
+  below account for the half model's symmetry plane), and each column into depth bins h_p high
+  from the original top face (negative depth above it). A bin is *filled* when it holds at least
+  half the particles that the column's top layer 0 ≤ d < h_p held initially. A column's surface depth
+  z_s is found scanning from above: the first filled bin that starts a run of at least two
+  filled bins (so that a sparse ejecta cloud or a lone fragment is not the surface), z_s = its
+  shallowest particle's depth − h_p/2 (0 for the undisturbed face); a column with no such run
+  has nothing left, z_s = its initial bottom.
+  - **Crater depth** (`crater_depth_m`) = max(z_s of the axis column, 0).
+  - **Crater diameter** (`crater_diameter_m`, the opening at the original top face) = 2 × the
+    outer edge of the last column, going outward from the axis, before the surface is back at
+    the face (z_s ≤ h_p/2); 0 when the axis column is not below the face.
+  - **Rim diameter** (`crater_rim_diameter_m`) = 2 × the mid radius of the column with the
+    highest surface (most negative z_s) outside the opening, out to 3 opening radii, when it
+    rises more than h_p/2 above the face (else the opening diameter); 0 without a hole.
+- **Failed zone** (*initial* positions X, a Lagrangian measure like the damage fronts): the
+  target particles that have failed (library state `failed` = 1, or eroded by the host after a
+  failed update) and are connected to the impact site — a flood fill over the initial particle
+  lattice (6 neighbours) from the failed particles within one cell h of P
+  (`failed_zone_particles`). The *interface* is the plane midway between the glass and the
+  basalt particles (here y = 0); the *band* is the failed zone's particles within 2h of it.
+  - **Failed-zone depth** in basalt or glass (`failed_zone_depth_basalt_m`,
+    `failed_zone_depth_glass_m`) = max over the failed zone's particles of that material outside
+    the band of d(X) + h_p/2; **failed-zone radius** (`failed_zone_radius_basalt_m`,
+    `failed_zone_radius_glass_m`) = max over the same particles of |X − P| + h_p/2. Outside the
+    band so that the failed sheet along the interface does not count (which also leaves out the
+    slab |y| ≤ 2h under the impact point: a hemispherical zone of radius R gives about
+    (R² − 4h²)^½).
+  - **Interface failed length** (`interface_failed_length_m`) = max over the band of
+    |X − P| + h_p/2: how far the failed sheet runs along the interface.
 - **Damage front** in basalt or glass (`damage_front_basalt_m`, `damage_front_glass_m`) =
   max |X − P| over the target particles of that material with damage D ≥ 0.1 (the critical
   damage D_c of Table 1), on initial positions: ejecta do not stretch it, and since damage is
@@ -458,7 +483,9 @@ fn write_report(
          `brittle run scenes/impact-2.2kms.toml --set grid.cell_size=0.0025 --set grid.ppc=8`, \
          which writes `impact.csv` (the history below), `impact_plane.csv`, `impact_damage.png`, \
          `impact_fronts.png` and the summary keys `crater_depth_m`, `crater_diameter_m`, \
-         `damage_front_basalt_m`, `damage_front_glass_m`.\n"
+         `crater_rim_diameter_m`, `failed_zone_depth_basalt_m`, `failed_zone_depth_glass_m`, \
+         `failed_zone_radius_basalt_m`, `failed_zone_radius_glass_m`, \
+         `interface_failed_length_m`, `damage_front_basalt_m`, `damage_front_glass_m`.\n"
     );
     let _ = writeln!(w, "## Definitions\n\n{DEFINITIONS}");
 
@@ -533,10 +560,18 @@ fn write_report(
             paper: Some(c.paper_sim.1),
         });
         lines.push(ConvergenceLine {
-            label: format!("{} cavity depth", c.label),
+            label: format!("{} failed-zone depth, basalt", c.label),
             points: pts
                 .iter()
-                .map(|r| (r.cell, r.last().cavity_depth))
+                .map(|r| (r.cell, r.last().zone.depth_basalt))
+                .collect(),
+            paper: None,
+        });
+        lines.push(ConvergenceLine {
+            label: format!("{} failed-zone depth, glass", c.label),
+            points: pts
+                .iter()
+                .map(|r| (r.cell, r.last().zone.depth_glass))
                 .collect(),
             paper: None,
         });
@@ -633,7 +668,7 @@ fn write_report(
     let _ = writeln!(w, "## Crater against the paper\n");
     let _ = writeln!(
         w,
-        "| impact | end (after impact) | run: h | crater depth | crater diameter | cavity depth | paper simulation (1 mm): depth | diameter | experiment: depth | diameter |\n\
+        "| impact | end (after impact) | run: h | crater depth | crater diameter | rim diameter | paper simulation (1 mm): depth | diameter | experiment: depth | diameter |\n\
          |---|---|---|---|---|---|---|---|---|---|"
     );
     for r in &fin {
@@ -647,7 +682,7 @@ fn write_report(
             r.cell * 1e3,
             mm(l.crater.depth),
             mm(l.crater.diameter),
-            mm(l.cavity_depth),
+            mm(l.crater.rim_diameter),
             mm(c.paper_sim.0),
             mm(c.paper_sim.1),
             mm(c.experiment.0),
@@ -656,23 +691,54 @@ fn write_report(
     }
     let _ = writeln!(
         w,
-        "\nThe paper does not say how it measured its simulated craters; the crater here is the \
-         failed-or-ejected zone connected to the impact site (see Definitions), and the cavity \
-         depth is the depth of the hole left on the axis.\n"
+        "\nThe crater here is the open hole left in the target at the end (current positions, see \
+         Definitions), the quantity the experiments measure on the recovered target; the paper \
+         does not say how it measured its simulated craters. The failed material around it, most \
+         of which MPM keeps in place unless it is pushed away, is the failed zone below.\n"
+    );
+
+    let _ = writeln!(w, "## Failed zone\n");
+    let _ = writeln!(
+        w,
+        "| impact | run: h | depth, basalt | depth, glass | radius, basalt | radius, glass | along the interface | failed-zone particles |\n\
+         |---|---|---|---|---|---|---|---|"
+    );
+    for r in &fin {
+        let z = r.last().zone;
+        let _ = writeln!(
+            w,
+            "| {} | {} mm | {} mm | {} mm | {} mm | {} mm | {} mm | {} |",
+            CASES[r.case].label,
+            r.cell * 1e3,
+            mm(z.depth_basalt),
+            mm(z.depth_glass),
+            mm(z.radius_basalt),
+            mm(z.radius_glass),
+            mm(z.interface_length),
+            z.particles
+        );
+    }
+    let _ = writeln!(
+        w,
+        "\nFailed target material connected to the impact site, on initial positions (see \
+         Definitions): depth below the top face and distance from the impact point in each \
+         material outside the band within 2h of the interface, and the reach of the failed sheet \
+         inside that band. The paper (§4) describes a damaged region near the impact site \
+         extending along the glass–basalt interface.\n"
     );
 
     let _ = writeln!(w, "## Convergence\n");
     let _ = writeln!(
         w,
         "![crater against cell size](impact-convergence.png)\n\n\
-         Crater depth and diameter and cavity depth against cell size; dotted: the paper's \
-         simulated crater depth and diameter (1 mm cells), in the colour of the line they belong \
-         to.\n"
+         Crater depth and diameter and the failed-zone depth in basalt and glass against cell \
+         size; dotted: the paper's simulated crater depth and diameter (1 mm cells), in the \
+         colour of the line they belong to.\n"
     );
     let _ = writeln!(
         w,
-        "| impact | h [mm] | per cell | particles | steps | wall [s] | CPU [s] | crater depth [mm] | crater diameter [mm] | cavity depth [mm] | front basalt [mm] | front glass [mm] | energy error | contact loss / E0 | projectile mass / sphere |\n\
-         |---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
+        "| impact | h [mm] | per cell | particles | steps | wall [s] | CPU [s] | crater depth [mm] | crater diameter [mm] | rim diameter [mm] | failed zone basalt [mm] | failed zone glass [mm] | front basalt [mm] | front glass [mm] | energy error | contact loss / E0 | projectile mass / sphere |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
     );
     let mut rows: Vec<&Outcome> = done.iter().collect();
     rows.sort_by(|a, b| a.case.cmp(&b.case).then(b.cell.total_cmp(&a.cell)));
@@ -686,7 +752,7 @@ fn write_report(
             .unwrap_or(f64::NAN);
         let _ = writeln!(
             w,
-            "| {} | {} | {} | {} | {} | {:.1} | {:.1} | {} | {} | {} | {} | {} | {:.3} | {:.3} | {:.3} |",
+            "| {} | {} | {} | {} | {} | {:.1} | {:.1} | {} | {} | {} | {} | {} | {} | {} | {:.3} | {:.3} | {:.3} |",
             CASES[r.case].label,
             r.cell * 1e3,
             r.ppc,
@@ -696,7 +762,9 @@ fn write_report(
             r.f("cpu_s"),
             mm(l.crater.depth),
             mm(l.crater.diameter),
-            mm(l.cavity_depth),
+            mm(l.crater.rim_diameter),
+            mm(l.zone.depth_basalt),
+            mm(l.zone.depth_glass),
             mm(l.front_basalt),
             mm(l.front_glass),
             r.f("energy_error"),
@@ -775,12 +843,15 @@ fn write_report(
             let _ = writeln!(
                 w,
                 "- {}: from h = {} to {} mm the crater depth changes by {:+.0} %, its diameter by \
-                 {:+.0} %, the basalt front by {:+.0} % and the glass front by {:+.0} %.",
+                 {:+.0} %, the failed-zone depth by {:+.0} % in the basalt and {:+.0} % in the \
+                 glass, the basalt front by {:+.0} % and the glass front by {:+.0} %.",
                 CASES[case].label,
                 a.cell * 1e3,
                 b.cell * 1e3,
                 rel(a.last().crater.depth, b.last().crater.depth),
                 rel(a.last().crater.diameter, b.last().crater.diameter),
+                rel(a.last().zone.depth_basalt, b.last().zone.depth_basalt),
+                rel(a.last().zone.depth_glass, b.last().zone.depth_glass),
                 rel(a.last().front_basalt, b.last().front_basalt),
                 rel(a.last().front_glass, b.last().front_glass)
             );
@@ -821,12 +892,10 @@ fn write_report(
     }
     let _ = writeln!(
         w,
-        "## History files\n\n`impact.csv` of each run (in `{}`): time_s, time_after_impact_s, \
-         crater_depth_m, crater_diameter_m, crater_particles, damage_front_basalt_m, \
-         damage_front_glass_m, p_wave_basalt_m, s_wave_basalt_m, p_wave_glass_m, s_wave_glass_m, \
-         damaged_basalt, damaged_glass, failed_target, cavity_depth_m; one row every 0.5 µs and at \
-         the end.",
-        o.runs.display()
+        "## History files\n\n`impact.csv` of each run (in `{}`): {}; one row every 0.5 µs and \
+         at the end.",
+        o.runs.display(),
+        HISTORY_HEADER.split(',').collect::<Vec<_>>().join(", ")
     );
     let path = o.out.join("impact.md");
     std::fs::write(&path, md).map_err(|e| format!("cannot write {}: {e}", path.display()))?;

@@ -694,7 +694,8 @@ fn impact_section(md: &mut String) -> Result<(), String> {
         "crater_diameter_m",
         "damage_front_basalt_m",
         "damage_front_glass_m",
-        "cavity_depth_m",
+        "failed_zone_depth_basalt_m",
+        "failed_zone_depth_glass_m",
         "failed_particles",
     ];
     let mut by_label: Vec<(String, Vec<f64>, f64)> = Vec::new();
@@ -735,8 +736,8 @@ fn impact_section(md: &mut String) -> Result<(), String> {
             "\nThe library default (equilibrium-limited, tol_D = 1e-3; the `tol_D = 1e-3` row, \
              which the built-in scene and `scenes/impact-*.toml` use) against MODEL_SPEC §22.7 \
              (explicit, tol_D = 1e-4): at 3 mm cells it changes the crater depth and diameter, \
-             the damage fronts, the cavity depth and the failed count by at most {:.2} % (`{}`), \
-             and takes {:.2} times the wall time.",
+             the damage fronts, the failed-zone depths and the failed count by at most \
+             {:.2} % (`{}`), and takes {:.2} times the wall time.",
             worst.0 * 100.0,
             worst.1,
             loose.2 / tight.2

@@ -69,11 +69,20 @@ fn effects_report_covers_every_combination() {
         assert_eq!(s["max_damage"].as_f64().unwrap(), 0.0);
         assert_eq!(s["failed_particles"].as_u64().unwrap(), 0);
     }
-    // the built-in scene gets impact measurements; no failure, no crater
-    let crater = |label: &str| run(label)["summary"]["crater_depth_m"].as_f64().unwrap();
-    assert!(crater("default") >= 0.0);
-    assert_eq!(crater("damage-off"), 0.0);
-    assert_eq!(crater("failure-off"), 0.0);
+    // the built-in scene gets impact measurements; no failure, no failed zone (the crater, an
+    // open hole, needs no failure, only material pushed away)
+    let key = |label: &str, k: &str| run(label)["summary"][k].as_f64().unwrap();
+    for label in ["default", "damage-off", "failure-off"] {
+        assert!(key(label, "crater_depth_m") >= 0.0);
+    }
+    for k in ["failed_zone_depth_basalt_m", "failed_zone_depth_glass_m"] {
+        assert_eq!(key("damage-off", k), 0.0);
+        assert_eq!(key("failure-off", k), 0.0);
+    }
+    assert_eq!(
+        run("failure-off")["summary"]["impact"]["failed_zone_particles"].as_u64(),
+        Some(0)
+    );
     for p in j["points"].as_array().unwrap() {
         let cpu = p["median_thread_cpu_per_update_s"].as_f64().unwrap();
         assert!(cpu > 0.0 && cpu.is_finite(), "{p}");
