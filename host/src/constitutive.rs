@@ -109,7 +109,7 @@ fn pm(n: usize) -> Strides {
 }
 
 /// Lowest temperature the host lets a state hold \[K\].
-const TEMPERATURE_FLOOR: f64 = 1.0;
+pub const TEMPERATURE_FLOOR: f64 = 1.0;
 
 /// Largest number of sub-increments of a retried point.
 const MAX_SUBSTEPS: usize = 64;

@@ -365,14 +365,13 @@ impl PairContact {
                     let images = mirrors
                         .iter()
                         .enumerate()
-                        .filter_map(move |(k, &(axis, at))| {
-                            ((e.x[axis] - at).abs() < reach).then(|| {
-                                let mut m = e;
-                                m.x[axis] = 2.0 * at - e.x[axis];
-                                m.v[axis] = -e.v[axis];
-                                m.image = k as u8 + 1;
-                                m
-                            })
+                        .filter(move |(_, &(axis, at))| (e.x[axis] - at).abs() < reach)
+                        .map(move |(k, &(axis, at))| {
+                            let mut m = e;
+                            m.x[axis] = 2.0 * at - e.x[axis];
+                            m.v[axis] = -e.v[axis];
+                            m.image = k as u8 + 1;
+                            m
                         });
                     std::iter::once(e).chain(images)
                 })

@@ -841,7 +841,7 @@ pub struct ImpactTracker {
     /// Measurements in time order.
     pub records: Vec<ImpactRecord>,
     /// Start of the first step in which a target particle moved: the numerical first contact
-    /// (grid contact acts once the stencils overlap, up to about one cell early) \[s\].
+    /// (the pair contact acts once the particle balls touch) \[s\].
     pub t_contact: Option<f64>,
     /// Projectile particles and their mass \[kg\].
     pub projectile_particles: usize,
@@ -1207,6 +1207,52 @@ impl ImpactTracker {
         let run = crate::figures::FrontRun::from_tracker(self, &title);
         crate::figures::fronts(&fronts, &[run], &self.waves, self.max_target_distance())?;
         Ok(vec![hist, plane, dmg, fronts])
+    }
+
+    /// Faces of the target's initial bounding box that the damage (D ≥ the threshold) has
+    /// reached: a damaged target particle whose initial position lies within one particle
+    /// spacing of a face, the top face (which the projectile strikes) and faces on a symmetric
+    /// grid face excluded. One line per face reached, naming it.
+    pub fn faces_reached(&self, sim: &Simulation) -> Vec<String> {
+        let (damage, _) = damage_and_failed(sim);
+        let g = &self.spec.geometry;
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        for (x, _) in self.x0.iter().zip(&self.target).filter(|(_, t)| **t) {
+            for d in 0..3 {
+                lo[d] = lo[d].min(x[d]);
+                hi[d] = hi[d].max(x[d]);
+            }
+        }
+        let scene = &sim.scene;
+        let top = [0, 1, 2].map(|d| scene.origin[d] + scene.cell_size * scene.ncell[d] as f64);
+        let hp = self.lattice.spacing;
+        let names = ["x", "y", "z"];
+        let mut out = Vec::new();
+        for d in 0..3 {
+            for (side, at) in [(0usize, lo[d]), (1, hi[d])] {
+                // the struck face: the projectile moves towards it along the impact axis
+                if d == g.axis && (at - g.top).abs() <= hp {
+                    continue;
+                }
+                let grid_face = if side == 0 { scene.origin[d] } else { top[d] };
+                if scene.faces[d][side] == Face::Symmetric && (at - grid_face).abs() <= hp {
+                    continue;
+                }
+                let hit = (0..self.x0.len()).any(|i| {
+                    self.target[i]
+                        && damage[i] >= self.spec.damage_threshold
+                        && (self.x0[i][d] - at).abs() <= hp
+                });
+                if hit {
+                    out.push(format!(
+                        "damage (D >= {}) reaches the target's face {} = {:.4} m: the failed zone, the damage fronts and the crater may be cut off by the domain",
+                        self.spec.damage_threshold, names[d], at
+                    ));
+                }
+            }
+        }
+        out
     }
 
     /// Largest distance from the impact point of a target particle's initial position \[m\].

@@ -18,10 +18,10 @@
 //!   from the particles' velocity changes;
 //! - outflow: energy carried by particles that left the grid or were eroded.
 //!
-//! total = kinetic + internal + contact potential + dissipated + viscous − heat + friction
-//! + contact guard + outflow, and `energy_error` is its relative change from the start, against
-//! the initial total (or the largest kinetic energy seen when that is zero): what no sink books
-//! is the scheme's own numerical error.
+//! The total is kinetic + internal + contact potential + dissipated + viscous − heat +
+//! friction + contact guard + outflow, and `energy_error` is its relative change from the
+//! start, against the initial total (or the largest kinetic energy seen when that is zero):
+//! what no sink books is the scheme's own numerical error.
 //!
 //! Momentum: Σ m v of the active particles plus outflow. Components normal to a fixed or
 //! symmetric face are constrained (the face exerts reactions) and are left out of

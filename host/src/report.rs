@@ -50,11 +50,7 @@ struct ImpactArgs {
     #[arg(long, default_value = "out/impact-report")]
     runs: PathBuf,
     /// Cell sizes \[m\], comma separated, run coarse to fine.
-    #[arg(
-        long,
-        value_delimiter = ',',
-        default_value = "0.005,0.004,0.003125,0.0025,0.002"
-    )]
+    #[arg(long, value_delimiter = ',', default_value = "0.005,0.0025,0.002")]
     cells: Vec<f64>,
     /// Particles per cell (1, 8, 27 or 64).
     #[arg(long, default_value_t = 8)]
@@ -474,7 +470,8 @@ fn write_report(
          `basalt`, interaction damage, Mie–Grüneisen EOS, heating, failure), the projectile made of \
          the same Pyrex. Half model: the plane x = 0 contains the impact axis and is normal to the \
          interface y = 0 (glass y < 0, basalt y > 0); it is a symmetric (roller) face, every other \
-         face is free. Frictionless contact between projectile and target. The runs end 52 and 77 µs \
+         face is free. Frictionless particle-pair (penalty) contact between projectile and target, \
+         MUSL scheme (the scenes' `solver.scheme`). The runs end 52 and 77 µs \
          after impact, the paper's end times. The paper used 1 mm cells with 8 particles per cell.\n"
     );
     let _ = writeln!(
@@ -658,8 +655,7 @@ fn write_report(
         let _ = writeln!(
             w,
             "Early on the fronts lead the faster P-wave line c_L (t − t_impact) by up to {lead:.1} \
-             cells: grid contact acts once the stencils overlap, about one cell before the surfaces \
-             touch, and the waves leave from the whole contact patch (radius up to the projectile's \
+             cells: the waves leave from the whole contact patch (radius up to the projectile's \
              3.25 mm), not from P alone. `host/tests/impact.rs` bounds the fronts by \
              c_L (t − t0) + R_p + h from the first contact t0.\n"
         );
@@ -776,9 +772,10 @@ fn write_report(
         w,
         "\nWall and CPU time of the time loop on {threads} threads (all runs of this report: {:.0} s \
          wall in total, budget {:.0} s). The energy error is the relative change of the total \
-         energy (kinetic + stored + dissipated + viscous − heat + outflow), which does not count \
-         the kinetic energy removed by the inelastic grid contact (its estimate is the next \
-         column). The projectile's particle mass differs from the sphere's because its 6.5 mm \
+         energy with every sink booked (kinetic + stored + contact potential + dissipated + \
+         viscous − heat + friction + contact guard + outflow); the contact loss is the part the \
+         contact itself books (friction and the deep-penetration guard). The projectile's \
+         particle mass differs from the sphere's because its 6.5 mm \
          diameter spans only a few particle spacings.\n",
         total_s,
         o.budget_s
@@ -824,7 +821,8 @@ fn write_report(
         let _ = writeln!(
             w,
             "The host books a negative artificial-viscosity work in {} (viscosity work should only \
-             dissipate), which accounts for part of the energy error beyond the contact loss.\n",
+             dissipate: the viscous pressure of a step is computed from the previous step's rate \
+             of deformation).\n",
             negative_viscous.join(", ")
         );
     }

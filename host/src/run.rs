@@ -122,9 +122,15 @@ pub fn run(sim: &mut Simulation, opts: &RunOptions) -> Result<RunResult, String>
     history.flush().map_err(|e| io("history.csv", e))?;
     let wall = start.elapsed().as_secs_f64();
     let cpu = crate::output::process_cpu_seconds() - cpu0;
-    let mut s = summary(sim, wall, cpu, opts.threads, &files);
     if let Some(t) = impact.as_mut() {
         t.measure(sim);
+    }
+    for w in end_of_run_warnings(sim, impact.as_ref()) {
+        eprintln!("{w}");
+        sim.warnings.push(w);
+    }
+    let mut s = summary(sim, wall, cpu, opts.threads, &files);
+    if let Some(t) = impact.as_mut() {
         let written = t.write_outputs(sim, dir)?;
         t.add_to_summary(&mut s, &written);
     }
@@ -135,4 +141,48 @@ pub fn run(sim: &mut Simulation, opts: &RunOptions) -> Result<RunResult, String>
             .map_err(|e| format!("cannot write --json {}: {e}", j.display()))?;
     }
     Ok(RunResult { summary: s, files })
+}
+
+/// Largest |energy_error| a run ends with before it warns.
+pub const ENERGY_WARNING: f64 = 0.05;
+
+/// What a user must know about a finished run: an energy balance that does not close to
+/// [`ENERGY_WARNING`], damage that reaches the target's faces (the measurements are then cut
+/// off by the domain), and particles held at the host's temperature floor.
+pub fn end_of_run_warnings(
+    sim: &Simulation,
+    impact: Option<&crate::impact::ImpactTracker>,
+) -> Vec<String> {
+    let mut out = Vec::new();
+    let e = sim.balance.energy_error();
+    if !(e.abs() <= ENERGY_WARNING) {
+        out.push(format!(
+            "warning: energy_error = {e:.4} (|error| > {ENERGY_WARNING}): the energy balance does not close; refine grid.cell_size or lower time.cfl, or see docs/impact.md for what each scheme loses"
+        ));
+    }
+    if let Some(t) = impact {
+        out.extend(
+            t.faces_reached(sim)
+                .into_iter()
+                .map(|w| format!("warning: {w}")),
+        );
+    }
+    let floor = crate::constitutive::TEMPERATURE_FLOOR;
+    let mut at_floor = 0usize;
+    for b in &sim.particles.blocks {
+        if let Some(ti) = sim.materials[b.material].layout().temperature {
+            at_floor += (b.start..b.end)
+                .filter(|&i| {
+                    sim.particles.status[i] == crate::particles::Status::Active
+                        && b.state[(i - b.start) * b.state_len + ti] <= floor
+                })
+                .count();
+        }
+    }
+    if at_floor > 0 {
+        out.push(format!(
+            "warning: {at_floor} particles sit at the temperature floor of {floor} K (the isentrope of failed material that expands without bound underflows; their thermal energy is not physical)"
+        ));
+    }
+    out
 }
