@@ -55,6 +55,10 @@ struct ImpactArgs {
     /// Particles per cell (1, 8, 27 or 64).
     #[arg(long, default_value_t = 8)]
     ppc: u32,
+    /// Cell sizes \[m\] at which the other step schemes (update-stress-last, and MUSL with an
+    /// XPIC(2) blend) are run beside the scenes' own MUSL, comma separated; empty for none.
+    #[arg(long, value_delimiter = ',', default_value = "0.005,0.0025")]
+    scheme_cells: Vec<f64>,
     /// Wall-time budget for the runs \[s\].
     #[arg(long, default_value_t = 1500.0)]
     budget: f64,
@@ -116,6 +120,7 @@ pub fn cmd_report(a: ReportArgs) -> Result<(), String> {
                 scenes: o.scenes,
                 runs: o.runs,
                 cells: o.cells,
+                scheme_cells: o.scheme_cells,
                 ppc: o.ppc,
                 budget_s: o.budget,
                 reuse: o.reuse,
@@ -138,6 +143,8 @@ pub struct ImpactReport {
     pub runs: PathBuf,
     /// Cell sizes \[m\].
     pub cells: Vec<f64>,
+    /// Cell sizes \[m\] of the scheme comparison.
+    pub scheme_cells: Vec<f64>,
     /// Particles per cell.
     pub ppc: u32,
     /// Wall-time budget \[s\].
@@ -163,7 +170,44 @@ pub struct Outcome {
     pub plane: Vec<PlanePoint>,
     /// Read from an earlier run rather than run now.
     pub reused: bool,
+    /// Step scheme: index into [`SCHEMES`] (0: the scenes' own).
+    pub scheme: usize,
 }
+
+/// A step scheme of the comparison: label, `--set` overrides on top of the scene, and the
+/// expected wall time relative to the scene's own scheme (for the budget estimate).
+#[derive(Clone, Copy, Debug)]
+pub struct SchemeVariant {
+    /// Label in the tables and folder names.
+    pub label: &'static str,
+    /// Overrides.
+    pub sets: &'static [&'static str],
+    /// Expected wall time relative to the scene's own scheme.
+    pub cost: f64,
+}
+
+/// The scenes' own scheme (MUSL, FLIP) and the two it is compared with.
+pub const SCHEMES: [SchemeVariant; 3] = [
+    SchemeVariant {
+        label: "musl",
+        sets: &[],
+        cost: 1.0,
+    },
+    SchemeVariant {
+        label: "usl",
+        sets: &["solver.scheme=usl"],
+        cost: 0.9,
+    },
+    SchemeVariant {
+        label: "musl+xpic0.1",
+        sets: &[
+            "solver.scheme=musl",
+            "solver.xpic=true",
+            "solver.pic_fraction=0.1",
+        ],
+        cost: 1.3,
+    },
+];
 
 impl Outcome {
     fn f(&self, key: &str) -> f64 {
@@ -202,10 +246,17 @@ pub struct Skipped {
     pub cell: f64,
     /// Estimated wall time \[s\].
     pub estimate_s: f64,
+    /// Step scheme: index into [`SCHEMES`].
+    pub scheme: usize,
 }
 
-fn run_dir(runs: &Path, case: &Case, cell: f64, ppc: u32) -> PathBuf {
-    runs.join(format!("{}-h{}mm-ppc{}", case.key, cell * 1e3, ppc))
+fn run_dir(runs: &Path, case: &Case, cell: f64, ppc: u32, scheme: usize) -> PathBuf {
+    let tag = if scheme == 0 {
+        String::new()
+    } else {
+        format!("-{}", SCHEMES[scheme].label)
+    };
+    runs.join(format!("{}-h{}mm-ppc{}{tag}", case.key, cell * 1e3, ppc))
 }
 
 fn read_outcome(
@@ -214,6 +265,7 @@ fn read_outcome(
     cell: f64,
     ppc: u32,
     reused: bool,
+    scheme: usize,
 ) -> Result<Outcome, String> {
     let sp = dir.join("summary.json");
     let text =
@@ -236,17 +288,19 @@ fn read_outcome(
         records,
         plane,
         reused,
+        scheme,
     })
 }
 
-fn run_case(o: &ImpactReport, case: usize, cell: f64) -> Result<Outcome, String> {
+fn run_case(o: &ImpactReport, case: usize, cell: f64, scheme: usize) -> Result<Outcome, String> {
     let c = &CASES[case];
-    let dir = run_dir(&o.runs, c, cell, o.ppc);
-    let sets = vec![
+    let dir = run_dir(&o.runs, c, cell, o.ppc, scheme);
+    let mut sets = vec![
         format!("grid.cell_size={cell}"),
         format!("grid.ppc={}", o.ppc),
         "output.vtu=false".to_string(),
     ];
+    sets.extend(SCHEMES[scheme].sets.iter().map(|x| x.to_string()));
     let scene = crate::scene::load_file(&o.scenes.join(c.file), &sets)?;
     if scene.impact.is_none() {
         return Err(format!(
@@ -262,7 +316,7 @@ fn run_case(o: &ImpactReport, case: usize, cell: f64) -> Result<Outcome, String>
         threads: rayon::current_num_threads(),
     };
     run(&mut sim, &opts)?;
-    read_outcome(&dir, case, cell, o.ppc, false)
+    read_outcome(&dir, case, cell, o.ppc, false, scheme)
 }
 
 /// Runs (or reads) the impacts and writes `impact.md` and its figures; returns the path.
@@ -275,6 +329,11 @@ pub fn impact_report(o: &ImpactReport) -> Result<PathBuf, String> {
             return Err(format!("--cells: a cell size must be > 0, got {h}"));
         }
     }
+    for &h in &o.scheme_cells {
+        if !(h > 0.0 && h.is_finite()) {
+            return Err(format!("--scheme-cells: a cell size must be > 0, got {h}"));
+        }
+    }
     std::fs::create_dir_all(&o.out)
         .map_err(|e| format!("cannot create --out {}: {e}", o.out.display()))?;
     let mut cells = o.cells.clone();
@@ -283,72 +342,96 @@ pub fn impact_report(o: &ImpactReport) -> Result<PathBuf, String> {
     let start = Instant::now();
     let mut done: Vec<Outcome> = Vec::new();
     let mut skipped: Vec<Skipped> = Vec::new();
+    // the scenes' own scheme at every resolution, coarse to fine (the 2.2 km/s impact first:
+    // it is the one the paper's Fig. 3 shows), then the other schemes at `scheme_cells`
+    let mut plan: Vec<(f64, usize, usize)> = Vec::new();
     for &cell in &cells {
-        // the 2.2 km/s impact first: it is the one the paper's Fig. 3 shows
         for case in [1, 0] {
-            let c = &CASES[case];
-            let dir = run_dir(&o.runs, c, cell, o.ppc);
-            if o.reuse && dir.join("summary.json").exists() {
-                match read_outcome(&dir, case, cell, o.ppc, true) {
-                    Ok(r) => {
-                        eprintln!(
-                            "{} at h = {} mm: read {}",
-                            c.label,
-                            cell * 1e3,
-                            dir.display()
-                        );
-                        done.push(r);
-                        continue;
-                    }
-                    Err(e) => eprintln!("{e}; running it again"),
-                }
+            plan.push((cell, case, 0));
+        }
+    }
+    let mut scheme_cells = o.scheme_cells.clone();
+    scheme_cells.sort_by(|a, b| b.total_cmp(a));
+    scheme_cells.dedup();
+    for &cell in &scheme_cells {
+        for case in [1, 0] {
+            for scheme in 1..SCHEMES.len() {
+                plan.push((cell, case, scheme));
             }
-            let prev = done.iter().rev().find(|r| r.case == case);
-            let estimate = prev.map(|p| p.f("wall_s") * (p.cell / cell).powi(4));
-            // time spent: this invocation plus the wall time of the runs read back, so that a
-            // --reuse report takes the same decisions as the run that produced the outputs
-            let reused: f64 = done
-                .iter()
-                .filter(|r| r.reused)
-                .map(|r| r.f("wall_s"))
-                .sum();
-            let elapsed = start.elapsed().as_secs_f64() + reused;
-            if let Some(e) = estimate {
-                if elapsed + e > o.budget_s {
-                    eprintln!(
-                        "{} at h = {} mm: skipped, estimated {:.0} s with {:.0} s of the {:.0} s budget left",
-                        c.label,
-                        cell * 1e3,
-                        e,
-                        o.budget_s - elapsed,
-                        o.budget_s
-                    );
-                    skipped.push(Skipped {
-                        case,
-                        cell,
-                        estimate_s: e,
-                    });
+        }
+    }
+    for (cell, case, scheme) in plan {
+        let c = &CASES[case];
+        let label = format!(
+            "{} at h = {} mm{}",
+            c.label,
+            cell * 1e3,
+            if scheme == 0 {
+                String::new()
+            } else {
+                format!(" ({})", SCHEMES[scheme].label)
+            }
+        );
+        let dir = run_dir(&o.runs, c, cell, o.ppc, scheme);
+        if o.reuse && dir.join("summary.json").exists() {
+            match read_outcome(&dir, case, cell, o.ppc, true, scheme) {
+                Ok(r) => {
+                    eprintln!("{label}: read {}", dir.display());
+                    done.push(r);
                     continue;
                 }
+                Err(e) => eprintln!("{e}; running it again"),
             }
-            eprintln!(
-                "{} at h = {} mm, {} per cell: running{} ...",
-                c.label,
-                cell * 1e3,
-                o.ppc,
-                estimate
-                    .map(|e| format!(" (estimated {e:.0} s)"))
-                    .unwrap_or_default()
-            );
-            let r = run_case(o, case, cell)?;
-            eprintln!(
-                "  {} particles, {} steps, wall {:.1} s",
-                r.summary["particles"],
-                r.summary["steps"],
-                r.f("wall_s")
-            );
-            done.push(r);
         }
+        // estimate: the same speed's own-scheme run at this cell size, else the previous
+        // own-scheme run scaled as (h_prev/h)^4 (particles ∝ h^-3, steps ∝ h^-1)
+        let same = done
+            .iter()
+            .find(|r| r.case == case && r.scheme == 0 && r.cell == cell);
+        let prev = done.iter().rev().find(|r| r.case == case && r.scheme == 0);
+        let estimate = same
+            .or(prev)
+            .map(|p| p.f("wall_s") * (p.cell / cell).powi(4) * SCHEMES[scheme].cost);
+        // time spent: this invocation plus the wall time of the runs read back, so that a
+        // --reuse report takes the same decisions as the run that produced the outputs
+        let reused: f64 = done
+            .iter()
+            .filter(|r| r.reused)
+            .map(|r| r.f("wall_s"))
+            .sum();
+        let elapsed = start.elapsed().as_secs_f64() + reused;
+        if let Some(e) = estimate {
+            if elapsed + e > o.budget_s {
+                eprintln!(
+                    "{label}: skipped, estimated {e:.0} s with {:.0} s of the {:.0} s budget left",
+                    o.budget_s - elapsed,
+                    o.budget_s
+                );
+                skipped.push(Skipped {
+                    case,
+                    cell,
+                    estimate_s: e,
+                    scheme,
+                });
+                continue;
+            }
+        }
+        eprintln!(
+            "{label}, {} per cell: running{} ...",
+            o.ppc,
+            estimate
+                .map(|e| format!(" (estimated {e:.0} s)"))
+                .unwrap_or_default()
+        );
+        let r = run_case(o, case, cell, scheme)?;
+        eprintln!(
+            "  {} particles, {} steps, wall {:.1} s, energy error {:.4}",
+            r.summary["particles"],
+            r.summary["steps"],
+            r.f("wall_s"),
+            r.f("energy_error")
+        );
+        done.push(r);
     }
     let reused: f64 = done
         .iter()
@@ -356,7 +439,9 @@ pub fn impact_report(o: &ImpactReport) -> Result<PathBuf, String> {
         .map(|r| r.f("wall_s"))
         .sum();
     let total = start.elapsed().as_secs_f64() + reused;
-    write_report(o, &done, &skipped, total)
+    let (main, variants): (Vec<Outcome>, Vec<Outcome>) =
+        done.into_iter().partition(|r| r.scheme == 0);
+    write_report(o, &main, &variants, &skipped, total)
 }
 
 fn finest(done: &[Outcome], case: usize) -> Option<&Outcome> {
@@ -436,6 +521,7 @@ const DEFINITIONS: &str = "\
 fn write_report(
     o: &ImpactReport,
     done: &[Outcome],
+    variants: &[Outcome],
     skipped: &[Skipped],
     total_s: f64,
 ) -> Result<PathBuf, String> {
@@ -861,10 +947,11 @@ fn write_report(
         for s in skipped {
             let _ = writeln!(
                 w,
-                "- {} at h = {} mm: skipped, estimated {:.0} s ({:.1} min) wall from the same speed's \
-                 previous run scaled by (h_prev/h)^4.",
+                "- {} at h = {} mm ({}): skipped, estimated {:.0} s ({:.1} min) wall from the same \
+                 speed's runs scaled by (h_prev/h)^4 and the scheme's relative cost.",
                 CASES[s.case].label,
                 s.cell * 1e3,
+                SCHEMES[s.scheme].label,
                 s.estimate_s,
                 s.estimate_s / 60.0
             );
@@ -888,6 +975,7 @@ fn write_report(
             );
         }
     }
+    write_scheme_table(w, done, variants);
     let _ = writeln!(
         w,
         "## History files\n\n`impact.csv` of each run (in `{}`): {}; one row every 0.5 µs and \
@@ -944,6 +1032,7 @@ mod tests {
             scenes: PathBuf::from("nowhere"),
             runs: std::env::temp_dir().join("brittle-report-test-runs"),
             cells: vec![-1.0],
+            scheme_cells: vec![],
             ppc: 8,
             budget_s: 1.0,
             reuse: false,
@@ -954,4 +1043,70 @@ mod tests {
         let o = ImpactReport { cells: vec![], ..o };
         assert!(impact_report(&o).unwrap_err().contains("--cells"));
     }
+}
+
+/// The scheme comparison: every run of `variants` beside the own-scheme run of the same speed
+/// and cell size.
+fn write_scheme_table(w: &mut String, done: &[Outcome], variants: &[Outcome]) {
+    let _ = writeln!(
+        w,
+        "## Step schemes
+"
+    );
+    let _ = writeln!(
+        w,
+        "The scenes run MUSL (the velocity gradient from the re-mapped particle momenta) with a \
+         pure FLIP velocity update. Beside it, at the cell sizes of `--scheme-cells`: \
+         update-stress-last (`solver.scheme = \"usl\"`, the velocity gradient from the updated \
+         grid velocities) and MUSL with an XPIC(2) blend of 10 % (`solver.xpic = true`, \
+         `solver.pic_fraction = 0.1`, Hammerquist & Nairn 2017). The energy error is the \
+         relative change of the total energy with every sink booked; what it shows is the \
+         scheme's own loss or gain.\n"
+    );
+    if variants.is_empty() {
+        let _ = writeln!(
+            w,
+            "No other scheme was run (`--scheme-cells` empty or over the budget).\n"
+        );
+        return;
+    }
+    let _ = writeln!(
+        w,
+        "| impact | h [mm] | scheme | energy error | crater depth [mm] | crater diameter [mm] | failed zone depth basalt / glass [mm] | front basalt / glass [mm] | steps | wall [s] |\n\
+         |---|---|---|---|---|---|---|---|---|---|"
+    );
+    let mut rows: Vec<&Outcome> = variants
+        .iter()
+        .chain(done.iter().filter(|r| {
+            variants
+                .iter()
+                .any(|v| v.case == r.case && v.cell == r.cell)
+        }))
+        .collect();
+    rows.sort_by(|a, b| {
+        a.case
+            .cmp(&b.case)
+            .then(b.cell.total_cmp(&a.cell))
+            .then(a.scheme.cmp(&b.scheme))
+    });
+    for r in rows {
+        let l = r.last();
+        let _ = writeln!(
+            w,
+            "| {} | {} | {} | {:+.4} | {} | {} | {} / {} | {} / {} | {} | {:.0} |",
+            CASES[r.case].label,
+            r.cell * 1e3,
+            SCHEMES[r.scheme].label,
+            r.f("energy_error"),
+            mm(l.crater.depth),
+            mm(l.crater.diameter),
+            mm(l.zone.depth_basalt),
+            mm(l.zone.depth_glass),
+            mm(l.front_basalt),
+            mm(l.front_glass),
+            r.summary["steps"],
+            r.f("wall_s")
+        );
+    }
+    let _ = writeln!(w);
 }
