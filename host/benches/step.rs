@@ -1,6 +1,6 @@
-//! Host step cost per particle (criterion): the default impact scene refined to 0.9 mm cells
-//! (256,792 particles), advanced to 1.5 µs (the projectile has been in contact for about
-//! 1.2 µs: shock, damage and failure under way). Every timed iteration runs the same
+//! Host step cost per particle (criterion): the default impact scene (60 mm cube, MUSL, pair
+//! contact) refined to 1.5 mm cells (about 256,000 particles), advanced to 1.5 µs (the
+//! projectile has been in contact for about 1 µs: shock, damage and failure under way). Every timed iteration runs the same
 //! `STEPS` steps from a copy of that snapshot (the copy is not timed), so that the 1- and
 //! 2-thread runs do the same work; elastic (damage off in both materials), the full model
 //! with the library's default damage integration (equilibrium-limited, tol_D = 1e-3), and
@@ -29,7 +29,7 @@ enum Model {
 
 fn simulation(model: Model) -> Simulation {
     let mut sets = vec![
-        "grid.cell_size=0.0009".to_string(),
+        "grid.cell_size=0.0015".to_string(),
         "time.end=1e-3".to_string(),
     ];
     for m in ["glass", "rock"] {

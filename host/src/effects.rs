@@ -28,8 +28,8 @@ use crate::run::{run, RunOptions};
 use crate::scene::{self, Scene};
 use crate::sim::Simulation;
 
-/// End time of the default scene's runs in the report \[s\] (the scene itself runs 20 µs).
-pub const DEFAULT_END: f64 = 8e-6;
+/// End time of the default scene's runs in the report \[s\] (the scene's own end time).
+pub const DEFAULT_END: f64 = 5e-6;
 
 /// Arguments of `brittle effects`.
 #[derive(Args, Debug, Clone)]
@@ -39,7 +39,7 @@ pub struct EffectsArgs {
     /// Output folder for effects.md and effects.json.
     #[arg(long, default_value = "docs")]
     pub out: PathBuf,
-    /// End time of every run \[s\] [default: 8e-6 for the built-in scene, else the scene's].
+    /// End time of every run \[s\] [default: 5e-6 for the built-in scene, else the scene's].
     #[arg(long)]
     pub end: Option<f64>,
     /// Override a scene key (as for `brittle run`); repeatable.

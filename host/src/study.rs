@@ -656,9 +656,10 @@ fn impact_section(md: &mut String) -> Result<(), String> {
     writeln!(
         md,
         "\n## Impact\n\nThe built-in default scene (a 6.5 mm Pyrex sphere at 2.2 km/s into a \
-         36 mm bonded Pyrex/basalt block, half model, 20 µs) with one choice changed at a time. \
-         Crater and damage fronts are the host's measurements (see docs/impact.md for their \
-         definitions); wall time is the whole run on all cores of this machine.\n"
+         60 mm bonded Pyrex/basalt cube, half model, MUSL, to 4.7 µs after impact) with one \
+         choice changed at a time. Crater (the open hole), failed zone and damage fronts are the \
+         host's measurements (see docs/impact.md for their definitions); wall time is the whole \
+         run on all cores of this machine.\n"
     )
     .unwrap();
     writeln!(md, "| setting | particles | crater depth mm | crater diameter mm | front basalt mm | front glass mm | wall s |").unwrap();
@@ -921,7 +922,7 @@ fn benchmark_section(md: &mut String) {
     ) {
         writeln!(
             md,
-            "\nHost step (host/benches/step.rs: the default scene at 0.9 mm cells, 256,792 \
+            "\nHost step (host/benches/step.rs: the default scene at 1.5 mm cells, about 256,000 \
              particles, timed from 1.5 µs):\n\n\
              | model | particle-steps/s, 1 thread | 2 threads | scaling | cost vs elastic |\n\
              |---|---:|---:|---:|---:|"
