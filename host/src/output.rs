@@ -377,7 +377,7 @@ pub fn summary(
             })
         })
         .collect();
-    let step_wall = t.p2g + t.grid + t.g2p + t.material;
+    let step_wall = t.p2g + t.grid + t.contact + t.g2p + t.material;
     json!({
         "scene": sim.scene.source,
         "steps": sim.steps,

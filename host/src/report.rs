@@ -988,63 +988,6 @@ fn write_report(
     Ok(path)
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn cases_hold_the_papers_values() {
-        // seed paper §4
-        assert_eq!(CASES[0].paper_sim, (8e-3, 21e-3));
-        assert_eq!(CASES[0].experiment, (3.9e-3, 20e-3));
-        assert_eq!(CASES[1].paper_sim, (21e-3, 29e-3));
-        assert_eq!(CASES[1].experiment, (9.0e-3, 33e-3));
-        assert_eq!(
-            (CASES[0].end_after_impact, CASES[1].end_after_impact),
-            (52e-6, 77e-6)
-        );
-    }
-
-    #[test]
-    fn scenes_end_at_the_papers_times_after_impact() {
-        let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenes");
-        for c in &CASES {
-            let s = crate::scene::load_file(&dir.join(c.file), &[]).unwrap();
-            let g = s.impact.as_ref().unwrap().geometry.clone();
-            assert!(
-                (s.end_time - g.t_impact - c.end_after_impact).abs() < 1e-12,
-                "{}: end {} impact {}",
-                c.file,
-                s.end_time,
-                g.t_impact
-            );
-            // the sphere of the paper: 6.5 mm in diameter
-            assert!((g.projectile_radius - 3.25e-3).abs() < 1e-12);
-            let v: f64 = c.label.trim_end_matches(" km/s").parse().unwrap();
-            assert!((g.speed - 1e3 * v).abs() < 1e-9);
-        }
-    }
-
-    #[test]
-    fn errors_name_the_option() {
-        let o = ImpactReport {
-            out: std::env::temp_dir().join("brittle-report-test"),
-            scenes: PathBuf::from("nowhere"),
-            runs: std::env::temp_dir().join("brittle-report-test-runs"),
-            cells: vec![-1.0],
-            scheme_cells: vec![],
-            ppc: 8,
-            budget_s: 1.0,
-            reuse: false,
-        };
-        assert!(impact_report(&o)
-            .unwrap_err()
-            .contains("--cells: a cell size must be > 0, got -1"));
-        let o = ImpactReport { cells: vec![], ..o };
-        assert!(impact_report(&o).unwrap_err().contains("--cells"));
-    }
-}
-
 /// The scheme comparison: every run of `variants` beside the own-scheme run of the same speed
 /// and cell size.
 fn write_scheme_table(w: &mut String, done: &[Outcome], variants: &[Outcome]) {
@@ -1109,4 +1052,61 @@ fn write_scheme_table(w: &mut String, done: &[Outcome], variants: &[Outcome]) {
         );
     }
     let _ = writeln!(w);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cases_hold_the_papers_values() {
+        // seed paper §4
+        assert_eq!(CASES[0].paper_sim, (8e-3, 21e-3));
+        assert_eq!(CASES[0].experiment, (3.9e-3, 20e-3));
+        assert_eq!(CASES[1].paper_sim, (21e-3, 29e-3));
+        assert_eq!(CASES[1].experiment, (9.0e-3, 33e-3));
+        assert_eq!(
+            (CASES[0].end_after_impact, CASES[1].end_after_impact),
+            (52e-6, 77e-6)
+        );
+    }
+
+    #[test]
+    fn scenes_end_at_the_papers_times_after_impact() {
+        let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenes");
+        for c in &CASES {
+            let s = crate::scene::load_file(&dir.join(c.file), &[]).unwrap();
+            let g = s.impact.as_ref().unwrap().geometry.clone();
+            assert!(
+                (s.end_time - g.t_impact - c.end_after_impact).abs() < 1e-12,
+                "{}: end {} impact {}",
+                c.file,
+                s.end_time,
+                g.t_impact
+            );
+            // the sphere of the paper: 6.5 mm in diameter
+            assert!((g.projectile_radius - 3.25e-3).abs() < 1e-12);
+            let v: f64 = c.label.trim_end_matches(" km/s").parse().unwrap();
+            assert!((g.speed - 1e3 * v).abs() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn errors_name_the_option() {
+        let o = ImpactReport {
+            out: std::env::temp_dir().join("brittle-report-test"),
+            scenes: PathBuf::from("nowhere"),
+            runs: std::env::temp_dir().join("brittle-report-test-runs"),
+            cells: vec![-1.0],
+            scheme_cells: vec![],
+            ppc: 8,
+            budget_s: 1.0,
+            reuse: false,
+        };
+        assert!(impact_report(&o)
+            .unwrap_err()
+            .contains("--cells: a cell size must be > 0, got -1"));
+        let o = ImpactReport { cells: vec![], ..o };
+        assert!(impact_report(&o).unwrap_err().contains("--cells"));
+    }
 }
