@@ -84,9 +84,8 @@ pub struct ContactSums {
     /// Friction work done in the step that ended, booked from the friction forces of the
     /// previous pass and the particles' displacements \[J\].
     pub friction: f64,
-    /// Kinetic energy removed by the deep-penetration guard \[J\].
-    pub guard: f64,
-    /// Change of the particles' kinetic energy made by the guard \[J\] (−guard).
+    /// Change of the particles' kinetic energy made by the deep-penetration guard \[J\]
+    /// (≤ 0: its negative is the energy the guard removes).
     pub guard_kinetic: f64,
     /// Active pairs (a pair with a mirror image counts once per image).
     pub pairs: usize,
@@ -285,7 +284,6 @@ impl PairContact {
         sums.potential *= 0.5;
         sums.pairs /= 2;
         sums.guard_firings /= 2;
-        sums.guard = -sums.guard_kinetic;
         sums
     }
 

@@ -245,7 +245,7 @@ impl Balance {
     pub fn book_contact(&mut self, c: &crate::contact::ContactSums) {
         self.contact_potential = c.potential;
         self.friction += c.friction;
-        self.contact_guard += c.guard;
+        self.contact_guard -= c.guard_kinetic;
         self.kinetic += c.guard_kinetic;
     }
 
