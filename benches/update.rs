@@ -2,7 +2,8 @@
 //! with and without interaction, damage off, heating off; the batch entry point.
 
 use criterion::{black_box, criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use tonge_ramesh::batch::{update_batch, Strides};
+use tonge_ramesh::batch::{update_batch, BatchArrays, Strided, StridedMut, Strides};
+use tonge_ramesh::tensor::diag;
 use tonge_ramesh::{Material, Params};
 
 fn material(sets: &[(&str, f64)]) -> Material {
@@ -13,6 +14,12 @@ fn material(sets: &[(&str, f64)]) -> Material {
     Material::new(p).unwrap()
 }
 
+/// The uniaxial-stress-like compression F = diag(e^-e, e^{0.26 e}, e^{0.26 e}) of the damaging
+/// paths.
+fn compression(e: f64) -> [f64; 9] {
+    diag((-e).exp(), (0.26 * e).exp(), (0.26 * e).exp())
+}
+
 /// A state on a damaging uniaxial-stress-like path at 1e4 1/s: the point is loaded to just
 /// below its peak (D ≈ 0.05) and the timed increment grows damage.
 fn damaging_point(m: &Material) -> (Vec<f64>, [f64; 9], [f64; 9], f64) {
@@ -21,19 +28,7 @@ fn damaging_point(m: &Material) -> (Vec<f64>, [f64; 9], [f64; 9], f64) {
     let rate = 1e4;
     let de = 2e-5;
     let dt = de / rate;
-    let f = |e: f64| {
-        [
-            (-e).exp(),
-            0.0,
-            0.0,
-            0.0,
-            (0.26 * e).exp(),
-            0.0,
-            0.0,
-            0.0,
-            (0.26 * e).exp(),
-        ]
-    };
+    let f = compression;
     let mut e = 0.0;
     let mut sig = [0.0; 6];
     let d_slot = m.layout().damage;
@@ -63,11 +58,7 @@ fn damaging_path(m: &Material) -> Vec<Increment> {
     let rate = 1e4;
     let de = 2e-5;
     let dt = de / rate;
-    let f = |e: f64| {
-        let a = (-e).exp();
-        let b = (0.26 * e).exp();
-        [a, 0.0, 0.0, 0.0, b, 0.0, 0.0, 0.0, b]
-    };
+    let f = compression;
     let mut state = vec![0.0; m.state_len()];
     m.init_state(&mut state).unwrap();
     let (i_d, i_fail) = (m.layout().damage.unwrap(), m.layout().failed.unwrap());
@@ -252,8 +243,13 @@ fn bench_update(c: &mut Criterion) {
         ] {
             g.bench_function(format!("{label}_{layout}"), |b| {
                 b.iter(|| {
-                    update_batch(&m, 1e-8, n, f, fst, f, fst, &mut sig, gst, state, sst, None)
-                        .unwrap()
+                    let arrays = BatchArrays {
+                        f0: Strided::new(f, fst),
+                        f1: Strided::new(f, fst),
+                        stress: StridedMut::new(&mut sig, gst),
+                        state: StridedMut::new(state, sst),
+                    };
+                    update_batch(&m, 1e-8, n, arrays, None).unwrap()
                 })
             });
         }
@@ -296,40 +292,25 @@ fn bench_abi(c: &mut Criterion) {
     g.bench_function("rust_update", |b| {
         b.iter(|| black_box(m.update(1e-8, &f0, &f1, &mut sig, &mut state).unwrap()))
     });
+    // SAFETY: live handle, arrays of the documented sizes, `info` NULL or writable.
+    let mut c_update = |info: *mut TrStepInfo| unsafe {
+        tr_material_update(
+            handle,
+            1e-8,
+            f0.as_ptr(),
+            f1.as_ptr(),
+            sig.as_mut_ptr(),
+            state.as_mut_ptr(),
+            state.len(),
+            info,
+        )
+    };
     g.bench_function("c_update_no_info", |b| {
-        b.iter(|| {
-            // SAFETY: live handle, arrays of the documented sizes, NULL info.
-            black_box(unsafe {
-                tr_material_update(
-                    handle,
-                    1e-8,
-                    f0.as_ptr(),
-                    f1.as_ptr(),
-                    sig.as_mut_ptr(),
-                    state.as_mut_ptr(),
-                    state.len(),
-                    std::ptr::null_mut(),
-                )
-            })
-        })
+        b.iter(|| black_box(c_update(std::ptr::null_mut())))
     });
     let mut info = std::mem::MaybeUninit::<TrStepInfo>::uninit();
     g.bench_function("c_update_with_info", |b| {
-        b.iter(|| {
-            // SAFETY: as above, with a writable info struct.
-            black_box(unsafe {
-                tr_material_update(
-                    handle,
-                    1e-8,
-                    f0.as_ptr(),
-                    f1.as_ptr(),
-                    sig.as_mut_ptr(),
-                    state.as_mut_ptr(),
-                    state.len(),
-                    info.as_mut_ptr(),
-                )
-            })
-        })
+        b.iter(|| black_box(c_update(info.as_mut_ptr())))
     });
     g.finish();
 

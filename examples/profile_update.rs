@@ -14,6 +14,7 @@
 //! evaluations, so that a profile can be read per update.
 
 use std::time::Instant;
+use tonge_ramesh::tensor::diag;
 use tonge_ramesh::{Material, Params};
 
 fn material(sets: &[(&str, f64)]) -> Material {
@@ -51,11 +52,7 @@ fn main() {
         let rate = 1e4;
         let de = 2e-5;
         let dt = de / rate;
-        let f = |e: f64| {
-            let a = (-e).exp();
-            let b = (0.26 * e).exp();
-            [a, 0.0, 0.0, 0.0, b, 0.0, 0.0, 0.0, b]
-        };
+        let f = |e: f64| diag((-e).exp(), (0.26 * e).exp(), (0.26 * e).exp());
         let i_fail = m.layout().failed.unwrap();
         let i_d = m.layout().damage.unwrap();
         let mut damaging = 0u64;
@@ -87,7 +84,7 @@ fn main() {
             damaging_substeps as f64 / damaging.max(1) as f64
         );
     } else if mode.starts_with("batch_") || mode.starts_with("single_") {
-        use tonge_ramesh::batch::{update_batch, Strides};
+        use tonge_ramesh::batch::{update_batch, BatchArrays, Strided, StridedMut, Strides};
         let n = 100_000;
         let ns = m.state_len();
         let mut f1 = tonge_ramesh::tensor::IDENTITY;
@@ -124,7 +121,13 @@ fn main() {
                     }
                 };
                 let (f, s, g) = (layout(9), layout(ns), layout(6));
-                let r = update_batch(&m, 1e-8, n, &fs, f, &fs, f, &mut sigs, g, &mut st, s, None);
+                let arrays = BatchArrays {
+                    f0: Strided::new(&fs, f),
+                    f1: Strided::new(&fs, f),
+                    stress: StridedMut::new(&mut sigs, g),
+                    state: StridedMut::new(&mut st, s),
+                };
+                let r = update_batch(&m, 1e-8, n, arrays, None);
                 assert_eq!(r.unwrap().updated, n);
             } else {
                 for p in 0..n {

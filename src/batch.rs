@@ -3,6 +3,7 @@
 //! contiguous components are updated in place; strided ones pass through point-major
 //! scratch rows a block of points at a time. The C entry point `tr_material_update_batch`
 //! and the bundled host both call [`update_batch`].
+#![forbid(unsafe_code)]
 
 use crate::material::{Material, Reliability, StepInfo, UpdateError, UpdateErrorKind};
 
@@ -16,6 +17,11 @@ pub struct Strides {
 }
 
 impl Strides {
+    /// Point stride `point`, component stride `component`.
+    pub const fn new(point: usize, component: usize) -> Strides {
+        Strides { point, component }
+    }
+
     /// Point-major: the `ncomp` components of a point are contiguous.
     pub fn point_major(ncomp: usize) -> Strides {
         Strides {
@@ -37,25 +43,138 @@ impl Strides {
         p * self.point + c * self.component
     }
 
-    fn check(&self, name: &str, n: usize, ncomp: usize, len: usize) -> Result<(), UpdateError> {
+    /// True when the last element of `n` points x `ncomp` components lies inside `len`
+    /// values (always, when nothing is addressed).
+    pub fn fits(&self, n: usize, ncomp: usize, len: usize) -> bool {
         if n == 0 || ncomp == 0 {
-            return Ok(());
+            return true;
         }
         let last = (n - 1).checked_mul(self.point).and_then(|a| {
             (ncomp - 1)
                 .checked_mul(self.component)
                 .and_then(|b| a.checked_add(b))
         });
-        match last {
-            Some(i) if i < len => Ok(()),
-            _ => Err(UpdateError {
+        matches!(last, Some(i) if i < len)
+    }
+
+    /// True when every (point, component) of `n` points x `ncomp` components has its own
+    /// element: the points are blocks of components (point stride >= ncomp x component
+    /// stride) or the components are blocks of points (component stride >= n x point
+    /// stride). Other layouts are refused for writable arrays.
+    pub fn distinct(&self, n: usize, ncomp: usize) -> bool {
+        let (p, c) = (self.point, self.component);
+        match (n, ncomp) {
+            (0, _) | (_, 0) | (1, 1) => true,
+            (1, _) => c >= 1,
+            (_, 1) => p >= 1,
+            _ => (c >= 1 && p >= ncomp.saturating_mul(c)) || (p >= 1 && c >= n.saturating_mul(p)),
+        }
+    }
+
+    fn check(&self, name: &str, n: usize, ncomp: usize, len: usize) -> Result<(), UpdateError> {
+        if self.fits(n, ncomp, len) {
+            return Ok(());
+        }
+        Err(UpdateError {
                 kind: UpdateErrorKind::InvalidArgument,
                 message: format!(
                     "{name}: {n} points x {ncomp} components with strides ({}, {}) do not fit in {len} values",
                     self.point, self.component
                 ),
                 pnewdt: 1.0,
-            }),
+            })
+    }
+}
+
+/// A read-only strided array: component `c` of point `p` is `data[p * strides.point + c *
+/// strides.component]`.
+#[derive(Clone, Copy, Debug)]
+pub struct Strided<'a> {
+    /// The values.
+    pub data: &'a [f64],
+    /// Where each point and component lives in `data`.
+    pub strides: Strides,
+}
+
+/// A writable strided array (same addressing as [`Strided`]).
+#[derive(Debug)]
+pub struct StridedMut<'a> {
+    /// The values.
+    pub data: &'a mut [f64],
+    /// Where each point and component lives in `data`.
+    pub strides: Strides,
+}
+
+impl<'a> Strided<'a> {
+    /// `data` with the given strides.
+    pub fn new(data: &'a [f64], strides: Strides) -> Self {
+        Strided { data, strides }
+    }
+
+    /// `data` point-major, `ncomp` components per point.
+    pub fn point_major(data: &'a [f64], ncomp: usize) -> Self {
+        Strided::new(data, Strides::point_major(ncomp))
+    }
+}
+
+impl<'a> StridedMut<'a> {
+    /// `data` with the given strides.
+    pub fn new(data: &'a mut [f64], strides: Strides) -> Self {
+        StridedMut { data, strides }
+    }
+
+    /// `data` point-major, `ncomp` components per point.
+    pub fn point_major(data: &'a mut [f64], ncomp: usize) -> Self {
+        StridedMut::new(data, Strides::point_major(ncomp))
+    }
+}
+
+/// The caller-owned arrays of one batch: deformation gradients at the start and end of the
+/// increment (9 row-major components per point), the stress out (6, Voigt 11, 22, 33, 12,
+/// 13, 23) and the state (`Material::state_len` per point), each with its own strides.
+#[derive(Debug)]
+pub struct BatchArrays<'a> {
+    /// F at the start of the increment.
+    pub f0: Strided<'a>,
+    /// F at the end of the increment.
+    pub f1: Strided<'a>,
+    /// Cauchy stress, written for every updated point.
+    pub stress: StridedMut<'a>,
+    /// Per-point state, updated in place.
+    pub state: StridedMut<'a>,
+}
+
+impl<'a> BatchArrays<'a> {
+    /// The arrays from point `start` on (a reborrow: point 0 of the result is point `start`).
+    pub fn from_point(&mut self, start: usize) -> BatchArrays<'_> {
+        let at = |s: Strides| start * s.point;
+        BatchArrays {
+            f0: Strided::new(&self.f0.data[at(self.f0.strides)..], self.f0.strides),
+            f1: Strided::new(&self.f1.data[at(self.f1.strides)..], self.f1.strides),
+            stress: StridedMut::new(
+                &mut self.stress.data[at(self.stress.strides)..],
+                self.stress.strides,
+            ),
+            state: StridedMut::new(
+                &mut self.state.data[at(self.state.strides)..],
+                self.state.strides,
+            ),
+        }
+    }
+
+    /// Every array point-major (`ns` = the material's state length).
+    pub fn point_major(
+        f0: &'a [f64],
+        f1: &'a [f64],
+        stress: &'a mut [f64],
+        state: &'a mut [f64],
+        ns: usize,
+    ) -> Self {
+        BatchArrays {
+            f0: Strided::point_major(f0, 9),
+            f1: Strided::point_major(f1, 9),
+            stress: StridedMut::point_major(stress, 6),
+            state: StridedMut::point_major(state, ns),
         }
     }
 }
@@ -91,21 +210,32 @@ const BLOCK: usize = 32;
 /// updated in place; the others are copied through point-major scratch `BLOCK` points at
 /// a time. Either way each point gets the computation of [`Material::update`] (dt and the
 /// state length checked once for the batch), with the same result to the bit.
-#[allow(clippy::too_many_arguments)]
 pub fn update_batch(
     m: &Material,
     dt: f64,
     n: usize,
-    f0: &[f64],
-    f0_strides: Strides,
-    f1: &[f64],
-    f1_strides: Strides,
-    stress: &mut [f64],
-    stress_strides: Strides,
-    state: &mut [f64],
-    state_strides: Strides,
+    arrays: BatchArrays<'_>,
     mut infos: Option<&mut [StepInfo]>,
 ) -> Result<BatchReport, UpdateError> {
+    let BatchArrays {
+        f0: Strided {
+            data: f0,
+            strides: f0_strides,
+        },
+        f1: Strided {
+            data: f1,
+            strides: f1_strides,
+        },
+        stress:
+            StridedMut {
+                data: stress,
+                strides: stress_strides,
+            },
+        state: StridedMut {
+            data: state,
+            strides: state_strides,
+        },
+    } = arrays;
     let ns = m.state_len();
     f0_strides.check("f0", n, 9, f0.len())?;
     f1_strides.check("f1", n, 9, f1.len())?;
@@ -491,10 +621,13 @@ mod tests {
                     state[sx.at(p, c)] = one[c];
                 }
             }
-            let rep = update_batch(
-                &m, dt, n, &a, sf, &b, sf, &mut sig, ss, &mut state, sx, None,
-            )
-            .unwrap();
+            let arrays = BatchArrays {
+                f0: Strided::new(&a, sf),
+                f1: Strided::new(&b, sf),
+                stress: StridedMut::new(&mut sig, ss),
+                state: StridedMut::new(&mut state, sx),
+            };
+            let rep = update_batch(&m, dt, n, arrays, None).unwrap();
             assert_eq!(rep.updated, n - 1, "{name}");
             assert_eq!(rep.first_error.as_ref().map(|e| e.0), Some(bad), "{name}");
             for p in 0..n {
@@ -512,6 +645,16 @@ mod tests {
         }
     }
 
+    #[test]
+    fn writable_layouts_must_not_alias() {
+        let d = |n, ncomp, p, c| Strides::new(p, c).distinct(n, ncomp);
+        assert!(d(5, 6, 6, 1) && d(5, 6, 1, 5) && d(5, 6, 8, 1));
+        assert!(!d(5, 6, 3, 1) && !d(5, 6, 0, 1) && !d(5, 6, 1, 4));
+        assert!(d(1, 6, 0, 1) && !d(1, 6, 0, 0));
+        assert!(d(4, 1, 1, 0) && !d(4, 1, 0, 7));
+        assert!(d(0, 6, 0, 0) && d(3, 0, 0, 0));
+    }
+
     /// A bad dt fails every point with the single call's message and writes nothing.
     #[test]
     fn a_bad_dt_fails_the_whole_batch_and_writes_nothing() {
@@ -525,15 +668,8 @@ mod tests {
         }
         let before = state.clone();
         for dt in [-1e-9, f64::NAN, f64::INFINITY] {
-            let (sf, ss, sx) = (
-                Strides::point_major(9),
-                Strides::point_major(6),
-                Strides::point_major(ns),
-            );
-            let rep = update_batch(
-                &m, dt, n, &f, sf, &f, sf, &mut sig, ss, &mut state, sx, None,
-            )
-            .unwrap();
+            let arrays = BatchArrays::point_major(&f, &f, &mut sig, &mut state, ns);
+            let rep = update_batch(&m, dt, n, arrays, None).unwrap();
             assert_eq!(rep.updated, 0);
             let (p, e) = rep.first_error.unwrap();
             assert_eq!(p, 0);

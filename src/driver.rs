@@ -6,6 +6,7 @@
 //! simple shear, F = I + γ e1⊗e2). Each Voigt component of ε is either strain-rate
 //! controlled or stress controlled; stress-controlled components are found by Newton
 //! iteration with the state frozen at t_n (MODEL_SPEC §23.5).
+#![forbid(unsafe_code)]
 
 use std::fmt;
 
@@ -572,30 +573,34 @@ pub fn calibrate(
     let mut s_lo = strength(lo)?;
     let mut hi = lo;
     let mut s_hi = s_lo;
+    // Widen [lo, hi] by decades until strength(lo) >= target >= strength(hi): first towards
+    // lower densities (at most 12 decades), then towards higher ones (24 in all).
     let mut guard = 0;
-    while s_lo < target_strength {
+    loop {
+        let down = s_lo < target_strength;
+        if !down && s_hi <= target_strength {
+            break;
+        }
         guard += 1;
-        if guard > 12 {
+        let (cap, goal, s, x) = if down {
+            (12, "reaches", s_lo, lo)
+        } else {
+            (24, "lowers the strength to", s_hi, hi)
+        };
+        if guard > cap {
             return Err(DriverError::Options(format!(
-                "no flaw density reaches {target_strength:e} Pa (got {s_lo:e} Pa at {lo:e} 1/m^3)"
+                "no flaw density {goal} {target_strength:e} Pa (got {s:e} Pa at {x:e} 1/m^3)"
             )));
         }
-        hi = lo;
-        s_hi = s_lo;
-        lo /= 10.0;
-        s_lo = strength(lo)?;
-    }
-    while s_hi > target_strength {
-        guard += 1;
-        if guard > 24 {
-            return Err(DriverError::Options(format!(
-                "no flaw density lowers the strength to {target_strength:e} Pa (got {s_hi:e} Pa at {hi:e} 1/m^3)"
-            )));
+        if down {
+            (hi, s_hi) = (lo, s_lo);
+            lo /= 10.0;
+            s_lo = strength(lo)?;
+        } else {
+            (lo, s_lo) = (hi, s_hi);
+            hi *= 10.0;
+            s_hi = strength(hi)?;
         }
-        lo = hi;
-        s_lo = s_hi;
-        hi *= 10.0;
-        s_hi = strength(hi)?;
     }
     let (mut best, mut s_best) = if (s_lo - target_strength).abs() < (s_hi - target_strength).abs()
     {

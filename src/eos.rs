@@ -1,6 +1,7 @@
 //! Undamaged volumetric response: Mie–Grüneisen pressure (paper eq. 1 as corrected in
 //! MODEL_SPEC §3.1), its cold energy e_c (§3.3, tabulated once per material, §22.1 item 7),
 //! the tangent bulk modulus K_t (§3.4) and the linear alternative.
+#![forbid(unsafe_code)]
 
 use crate::params::{EosModel, Params};
 

@@ -1,5 +1,6 @@
 //! Bounded-Pareto flaw distribution (paper eq. 11, MODEL_SPEC §6.1) and its discretisation
 //! into bins (§6.2, §22.1 item 6). Bins are numbered from the largest flaws down.
+#![forbid(unsafe_code)]
 
 use crate::params::{BinRule, Params};
 
@@ -224,10 +225,15 @@ mod tests {
             assert_relative_eq!(bins[k].density, w[k], max_relative = 1e-6);
             assert_relative_eq!(bins[k].size, s[k], max_relative = 1e-6);
         }
-        let sum_w: f64 = bins.iter().map(|b| b.density).sum();
-        assert_relative_eq!(sum_w, 5e12, max_relative = 1e-12);
-        let sum_ws3: f64 = bins.iter().map(|b| b.density * b.size.powi(3)).sum();
-        assert_relative_eq!(sum_ws3, 6.476248e-5, max_relative = 1e-6);
+        assert_moments(&bins, (5e12, 1e-12), 6.476248e-5);
+    }
+
+    /// Σw (to its relative tolerance) and Σws³ (to 1e-6 relative) of the bins.
+    fn assert_moments(bins: &[FlawBin], (sum_w, tol_w): (f64, f64), sum_ws3: f64) {
+        let sw: f64 = bins.iter().map(|b| b.density).sum();
+        assert_relative_eq!(sw, sum_w, max_relative = tol_w);
+        let sws3: f64 = bins.iter().map(|b| b.density * b.size.powi(3)).sum();
+        assert_relative_eq!(sws3, sum_ws3, max_relative = 1e-6);
     }
 
     /// §17.5: Pyrex, 5 midpoint bins (PTR rule).
@@ -250,10 +256,7 @@ mod tests {
         let bins = build_bins(&p);
         assert_relative_eq!(bins[0].density, 5.653192e3, max_relative = 1e-6);
         assert_relative_eq!(bins[9].density, 5.503085e10, max_relative = 1e-6);
-        let sw: f64 = bins.iter().map(|b| b.density).sum();
-        assert_relative_eq!(sw, 5.518191e10, max_relative = 1e-6);
-        let sws3: f64 = bins.iter().map(|b| b.density * b.size.powi(3)).sum();
-        assert_relative_eq!(sws3, 8.037792e-3, max_relative = 1e-6);
+        assert_moments(&bins, (5.518191e10, 1e-6), 8.037792e-3);
     }
 
     /// Exact-mass logarithmic bins hold the whole density and third moment for any N_b.

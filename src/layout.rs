@@ -1,5 +1,6 @@
 //! The per-point state layout: name, unit and offset of every slot. The state holds only
 //! what the material's physics switches need (MODEL_SPEC §22.2).
+#![forbid(unsafe_code)]
 
 use crate::params::{DamageModel, Effects};
 
@@ -35,66 +36,72 @@ pub struct StateLayout {
     pub num_bins: usize,
 }
 
+/// The state-slot table: every slot once, in state order, with its unit, description and
+/// whether heating (else damage) brings it; the last row is one slot per flaw bin
+/// (`wing_length_0`, `wing_length_1`, ...).
+const SLOTS: [(&str, &str, &str, bool); 6] = [
+    ("temperature", "K", "temperature theta (paper eq. 2)", true),
+    (
+        "damage",
+        "-",
+        "damage D = sum w_k l_k^3 (paper eq. 3)",
+        false,
+    ),
+    (
+        "failed",
+        "-",
+        "1 once the point has failed (paper eq. 9)",
+        false,
+    ),
+    (
+        "localized",
+        "-",
+        "1 once D > D_c has been reached (spec 9.1)",
+        false,
+    ),
+    (
+        "dissipated_energy",
+        "J/m^3",
+        "energy dissipated by damage per reference volume (spec 23.2)",
+        false,
+    ),
+    ("wing_length", "m", "wing-crack length l_k of bin k", false),
+];
+
 impl StateLayout {
     /// The layout for the given switches and number of bins.
     pub fn new(effects: &Effects, num_bins: usize) -> StateLayout {
-        let mut slots = Vec::new();
-        let mut push = |name: String, unit, description| {
-            slots.push(Slot {
-                name,
-                unit,
-                description,
-            });
-            slots.len() - 1
-        };
-        let temperature = effects
-            .heating
-            .then(|| push("temperature".into(), "K", "temperature theta (paper eq. 2)"));
         let damaged = effects.damage != DamageModel::Off;
-        let (mut damage, mut failed, mut localized, mut dissipated, mut wings) =
-            (None, None, None, None, None);
-        let mut nb = 0;
-        if damaged {
-            damage = Some(push(
-                "damage".into(),
-                "-",
-                "damage D = sum w_k l_k^3 (paper eq. 3)",
-            ));
-            failed = Some(push(
-                "failed".into(),
-                "-",
-                "1 once the point has failed (paper eq. 9)",
-            ));
-            localized = Some(push(
-                "localized".into(),
-                "-",
-                "1 once D > D_c has been reached (spec 9.1)",
-            ));
-            dissipated = Some(push(
-                "dissipated_energy".into(),
-                "J/m^3",
-                "energy dissipated by damage per reference volume (spec 23.2)",
-            ));
-            nb = num_bins;
-            for k in 0..num_bins {
-                let i = push(
-                    format!("wing_length_{k}"),
-                    "m",
-                    "wing-crack length l_k of bin k",
-                );
-                if k == 0 {
-                    wings = Some(i);
-                }
+        let nb = if damaged { num_bins } else { 0 };
+        let mut slots = Vec::new();
+        let mut first = [None; SLOTS.len()];
+        for (k, &(name, unit, description, heating)) in SLOTS.iter().enumerate() {
+            if !(if heating { effects.heating } else { damaged }) {
+                continue;
+            }
+            let per_bin = k == SLOTS.len() - 1;
+            for b in 0..if per_bin { nb } else { 1 } {
+                first[k].get_or_insert(slots.len());
+                slots.push(Slot {
+                    name: if per_bin {
+                        format!("{name}_{b}")
+                    } else {
+                        name.to_string()
+                    },
+                    unit,
+                    description,
+                });
             }
         }
+        let [temperature, damage, failed, localized, dissipated_energy, wing_lengths] = first;
         StateLayout {
             slots,
             temperature,
             damage,
             failed,
             localized,
-            dissipated_energy: dissipated,
-            wing_lengths: wings,
+            dissipated_energy,
+            wing_lengths,
             num_bins: nb,
         }
     }

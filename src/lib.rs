@@ -25,17 +25,18 @@
 #![warn(missing_docs)]
 
 pub mod batch;
-pub mod capi;
 pub mod driver;
 pub mod eos;
+pub mod ffi;
 pub mod flaws;
 pub mod interaction;
 pub mod layout;
 pub mod material;
 pub mod params;
 pub mod tensor;
-pub mod umat;
+
+pub use ffi::{capi, umat};
 
 pub use layout::StateLayout;
-pub use material::{Material, Reliability, StepInfo, UpdateError, UpdateErrorKind};
+pub use material::{Degradation, Material, Reliability, StepInfo, UpdateError, UpdateErrorKind};
 pub use params::{BinRule, DamageModel, Effects, EosModel, ParamError, Params, PROPERTIES};

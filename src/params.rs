@@ -5,6 +5,7 @@
 //! The flat property array (`props`) used by the C ABI, the UMAT entry points, `--set` and
 //! parameter files is exactly [`PROPERTIES`] in order; [`Params::from_props`] and
 //! [`Params::to_props`] convert between the two.
+#![forbid(unsafe_code)]
 
 use std::fmt;
 
@@ -40,14 +41,68 @@ pub struct PropertyDef {
     pub min_inclusive: bool,
     /// Interpretation of the stored value.
     pub kind: PropKind,
+    /// The switches that make it matter ([`Params::unused_properties`]).
+    pub needs: Needs,
 }
 
 const INF: f64 = f64::INFINITY;
 
-macro_rules! prop {
-    ($name:literal, $unit:literal, $basalt:expr, $pyrex:expr, $min:expr, $incl:expr, $max:expr, $kind:ident, $desc:literal) => {
-        PropertyDef {
-            name: $name,
+/// Which physics switches make a property matter (the rest of the time it is unused: setting
+/// it changes nothing).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Needs {
+    /// Every material.
+    Always,
+    /// Damage on (`damage_model` 1 or 2).
+    Damage,
+    /// Damage with the self-consistent interaction (`damage_model` 2).
+    Interaction,
+    /// Damage and failure on.
+    Failure,
+    /// The Mie-Grueneisen EOS.
+    MieGruneisen,
+    /// The Mie-Grueneisen EOS or heating (the thermal part of the EOS energy).
+    Thermal,
+    /// Heating on.
+    Heating,
+}
+
+impl Needs {
+    /// Whether the switches `e` make the property matter.
+    pub fn holds(self, e: &Effects) -> bool {
+        let damage = e.damage != DamageModel::Off;
+        let mie = e.eos == EosModel::MieGruneisen;
+        match self {
+            Needs::Always => true,
+            Needs::Damage => damage,
+            Needs::Interaction => e.damage == DamageModel::Interaction,
+            Needs::Failure => damage && e.failure,
+            Needs::MieGruneisen => mie,
+            Needs::Thermal => mie || e.heating,
+            Needs::Heating => e.heating,
+        }
+    }
+}
+
+/// Declares the property table once: per row the index constant, the name (also the name
+/// of its getter), unit, basalt and pyrex preset values, admissible range (min, whether min
+/// is admissible, max), kind, the switches that make it matter, and the description. From
+/// it come [`idx`], [`PROPERTIES`] and the `f64` getters of the real-valued properties.
+macro_rules! properties {
+    ($($idx:ident $name:ident: $unit:literal, $basalt:expr, $pyrex:expr, $min:expr, $incl:expr,
+       $max:expr, $kind:ident, $needs:ident, $desc:literal;)*) => {
+        /// Index of each property in the flat array (same order as [`PROPERTIES`]).
+        #[allow(missing_docs)]
+        pub mod idx {
+            #[allow(non_camel_case_types, clippy::upper_case_acronyms)]
+            enum Row { $($idx),* }
+            $(pub const $idx: usize = Row::$idx as usize;)*
+            pub const COUNT: usize = [$(Row::$idx),*].len();
+        }
+
+        /// The property table: every property once, in flat-array order.
+        pub const PROPERTIES: [PropertyDef; idx::COUNT] = [$(PropertyDef {
+            name: stringify!($name),
             unit: $unit,
             description: $desc,
             basalt: $basalt,
@@ -56,112 +111,91 @@ macro_rules! prop {
             max: $max,
             min_inclusive: $incl,
             kind: PropKind::$kind,
+            needs: Needs::$needs,
+        }),*];
+
+        impl Params {
+            $(getter!($kind, $name, $idx, $unit, $desc);)*
         }
     };
 }
 
-/// Index of each property in the flat array (same order as [`PROPERTIES`]).
-#[allow(missing_docs)]
-pub mod idx {
-    pub const DENSITY: usize = 0;
-    pub const BULK_SOUND_SPEED: usize = 1;
-    pub const HUGONIOT_SLOPE: usize = 2;
-    pub const GRUNEISEN_GAMMA: usize = 3;
-    pub const SHEAR_MODULUS: usize = 4;
-    pub const SPECIFIC_HEAT: usize = 5;
-    pub const REFERENCE_TEMPERATURE: usize = 6;
-    pub const INITIAL_TEMPERATURE: usize = 7;
-    pub const FRACTURE_TOUGHNESS: usize = 8;
-    pub const FLAW_FRICTION: usize = 9;
-    pub const FLAW_ANGLE: usize = 10;
-    pub const GROWTH_EXPONENT: usize = 11;
-    pub const GROWTH_ALPHA: usize = 12;
-    pub const MIN_FLAW_SIZE: usize = 13;
-    pub const MAX_FLAW_SIZE: usize = 14;
-    pub const PARETO_EXPONENT: usize = 15;
-    pub const FLAW_DENSITY: usize = 16;
-    pub const CRITICAL_DAMAGE: usize = 17;
-    pub const KAPPA1: usize = 18;
-    pub const KAPPA2: usize = 19;
-    pub const EOS_MODEL: usize = 20;
-    pub const DAMAGE_MODEL: usize = 21;
-    pub const HEATING: usize = 22;
-    pub const FAILURE: usize = 23;
-    pub const BIN_RULE: usize = 24;
-    pub const NUM_BINS: usize = 25;
-    pub const DAMAGE_TOLERANCE: usize = 26;
-    pub const LENGTH_TOLERANCE: usize = 27;
-    pub const MAX_EVALUATIONS: usize = 28;
-    pub const PLANE_STRAIN: usize = 29;
-    pub const INTEGRATOR: usize = 30;
-    pub const COUNT: usize = 31;
+/// The `f64` getter of a real-valued property (the others have typed getters).
+macro_rules! getter {
+    (Real, $name:ident, $idx:ident, $unit:literal, $desc:literal) => {
+        #[doc = concat!("`", stringify!($name), "` \\[", $unit, "\\]: ", $desc, ".")]
+        pub fn $name(&self) -> f64 {
+            self.values[idx::$idx]
+        }
+    };
+    ($kind:ident, $name:ident, $idx:ident, $unit:literal, $desc:literal) => {};
 }
 
-/// The property table: every property once, in flat-array order.
-pub const PROPERTIES: [PropertyDef; idx::COUNT] = [
-    prop!("density", "kg/m^3", 2874.0, 2230.0, 0.0, false, INF, Real,
-        "reference mass density rho0 (paper Table 1)"),
-    prop!("bulk_sound_speed", "m/s", 4200.0, 4564.0, 0.0, false, INF, Real,
-        "Hugoniot intercept C0 of Us = C0 + S up; K0 = rho0 C0^2 (paper eq. 1)"),
-    prop!("hugoniot_slope", "-", 0.71, 1.73, 0.0, true, INF, Real,
-        "Hugoniot slope S of Us = C0 + S up (paper eq. 1)"),
-    prop!("gruneisen_gamma", "-", 0.42, 0.53, 0.0, true, INF, Real,
-        "Grueneisen parameter Gamma0, Gamma rho = Gamma0 rho0 (paper eqs. 1-2)"),
-    prop!("shear_modulus", "Pa", 29.0e9, 27.0e9, 0.0, false, INF, Real,
-        "undamaged shear modulus G0 (paper Table 1)"),
-    prop!("specific_heat", "J/(kg K)", 840.0, 750.0, 0.0, false, INF, Real,
-        "specific heat c_v (paper Table 1)"),
-    prop!("reference_temperature", "K", 295.0, 295.0, 0.0, false, INF, Real,
-        "reference temperature theta0 of the EOS energy E = c_v (theta - theta0) + e_c (spec 3.2)"),
-    prop!("initial_temperature", "K", 295.0, 295.0, 0.0, false, INF, Real,
-        "temperature written by state initialisation (spec 22.2)"),
-    prop!("fracture_toughness", "Pa m^0.5", 1.6e6, 0.78e6, 0.0, false, INF, Real,
-        "mode-I fracture toughness K_IC (paper eq. 8)"),
-    prop!("flaw_friction", "-", 0.57, 0.4, 0.0, false, INF, Real,
-        "crack-face friction coefficient mu (spec 8.2)"),
-    prop!("flaw_angle", "rad", 1.0444, 0.9757, 0.0, false, std::f64::consts::FRAC_PI_2, Real,
-        "angle phi between the flaw normal and the most compressive direction (paper eq. 7)"),
-    prop!("growth_exponent", "-", 1.0, 1.0, 0.0, false, INF, Real,
-        "crack-growth exponent gamma_c (paper eq. 8)"),
-    prop!("growth_alpha", "-", 5.0, 1.0, 0.0, false, INF, Real,
-        "crack-growth constant alpha_c; limiting speed C_R/alpha_c (paper eq. 8)"),
-    prop!("min_flaw_size", "m", 1.0e-6, 1.0e-6, 0.0, false, INF, Real,
-        "smallest flaw size s_min of the bounded Pareto distribution (paper eq. 11)"),
-    prop!("max_flaw_size", "m", 1.0e-3, 75.0e-6, 0.0, false, INF, Real,
-        "largest flaw size s_max of the bounded Pareto distribution (paper eq. 11)"),
-    prop!("pareto_exponent", "-", 4.5, 3.0, 0.0, false, INF, Real,
-        "power-law exponent alpha of the bounded Pareto distribution (paper eq. 11)"),
-    prop!("flaw_density", "1/m^3", 3.0e17, 5.0e12, 0.0, false, INF, Real,
-        "total number density of flaws eta (paper eq. 3)"),
-    prop!("critical_damage", "-", 0.1, 0.1, 0.0, false, INF, Real,
-        "critical damage D_c above which flaws grow at the limiting speed (spec 9.1)"),
-    prop!("kappa1", "-", 0.5, 0.5, 0.0, false, 1.0, Real,
-        "floor kappa_1 of the bulk degradation in compression (paper eq. 6)"),
-    prop!("kappa2", "-", 0.001, 0.001, 0.0, false, 1.0, Real,
-        "failure threshold kappa_2 on min(kappa*, kappa_G) (spec 9.2)"),
-    prop!("eos_model", "-", 1.0, 1.0, 0.0, true, 1.0, Integer,
-        "equation of state: 0 linear P = K0 eta, 1 Mie-Grueneisen (paper eq. 1, spec 3)"),
-    prop!("damage_model", "-", 2.0, 2.0, 0.0, true, 2.0, Integer,
-        "damage: 0 off, 1 wing cracks without interaction, 2 with self-consistent interaction (spec 7.4)"),
-    prop!("heating", "-", 1.0, 1.0, 0.0, true, 1.0, Flag,
-        "1: track temperature by isentropic heating (paper eq. 2, spec 23.1); 0: isothermal at theta0"),
-    prop!("failure", "-", 1.0, 1.0, 0.0, true, 1.0, Flag,
-        "1: tag failure when min(kappa*, kappa_G) < kappa2 and use the failed stress (paper eq. 9)"),
-    prop!("bin_rule", "-", 1.0, 1.0, 0.0, true, 2.0, Integer,
-        "flaw bins: 0 exact-mass uniform edges, 1 exact-mass logarithmic edges, 2 paper/PTR midpoint rule (spec 6)"),
-    prop!("num_bins", "-", 20.0, 20.0, 1.0, true, 4096.0, Integer,
-        "number of flaw bins N_b (spec 22.7)"),
-    prop!("damage_tolerance", "-", 1.0e-3, 1.0e-3, 0.0, false, INF, Real,
-        "largest damage increment of one sub-step tol_D (spec 22.5; the default 1e-3 is chosen by the accuracy study, docs/accuracy.md, where spec 22.7 has 1e-4)"),
-    prop!("length_tolerance", "-", 0.1, 0.1, 0.0, false, INF, Real,
-        "largest relative wing-length increment of one sub-step tol_l (spec 22.5)"),
-    prop!("max_evaluations", "-", 1000.0, 1000.0, 1.0, true, 1.0e9, Integer,
-        "cap N_max on growth-rate evaluations per increment (spec 22.5)"),
-    prop!("plane_strain", "-", 1.0, 1.0, 0.0, true, 1.0, Flag,
-        "1: plane-strain compliance in the self-consistent solve, 0: plane stress (spec 7.4)"),
-    prop!("integrator", "-", 1.0, 1.0, 0.0, true, 1.0, Integer,
-        "damage integration: 0 adaptive explicit Euler (spec 22.5 as printed), 1 (the default, chosen by the accuracy study) the same with each wing stopped at its K_I = K_IC equilibrium inside a sub-step"),
-];
+#[rustfmt::skip]
+properties! {
+    DENSITY density: "kg/m^3", 2874.0, 2230.0, 0.0, false, INF, Real, Always,
+        "reference mass density rho0 (paper Table 1)";
+    BULK_SOUND_SPEED bulk_sound_speed: "m/s", 4200.0, 4564.0, 0.0, false, INF, Real, Always,
+        "Hugoniot intercept C0 of Us = C0 + S up; K0 = rho0 C0^2 (paper eq. 1)";
+    HUGONIOT_SLOPE hugoniot_slope: "-", 0.71, 1.73, 0.0, true, INF, Real, MieGruneisen,
+        "Hugoniot slope S of Us = C0 + S up (paper eq. 1)";
+    GRUNEISEN_GAMMA gruneisen_gamma: "-", 0.42, 0.53, 0.0, true, INF, Real, Thermal,
+        "Grueneisen parameter Gamma0, Gamma rho = Gamma0 rho0 (paper eqs. 1-2)";
+    SHEAR_MODULUS shear_modulus: "Pa", 29.0e9, 27.0e9, 0.0, false, INF, Real, Always,
+        "undamaged shear modulus G0 (paper Table 1)";
+    SPECIFIC_HEAT specific_heat: "J/(kg K)", 840.0, 750.0, 0.0, false, INF, Real, Thermal,
+        "specific heat c_v (paper Table 1)";
+    REFERENCE_TEMPERATURE reference_temperature: "K", 295.0, 295.0, 0.0, false, INF, Real, Thermal,
+        "reference temperature theta0 of the EOS energy E = c_v (theta - theta0) + e_c (spec 3.2)";
+    INITIAL_TEMPERATURE initial_temperature: "K", 295.0, 295.0, 0.0, false, INF, Real, Heating,
+        "temperature written by state initialisation (spec 22.2)";
+    FRACTURE_TOUGHNESS fracture_toughness: "Pa m^0.5", 1.6e6, 0.78e6, 0.0, false, INF, Real, Damage,
+        "mode-I fracture toughness K_IC (paper eq. 8)";
+    FLAW_FRICTION flaw_friction: "-", 0.57, 0.4, 0.0, false, INF, Real, Damage,
+        "crack-face friction coefficient mu (spec 8.2)";
+    FLAW_ANGLE flaw_angle: "rad", 1.0444, 0.9757, 0.0, false, std::f64::consts::FRAC_PI_2, Real, Damage,
+        "angle phi between the flaw normal and the most compressive direction (paper eq. 7)";
+    GROWTH_EXPONENT growth_exponent: "-", 1.0, 1.0, 0.0, false, INF, Real, Damage,
+        "crack-growth exponent gamma_c (paper eq. 8)";
+    GROWTH_ALPHA growth_alpha: "-", 5.0, 1.0, 0.0, false, INF, Real, Damage,
+        "crack-growth constant alpha_c; limiting speed C_R/alpha_c (paper eq. 8)";
+    MIN_FLAW_SIZE min_flaw_size: "m", 1.0e-6, 1.0e-6, 0.0, false, INF, Real, Damage,
+        "smallest flaw size s_min of the bounded Pareto distribution (paper eq. 11)";
+    MAX_FLAW_SIZE max_flaw_size: "m", 1.0e-3, 75.0e-6, 0.0, false, INF, Real, Damage,
+        "largest flaw size s_max of the bounded Pareto distribution (paper eq. 11)";
+    PARETO_EXPONENT pareto_exponent: "-", 4.5, 3.0, 0.0, false, INF, Real, Damage,
+        "power-law exponent alpha of the bounded Pareto distribution (paper eq. 11)";
+    FLAW_DENSITY flaw_density: "1/m^3", 3.0e17, 5.0e12, 0.0, false, INF, Real, Damage,
+        "total number density of flaws eta (paper eq. 3)";
+    CRITICAL_DAMAGE critical_damage: "-", 0.1, 0.1, 0.0, false, INF, Real, Damage,
+        "critical damage D_c above which flaws grow at the limiting speed (spec 9.1)";
+    KAPPA1 kappa1: "-", 0.5, 0.5, 0.0, false, 1.0, Real, Damage,
+        "floor kappa_1 of the bulk degradation in compression (paper eq. 6)";
+    KAPPA2 kappa2: "-", 0.001, 0.001, 0.0, false, 1.0, Real, Failure,
+        "failure threshold kappa_2 on min(kappa*, kappa_G) (spec 9.2)";
+    EOS_MODEL eos_model: "-", 1.0, 1.0, 0.0, true, 1.0, Integer, Always,
+        "equation of state: 0 linear P = K0 eta, 1 Mie-Grueneisen (paper eq. 1, spec 3)";
+    DAMAGE_MODEL damage_model: "-", 2.0, 2.0, 0.0, true, 2.0, Integer, Always,
+        "damage: 0 off, 1 wing cracks without interaction, 2 with self-consistent interaction (spec 7.4)";
+    HEATING heating: "-", 1.0, 1.0, 0.0, true, 1.0, Flag, Always,
+        "1: track temperature by isentropic heating (paper eq. 2, spec 23.1); 0: isothermal at theta0";
+    FAILURE failure: "-", 1.0, 1.0, 0.0, true, 1.0, Flag, Damage,
+        "1: tag failure when min(kappa*, kappa_G) < kappa2 and use the failed stress (paper eq. 9)";
+    BIN_RULE bin_rule: "-", 1.0, 1.0, 0.0, true, 2.0, Integer, Damage,
+        "flaw bins: 0 exact-mass uniform edges, 1 exact-mass logarithmic edges, 2 paper/PTR midpoint rule (spec 6)";
+    NUM_BINS num_bins: "-", 20.0, 20.0, 1.0, true, 4096.0, Integer, Damage,
+        "number of flaw bins N_b (spec 22.7)";
+    DAMAGE_TOLERANCE damage_tolerance: "-", 1.0e-3, 1.0e-3, 0.0, false, INF, Real, Damage,
+        "largest damage increment of one sub-step tol_D (spec 22.5; the default 1e-3 is chosen by the accuracy study, docs/accuracy.md, where spec 22.7 has 1e-4)";
+    LENGTH_TOLERANCE length_tolerance: "-", 0.1, 0.1, 0.0, false, INF, Real, Damage,
+        "largest relative wing-length increment of one sub-step tol_l (spec 22.5)";
+    MAX_EVALUATIONS max_evaluations: "-", 1000.0, 1000.0, 1.0, true, 1.0e9, Integer, Damage,
+        "cap N_max on growth-rate evaluations per increment (spec 22.5)";
+    PLANE_STRAIN plane_strain: "-", 1.0, 1.0, 0.0, true, 1.0, Flag, Interaction,
+        "1: plane-strain compliance in the self-consistent solve, 0: plane stress (spec 7.4)";
+    INTEGRATOR integrator: "-", 1.0, 1.0, 0.0, true, 1.0, Integer, Damage,
+        "damage integration: 0 adaptive explicit Euler (spec 22.5 as printed), 1 (the default, chosen by the accuracy study) the same with each wing stopped at its K_I = K_IC equilibrium inside a sub-step";
+}
 
 /// Which equation of state gives the undamaged pressure.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -484,61 +518,6 @@ impl Params {
     }
 }
 
-macro_rules! getters {
-    ($($(#[$m:meta])* $fn:ident => $i:ident;)*) => {
-        impl Params {
-            $( $(#[$m])* pub fn $fn(&self) -> f64 { self.values[idx::$i] } )*
-        }
-    };
-}
-
-getters! {
-    /// rho0 \[kg/m^3\].
-    density => DENSITY;
-    /// C0 \[m/s\].
-    bulk_sound_speed => BULK_SOUND_SPEED;
-    /// S [-].
-    hugoniot_slope => HUGONIOT_SLOPE;
-    /// Gamma0 [-].
-    gruneisen_gamma => GRUNEISEN_GAMMA;
-    /// G0 \[Pa\].
-    shear_modulus => SHEAR_MODULUS;
-    /// c_v [J/(kg K)].
-    specific_heat => SPECIFIC_HEAT;
-    /// theta0 \[K\].
-    reference_temperature => REFERENCE_TEMPERATURE;
-    /// theta_init \[K\].
-    initial_temperature => INITIAL_TEMPERATURE;
-    /// K_IC [Pa m^0.5].
-    fracture_toughness => FRACTURE_TOUGHNESS;
-    /// mu [-].
-    flaw_friction => FLAW_FRICTION;
-    /// phi \[rad\].
-    flaw_angle => FLAW_ANGLE;
-    /// gamma_c [-].
-    growth_exponent => GROWTH_EXPONENT;
-    /// alpha_c [-].
-    growth_alpha => GROWTH_ALPHA;
-    /// s_min \[m\].
-    min_flaw_size => MIN_FLAW_SIZE;
-    /// s_max \[m\].
-    max_flaw_size => MAX_FLAW_SIZE;
-    /// alpha [-].
-    pareto_exponent => PARETO_EXPONENT;
-    /// eta \[1/m^3\].
-    flaw_density => FLAW_DENSITY;
-    /// D_c [-].
-    critical_damage => CRITICAL_DAMAGE;
-    /// kappa_1 [-].
-    kappa1 => KAPPA1;
-    /// kappa_2 [-].
-    kappa2 => KAPPA2;
-    /// tol_D [-].
-    damage_tolerance => DAMAGE_TOLERANCE;
-    /// tol_l [-].
-    length_tolerance => LENGTH_TOLERANCE;
-}
-
 impl Params {
     /// EOS switch.
     pub fn eos_model(&self) -> EosModel {
@@ -582,56 +561,16 @@ impl Params {
         self.values[idx::PLANE_STRAIN] != 0.0
     }
 
-    /// Names of the properties that the chosen switches make irrelevant: setting them changes
-    /// nothing (issue: simulate only what a scene calls for).
+    /// Names of the properties that the chosen switches make irrelevant (setting them
+    /// changes nothing), sorted: the rows of [`PROPERTIES`] whose [`Needs`] do not hold.
     pub fn unused_properties(&self) -> Vec<&'static str> {
         let e = self.effects();
-        let mut out = Vec::new();
-        let damage_props = [
-            idx::FRACTURE_TOUGHNESS,
-            idx::FLAW_FRICTION,
-            idx::FLAW_ANGLE,
-            idx::GROWTH_EXPONENT,
-            idx::GROWTH_ALPHA,
-            idx::MIN_FLAW_SIZE,
-            idx::MAX_FLAW_SIZE,
-            idx::PARETO_EXPONENT,
-            idx::FLAW_DENSITY,
-            idx::CRITICAL_DAMAGE,
-            idx::KAPPA1,
-            idx::KAPPA2,
-            idx::FAILURE,
-            idx::BIN_RULE,
-            idx::NUM_BINS,
-            idx::DAMAGE_TOLERANCE,
-            idx::LENGTH_TOLERANCE,
-            idx::MAX_EVALUATIONS,
-            idx::PLANE_STRAIN,
-            idx::INTEGRATOR,
-        ];
-        if e.damage == DamageModel::Off {
-            out.extend(damage_props.iter().map(|&i| PROPERTIES[i].name));
-        } else {
-            if e.damage == DamageModel::NoInteraction {
-                out.push(PROPERTIES[idx::PLANE_STRAIN].name);
-            }
-            if !e.failure {
-                out.push(PROPERTIES[idx::KAPPA2].name);
-            }
-        }
-        if e.eos == EosModel::Linear {
-            out.push(PROPERTIES[idx::HUGONIOT_SLOPE].name);
-            if !e.heating {
-                out.push(PROPERTIES[idx::GRUNEISEN_GAMMA].name);
-                out.push(PROPERTIES[idx::SPECIFIC_HEAT].name);
-                out.push(PROPERTIES[idx::REFERENCE_TEMPERATURE].name);
-            }
-        }
-        if !e.heating {
-            out.push(PROPERTIES[idx::INITIAL_TEMPERATURE].name);
-        }
+        let mut out: Vec<&'static str> = PROPERTIES
+            .iter()
+            .filter(|p| !p.needs.holds(&e))
+            .map(|p| p.name)
+            .collect();
         out.sort_unstable();
-        out.dedup();
         out
     }
 }

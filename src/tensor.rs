@@ -1,4 +1,5 @@
 //! Small tensor helpers on row-major 3×3 arrays and Voigt 6-vectors (11, 22, 33, 12, 13, 23).
+#![forbid(unsafe_code)]
 
 /// Row-major 3×3 matrix: `m[3*i + j]` = M_ij.
 pub type Mat3 = [f64; 9];
@@ -8,6 +9,11 @@ pub type Voigt = [f64; 6];
 
 /// Identity.
 pub const IDENTITY: Mat3 = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
+
+/// The diagonal tensor diag(a, b, c).
+pub const fn diag(a: f64, b: f64, c: f64) -> Mat3 {
+    [a, 0.0, 0.0, 0.0, b, 0.0, 0.0, 0.0, c]
+}
 
 /// Determinant.
 #[inline]

@@ -199,8 +199,8 @@ fn generated_header() -> Vec<u8> {
     let config = cbindgen::Config::from_file(root().join("cbindgen.toml")).expect("cbindgen.toml");
     let bindings = cbindgen::Builder::new()
         .with_config(config)
-        .with_src(root().join("src/capi.rs"))
-        .with_src(root().join("src/umat.rs"))
+        .with_src(root().join("src/ffi/capi.rs"))
+        .with_src(root().join("src/ffi/umat.rs"))
         .generate()
         .expect("cbindgen generates the header");
     let mut out = Vec::new();
@@ -478,6 +478,20 @@ fn c_harness_passes_and_reproduces_the_rust_driver() {
     }
 }
 
+/// Uniaxial strain of basalt at 0.1 % compression, as both examples print it: below any
+/// damage threshold (spec 23.3), so the axial stress is the undamaged P-wave modulus times
+/// the strain, to first order. Returns that modulus K0 + 4 G0/3.
+fn check_elastic_uniaxial_strain(out: &str) -> f64 {
+    let p = Params::preset("basalt").unwrap();
+    let m_modulus = p.bulk_modulus() + 4.0 / 3.0 * p.shear_modulus();
+    let s11 = value(out, "sigma11_pa");
+    assert!(
+        (s11 / (-1e-3 * m_modulus) - 1.0).abs() < 0.01,
+        "sigma11 = {s11:e}"
+    );
+    m_modulus
+}
+
 #[test]
 fn c_example_single_point_driver_runs() {
     let exe = build_c(
@@ -487,15 +501,7 @@ fn c_example_single_point_driver_runs() {
     );
     let out = stdout_of(&exe, "c_examples/single_point");
     print!("{out}");
-    // Uniaxial strain of basalt at 0.1 % compression: below any damage threshold (spec 23.3),
-    // so the axial stress is the undamaged P-wave modulus times the strain, to first order.
-    let p = Params::preset("basalt").unwrap();
-    let m_modulus = p.bulk_modulus() + 4.0 / 3.0 * p.shear_modulus();
-    let s11 = value(&out, "sigma11_pa");
-    assert!(
-        (s11 / (-1e-3 * m_modulus) - 1.0).abs() < 0.01,
-        "sigma11 = {s11:e}"
-    );
+    check_elastic_uniaxial_strain(&out);
     assert_eq!(value(&out, "damage"), 0.0);
 }
 
@@ -516,21 +522,15 @@ fn fortran_umat_example_runs() {
     run_checked(cmd, "compiling c_examples/umat_driver.f90");
     let out = stdout_of(&exe, "c_examples/umat_driver");
     print!("{out}");
-    // Same uniaxial strain as the C example: the P-wave modulus to first order, and the
-    // DDSDDE diagonal is K + 4G/3 of the undamaged material at rest.
-    let p = Params::preset("basalt").unwrap();
-    let m_modulus = p.bulk_modulus() + 4.0 / 3.0 * p.shear_modulus();
-    let s11 = value(&out, "sigma11_pa");
-    assert!(
-        (s11 / (-1e-3 * m_modulus) - 1.0).abs() < 0.01,
-        "sigma11 = {s11:e}"
-    );
+    // Same uniaxial strain as the C example, and the DDSDDE diagonal is K + 4G/3 of the
+    // undamaged material at rest.
+    let m_modulus = check_elastic_uniaxial_strain(&out);
     let d11 = value(&out, "ddsdde11_pa");
     assert!(
         (d11 / m_modulus - 1.0).abs() < 0.02,
         "DDSDDE(1,1) = {d11:e}"
     );
-    assert!(value(&out, "temperature_k") > p.initial_temperature());
+    assert!(value(&out, "temperature_k") > Params::preset("basalt").unwrap().initial_temperature());
 }
 
 fn which(prog: &str) -> Result<PathBuf, ()> {

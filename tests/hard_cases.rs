@@ -1,9 +1,13 @@
-//! Hard cases (issue 4, `docs/hard-cases.md`): extreme and malformed inputs stay finite, keep
+//! Hard cases (`docs/hard-cases.md`): extreme and malformed inputs stay finite, keep
 //! the state valid, and fail with a message naming the quantity and its value (MODEL_SPEC
 //! §16 hazards, §22.5–22.6). Each test names the hazard or spec section it covers and states
 //! its tolerance. Numbers asserted come from the spec or from closed forms written here.
 
+mod common;
+
 use std::f64::consts::{FRAC_PI_2, PI};
+
+use common::{diag, fresh, material, stretch};
 
 use tonge_ramesh::interaction::ellipse_stress;
 use tonge_ramesh::params::{property_index, PropKind};
@@ -16,19 +20,6 @@ use tonge_ramesh::{
 
 // ---------------------------------------------------------------------------------------
 // Helpers.
-
-fn params(name: &str, sets: &[(&str, f64)]) -> Params {
-    let mut p = Params::preset(name).unwrap();
-    for &(k, v) in sets {
-        p.set_unchecked(property_index(k).unwrap(), v);
-    }
-    p.validate().unwrap_or_else(|e| panic!("{e}"));
-    p
-}
-
-fn material(name: &str, sets: &[(&str, f64)]) -> Material {
-    Material::new(params(name, sets)).unwrap()
-}
 
 /// Basalt with one flaw bin of representative size `s` (bin width 2e-9 relative), flaw
 /// density 1e9 1/m^3 (w s^3 << 1) and the given damage model.
@@ -43,16 +34,6 @@ fn single_bin(s: f64, damage_model: f64) -> Material {
             ("damage_model", damage_model),
         ],
     )
-}
-
-fn fresh(m: &Material) -> Vec<f64> {
-    let mut s = vec![0.0; m.state_len()];
-    m.init_state(&mut s).unwrap();
-    s
-}
-
-fn diag(a: f64, b: f64, c: f64) -> Mat3 {
-    [a, 0.0, 0.0, 0.0, b, 0.0, 0.0, 0.0, c]
 }
 
 /// Isotropic F with det F = j.
@@ -170,7 +151,7 @@ fn fit_axisymmetric(m: &Material, t1: f64, t2: f64) -> Mat3 {
 
 /// A uniaxial-stress-like compression F = diag(e^-e, e^{0.26 e}, e^{0.26 e}).
 fn compress(e: f64) -> Mat3 {
-    diag((-e).exp(), (0.26 * e).exp(), (0.26 * e).exp())
+    stretch(-e, 0.26 * e)
 }
 
 // ---------------------------------------------------------------------------------------
@@ -722,6 +703,28 @@ fn hydrostatic_tension_grows_at_plate_in_tension_rate() {
 /// plane strain, K_t = K0: D ≈ 0.1001). A scan in steps of 1e-8 across it, and coarser scans
 /// at compressed K_t (the switch moves to D = 0.096 … 0.031, §23.3), give finite stresses
 /// that move by at most 1e-6 of the load per step of 1e-8 in D (continuity).
+/// The ellipse stress `solve(d)` over increasing damages is finite and moves by at most
+/// `jump` (σ^e_11 and σ^e_22) from one damage to the next.
+fn assert_continuous(
+    damages: impl Iterator<Item = f64>,
+    jump: f64,
+    what: &str,
+    solve: impl Fn(f64) -> (f64, f64, f64),
+) {
+    let mut prev: Option<(f64, f64, f64)> = None;
+    for d in damages {
+        let r = solve(d);
+        assert!(r.0.is_finite() && r.1.is_finite() && r.2.is_finite());
+        if let Some(p) = prev {
+            assert!(
+                (r.0 - p.0).abs() <= jump && (r.1 - p.1).abs() <= jump,
+                "{what}jump at D = {d}: {p:?} -> {r:?}"
+            );
+        }
+        prev = Some(r);
+    }
+}
+
 #[test]
 fn self_consistent_branch_change_is_continuous() {
     let m = material("basalt", &[]);
@@ -729,36 +732,18 @@ fn self_consistent_branch_change_is_continuous() {
     let k0 = m.eos().k0();
     for (sig_min, sig_max) in [(-1e9, 0.0), (-1e9, -1e9), (-1e9, 2e8)] {
         for plane_strain in [true, false] {
-            let mut prev: Option<(f64, f64, f64)> = None;
-            for i in 0..=20_000 {
-                let d = 0.1000 + i as f64 * 1e-8;
-                let r = ellipse_stress(d, sig_min, sig_max, k0, g0, plane_strain).unwrap();
-                assert!(r.0.is_finite() && r.1.is_finite() && r.2.is_finite());
-                if let Some(p) = prev {
-                    assert!(
-                        (r.0 - p.0).abs() <= 1e3 && (r.1 - p.1).abs() <= 1e3,
-                        "jump at D = {d}: {p:?} -> {r:?}"
-                    );
-                }
-                prev = Some(r);
-            }
+            let damages = (0..=20_000).map(|i| 0.1000 + i as f64 * 1e-8);
+            assert_continuous(damages, 1e3, "", |d| {
+                ellipse_stress(d, sig_min, sig_max, k0, g0, plane_strain).unwrap()
+            });
         }
     }
     for eta in [0.01, 0.05, 0.1, 0.2, 0.5, 0.85] {
         let kt = m.eos().evaluate(1.0 - eta, 295.0).tangent_modulus;
-        let mut prev: Option<(f64, f64, f64)> = None;
-        for i in 1..=30_000 {
-            let d = i as f64 * 1e-5;
-            let r = ellipse_stress(d, -1e9, 0.0, kt, g0, true).unwrap();
-            assert!(r.0.is_finite() && r.1.is_finite() && r.2.is_finite());
-            if let Some(p) = prev {
-                assert!(
-                    (r.0 - p.0).abs() <= 1e6 && (r.1 - p.1).abs() <= 1e6,
-                    "η = {eta}: jump at D = {d}: {p:?} -> {r:?}"
-                );
-            }
-            prev = Some(r);
-        }
+        let damages = (1..=30_000).map(|i| i as f64 * 1e-5);
+        assert_continuous(damages, 1e6, &format!("η = {eta}: "), |d| {
+            ellipse_stress(d, -1e9, 0.0, kt, g0, true).unwrap()
+        });
     }
 }
 

@@ -1,18 +1,13 @@
 //! Verification of the default formulation against values derived by hand or quoted by the
 //! paper and MODEL_SPEC §17 / §23.3 (each test names its source and tolerance).
 
+mod common;
+
 use approx::assert_relative_eq;
+use common::{material, stretch};
 use tonge_ramesh::driver::{run_point, DriverOptions, Path};
 use tonge_ramesh::tensor::{mat_to_voigt, mul, rotation, transpose, voigt_to_mat, IDENTITY};
 use tonge_ramesh::{Material, Params};
-
-fn material(name: &str, sets: &[(&str, f64)]) -> Material {
-    let mut p = Params::preset(name).unwrap();
-    for &(k, v) in sets {
-        p.set(k, v).unwrap();
-    }
-    Material::new(p).unwrap()
-}
 
 /// §17.1: elastic constants and wave speeds; the paper's Rayleigh speed 2,920 m/s for basalt.
 #[test]
@@ -63,28 +58,21 @@ fn damage_thresholds_match_paper() {
 #[test]
 fn crack_growth_onset_and_rates() {
     let b = material("basalt", &[]);
-    // Onset: K_I = K_IC exactly at σ_c; just above grows, just below does not (issue 4).
-    for (s, sc) in [
-        (1e-3, 80.20e6),
-        (100e-6, 253.61e6),
-        (10e-6, 802.0e6),
-        (1e-6, 2536.1e6),
-    ] {
-        let (k, _) = b.wing_crack((-sc, 0.0, 0.0), s, 0.0);
-        assert_relative_eq!(k, 1.6e6, max_relative = 2e-4);
-        let (_, v_above) = b.wing_crack((-sc * 1.001, 0.0, 0.0), s, 0.0);
-        let (_, v_below) = b.wing_crack((-sc * 0.999, 0.0, 0.0), s, 0.0);
-        assert!(v_above > 0.0 && v_below == 0.0);
-    }
     let p = material("pyrex", &[]);
-    for (s, sc) in [
-        (100e-6, 106.11e6),
-        (75e-6, 122.52e6),
-        (10e-6, 335.54e6),
-        (1e-6, 1061.06e6),
-    ] {
-        let (k, _) = p.wing_crack((-sc, 0.0, 0.0), s, 0.0);
-        assert_relative_eq!(k, 0.78e6, max_relative = 2e-4);
+    // Onset: K_I = K_IC exactly at σ_c; just above grows, just below does not.
+    #[rustfmt::skip]
+    let onsets = [
+        (&b, 1.6e6, [(1e-3, 80.20e6), (100e-6, 253.61e6), (10e-6, 802.0e6), (1e-6, 2536.1e6)]),
+        (&p, 0.78e6, [(100e-6, 106.11e6), (75e-6, 122.52e6), (10e-6, 335.54e6), (1e-6, 1061.06e6)]),
+    ];
+    for (m, k_ic, cases) in onsets {
+        for (s, sc) in cases {
+            let (k, _) = m.wing_crack((-sc, 0.0, 0.0), s, 0.0);
+            assert_relative_eq!(k, k_ic, max_relative = 2e-4);
+            let (_, v_above) = m.wing_crack((-sc * 1.001, 0.0, 0.0), s, 0.0);
+            let (_, v_below) = m.wing_crack((-sc * 0.999, 0.0, 0.0), s, 0.0);
+            assert!(v_above > 0.0 && v_below == 0.0);
+        }
     }
     let s = 100e-6;
     let (k, v) = b.wing_crack((-300e6, 0.0, 0.0), s, 0.0);
@@ -113,7 +101,7 @@ fn crack_growth_onset_and_rates() {
 
 /// The update finds the equal lateral stresses (a solver exact for repeated roots): the
 /// macroscopic stress diag(−1 GPa, −50 MPa, −50 MPa) reaches the crack-rate function with
-/// σ_max = −50 MPa, not 0 (issue 4, hazard H-9).
+/// σ_max = −50 MPa, not 0 (hazard H-9).
 #[test]
 fn repeated_principal_stresses() {
     let (lo, hi) = tonge_ramesh::tensor::extreme_eigenvalues(&[-1e9, -50e6, -50e6, 0.0, 0.0, 0.0]);
@@ -215,17 +203,7 @@ fn superposed_rotation_is_objective() {
     let mut grew = 0;
     for step in 1..=700 {
         let e = -2.5e-5 * step as f64;
-        let fa1 = [
-            e.exp(),
-            0.0,
-            0.0,
-            0.0,
-            (-0.26 * e).exp(),
-            0.0,
-            0.0,
-            0.0,
-            (-0.26 * e).exp(),
-        ];
+        let fa1 = stretch(e, -0.26 * e);
         let (fb0, fb1) = (mul(&q, &fa0), mul(&q, &fa1));
         let mut s_b = s_a.clone();
         let d_before = s_a[m.layout().damage.unwrap()];
@@ -295,17 +273,7 @@ fn damage_monotone_and_failed_stress() {
     let mut failed_at = None;
     for step in 1..=4000 {
         let e = -1e-5 * step as f64;
-        let f1 = [
-            e.exp(),
-            0.0,
-            0.0,
-            0.0,
-            (-0.25 * e).exp(),
-            0.0,
-            0.0,
-            0.0,
-            (-0.25 * e).exp(),
-        ];
+        let f1 = stretch(e, -0.25 * e);
         let mut sig = [0.0; 6];
         let info = m.update(1e-9, &f0, &f1, &mut sig, &mut state).unwrap();
         let d = state[lay.damage.unwrap()];

@@ -1,4 +1,4 @@
-//! Property tests (issue 4): random admissible deformation paths and parameters never produce
+//! Property tests: random admissible deformation paths and parameters never produce
 //! a non-finite stress or state, never decrease damage, rotate correctly under a superposed
 //! rotation, and leave stress and state untouched whenever an error is returned; random
 //! malformed input never panics and either succeeds with finite output or is a clean error.

@@ -10,7 +10,7 @@
 
 use std::fmt::Write as _;
 use std::time::Instant;
-use tonge_ramesh::batch::{update_batch, Strides};
+use tonge_ramesh::batch::{update_batch, BatchArrays, Strided, StridedMut, Strides};
 use tonge_ramesh::{Material, Params};
 
 /// The ways of updating the same points that a round times.
@@ -114,7 +114,13 @@ pub fn measure(n: usize, rounds: usize) -> Result<Vec<BatchTiming>, String> {
                         } else {
                             (&fc, &mut sigc, &mut stc, cm, cm, cm)
                         };
-                        let r = update_batch(&m, 1e-8, n, f, sf, f, sf, sg, ss, x, sx, None)
+                        let arrays = BatchArrays {
+                            f0: Strided::new(f, sf),
+                            f1: Strided::new(f, sf),
+                            stress: StridedMut::new(sg, ss),
+                            state: StridedMut::new(x, sx),
+                        };
+                        let r = update_batch(&m, 1e-8, n, arrays, None)
                             .map_err(|e| fail(VARIANTS[v], e.message))?;
                         if let Some((_, e)) = r.first_error {
                             return Err(fail(VARIANTS[v], e.message));

@@ -12,7 +12,7 @@
 //! slot by Δθ = w J/(ρ0 c_v) (heat per unit mass w/ρ, ρ = ρ0/J).
 
 use rayon::prelude::*;
-use tonge_ramesh::batch::{update_batch, Strides};
+use tonge_ramesh::batch::{update_batch, BatchArrays};
 use tonge_ramesh::tensor::lerp;
 use tonge_ramesh::{Material, Reliability, StepInfo, UpdateError};
 
@@ -102,10 +102,6 @@ pub fn update_materials(
         .map(|(v, c)| update_chunk(v, &block_ctx[c.block], policy, dt, c))
         .collect();
     results.into_iter().collect()
-}
-
-fn pm(n: usize) -> Strides {
-    Strides::point_major(n)
 }
 
 /// Lowest temperature the host lets a state hold \[K\].
@@ -198,24 +194,20 @@ fn update_sub(
         for inf in &mut v.info[i..j] {
             inf.pnewdt = -1.0; // sentinel: left unchanged for a point that fails
         }
-        let report = update_batch(
-            m,
-            dt,
-            j - i,
+        let arrays = BatchArrays::point_major(
             v.f_prev[i..j].as_flattened(),
-            pm(9),
             v.f[i..j].as_flattened(),
-            pm(9),
             v.stress[i..j].as_flattened_mut(),
-            pm(6),
             &mut v.state[i * ns..j * ns],
-            pm(ns),
-            Some(&mut v.info[i..j]),
-        )
-        .map_err(|error| Failure {
-            particle: v.start + i,
-            error,
-        })?;
+            ns,
+        );
+        let report =
+            update_batch(m, dt, j - i, arrays, Some(&mut v.info[i..j])).map_err(|error| {
+                Failure {
+                    particle: v.start + i,
+                    error,
+                }
+            })?;
         if report.updated < j - i || report.unreliable > 0 {
             for k in i..j {
                 let failed = v.info[k].pnewdt == -1.0;
@@ -326,20 +318,8 @@ fn retry(
                 lerp(f0, f1, (s + 1) as f64 / k as f64)
             };
             let mut inf = [crate::particles::blank_info()];
-            let rep = update_batch(
-                m,
-                dt / k as f64,
-                1,
-                &fa,
-                pm(9),
-                &fb,
-                pm(9),
-                &mut sig,
-                pm(6),
-                &mut work,
-                pm(ns),
-                Some(&mut inf),
-            )?;
+            let arrays = BatchArrays::point_major(&fa, &fb, &mut sig, &mut work, ns);
+            let rep = update_batch(m, dt / k as f64, 1, arrays, Some(&mut inf))?;
             if let Some((_, e)) = rep.first_error {
                 last_err = Some(e);
                 ok = false;

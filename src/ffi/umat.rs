@@ -22,11 +22,13 @@
 use std::cell::RefCell;
 use std::ffi::{c_char, c_int};
 use std::io::Write;
-use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::rc::Rc;
 
-use crate::batch::{update_batch, Strides};
-use crate::material::{Material, Reliability, StepInfo, UpdateError};
+use super::boundary::{fail, guarded_with, Fail};
+use super::capi::TrStatus::{TR_ERR_INVALID_ARGUMENT, TR_ERR_INVALID_PARAMETER};
+use super::pointers::{array as arr, array_mut as arr_mut, count, opt, req, write_opt};
+use crate::batch::{update_batch, BatchArrays, Strided, StridedMut, Strides};
+use crate::material::{Material, StepInfo, UpdateError};
 use crate::params::{ParamError, Params};
 use crate::tensor::{Mat3, Voigt};
 
@@ -66,92 +68,50 @@ pub fn cached_material(props: &[f64]) -> Result<Rc<Material>, ParamError> {
     Ok(m)
 }
 
-/// Why an Abaqus-style call did nothing.
-struct Fail(String);
-
-impl From<UpdateError> for Fail {
-    fn from(e: UpdateError) -> Fail {
-        Fail(e.message)
-    }
+/// The failure of invalid `PROPS`.
+fn invalid_props(e: ParamError) -> Fail {
+    fail(
+        TR_ERR_INVALID_PARAMETER,
+        format!("invalid PROPS: {}", e.message),
+    )
 }
 
-impl From<ParamError> for Fail {
-    fn from(e: ParamError) -> Fail {
-        Fail(format!("invalid PROPS: {}", e.message))
-    }
+/// An unsupported element or a state length that does not match `PROPS`.
+fn unsupported(message: String) -> Fail {
+    fail(TR_ERR_INVALID_ARGUMENT, message)
 }
 
+/// Runs an Abaqus entry point's body inside the panic boundary.
 fn guarded<T>(body: impl FnOnce() -> Result<T, Fail>) -> Result<T, Fail> {
-    match catch_unwind(AssertUnwindSafe(body)) {
-        Ok(r) => r,
-        Err(p) => {
-            let what = p
-                .downcast_ref::<&str>()
-                .copied()
-                .or_else(|| p.downcast_ref::<String>().map(String::as_str))
-                .unwrap_or("unknown payload");
-            Err(Fail(format!("internal panic: {what}")))
-        }
-    }
+    guarded_with("internal panic: ", body)
 }
 
-/// Reads a scalar argument passed by reference; `None` for NULL.
+/// The material of the `nprops` values at `props` (from this thread's cache) and its state
+/// length, which the state-length argument `nstatv` must equal; `names` spells the three
+/// arguments as the entry point does.
 ///
 /// # Safety
-/// `p` must be NULL or valid for one read.
-unsafe fn opt<T: Copy>(p: *const T) -> Option<T> {
-    // SAFETY: non-NULL pointers are valid for one read (caller's contract); Fortran may not
-    // align scalars, so read unaligned.
-    (!p.is_null()).then(|| unsafe { p.read_unaligned() })
-}
-
-/// Reads a required scalar argument.
-///
-/// # Safety
-/// As [`opt`].
-unsafe fn req<T: Copy>(p: *const T, what: &str) -> Result<T, Fail> {
+/// `nprops`, `nstatv` NULL or valid for one read; `props` NULL or valid for `*nprops` reads.
+unsafe fn material_of(
+    names: [&str; 3],
+    nprops: *const c_int,
+    props: *const f64,
+    nstatv: *const c_int,
+) -> Result<(Rc<Material>, usize), Fail> {
+    let [n_props, props_name, n_state] = names;
     // SAFETY: forwarded contract.
-    unsafe { opt(p) }.ok_or_else(|| Fail(format!("{what} is NULL")))
-}
-
-/// A checked slice over a Fortran array of `len` doubles.
-///
-/// # Safety
-/// `p` must be NULL or valid for `len` reads for `'a`, with no concurrent writes.
-unsafe fn arr<'a>(p: *const f64, len: usize, what: &str) -> Result<&'a [f64], Fail> {
-    if len == 0 {
-        return Ok(&[]);
+    let nprops = count(unsafe { req(nprops, n_props) }?, n_props)?;
+    // SAFETY: forwarded contract.
+    let m = cached_material(unsafe { arr(props, nprops, props_name) }?).map_err(invalid_props)?;
+    let ns = m.state_len();
+    // SAFETY: forwarded contract.
+    let nstatv = count(unsafe { req(nstatv, n_state) }?, n_state)?;
+    if nstatv != ns {
+        return Err(unsupported(format!(
+            "{n_state} must be {ns} for these {props_name} (the library's state length), got {nstatv}"
+        )));
     }
-    if p.is_null() {
-        return Err(Fail(format!("{what} is NULL")));
-    }
-    if !p.is_aligned() {
-        return Err(Fail(format!("{what} is not aligned to 8 bytes")));
-    }
-    // SAFETY: non-NULL, aligned, valid for `len` reads (caller's contract).
-    Ok(unsafe { std::slice::from_raw_parts(p, len) })
-}
-
-/// A checked mutable slice over a Fortran array of `len` doubles.
-///
-/// # Safety
-/// As [`arr`], for writes, and not aliased by any other live reference.
-unsafe fn arr_mut<'a>(p: *mut f64, len: usize, what: &str) -> Result<&'a mut [f64], Fail> {
-    if len == 0 {
-        return Ok(&mut []);
-    }
-    if p.is_null() {
-        return Err(Fail(format!("{what} is NULL")));
-    }
-    if !p.is_aligned() {
-        return Err(Fail(format!("{what} is not aligned to 8 bytes")));
-    }
-    // SAFETY: non-NULL, aligned, valid for `len` writes, not aliased (caller's contract).
-    Ok(unsafe { std::slice::from_raw_parts_mut(p, len) })
-}
-
-fn count(v: c_int, what: &str) -> Result<usize, Fail> {
-    usize::try_from(v).map_err(|_| Fail(format!("{what} must be >= 0, got {v}")))
+    Ok((m, ns))
 }
 
 /// Fortran column-major 3x3 (`a(i,j)` at `i + 3j`) to row-major (`f[3i+j]`).
@@ -319,21 +279,12 @@ pub unsafe extern "C" fn umat_(
                 None => ntens.saturating_sub(ndi),
             };
             if ndi != 3 || !(nshr == 1 || nshr == 3) || ntens != ndi + nshr {
-                return Err(Fail(format!(
+                return Err(unsupported(format!(
                     "only NDI = 3 with NSHR = 3 (3-D) or 1 (plane strain, axisymmetric) is \
                      supported, got NDI = {ndi}, NSHR = {nshr}, NTENS = {ntens}"
                 )));
             }
-            let nprops = count(req(nprops, "NPROPS")?, "NPROPS")?;
-            let props = arr(props, nprops, "PROPS")?;
-            let m = cached_material(props)?;
-            let ns = m.state_len();
-            let nstatv = count(req(nstatv, "NSTATV")?, "NSTATV")?;
-            if nstatv != ns {
-                return Err(Fail(format!(
-                    "NSTATV must be {ns} for these PROPS (the library's state length), got {nstatv}"
-                )));
-            }
+            let (m, ns) = material_of(["NPROPS", "PROPS", "NSTATV"], nprops, props, nstatv)?;
             let dt = req(dtime, "DTIME")?;
             let f0 = row_major(arr(dfgrd0, 9, "DFGRD0")?);
             let f1 = row_major(arr(dfgrd1, 9, "DFGRD1")?);
@@ -350,15 +301,11 @@ pub unsafe extern "C" fn umat_(
             statev.copy_from_slice(&x);
             isotropic_stiffness(ddsdde, ntens, ndi, k, g);
             let rho0 = m.params().density();
-            if !sse.is_null() {
-                sse.write_unaligned(info.stored_energy);
+            write_opt(sse, info.stored_energy);
+            if let Some(v) = opt(spd) {
+                spd.write_unaligned(v + info.dissipated_energy / rho0);
             }
-            if !spd.is_null() {
-                spd.write_unaligned(spd.read_unaligned() + info.dissipated_energy / rho0);
-            }
-            if !rpl.is_null() {
-                rpl.write_unaligned(0.0);
-            }
+            write_opt(rpl, 0.0);
             for (p, n) in [(ddsddt, ntens), (drplde, ntens), (drpldt, 1)] {
                 if !p.is_null() {
                     arr_mut(p, n, "DDSDDT/DRPLDE/DRPLDT")?.fill(0.0);
@@ -375,8 +322,8 @@ pub unsafe extern "C" fn umat_(
     let cut = match &r {
         Ok(info) if info.pnewdt < 1.0 => Some(info.pnewdt),
         Ok(_) => None,
-        Err(Fail(msg)) => {
-            report("umat_", noel, npt, msg);
+        Err(f) => {
+            report("umat_", noel, npt, &f.message);
             Some(0.5)
         }
     };
@@ -508,20 +455,12 @@ pub unsafe extern "C" fn vumat_(
             let ndir = count(req(ndir, "ndir")?, "ndir")?;
             let nshr = count(req(nshr, "nshr")?, "nshr")?;
             if ndir != 3 || !(nshr == 1 || nshr == 3) {
-                return Err(Fail(format!(
+                return Err(unsupported(format!(
                     "only ndir = 3 with nshr = 3 or 1 is supported, got ndir = {ndir}, nshr = {nshr}"
                 )));
             }
             let (ncomp, nf) = (ndir + nshr, ndir + 2 * nshr);
-            let nprops = count(req(nprops, "nprops")?, "nprops")?;
-            let m = cached_material(arr(props, nprops, "props")?)?;
-            let ns = m.state_len();
-            let nstatev = count(req(nstatev, "nstatev")?, "nstatev")?;
-            if nstatev != ns {
-                return Err(Fail(format!(
-                    "nstatev must be {ns} for these props (the library's state length), got {nstatev}"
-                )));
-            }
+            let (m, ns) = material_of(["nprops", "props", "nstatev"], nprops, props, nstatev)?;
             let dt = req(dt, "dt")?;
             let anneal = opt(lanneal) == Some(1);
             let fo = arr(defgrad_old, nb * nf, "defgradOld")?;
@@ -602,24 +541,14 @@ pub unsafe extern "C" fn vumat_(
                     }
                 }
                 let mut sig = [0.0; 6 * VUMAT_CHUNK];
-                let mut infos = [unset_info(); VUMAT_CHUNK];
-                let r = update_batch(
-                    &m,
-                    dt,
-                    n,
-                    &a[..9 * n],
-                    Strides::point_major(9),
-                    &b[..9 * n],
-                    Strides::point_major(9),
-                    &mut sig[..6 * n],
-                    Strides::point_major(6),
-                    &mut xn[start..],
-                    Strides {
-                        point: 1,
-                        component: nb,
-                    },
-                    Some(&mut infos[..n]),
-                )?;
+                let mut infos = [StepInfo::empty(f64::NAN); VUMAT_CHUNK];
+                let arrays = BatchArrays {
+                    f0: Strided::point_major(&a[..9 * n], 9),
+                    f1: Strided::point_major(&b[..9 * n], 9),
+                    stress: StridedMut::point_major(&mut sig[..6 * n], 6),
+                    state: StridedMut::new(&mut xn[start..], Strides::component_major(nb)),
+                };
+                let r = update_batch(&m, dt, n, arrays, Some(&mut infos[..n]))?;
                 for (p, info) in infos[..n].iter().enumerate() {
                     let k = start + p;
                     if info.pnewdt.is_nan() {
@@ -659,22 +588,7 @@ pub unsafe extern "C" fn vumat_(
                 e.message
             ),
         ),
-        Err(Fail(msg)) => report("vumat_", None, None, &msg),
-    }
-}
-
-/// A per-point report marked "not updated" (NaN step-cut factor).
-fn unset_info() -> StepInfo {
-    StepInfo {
-        reliability: Reliability::Reliable,
-        pnewdt: f64::NAN,
-        wave_speed: 0.0,
-        dissipated_energy: 0.0,
-        stored_energy: 0.0,
-        substeps: 0,
-        evaluations: 0,
-        failed_now: false,
-        pressure0: 0.0,
+        Err(f) => report("vumat_", None, None, &f.message),
     }
 }
 

@@ -14,9 +14,13 @@
 use std::ffi::{c_char, c_int, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
-use crate::batch::{update_batch, BatchReport, Strides};
-use crate::material::{Material, Reliability, StepInfo, UpdateError, UpdateErrorKind};
-use crate::params::{idx, property_index, ParamError, Params, PropertyDef, PROPERTIES};
+use super::boundary::{fail, guarded, status_code, write_msg, Fail};
+use super::pointers::{c_str, check_ptr, overlaps, slice, slice_mut, StridedView};
+use super::prop_strings::{property_str, Field};
+use super::status::{code_of, error_info, fail_pnewdt, status_of, step_info};
+use crate::batch::{update_batch, BatchArrays, BatchReport, Strided, StridedMut, Strides};
+use crate::material::{Material, StepInfo, UpdateError, UpdateErrorKind};
+use crate::params::{idx, property_index, ParamError, Params};
 
 /// Version of this ABI; bumped on any incompatible change of a signature, struct or code.
 pub const TR_ABI_VERSION: u32 = 1;
@@ -111,17 +115,18 @@ pub struct TrStrided {
     pub component_stride: usize,
 }
 
-/// A writable strided array of doubles (same addressing as `TrStrided`).
+/// A writable strided array of doubles: the fields mean what they mean in `TrStrided`, and
+/// every double addressed may be written.
 #[repr(C)]
 #[derive(Clone, Copy, Debug)]
 pub struct TrStridedMut {
     /// First element.
     pub data: *mut f64,
-    /// Number of doubles addressable from `data`.
+    /// Doubles addressable.
     pub len: usize,
-    /// Distance between consecutive points, in doubles.
+    /// As in `TrStrided`.
     pub point_stride: usize,
-    /// Distance between consecutive components of one point, in doubles.
+    /// As in `TrStrided`.
     pub component_stride: usize,
 }
 
@@ -147,109 +152,10 @@ pub struct TrBatchReport {
 }
 
 // ---------------------------------------------------------------------------------------
-// Static NUL-terminated property strings, built at compile time from PROPERTIES.
+// Boundary helpers of the tr_* functions (the shared ones are in `boundary` and `pointers`).
 
-#[derive(Clone, Copy)]
-enum Field {
-    Name,
-    Unit,
-    Description,
-}
-
-const fn field(p: &PropertyDef, f: Field) -> &'static str {
-    match f {
-        Field::Name => p.name,
-        Field::Unit => p.unit,
-        Field::Description => p.description,
-    }
-}
-
-const fn table_len(f: Field) -> usize {
-    let mut n = 0;
-    let mut i = 0;
-    while i < idx::COUNT {
-        n += field(&PROPERTIES[i], f).len() + 1;
-        i += 1;
-    }
-    n
-}
-
-/// All strings of one column, each followed by NUL (an interior NUL fails the build).
-const fn table<const N: usize>(f: Field) -> [u8; N] {
-    let mut buf = [0u8; N];
-    let mut k = 0;
-    let mut i = 0;
-    while i < idx::COUNT {
-        let s = field(&PROPERTIES[i], f).as_bytes();
-        let mut j = 0;
-        while j < s.len() {
-            assert!(s[j] != 0, "property strings must not contain NUL");
-            buf[k] = s[j];
-            k += 1;
-            j += 1;
-        }
-        buf[k] = 0;
-        k += 1;
-        i += 1;
-    }
-    assert!(k == N);
-    buf
-}
-
-const fn offsets(f: Field) -> [usize; idx::COUNT] {
-    let mut out = [0usize; idx::COUNT];
-    let mut k = 0;
-    let mut i = 0;
-    while i < idx::COUNT {
-        out[i] = k;
-        k += field(&PROPERTIES[i], f).len() + 1;
-        i += 1;
-    }
-    out
-}
-
-const NAME_LEN: usize = table_len(Field::Name);
-const UNIT_LEN: usize = table_len(Field::Unit);
-const DESC_LEN: usize = table_len(Field::Description);
-static NAMES: [u8; NAME_LEN] = table::<NAME_LEN>(Field::Name);
-static UNITS: [u8; UNIT_LEN] = table::<UNIT_LEN>(Field::Unit);
-static DESCRIPTIONS: [u8; DESC_LEN] = table::<DESC_LEN>(Field::Description);
-static NAME_OFFSETS: [usize; idx::COUNT] = offsets(Field::Name);
-static UNIT_OFFSETS: [usize; idx::COUNT] = offsets(Field::Unit);
-static DESC_OFFSETS: [usize; idx::COUNT] = offsets(Field::Description);
-
-fn table_str(bytes: &'static [u8], offs: &[usize; idx::COUNT], i: usize) -> *const c_char {
-    match offs.get(i) {
-        Some(&o) => bytes[o..].as_ptr().cast(),
-        None => std::ptr::null(),
-    }
-}
-
-// ---------------------------------------------------------------------------------------
-// Boundary helpers.
-
-/// An ABI-level failure: the status code and a message naming the argument and value.
-struct Fail {
-    code: TrStatus,
-    message: String,
-}
-
-fn fail(code: TrStatus, message: impl Into<String>) -> Fail {
-    Fail {
-        code,
-        message: message.into(),
-    }
-}
-
-fn code_of(kind: UpdateErrorKind) -> TrStatus {
-    match kind {
-        UpdateErrorKind::InvalidArgument => TR_ERR_INVALID_ARGUMENT,
-        UpdateErrorKind::NonFinite => TR_ERR_NON_FINITE,
-        UpdateErrorKind::NonPhysical => TR_ERR_NON_PHYSICAL,
-        UpdateErrorKind::Integration => TR_ERR_INTEGRATION,
-    }
-}
-
+/// The failure of a parameter error: `TR_ERR_NON_FINITE` for a non-finite property value,
+/// else `TR_ERR_INVALID_PARAMETER`.
 fn param_fail(e: ParamError) -> Fail {
     let code = if property_index(&e.field).is_some() && !e.value.is_finite() {
         TR_ERR_NON_FINITE
@@ -259,115 +165,16 @@ fn param_fail(e: ParamError) -> Fail {
     fail(code, e.message)
 }
 
-fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
-    let what = payload
-        .downcast_ref::<&str>()
-        .copied()
-        .or_else(|| payload.downcast_ref::<String>().map(String::as_str))
-        .unwrap_or("unknown payload");
-    format!("internal panic caught at the C ABI: {what}")
-}
-
-/// Runs `body` inside `catch_unwind`; returns its result or a `TR_ERR_PANIC` failure.
-fn guarded<T>(body: impl FnOnce() -> Result<T, Fail>) -> Result<T, Fail> {
-    match catch_unwind(AssertUnwindSafe(body)) {
-        Ok(r) => r,
-        Err(payload) => Err(fail(TR_ERR_PANIC, panic_message(&*payload))),
+/// Refuses an array argument `what` of `len` values (passed as `len_name`) where the call
+/// needs `want`.
+fn check_len(what: &str, want: usize, len_name: &str, len: usize) -> Result<(), Fail> {
+    if len == want {
+        return Ok(());
     }
-}
-
-/// Copies `s` into `buf`, truncated at a UTF-8 boundary, always NUL-terminated.
-fn copy_message(buf: &mut [c_char], s: &str) {
-    let Some(room) = buf.len().checked_sub(1) else {
-        return;
-    };
-    let mut n = s.len().min(room);
-    while !s.is_char_boundary(n) {
-        n -= 1;
-    }
-    for (d, &b) in buf.iter_mut().zip(&s.as_bytes()[..n]) {
-        *d = b as c_char;
-    }
-    buf[n] = 0;
-}
-
-/// Writes `s` into the caller's message buffer (nothing when `msg` is NULL or `msg_len` 0).
-///
-/// # Safety
-/// `msg` must be NULL or valid for `msg_len` bytes of writes.
-unsafe fn write_msg(msg: *mut c_char, msg_len: usize, s: &str) {
-    if msg.is_null() || msg_len == 0 {
-        return;
-    }
-    // SAFETY: the caller guarantees `msg` is valid for `msg_len` bytes; `c_char` has
-    // alignment 1.
-    let buf = unsafe { std::slice::from_raw_parts_mut(msg, msg_len) };
-    copy_message(buf, s);
-}
-
-/// Checks a pointer to `len` doubles: non-NULL (unless `len` is 0 and `empty_ok`) and aligned.
-fn check_ptr(p: *const f64, len: usize, what: &str, empty_ok: bool) -> Result<(), Fail> {
-    if p.is_null() {
-        if empty_ok && len == 0 {
-            return Ok(());
-        }
-        return Err(fail(TR_ERR_NULL_POINTER, format!("{what} is NULL")));
-    }
-    if !p.is_aligned() {
-        return Err(fail(
-            TR_ERR_INVALID_ARGUMENT,
-            format!(
-                "{what} = {p:p} is not aligned to {} bytes",
-                align_of::<f64>()
-            ),
-        ));
-    }
-    if len
-        .checked_mul(size_of::<f64>())
-        .map_or(true, |b| b > isize::MAX as usize)
-    {
-        return Err(fail(
-            TR_ERR_WRONG_SIZE,
-            format!("{what}: length {len} is too large"),
-        ));
-    }
-    Ok(())
-}
-
-/// A shared slice over a checked pointer (empty for a NULL pointer with `len` 0).
-///
-/// # Safety
-/// `p` must have passed [`check_ptr`] and be valid for `len` reads for `'a`, with no
-/// concurrent writes.
-unsafe fn slice<'a>(p: *const f64, len: usize) -> &'a [f64] {
-    if len == 0 {
-        return &[];
-    }
-    // SAFETY: non-NULL, aligned and valid for `len` reads (caller's contract).
-    unsafe { std::slice::from_raw_parts(p, len) }
-}
-
-/// A mutable slice over a checked pointer (empty for a NULL pointer with `len` 0).
-///
-/// # Safety
-/// As [`slice`], for writes, and no other live reference may overlap it.
-unsafe fn slice_mut<'a>(p: *mut f64, len: usize) -> &'a mut [f64] {
-    if len == 0 {
-        return &mut [];
-    }
-    // SAFETY: non-NULL, aligned, valid for `len` writes and not aliased (caller's contract).
-    unsafe { std::slice::from_raw_parts_mut(p, len) }
-}
-
-/// True when the byte ranges of two arrays of doubles intersect.
-fn overlaps(a: *const f64, a_len: usize, b: *const f64, b_len: usize) -> bool {
-    if a_len == 0 || b_len == 0 {
-        return false;
-    }
-    let (a0, b0) = (a as usize, b as usize);
-    let end = |p: usize, n: usize| p.saturating_add(n.saturating_mul(size_of::<f64>()));
-    let (a1, b1) = (end(a0, a_len), end(b0, b_len));
-    a0 < b1 && b0 < a1
+    Err(fail(
+        TR_ERR_WRONG_SIZE,
+        format!("{what} must hold {want} values, got {len_name} = {len}"),
+    ))
 }
 
 /// Borrows the material behind a handle.
@@ -377,74 +184,6 @@ fn overlaps(a: *const f64, a_len: usize, b: *const f64, b_len: usize) -> bool {
 unsafe fn material<'a>(m: *const TrMaterial) -> Result<&'a TrMaterial, Fail> {
     // SAFETY: a non-NULL `m` is a live, immutable handle (caller's contract).
     unsafe { m.as_ref() }.ok_or_else(|| fail(TR_ERR_NULL_POINTER, "material handle is NULL"))
-}
-
-/// Reads a NUL-terminated string argument.
-///
-/// # Safety
-/// `s` must be NULL or point to a NUL-terminated string.
-unsafe fn c_str<'a>(s: *const c_char, what: &str) -> Result<&'a str, Fail> {
-    if s.is_null() {
-        return Err(fail(TR_ERR_NULL_POINTER, format!("{what} is NULL")));
-    }
-    // SAFETY: non-NULL and NUL-terminated (caller's contract).
-    let c = unsafe { CStr::from_ptr(s) };
-    c.to_str().map_err(|_| {
-        fail(
-            TR_ERR_INVALID_ARGUMENT,
-            format!("{what} is not valid UTF-8"),
-        )
-    })
-}
-
-fn status_of(info: &StepInfo) -> TrStatus {
-    match info.reliability {
-        Reliability::Reliable => TR_OK,
-        Reliability::Unreliable => TR_UNRELIABLE,
-    }
-}
-
-/// The C report of a successful increment.
-fn step_info(info: &StepInfo) -> TrStepInfo {
-    TrStepInfo {
-        status: status_of(info) as c_int,
-        failed_now: c_int::from(info.failed_now),
-        substeps: info.substeps,
-        evaluations: info.evaluations,
-        pnewdt: info.pnewdt,
-        wave_speed: info.wave_speed,
-        dissipated_energy: info.dissipated_energy,
-        stored_energy: info.stored_energy,
-        pressure0: info.pressure0,
-        message: [0; TR_MESSAGE_LEN],
-    }
-}
-
-/// The C report of an increment that could not be performed.
-fn error_info(code: TrStatus, pnewdt: f64, message: &str) -> TrStepInfo {
-    let mut info = TrStepInfo {
-        status: code as c_int,
-        failed_now: 0,
-        substeps: 0,
-        evaluations: 0,
-        pnewdt,
-        wave_speed: 0.0,
-        dissipated_energy: 0.0,
-        stored_energy: 0.0,
-        pressure0: 0.0,
-        message: [0; TR_MESSAGE_LEN],
-    };
-    copy_message(&mut info.message, message);
-    info
-}
-
-/// Step-cut factor reported for an ABI-level failure: a smaller step helps only for the
-/// integration and physics errors.
-fn fail_pnewdt(code: TrStatus) -> f64 {
-    match code {
-        TR_ERR_NON_PHYSICAL | TR_ERR_INTEGRATION => 0.5,
-        _ => 1.0,
-    }
 }
 
 // ---------------------------------------------------------------------------------------
@@ -485,21 +224,21 @@ pub extern "C" fn tr_props_len() -> usize {
 /// Static NUL-terminated snake_case name of property `i`, or NULL when `i >= tr_props_len()`.
 #[no_mangle]
 pub extern "C" fn tr_prop_name(i: usize) -> *const c_char {
-    table_str(&NAMES, &NAME_OFFSETS, i)
+    property_str(Field::Name, i)
 }
 
 /// Static NUL-terminated SI unit of property `i` ("-" for dimensionless), or NULL past the
 /// end.
 #[no_mangle]
 pub extern "C" fn tr_prop_unit(i: usize) -> *const c_char {
-    table_str(&UNITS, &UNIT_OFFSETS, i)
+    property_str(Field::Unit, i)
 }
 
 /// Static NUL-terminated description of property `i` (with its symbol in the paper), or NULL
 /// past the end.
 #[no_mangle]
 pub extern "C" fn tr_prop_description(i: usize) -> *const c_char {
-    table_str(&DESCRIPTIONS, &DESC_OFFSETS, i)
+    property_str(Field::Description, i)
 }
 
 /// Finds a property by name and writes its index to `*index`.
@@ -525,7 +264,7 @@ pub unsafe extern "C" fn tr_prop_index(name: *const c_char, index: *mut usize) -
         unsafe { index.write_unaligned(i) };
         Ok(())
     });
-    r.map_or_else(|f| f.code as c_int, |()| TR_OK as c_int)
+    status_code(r)
 }
 
 /// Fills `props[0..len]` with the preset `name` (`"basalt"` or `"pyrex"`, case-insensitive).
@@ -545,12 +284,7 @@ pub unsafe extern "C" fn tr_props_preset(
         // SAFETY: `name` is NULL or NUL-terminated (contract above).
         let name = unsafe { c_str(name, "name") }?;
         check_ptr(props, len, "props", false)?;
-        if len != idx::COUNT {
-            return Err(fail(
-                TR_ERR_WRONG_SIZE,
-                format!("props must hold {} values, got len = {len}", idx::COUNT),
-            ));
-        }
+        check_len("props", idx::COUNT, "len", len)?;
         let p = Params::preset(name).ok_or_else(|| {
             fail(
                 TR_ERR_INVALID_PARAMETER,
@@ -561,7 +295,7 @@ pub unsafe extern "C" fn tr_props_preset(
         unsafe { slice_mut(props, len) }.copy_from_slice(&p.to_props());
         Ok(())
     });
-    r.map_or_else(|f| f.code as c_int, |()| TR_OK as c_int)
+    status_code(r)
 }
 
 // ---------------------------------------------------------------------------------------
@@ -590,12 +324,7 @@ pub unsafe extern "C" fn tr_material_new(
         if out.is_null() {
             return Err(fail(TR_ERR_NULL_POINTER, "out is NULL"));
         }
-        if len != idx::COUNT {
-            return Err(fail(
-                TR_ERR_WRONG_SIZE,
-                format!("props must hold {} values, got len = {len}", idx::COUNT),
-            ));
-        }
+        check_len("props", idx::COUNT, "len", len)?;
         // SAFETY: checked non-NULL and aligned; valid for `len` reads (contract above).
         let props = unsafe { slice(props, len) };
         let params = Params::from_props(props).map_err(param_fail)?;
@@ -744,7 +473,7 @@ pub unsafe extern "C" fn tr_material_state_index(
         unsafe { index.write_unaligned(i) };
         Ok(())
     });
-    r.map_or_else(|f| f.code as c_int, |()| TR_OK as c_int)
+    status_code(r)
 }
 
 /// Static name of the `i`-th property that this material's physics switches make irrelevant
@@ -780,19 +509,12 @@ pub unsafe extern "C" fn tr_material_state_init(
         let m = unsafe { material(m) }?;
         check_ptr(state, len, "state", true)?;
         let ns = m.material.state_len();
-        if len != ns {
-            return Err(fail(
-                TR_ERR_WRONG_SIZE,
-                format!("state must hold {ns} values, got len = {len}"),
-            ));
-        }
+        check_len("state", ns, "len", len)?;
         // SAFETY: checked; valid for `len` writes and not aliased (contract above).
         let state = unsafe { slice_mut(state, len) };
-        m.material
-            .init_state(state)
-            .map_err(|e| fail(code_of(e.kind), e.message))
+        m.material.init_state(state).map_err(Fail::from)
     });
-    r.map_or_else(|f| f.code as c_int, |()| TR_OK as c_int)
+    status_code(r)
 }
 
 /// Advances one material point over an increment of `dt` seconds from the deformation
@@ -825,12 +547,7 @@ pub unsafe extern "C" fn tr_material_update(
         check_ptr(stress, 6, "stress", false)?;
         check_ptr(state, state_len, "state", true)?;
         let ns = m.material.state_len();
-        if state_len != ns {
-            return Err(fail(
-                TR_ERR_WRONG_SIZE,
-                format!("state must hold {ns} values, got state_len = {state_len}"),
-            ));
-        }
+        check_len("state", ns, "state_len", state_len)?;
         if !dt.is_finite() {
             return Err(fail(
                 TR_ERR_NON_FINITE,
@@ -876,47 +593,6 @@ pub unsafe extern "C" fn tr_material_update(
 /// Points per call of the core's batch when per-point reports are requested (their buffer
 /// lives on the stack).
 const INFO_CHUNK: usize = 32;
-
-/// A checked strided view: the slice it covers and its strides.
-fn strided_len(what: &str, len: usize, n: usize, ncomp: usize, st: Strides) -> Result<(), Fail> {
-    if n == 0 || ncomp == 0 {
-        return Ok(());
-    }
-    let last = (n - 1)
-        .checked_mul(st.point)
-        .zip((ncomp - 1).checked_mul(st.component))
-        .and_then(|(a, b)| a.checked_add(b));
-    match last {
-        Some(i) if i < len => Ok(()),
-        _ => Err(fail(
-            TR_ERR_WRONG_SIZE,
-            format!(
-                "{what}: {n} points x {ncomp} components with strides ({}, {}) do not fit in len = {len}",
-                st.point, st.component
-            ),
-        )),
-    }
-}
-
-/// True when every (point, component) of a writable array has its own element: the points
-/// are blocks of components (point stride >= ncomp x component stride) or the components are
-/// blocks of points (component stride >= n x point stride). Other layouts are refused.
-fn distinct(n: usize, ncomp: usize, st: Strides) -> bool {
-    let (p, c) = (st.point, st.component);
-    match (n, ncomp) {
-        (0, _) | (_, 0) | (1, 1) => true,
-        (1, _) => c >= 1,
-        (_, 1) => p >= 1,
-        _ => (c >= 1 && p >= ncomp.saturating_mul(c)) || (p >= 1 && c >= n.saturating_mul(p)),
-    }
-}
-
-fn strides(p: usize, c: usize) -> Strides {
-    Strides {
-        point: p,
-        component: c,
-    }
-}
 
 /// Merges the report of one chunk of points starting at `start` into the running report.
 fn merge(total: &mut TrBatchReport, r: &BatchReport, start: usize, n: usize) {
@@ -986,114 +662,30 @@ pub unsafe extern "C" fn tr_material_update_batch(
         // SAFETY: NULL or a live handle (contract above).
         let m = unsafe { material(m) }?;
         let ns = m.material.state_len();
-        let st = |a: &TrStridedMut| strides(a.point_stride, a.component_stride);
-        let (sf0, sf1) = (
-            strides(f0.point_stride, f0.component_stride),
-            strides(f1.point_stride, f1.component_stride),
-        );
-        for (what, p, len, ncomp, s) in [
-            ("f0", f0.data, f0.len, 9, sf0),
-            ("f1", f1.data, f1.len, 9, sf1),
-            (
-                "stress",
-                stress.data.cast_const(),
-                stress.len,
-                6,
-                st(&stress),
-            ),
-            ("state", state.data.cast_const(), state.len, ns, st(&state)),
-        ] {
-            check_ptr(p, len, what, n == 0 || ncomp == 0)?;
-            strided_len(what, len, n, ncomp, s)?;
-        }
-        for (what, ncomp, a) in [("stress", 6, &stress), ("state", ns, &state)] {
-            let s = st(a);
-            if !distinct(n, ncomp, s) {
-                return Err(fail(
-                    TR_ERR_INVALID_ARGUMENT,
-                    format!(
-                        "{what}: strides ({}, {}) make {n} points x {ncomp} components share memory",
-                        s.point, s.component
-                    ),
-                ));
-            }
-        }
-        if !infos.is_null() && !infos.is_aligned() {
-            return Err(fail(
-                TR_ERR_INVALID_ARGUMENT,
-                format!(
-                    "infos = {infos:p} is not aligned to {} bytes",
-                    align_of::<TrStepInfo>()
-                ),
-            ));
-        }
-        if !dt.is_finite() {
-            return Err(fail(
-                TR_ERR_NON_FINITE,
-                format!("dt must be finite, got {dt:e}"),
-            ));
-        }
-        let outs = [("stress", stress), ("state", state)];
-        for (wa, a) in outs {
-            for (wb, b, bl) in [("f0", f0.data, f0.len), ("f1", f1.data, f1.len)] {
-                if overlaps(a.data, a.len, b, bl) {
-                    return Err(fail(TR_ERR_INVALID_ARGUMENT, format!("{wa} overlaps {wb}")));
-                }
-            }
-        }
-        if overlaps(stress.data, stress.len, state.data, state.len) {
-            return Err(fail(TR_ERR_INVALID_ARGUMENT, "stress overlaps state"));
-        }
-        if !infos.is_null() {
-            // In doubles, rounded up: the reports must not share memory with any array.
-            let words = n
-                .saturating_mul(size_of::<TrStepInfo>())
-                .div_ceil(size_of::<f64>());
-            let arrays = [
-                ("f0", f0.data, f0.len),
-                ("f1", f1.data, f1.len),
-                ("stress", stress.data.cast_const(), stress.len),
-                ("state", state.data.cast_const(), state.len),
-            ];
-            for (w, p, l) in arrays {
-                if overlaps(infos.cast::<f64>(), words, p, l) {
-                    return Err(fail(TR_ERR_INVALID_ARGUMENT, format!("infos overlaps {w}")));
-                }
-            }
-        }
+        let [f0, f1, stress, state] = check_batch(ns, dt, n, [&f0, &f1], [&stress, &state], infos)?;
         if n == 0 {
             return Ok(None);
         }
+        // With an empty state every point's state is the empty slice at 0.
+        let x_st = if ns == 0 {
+            Strides::new(0, 0)
+        } else {
+            state.strides()
+        };
         // SAFETY: every pointer was checked non-NULL (or empty) and aligned and is valid for
         // its `len` (contract above); the writable ranges are disjoint from each other and
         // from the read-only ones.
-        let (f0s, f1s, ss, xs) = unsafe {
-            (
-                slice(f0.data, f0.len),
-                slice(f1.data, f1.len),
-                slice_mut(stress.data, stress.len),
-                slice_mut(state.data, state.len),
-            )
+        let mut arrays = unsafe {
+            BatchArrays {
+                f0: Strided::new(f0.slice(), f0.strides()),
+                f1: Strided::new(f1.slice(), f1.strides()),
+                stress: StridedMut::new(stress.slice_mut(), stress.strides()),
+                state: StridedMut::new(state.slice_mut(), x_st),
+            }
         };
-        let s_st = st(&stress);
-        // With an empty state every point's state is the empty slice at 0.
-        let x_st = if ns == 0 { strides(0, 0) } else { st(&state) };
         if infos.is_null() {
-            let r = update_batch(
-                &m.material,
-                dt,
-                n,
-                f0s,
-                sf0,
-                f1s,
-                sf1,
-                ss,
-                s_st,
-                xs,
-                x_st,
-                None,
-            )
-            .map_err(|e| fail(TR_ERR_WRONG_SIZE, e.message))?;
+            let r = update_batch(&m.material, dt, n, arrays, None)
+                .map_err(|e| fail(TR_ERR_WRONG_SIZE, e.message))?;
             merge(&mut total, &r, 0, n);
             return Ok(r.first_error.map(|(_, e)| e.message));
         }
@@ -1104,20 +696,12 @@ pub unsafe extern "C" fn tr_material_update_batch(
         while start < n {
             let k = INFO_CHUNK.min(n - start);
             // Points whose report keeps the NaN step-cut factor were not updated.
-            let mut buf = [unset_info(); INFO_CHUNK];
-            let at = |s: Strides| start * s.point;
+            let mut buf = [StepInfo::empty(f64::NAN); INFO_CHUNK];
             let r = update_batch(
                 &m.material,
                 dt,
                 k,
-                &f0s[at(sf0)..],
-                sf0,
-                &f1s[at(sf1)..],
-                sf1,
-                &mut ss[at(s_st)..],
-                s_st,
-                &mut xs[at(x_st)..],
-                x_st,
+                arrays.from_point(start),
                 Some(&mut buf[..k]),
             )
             .map_err(|e| fail(TR_ERR_WRONG_SIZE, e.message))?;
@@ -1125,7 +709,7 @@ pub unsafe extern "C" fn tr_material_update_batch(
                 *out = if !si.pnewdt.is_nan() {
                     step_info(si)
                 } else {
-                    let e = replay(&m.material, dt, start + j, f0s, sf0, f1s, sf1, xs, x_st);
+                    let e = replay(&m.material, dt, start + j, &arrays);
                     let code = code_of(e.kind);
                     error_info(code, e.pnewdt, &e.message)
                 };
@@ -1155,55 +739,78 @@ pub unsafe extern "C" fn tr_material_update_batch(
     total.status
 }
 
-/// A per-point report marked "not updated" (NaN step-cut factor).
-fn unset_info() -> StepInfo {
-    StepInfo {
-        reliability: Reliability::Reliable,
-        pnewdt: f64::NAN,
-        wave_speed: 0.0,
-        dissipated_energy: 0.0,
-        stored_energy: 0.0,
-        substeps: 0,
-        evaluations: 0,
-        failed_now: false,
-        pressure0: 0.0,
+/// The argument checks of `tr_material_update_batch`, in the documented order: each array's
+/// pointer and strides, distinct elements of the writable ones, the alignment of `infos`,
+/// a finite `dt`, and no overlap of a writable array with any other array or with `infos`.
+/// Returns the views of f0, f1, stress and state.
+fn check_batch(
+    ns: usize,
+    dt: f64,
+    n: usize,
+    [f0, f1]: [&TrStrided; 2],
+    [stress, state]: [&TrStridedMut; 2],
+    infos: *mut TrStepInfo,
+) -> Result<[StridedView; 4], Fail> {
+    let f0 = StridedView::read("f0", f0, n, 9)?;
+    let f1 = StridedView::read("f1", f1, n, 9)?;
+    let stress = StridedView::write("stress", stress, n, 6)?;
+    let state = StridedView::write("state", state, n, ns)?;
+    stress.check_distinct()?;
+    state.check_distinct()?;
+    if !infos.is_null() && !infos.is_aligned() {
+        return Err(fail(
+            TR_ERR_INVALID_ARGUMENT,
+            format!(
+                "infos = {infos:p} is not aligned to {} bytes",
+                align_of::<TrStepInfo>()
+            ),
+        ));
     }
+    if !dt.is_finite() {
+        return Err(fail(
+            TR_ERR_NON_FINITE,
+            format!("dt must be finite, got {dt:e}"),
+        ));
+    }
+    for out in [&stress, &state] {
+        out.check_disjoint(&f0)?;
+        out.check_disjoint(&f1)?;
+    }
+    stress.check_disjoint(&state)?;
+    if !infos.is_null() {
+        // In doubles, rounded up: the reports must not share memory with any array.
+        let words = n
+            .saturating_mul(size_of::<TrStepInfo>())
+            .div_ceil(size_of::<f64>());
+        if let Some(a) = [&f0, &f1, &stress, &state]
+            .into_iter()
+            .find(|a| a.overlaps(infos.cast::<f64>(), words))
+        {
+            return Err(fail(
+                TR_ERR_INVALID_ARGUMENT,
+                format!("infos overlaps {}", a.what()),
+            ));
+        }
+    }
+    Ok([f0, f1, stress, state])
 }
 
 /// Recovers the error of a point that the batch could not update by rerunning it on copies
 /// (its state is untouched, and the update is deterministic). Only on the failure path.
-#[allow(clippy::too_many_arguments)]
-fn replay(
-    m: &Material,
-    dt: f64,
-    p: usize,
-    f0: &[f64],
-    sf0: Strides,
-    f1: &[f64],
-    sf1: Strides,
-    state: &[f64],
-    sx: Strides,
-) -> UpdateError {
+fn replay(m: &Material, dt: f64, p: usize, arrays: &BatchArrays) -> UpdateError {
     let ns = m.state_len();
+    let (f0, f1, sx) = (&arrays.f0, &arrays.f1, arrays.state.strides);
     let mut x: Vec<f64> = (0..ns)
-        .map(|c| state[p * sx.point + c * sx.component])
+        .map(|c| arrays.state.data[p * sx.point + c * sx.component])
         .collect();
     let mut sig = [0.0; 6];
-    let r = update_batch(
-        m,
-        dt,
-        1,
-        &f0[p * sf0.point..],
-        sf0,
-        &f1[p * sf1.point..],
-        sf1,
-        &mut sig,
-        Strides::point_major(6),
-        &mut x,
-        Strides::point_major(ns),
-        None,
-    );
-    match r {
+    let one = BatchArrays {
+        f0: Strided::new(&f0.data[p * f0.strides.point..], f0.strides),
+        f1: Strided::new(&f1.data[p * f1.strides.point..], f1.strides),
+        stress: StridedMut::point_major(&mut sig, 6),
+        state: StridedMut::point_major(&mut x, ns),
+    };
+    match update_batch(m, dt, 1, one, None) {
         Ok(BatchReport {
             first_error: Some((_, e)),
             ..
@@ -1235,6 +842,7 @@ pub unsafe extern "C" fn tr_debug_panic(msg: *mut c_char, msg_len: usize) -> c_i
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::params::PROPERTIES;
 
     fn name(i: usize) -> Option<String> {
         let p = tr_prop_name(i);
@@ -1257,72 +865,5 @@ mod tests {
         }
         assert!(name(idx::COUNT).is_none());
         assert!(tr_prop_unit(usize::MAX).is_null());
-    }
-
-    #[test]
-    fn messages_truncate_at_char_boundaries_and_terminate() {
-        let mut buf = [1 as c_char; 5];
-        copy_message(&mut buf, "abcdef");
-        assert_eq!(
-            &buf,
-            &[
-                b'a' as c_char,
-                b'b' as c_char,
-                b'c' as c_char,
-                b'd' as c_char,
-                0
-            ]
-        );
-        let mut buf = [1 as c_char; 4];
-        copy_message(&mut buf, "aé€"); // 1 + 2 + 3 bytes: only "aé" fits in 3
-        assert_eq!(buf[3], 0);
-        let mut buf = [1 as c_char; 3];
-        copy_message(&mut buf, "a€");
-        assert_eq!(&buf[..2], &[b'a' as c_char, 0]);
-        let mut empty: [c_char; 0] = [];
-        copy_message(&mut empty, "x");
-    }
-
-    #[test]
-    fn every_core_error_kind_maps_to_its_own_code() {
-        let kinds = [
-            (UpdateErrorKind::InvalidArgument, TR_ERR_INVALID_ARGUMENT),
-            (UpdateErrorKind::NonFinite, TR_ERR_NON_FINITE),
-            (UpdateErrorKind::NonPhysical, TR_ERR_NON_PHYSICAL),
-            (UpdateErrorKind::Integration, TR_ERR_INTEGRATION),
-        ];
-        for (kind, code) in kinds {
-            assert_eq!(code_of(kind), code);
-            let info = error_info(code, 0.5, "what went wrong");
-            assert_eq!(info.status, code as c_int);
-            // SAFETY: error_info NUL-terminates the message.
-            let text = unsafe { CStr::from_ptr(info.message.as_ptr()) };
-            assert_eq!(text.to_str().unwrap(), "what went wrong");
-        }
-        // A smaller step helps only where the physics or the integration failed.
-        assert_eq!(fail_pnewdt(TR_ERR_INTEGRATION), 0.5);
-        assert_eq!(fail_pnewdt(TR_ERR_WRONG_SIZE), 1.0);
-    }
-
-    #[test]
-    fn writable_layouts_must_not_alias() {
-        let s = |p, c| Strides {
-            point: p,
-            component: c,
-        };
-        assert!(distinct(5, 6, s(6, 1)) && distinct(5, 6, s(1, 5)) && distinct(5, 6, s(8, 1)));
-        assert!(!distinct(5, 6, s(3, 1)) && !distinct(5, 6, s(0, 1)) && !distinct(5, 6, s(1, 4)));
-        assert!(distinct(1, 6, s(0, 1)) && !distinct(1, 6, s(0, 0)));
-        assert!(distinct(4, 1, s(1, 0)) && !distinct(4, 1, s(0, 7)));
-        assert!(distinct(0, 6, s(0, 0)) && distinct(3, 0, s(0, 0)));
-    }
-
-    #[test]
-    fn overlap_detection() {
-        let v = [0.0f64; 10];
-        let p = v.as_ptr();
-        assert!(overlaps(p, 5, p.wrapping_add(4), 2));
-        assert!(!overlaps(p, 5, p.wrapping_add(5), 2));
-        assert!(!overlaps(p, 0, p, 2));
     }
 }

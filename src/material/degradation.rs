@@ -1,0 +1,130 @@
+//! Degradation of the moduli by damage (paper eqs. 4–6, with the κ2 floor of hazard H-21
+//! when failure is off), the failed point's bulk factor (paper eq. 9), and the dissipation
+//! per unit damage that follows from them (MODEL_SPEC §22.5 step 5.6, §23.2).
+#![forbid(unsafe_code)]
+
+use super::Material;
+use crate::eos::EosPoint;
+use crate::params::Params;
+
+/// The degradation constants of one material and the factors they give at a damage D: what
+/// multiplies G0 (κ_G) and the undamaged pressure P0 (κ_p) in the stress.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Degradation {
+    /// Slope a_p of κ* = 1 − a_p D (paper eq. 5).
+    pub a_p: f64,
+    /// Slope a_G of κ_G = 1 − a_G D (paper eq. 4).
+    pub a_g: f64,
+    /// κ1: floor of κ_p in compression (paper eq. 6) and the failed bulk factor (eq. 9).
+    pub kappa1: f64,
+    /// κ2: failure threshold on min(κ*, κ_G) (spec 9.2), and the floor of κ* and κ_G when
+    /// failure is off.
+    pub kappa2: f64,
+    /// Failure switched on (`failure = 1`); when off, κ* and κ_G are floored at κ2.
+    pub failure: bool,
+}
+
+impl Degradation {
+    /// The constants of validated parameters: (a_p, a_G) from ν0 (paper eqs. 4–5), κ1, κ2 and
+    /// the failure switch.
+    pub fn new(params: &Params) -> Degradation {
+        let (a_p, a_g) = params.degradation_slopes();
+        Degradation {
+            a_p,
+            a_g,
+            kappa1: params.kappa1(),
+            kappa2: params.kappa2(),
+            failure: params.effects().failure,
+        }
+    }
+
+    /// 1 − `slope` D, floored at κ2 when failure is switched off, so that a point that
+    /// cannot fail keeps a residual stiffness instead of a negative one (H-21).
+    #[inline]
+    fn degraded(&self, slope: f64, d: f64) -> f64 {
+        let k = 1.0 - slope * d;
+        if self.failure {
+            k
+        } else {
+            k.max(self.kappa2)
+        }
+    }
+
+    /// κ* = 1 − a_p D (paper eq. 5), floored at κ2 when failure is off (H-21).
+    #[inline]
+    pub fn bulk_factor(&self, d: f64) -> f64 {
+        self.degraded(self.a_p, d)
+    }
+
+    /// κ_G = 1 − a_G D (paper eq. 4), floored at κ2 when failure is off (H-21): the factor
+    /// of G0 in the stress of an unfailed point.
+    #[inline]
+    pub fn shear_factor(&self, d: f64) -> f64 {
+        self.degraded(self.a_g, d)
+    }
+
+    /// κ_p = max(κ*, κ1) in compression (P0 > 0), else κ* (paper eq. 6): the factor of the
+    /// undamaged pressure `p0` in the stress of an unfailed point at damage `d`.
+    #[inline]
+    pub fn pressure_factor(&self, d: f64, p0: f64) -> f64 {
+        let ks = self.bulk_factor(d);
+        if p0 > 0.0 {
+            ks.max(self.kappa1)
+        } else {
+            ks
+        }
+    }
+
+    /// The factor of the undamaged pressure `p0` in the stress of a failed point: κ1 in
+    /// compression, 0 in tension (paper eq. 9).
+    #[inline]
+    pub fn failed_pressure_factor(&self, p0: f64) -> f64 {
+        if p0 > 0.0 {
+            self.kappa1
+        } else {
+            0.0
+        }
+    }
+
+    /// The factor of `p0` at a point with damage `d`, failed or not (paper eqs. 6, 9).
+    #[inline]
+    pub fn point_pressure_factor(&self, d: f64, p0: f64, failed: bool) -> f64 {
+        if failed {
+            self.failed_pressure_factor(p0)
+        } else {
+            self.pressure_factor(d, p0)
+        }
+    }
+
+    /// True when a point at damage `d` fails: failure on and min(κ*, κ_G) < κ2 (spec 9.2,
+    /// §22.5 step 5.7).
+    #[inline]
+    pub fn fails_at(&self, d: f64) -> bool {
+        self.failure && self.bulk_factor(d).min(self.shear_factor(d)) < self.kappa2
+    }
+}
+
+impl Material {
+    /// The degradation constants and factors (paper eqs. 4–6, 9).
+    pub fn degradation(&self) -> &Degradation {
+        &self.degradation
+    }
+
+    /// Degradation factor κ_p of the pressure at damage `d` and undamaged pressure `p0`
+    /// (paper eq. 6): what multiplies P0 in the stress of an unfailed point.
+    pub fn pressure_degradation(&self, d: f64, p0: f64) -> f64 {
+        self.degradation.pressure_factor(d, p0)
+    }
+
+    /// Dissipation per unit damage increment (§22.5 step 5.6, §23.2).
+    #[inline]
+    pub(super) fn dissipation_rate(&self, eos: &EosPoint, tr_bbar: f64, d: f64) -> f64 {
+        let dg = &self.degradation;
+        let chi = if eos.pressure > 0.0 && dg.bulk_factor(d) < dg.kappa1 {
+            0.0
+        } else {
+            1.0
+        };
+        dg.a_p * chi * self.rho0 * eos.energy + 0.5 * dg.a_g * self.g0 * (tr_bbar - 3.0)
+    }
+}
