@@ -176,9 +176,8 @@ fn bench_update(c: &mut Criterion) {
         let ns = m.state_len();
         let mut one = vec![0.0; ns];
         m.init_state(&mut one).unwrap();
-        let mut f1 = tonge_ramesh::tensor::IDENTITY;
-        f1[0] = 0.9995;
-        f1[1] = 1e-4;
+        // 0.05 % compression with a little shear: elastic, the same for every point.
+        let f1 = [0.9995, 1e-4, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
         let fs: Vec<f64> = (0..n).flat_map(|_| f1).collect();
         let mut st: Vec<f64> = (0..n).flat_map(|_| one.clone()).collect();
         let mut sig = vec![0.0; 6 * n];

@@ -128,9 +128,23 @@ impl Matrix {
         let r1 = (sigma_min + sigma_max) / 8.0;
         let r2 = (sigma_max - sigma_min) / 4.0;
         let sums = if disc > 0.0 {
-            self.real_branch_sums(disc.sqrt(), b, r1, r2, c, dd)?
+            self.real_branch_sums(Branch {
+                root: disc.sqrt(),
+                b,
+                r1,
+                r2,
+                c,
+                dd,
+            })?
         } else {
-            self.complex_branch_sums((-disc).sqrt(), b, r1, r2, c, dd)?
+            self.complex_branch_sums(Branch {
+                root: (-disc).sqrt(),
+                b,
+                r1,
+                r2,
+                c,
+                dd,
+            })?
         };
         let Some(sums) = sums else {
             // Pass-through: max |g_j| ≤ 1e-6.
@@ -163,15 +177,8 @@ impl Matrix {
 
     /// The real branch (Δ > 0, `root` = √Δ) of (7.6)–(7.8): real roots x_j and g_j, and the
     /// sums the reduced (7.9) needs; `None` for the pass-through.
-    fn real_branch_sums(
-        &self,
-        root: f64,
-        b: f64,
-        r1: f64,
-        r2: f64,
-        c: f64,
-        dd: f64,
-    ) -> Result<Option<BranchSums>, InteractionError> {
+    fn real_branch_sums(&self, at: Branch) -> Result<Option<BranchSums>, InteractionError> {
+        let (root, b, r1, r2, c, dd) = (at.root, at.b, at.r1, at.r2, at.c, at.dd);
         let inv = 0.5 / self.s2222;
         let (x1, x2) = ((2.0 * b + root) * inv, (2.0 * b - root) * inv);
         if !(x1 >= 0.0 && x2 >= 0.0) {
@@ -220,15 +227,8 @@ impl Matrix {
 
     /// The complex branch (Δ < 0, `root` = √−Δ): x2 = conj x1, so g2, b2, δ2, ρ2, β2 and
     /// h2 are the conjugates of their first members, and every sum is twice a real part.
-    fn complex_branch_sums(
-        &self,
-        root: f64,
-        b: f64,
-        r1: f64,
-        r2: f64,
-        c: f64,
-        dd: f64,
-    ) -> Result<Option<BranchSums>, InteractionError> {
+    fn complex_branch_sums(&self, at: Branch) -> Result<Option<BranchSums>, InteractionError> {
+        let (root, b, r1, r2, c, dd) = (at.root, at.b, at.r1, at.r2, at.c, at.dd);
         let one = C64::new(1.0, 0.0);
         let x1 = C64::new(b / self.s2222, root / (2.0 * self.s2222));
         // (7.6); the principal root commutes with conjugation off the negative real axis,
@@ -264,6 +264,18 @@ impl Matrix {
             rho_h: 2.0 * (rho1 * h1).re,
         }))
     }
+}
+
+/// What either branch of (7.6)–(7.8) starts from: `root` = √|Δ|, b = s1122 + 2 s1212, the
+/// right-hand side (r1, r2) of (7.8) and the ellipse constants (c, d) of (7.9).
+#[derive(Clone, Copy)]
+struct Branch {
+    root: f64,
+    b: f64,
+    r1: f64,
+    r2: f64,
+    c: f64,
+    dd: f64,
 }
 
 /// What the reduced (7.9) needs from one branch of (7.6)–(7.8): g1 + g2, g1 g2, k, and

@@ -9,7 +9,7 @@
 //!
 //! Conventions: SI units; deformation gradients row-major (`f[3*i+j]` = F_ij); Cauchy stress,
 //! tension positive, Voigt order 11, 22, 33, 12, 13, 23; the flat property array is
-//! [`PROPERTIES`] in order.
+//! [`PROPERTIES`](crate::PROPERTIES) in order.
 
 use std::ffi::{c_char, c_int, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -755,8 +755,8 @@ fn check_batch(
     let f1 = StridedView::read("f1", f1, n, 9)?;
     let stress = StridedView::write("stress", stress, n, 6)?;
     let state = StridedView::write("state", state, n, ns)?;
-    stress.check_distinct()?;
-    state.check_distinct()?;
+    stress.check_distinct(n, 6)?;
+    state.check_distinct(n, ns)?;
     if !infos.is_null() && !infos.is_aligned() {
         return Err(fail(
             TR_ERR_INVALID_ARGUMENT,

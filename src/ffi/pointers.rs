@@ -176,8 +176,6 @@ pub(crate) struct StridedView {
     data: *mut f64,
     len: usize,
     strides: Strides,
-    n: usize,
-    ncomp: usize,
 }
 
 impl StridedView {
@@ -204,8 +202,6 @@ impl StridedView {
             data,
             len,
             strides,
-            n,
-            ncomp,
         })
     }
 
@@ -237,10 +233,10 @@ impl StridedView {
         self.strides
     }
 
-    /// Refuses a layout in which two (point, component) pairs share an element (for the
-    /// writable arrays).
-    pub(crate) fn check_distinct(&self) -> Result<(), Fail> {
-        let (n, ncomp, s) = (self.n, self.ncomp, self.strides);
+    /// Refuses a layout in which two (point, component) pairs of `n` points x `ncomp`
+    /// components share an element (for the writable arrays).
+    pub(crate) fn check_distinct(&self, n: usize, ncomp: usize) -> Result<(), Fail> {
+        let s = self.strides;
         if s.distinct(n, ncomp) {
             return Ok(());
         }
