@@ -368,6 +368,135 @@ fn defgrad_component(c: usize, nshr: usize) -> (usize, usize) {
 /// 12, 23, 31).
 const VUMAT_STRESS: [usize; 6] = [0, 1, 2, 3, 5, 4];
 
+/// One `vumat_` block as checked slices: `nb` points, Fortran `(nblock, ncomp)` arrays
+/// (component `c` of point `k` at `[k + nb * c]`).
+struct Block<'a> {
+    nb: usize,
+    nshr: usize,
+    /// defgradOld, defgradNew.
+    fo: &'a [f64],
+    fnew: &'a [f64],
+    /// stressNew, stateNew.
+    sn: &'a mut [f64],
+    xn: &'a mut [f64],
+    /// enerInelasOld, enerInternNew, enerInelasNew, when given.
+    eeo: Option<&'a [f64]>,
+    ein: Option<&'a mut [f64]>,
+    een: Option<&'a mut [f64]>,
+}
+
+impl Block<'_> {
+    /// The "New" arrays start as the old values (a point that cannot be updated keeps them),
+    /// with the initial state for an all-zero (not yet initialised) or annealed point, and
+    /// energies reset to 0 on annealing.
+    fn start_from_old(
+        &mut self,
+        m: &Material,
+        anneal: bool,
+        so: &[f64],
+        xo: &[f64],
+        eio: Option<&[f64]>,
+    ) -> Result<(), Fail> {
+        let (nb, ns) = (self.nb, m.state_len());
+        let xn = &mut *self.xn;
+        self.sn.copy_from_slice(so);
+        xn.copy_from_slice(xo);
+        let mut x0 = vec![0.0; ns];
+        m.init_state(&mut x0)?;
+        for k in 0..nb {
+            let zero = (0..ns).all(|c| xn[k + nb * c] == 0.0);
+            if zero || anneal {
+                for (c, v) in x0.iter().enumerate() {
+                    xn[k + nb * c] = *v;
+                }
+            }
+        }
+        for k in 0..nb {
+            let eo = self.eeo.map_or(0.0, |e| e[k]);
+            if let Some(e) = self.een.as_deref_mut() {
+                e[k] = if anneal { 0.0 } else { eo };
+            }
+            if let Some(e) = self.ein.as_deref_mut() {
+                e[k] = if anneal {
+                    0.0
+                } else {
+                    eio.map_or(0.0, |v| v[k])
+                };
+            }
+        }
+        Ok(())
+    }
+
+    /// Row-major F0 and F1 of points `start..start + n` into `a` and `b` (identity for the
+    /// components a plane element does not carry).
+    fn defgrads(&self, start: usize, n: usize, a: &mut [f64], b: &mut [f64]) {
+        let (nb, nf) = (self.nb, 3 + 2 * self.nshr);
+        for p in 0..n {
+            for d in 0..3 {
+                a[9 * p + 4 * d] = 1.0;
+                b[9 * p + 4 * d] = 1.0;
+            }
+            for c in 0..nf {
+                let (i, j) = defgrad_component(c, self.nshr);
+                a[9 * p + 3 * i + j] = self.fo[start + p + nb * c];
+                b[9 * p + 3 * i + j] = self.fnew[start + p + nb * c];
+            }
+        }
+    }
+
+    /// Updates every point through the core's batch, `VUMAT_CHUNK` points at a time; writes
+    /// the stress and energies of the updated points. Returns the number of points not
+    /// updated and the first failure.
+    fn update(
+        mut self,
+        m: &Material,
+        dt: f64,
+    ) -> Result<(usize, Option<(usize, UpdateError)>), Fail> {
+        let (nb, ncomp) = (self.nb, 3 + self.nshr);
+        let rho0 = m.params().density();
+        let mut failed = 0;
+        let mut first: Option<(usize, UpdateError)> = None;
+        let mut start = 0;
+        while start < nb {
+            let n = VUMAT_CHUNK.min(nb - start);
+            let mut a = [0.0; 9 * VUMAT_CHUNK];
+            let mut b = [0.0; 9 * VUMAT_CHUNK];
+            self.defgrads(start, n, &mut a, &mut b);
+            let mut sig = [0.0; 6 * VUMAT_CHUNK];
+            let mut infos = [StepInfo::empty(f64::NAN); VUMAT_CHUNK];
+            let arrays = BatchArrays {
+                f0: Strided::point_major(&a[..9 * n], 9),
+                f1: Strided::point_major(&b[..9 * n], 9),
+                stress: StridedMut::point_major(&mut sig[..6 * n], 6),
+                state: StridedMut::new(&mut self.xn[start..], Strides::component_major(nb)),
+            };
+            let r = update_batch(m, dt, n, arrays, Some(&mut infos[..n]))?;
+            for (p, info) in infos[..n].iter().enumerate() {
+                let k = start + p;
+                if info.pnewdt.is_nan() {
+                    failed += 1;
+                    continue;
+                }
+                for (c, &v) in VUMAT_STRESS[..ncomp].iter().enumerate() {
+                    self.sn[k + nb * c] = sig[6 * p + v];
+                }
+                let inelastic = self.eeo.map_or(0.0, |e| e[k]) + info.dissipated_energy / rho0;
+                if let Some(e) = self.een.as_deref_mut() {
+                    e[k] = inelastic;
+                }
+                if let Some(e) = self.ein.as_deref_mut() {
+                    e[k] = info.stored_energy + inelastic;
+                }
+            }
+            if first.is_none() {
+                first = r.first_error.map(|(p, e)| (start + p, e));
+            }
+            start += n;
+        }
+        Ok((failed, first))
+    }
+}
+
 /// Abaqus/Explicit VUMAT (Fortran name `VUMAT`, classic argument list with `lanneal` and a
 /// scalar `dt`) over `nblock` points. Arrays are Fortran `(nblock, ncomp)`, i.e.
 /// component-major: component `c` of point `k` at `[k + nblock * c]`.
@@ -487,91 +616,23 @@ pub unsafe extern "C" fn vumat_(
             } else {
                 Some(arr_mut(ener_inelas_new, nb, "enerInelasNew")?)
             };
-            let (mut ein, mut een) = (ein, een);
-
-            // Start from the old values: a point that cannot be updated keeps them.
-            sn.copy_from_slice(so);
-            xn.copy_from_slice(xo);
-            let mut x0 = vec![0.0; ns];
-            m.init_state(&mut x0)?;
-            for k in 0..nb {
-                let zero = (0..ns).all(|c| xn[k + nb * c] == 0.0);
-                if zero || anneal {
-                    for (c, v) in x0.iter().enumerate() {
-                        xn[k + nb * c] = *v;
-                    }
-                }
-            }
-            let rho0 = m.params().density();
-            for k in 0..nb {
-                let eo = eeo.map_or(0.0, |e| e[k]);
-                if let Some(e) = een.as_deref_mut() {
-                    e[k] = if anneal { 0.0 } else { eo };
-                }
-                if let Some(e) = ein.as_deref_mut() {
-                    e[k] = if anneal {
-                        0.0
-                    } else {
-                        eio.map_or(0.0, |v| v[k])
-                    };
-                }
-            }
+            let mut block = Block {
+                nb,
+                nshr,
+                fo,
+                fnew,
+                sn,
+                xn,
+                eeo,
+                ein,
+                een,
+            };
+            block.start_from_old(&m, anneal, so, xo, eio)?;
             if anneal {
-                sn.fill(0.0);
+                block.sn.fill(0.0);
                 return Ok((0, None));
             }
-
-            let mut failed = 0;
-            let mut first: Option<(usize, UpdateError)> = None;
-            let mut start = 0;
-            while start < nb {
-                let n = VUMAT_CHUNK.min(nb - start);
-                let mut a = [0.0; 9 * VUMAT_CHUNK];
-                let mut b = [0.0; 9 * VUMAT_CHUNK];
-                for p in 0..n {
-                    // Identity for the components a plane element does not carry.
-                    for d in 0..3 {
-                        a[9 * p + 4 * d] = 1.0;
-                        b[9 * p + 4 * d] = 1.0;
-                    }
-                    for c in 0..nf {
-                        let (i, j) = defgrad_component(c, nshr);
-                        a[9 * p + 3 * i + j] = fo[start + p + nb * c];
-                        b[9 * p + 3 * i + j] = fnew[start + p + nb * c];
-                    }
-                }
-                let mut sig = [0.0; 6 * VUMAT_CHUNK];
-                let mut infos = [StepInfo::empty(f64::NAN); VUMAT_CHUNK];
-                let arrays = BatchArrays {
-                    f0: Strided::point_major(&a[..9 * n], 9),
-                    f1: Strided::point_major(&b[..9 * n], 9),
-                    stress: StridedMut::point_major(&mut sig[..6 * n], 6),
-                    state: StridedMut::new(&mut xn[start..], Strides::component_major(nb)),
-                };
-                let r = update_batch(&m, dt, n, arrays, Some(&mut infos[..n]))?;
-                for (p, info) in infos[..n].iter().enumerate() {
-                    let k = start + p;
-                    if info.pnewdt.is_nan() {
-                        failed += 1;
-                        continue;
-                    }
-                    for (c, &v) in VUMAT_STRESS[..ncomp].iter().enumerate() {
-                        sn[k + nb * c] = sig[6 * p + v];
-                    }
-                    let inelastic = eeo.map_or(0.0, |e| e[k]) + info.dissipated_energy / rho0;
-                    if let Some(e) = een.as_deref_mut() {
-                        e[k] = inelastic;
-                    }
-                    if let Some(e) = ein.as_deref_mut() {
-                        e[k] = info.stored_energy + inelastic;
-                    }
-                }
-                if first.is_none() {
-                    first = r.first_error.map(|(p, e)| (start + p, e));
-                }
-                start += n;
-            }
-            Ok((failed, first))
+            block.update(&m, dt)
         }
     });
     match r {

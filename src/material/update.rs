@@ -117,6 +117,52 @@ impl Material {
         stress: &mut Voigt,
         state: &mut [f64],
     ) -> Result<StepInfo, UpdateError> {
+        let (j_n, j_1, theta_n) = self.check_point(f0, f1, state)?;
+        // Step 2: temperature, exact isentrope (§23.1).
+        // Floored at THETA_FLOOR so that debris expanding without bound (J ≫ 1 in a failed
+        // point) never cools to 0 K, which the next increment would reject.
+        let theta_1 = self.theta_at(j_1, j_n, theta_n).max(THETA_FLOOR);
+
+        let mut info = StepInfo::empty(1.0);
+
+        if self.effects.damage == DamageModel::Off {
+            let (sig, eos, tr) = self.stress(f1, theta_1, 0.0, false);
+            self.finish(&mut info, j_1, &eos, tr, 0.0, false);
+            check_finite_output(
+                &sig,
+                &[
+                    ("temperature", theta_1),
+                    ("wave speed", info.wave_speed),
+                    ("stored energy", info.stored_energy),
+                ],
+            )?;
+            if let Some(i) = self.layout.temperature {
+                state[i] = theta_1;
+            }
+            *stress = sig;
+            return Ok(info);
+        }
+
+        self.update_damaged(
+            dt,
+            [f0, f1],
+            [j_n, j_1],
+            [theta_n, theta_1],
+            stress,
+            state,
+            info,
+        )
+    }
+
+    /// Step 1 of §22.5 for the point's values: finite F0, F1 and state, admissible J_n and
+    /// J_{n+1}, a positive temperature. Returns (J_n, J_{n+1}, θ_n).
+    #[inline(always)]
+    fn check_point(
+        &self,
+        f0: &Mat3,
+        f1: &Mat3,
+        state: &[f64],
+    ) -> Result<(f64, f64, f64), UpdateError> {
         // Step 1: check the point's inputs.
         for (name, f) in [("F0", f0), ("F1", f1)] {
             if let Some(k) = f.iter().position(|v| !v.is_finite()) {
@@ -150,31 +196,23 @@ impl Material {
             }
             None => self.theta0,
         };
-        // Step 2: temperature, exact isentrope (§23.1).
-        // Floored at THETA_FLOOR so that debris expanding without bound (J ≫ 1 in a failed
-        // point) never cools to 0 K, which the next increment would reject.
-        let theta_1 = self.theta_at(j_1, j_n, theta_n).max(THETA_FLOOR);
+        Ok((j_n, j_1, theta_n))
+    }
 
-        let mut info = StepInfo::empty(1.0);
-
-        if self.effects.damage == DamageModel::Off {
-            let (sig, eos, tr) = self.stress(f1, theta_1, 0.0, false);
-            self.finish(&mut info, j_1, &eos, tr, 0.0, false);
-            check_finite_output(
-                &sig,
-                &[
-                    ("temperature", theta_1),
-                    ("wave speed", info.wave_speed),
-                    ("stored energy", info.stored_energy),
-                ],
-            )?;
-            if let Some(i) = self.layout.temperature {
-                state[i] = theta_1;
-            }
-            *stress = sig;
-            return Ok(info);
-        }
-
+    /// Steps 3–8 of §22.5 for a material with damage, after steps 1–2 (`f` = (F_n, F_{n+1}),
+    /// `j` = (J_n, J_{n+1}), `theta` = (θ_n, θ_{n+1})).
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn update_damaged(
+        &self,
+        dt: f64,
+        [f0, f1]: [&Mat3; 2],
+        [j_n, j_1]: [f64; 2],
+        [theta_n, theta_1]: [f64; 2],
+        stress: &mut Voigt,
+        state: &mut [f64],
+        mut info: StepInfo,
+    ) -> Result<StepInfo, UpdateError> {
         let lay = &self.layout;
         let (i_d, i_fail, i_loc, i_w) = (
             lay.damage.unwrap(),
