@@ -369,29 +369,20 @@ pub fn update_batch(
     Ok(report)
 }
 
-/// Rows of contiguous values, `stride` apart.
-struct Rows<'a> {
-    v: &'a [f64],
+/// Rows of contiguous values in `v` (a shared or a mutable slice), `stride` apart.
+struct Rows<S> {
+    v: S,
     stride: usize,
 }
 
-impl<'a> Rows<'a> {
-    fn new(v: &'a [f64], stride: usize) -> Self {
+impl<S> Rows<S> {
+    fn new(v: S, stride: usize) -> Self {
         Rows { v, stride }
     }
 }
 
 /// Mutable rows, `stride` apart.
-struct RowsMut<'a> {
-    v: &'a mut [f64],
-    stride: usize,
-}
-
-impl<'a> RowsMut<'a> {
-    fn new(v: &'a mut [f64], stride: usize) -> Self {
-        RowsMut { v, stride }
-    }
-}
+type RowsMut<'a> = Rows<&'a mut [f64]>;
 
 /// The point loop over row-addressed arrays: each point through
 /// [`Material::update_checked`] (dt and the state length are checked once by the caller),
@@ -402,8 +393,8 @@ fn update_rows(
     m: &Material,
     dt: f64,
     n: usize,
-    f0: Rows,
-    f1: Rows,
+    f0: Rows<&[f64]>,
+    f1: Rows<&[f64]>,
     stress: RowsMut,
     state: RowsMut,
     infos: Option<&mut [StepInfo]>,
@@ -422,7 +413,7 @@ fn update_rows(
         for (p, (((a, b), sig), x)) in rows.enumerate() {
             let info = infos.as_mut().and_then(Iterator::next);
             let result = match (a.try_into(), b.try_into(), sig.try_into()) {
-                (Ok(a), Ok(b), Ok(sig)) => m.update_checked(dt, a, b, sig, x),
+                (Ok(a), Ok(b), Ok(sig)) => m.update_checked(dt, [a, b], sig, x),
                 _ => Err(outside(first + p)),
             };
             report.record(first + p, result, info);
@@ -440,7 +431,7 @@ fn update_rows(
             .get_mut(os..)
             .and_then(<[f64]>::first_chunk_mut::<6>);
         let result = match (a, b, sig, state.v.get_mut(ox..ox + ns)) {
-            (Some(a), Some(b), Some(sig), Some(x)) => m.update_checked(dt, a, b, sig, x),
+            (Some(a), Some(b), Some(sig), Some(x)) => m.update_checked(dt, [a, b], sig, x),
             _ => Err(outside(first + p)),
         };
         report.record(first + p, result, infos.as_mut().and_then(Iterator::next));

@@ -130,6 +130,25 @@ pub struct TrStridedMut {
     pub component_stride: usize,
 }
 
+impl TrStrided {
+    /// Pointer, length and strides (the pointer is only ever read through).
+    fn parts(&self) -> (*mut f64, usize, Strides) {
+        let s = Strides::new(self.point_stride, self.component_stride);
+        (self.data.cast_mut(), self.len, s)
+    }
+}
+
+impl TrStridedMut {
+    /// Pointer, length and strides.
+    fn parts(&self) -> (*mut f64, usize, Strides) {
+        (
+            self.data,
+            self.len,
+            Strides::new(self.point_stride, self.component_stride),
+        )
+    }
+}
+
 /// Outcome of `tr_material_update_batch`.
 #[repr(C)]
 #[derive(Clone, Copy, Debug)]
@@ -751,10 +770,10 @@ fn check_batch(
     [stress, state]: [&TrStridedMut; 2],
     infos: *mut TrStepInfo,
 ) -> Result<[StridedView; 4], Fail> {
-    let f0 = StridedView::read("f0", f0, n, 9)?;
-    let f1 = StridedView::read("f1", f1, n, 9)?;
-    let stress = StridedView::write("stress", stress, n, 6)?;
-    let state = StridedView::write("state", state, n, ns)?;
+    let f0 = StridedView::new("f0", f0.parts(), n, 9)?;
+    let f1 = StridedView::new("f1", f1.parts(), n, 9)?;
+    let stress = StridedView::new("stress", stress.parts(), n, 6)?;
+    let state = StridedView::new("state", state.parts(), n, ns)?;
     stress.check_distinct(n, 6)?;
     state.check_distinct(n, ns)?;
     if !infos.is_null() && !infos.is_aligned() {

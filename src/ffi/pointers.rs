@@ -7,7 +7,6 @@ use std::ffi::{c_char, c_int, CStr};
 
 use super::boundary::{fail, Fail};
 use super::capi::TrStatus::{TR_ERR_INVALID_ARGUMENT, TR_ERR_NULL_POINTER, TR_ERR_WRONG_SIZE};
-use super::capi::{TrStrided, TrStridedMut};
 use crate::batch::Strides;
 
 /// Checks a pointer to `len` doubles: non-NULL (unless `len` is 0 and `empty_ok`), aligned,
@@ -179,11 +178,11 @@ pub(crate) struct StridedView {
 }
 
 impl StridedView {
-    fn new(
+    /// Checks the array `(data, len, strides)` of `n` points x `ncomp` components (from
+    /// `TrStrided::parts` or `TrStridedMut::parts`).
+    pub(crate) fn new(
         what: &'static str,
-        data: *mut f64,
-        len: usize,
-        strides: Strides,
+        (data, len, strides): (*mut f64, usize, Strides),
         n: usize,
         ncomp: usize,
     ) -> Result<StridedView, Fail> {
@@ -203,29 +202,6 @@ impl StridedView {
             len,
             strides,
         })
-    }
-
-    /// A read-only array of `n` points x `ncomp` components.
-    pub(crate) fn read(
-        what: &'static str,
-        a: &TrStrided,
-        n: usize,
-        ncomp: usize,
-    ) -> Result<StridedView, Fail> {
-        let s = Strides::new(a.point_stride, a.component_stride);
-        // The pointer is only ever read through (see `slice`).
-        Self::new(what, a.data.cast_mut(), a.len, s, n, ncomp)
-    }
-
-    /// A writable array of `n` points x `ncomp` components.
-    pub(crate) fn write(
-        what: &'static str,
-        a: &TrStridedMut,
-        n: usize,
-        ncomp: usize,
-    ) -> Result<StridedView, Fail> {
-        let s = Strides::new(a.point_stride, a.component_stride);
-        Self::new(what, a.data, a.len, s, n, ncomp)
     }
 
     /// The strides.
@@ -280,7 +256,7 @@ impl StridedView {
         unsafe { slice(self.data, self.len) }
     }
 
-    /// The checked memory as a mutable slice (only for a view made by [`StridedView::write`]).
+    /// The checked memory as a mutable slice (only for a view of a `TrStridedMut`).
     ///
     /// # Safety
     /// The caller's pointer must be valid for `len` reads and writes for `'a`, and no other

@@ -68,7 +68,7 @@ impl Material {
         state: &mut [f64],
     ) -> Result<StepInfo, UpdateError> {
         self.check_call(dt, state.len())?;
-        self.update_point(dt, f0, f1, stress, state)
+        self.update_checked(dt, [f0, f1], stress, state)
     }
 
     /// [`Material::update`] for a caller that has already passed `dt` and the state length
@@ -77,46 +77,12 @@ impl Material {
     pub(crate) fn update_checked(
         &self,
         dt: f64,
-        f0: &Mat3,
-        f1: &Mat3,
+        [f0, f1]: [&Mat3; 2],
         stress: &mut Voigt,
         state: &mut [f64],
     ) -> Result<StepInfo, UpdateError> {
         debug_assert!(self.check_call(dt, state.len()).is_ok());
-        self.update_point(dt, f0, f1, stress, state)
-    }
-
-    /// Step 1, the call's arguments: the state length and dt.
-    pub(crate) fn check_call(&self, dt: f64, state_len: usize) -> Result<(), UpdateError> {
-        if state_len != self.layout.len() {
-            return Err(err(
-                UpdateErrorKind::InvalidArgument,
-                format!(
-                    "state must hold {} values, got {}",
-                    self.layout.len(),
-                    state_len
-                ),
-            ));
-        }
-        if !dt.is_finite() || dt < 0.0 {
-            return Err(err(
-                UpdateErrorKind::InvalidArgument,
-                format!("dt must be finite and >= 0, got {dt:e}"),
-            ));
-        }
-        Ok(())
-    }
-
-    /// Steps 1 (the point's values) to 8 of §22.5, after [`Material::check_call`].
-    #[inline(always)]
-    fn update_point(
-        &self,
-        dt: f64,
-        f0: &Mat3,
-        f1: &Mat3,
-        stress: &mut Voigt,
-        state: &mut [f64],
-    ) -> Result<StepInfo, UpdateError> {
+        // Steps 1 (the point's values) to 8 of §22.5.
         let (j_n, j_1, theta_n) = self.check_point(f0, f1, state)?;
         // Step 2: temperature, exact isentrope (§23.1).
         // Floored at THETA_FLOOR so that debris expanding without bound (J ≫ 1 in a failed
@@ -152,6 +118,27 @@ impl Material {
             state,
             info,
         )
+    }
+
+    /// Step 1, the call's arguments: the state length and dt.
+    pub(crate) fn check_call(&self, dt: f64, state_len: usize) -> Result<(), UpdateError> {
+        if state_len != self.layout.len() {
+            return Err(err(
+                UpdateErrorKind::InvalidArgument,
+                format!(
+                    "state must hold {} values, got {}",
+                    self.layout.len(),
+                    state_len
+                ),
+            ));
+        }
+        if !dt.is_finite() || dt < 0.0 {
+            return Err(err(
+                UpdateErrorKind::InvalidArgument,
+                format!("dt must be finite and >= 0, got {dt:e}"),
+            ));
+        }
+        Ok(())
     }
 
     /// Step 1 of §22.5 for the point's values: finite F0, F1 and state, admissible J_n and
