@@ -7,8 +7,6 @@
 //! [`Params::to_props`] convert between the two.
 #![forbid(unsafe_code)]
 
-use std::fmt;
-
 /// How a property's value is interpreted.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum PropKind {
@@ -242,7 +240,8 @@ pub struct Effects {
 }
 
 /// A parameter that failed validation: the field, its value and the rule it broke.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{message}")]
 pub struct ParamError {
     /// Property name (or names, for a cross-field rule).
     pub field: String,
@@ -251,14 +250,6 @@ pub struct ParamError {
     /// Human-readable message naming the field and value.
     pub message: String,
 }
-
-impl fmt::Display for ParamError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(&self.message)
-    }
-}
-
-impl std::error::Error for ParamError {}
 
 impl ParamError {
     fn new(field: &str, value: f64, message: String) -> Self {

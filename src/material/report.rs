@@ -3,8 +3,6 @@
 //! end-of-increment values that decide between them.
 #![forbid(unsafe_code)]
 
-use std::fmt;
-
 use crate::tensor::Voigt;
 
 /// Whether a successful increment met its accuracy targets.
@@ -72,7 +70,8 @@ pub enum UpdateErrorKind {
 }
 
 /// An increment that could not be performed; state and stress were not written (§22.6).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{message}")]
 pub struct UpdateError {
     /// Category.
     pub kind: UpdateErrorKind,
@@ -81,14 +80,6 @@ pub struct UpdateError {
     /// Suggested time-step ratio: 0.5, or 1 for malformed arguments.
     pub pnewdt: f64,
 }
-
-impl fmt::Display for UpdateError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(&self.message)
-    }
-}
-
-impl std::error::Error for UpdateError {}
 
 pub(super) fn err(kind: UpdateErrorKind, message: String) -> UpdateError {
     let pnewdt = if kind == UpdateErrorKind::InvalidArgument {
