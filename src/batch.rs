@@ -218,24 +218,14 @@ pub fn update_batch(
     mut infos: Option<&mut [StepInfo]>,
 ) -> Result<BatchReport, UpdateError> {
     let BatchArrays {
-        f0: Strided {
-            data: f0,
-            strides: f0_strides,
-        },
-        f1: Strided {
-            data: f1,
-            strides: f1_strides,
-        },
-        stress:
-            StridedMut {
-                data: stress,
-                strides: stress_strides,
-            },
-        state: StridedMut {
-            data: state,
-            strides: state_strides,
-        },
+        f0,
+        f1,
+        stress,
+        state,
     } = arrays;
+    let (f0_strides, f1_strides) = (f0.strides, f1.strides);
+    let (stress_strides, state_strides) = (stress.strides, state.strides);
+    let (f0, f1, stress, state) = (f0.data, f1.data, stress.data, state.data);
     let ns = m.state_len();
     f0_strides.check("f0", n, 9, f0.len())?;
     f1_strides.check("f1", n, 9, f1.len())?;
