@@ -314,34 +314,26 @@ pub fn update_batch(
         // Row strides: packed in the scratch, the caller's point stride in place.
         let row = |s: Strides, g: bool, ncomp: usize| if g { ncomp } else { s.point };
         let at = |s: Strides| start * s.point;
+        let v0 = if g0 { &*b0 } else { &f0[at(f0_strides)..] };
+        let v1 = if g1 { &*b1 } else { &f1[at(f1_strides)..] };
+        let vs = if gs {
+            &mut *bs
+        } else {
+            &mut stress[at(stress_strides)..]
+        };
+        let vx = if gx {
+            &mut *bx
+        } else {
+            &mut state[at(state_strides)..]
+        };
         update_rows(
             m,
             dt,
             k,
-            Rows::new(
-                if g0 { b0 } else { &f0[at(f0_strides)..] },
-                row(f0_strides, g0, 9),
-            ),
-            Rows::new(
-                if g1 { b1 } else { &f1[at(f1_strides)..] },
-                row(f1_strides, g1, 9),
-            ),
-            RowsMut::new(
-                if gs {
-                    &mut *bs
-                } else {
-                    &mut stress[at(stress_strides)..]
-                },
-                row(stress_strides, gs, 6),
-            ),
-            RowsMut::new(
-                if gx {
-                    &mut *bx
-                } else {
-                    &mut state[at(state_strides)..]
-                },
-                row(state_strides, gx, ns),
-            ),
+            Rows::new(v0, row(f0_strides, g0, 9)),
+            Rows::new(v1, row(f1_strides, g1, 9)),
+            RowsMut::new(vs, row(stress_strides, gs, 6)),
+            RowsMut::new(vx, row(state_strides, gx, ns)),
             infos.as_deref_mut().map(|i| &mut i[start..start + k]),
             start,
             &mut report,
