@@ -165,7 +165,7 @@ typedef struct TrStridedMut {
      */
     double *data;
     /**
-     * Doubles addressable.
+     * Doubles addressable from `data`, each read and written.
      */
     size_t len;
     /**

@@ -122,7 +122,7 @@ pub struct TrStrided {
 pub struct TrStridedMut {
     /// First element.
     pub data: *mut f64,
-    /// Doubles addressable.
+    /// Doubles addressable from `data`, each read and written.
     pub len: usize,
     /// As in `TrStrided`.
     pub point_stride: usize,
