@@ -36,10 +36,10 @@ pub struct MatCtx<'a> {
     pub rho0: f64,
     /// c_v [J/(kg K)].
     pub cv: f64,
-    /// Slope a_p of κ* = 1 − a_p D (paper eq. 4), for the energy books.
-    pub a_p: f64,
     /// Floor κ1 of the bulk degradation in compression (paper eq. 6).
     pub kappa1: f64,
+    /// Reference temperature θ0 \[K\] (the temperature of a material without a slot).
+    pub theta0: f64,
     /// The same material with [`RETRY_BUDGET`] times the evaluation budget, for redoing an
     /// unreliable update in one call (materials with damage).
     pub retry_material: Option<&'a Material>,
@@ -71,8 +71,8 @@ impl<'a> MatCtx<'a> {
             failed: lay.failed,
             rho0: m.params().density(),
             cv: m.params().specific_heat(),
-            a_p: m.params().degradation_slopes().0,
             kappa1: m.params().kappa1(),
+            theta0: m.params().reference_temperature(),
         }
     }
 }
@@ -195,7 +195,10 @@ fn update_sub(
         while j < n && v.status[j] == Status::Active {
             j += 1;
         }
-        for inf in &mut v.info[i..j] {
+        // start-of-step P0 of the points (j − i ≤ SUB_BLOCK)
+        let mut before = [0.0f64; SUB_BLOCK];
+        for (b, inf) in before.iter_mut().zip(&mut v.info[i..j]) {
+            *b = inf.pressure0;
             inf.pnewdt = -1.0; // sentinel: left unchanged for a point that fails
         }
         let report = update_batch(
@@ -286,10 +289,49 @@ fn update_sub(
                 }
             }
         }
+        book_degradation_switch(v, ctx, i, &before[..j - i], out);
         i = j;
     }
     sums(v, ctx, out);
     Ok(())
+}
+
+/// Books the jump of the stored energy at a change of sign of P0 (paper eqs. 6 and 9) of the
+/// points `i..` (`before` holds their start-of-step P0). The bulk factor κ_p of W =
+/// κ_p ρ0 E + ... is max(κ*, κ1) in compression and κ* in tension for a damaged point, κ1
+/// and 0 for a failed one: it jumps where P0 changes sign, the stress (κ_p P0 → 0) does not,
+/// so the jump (κ_p,after − κ_p,before) ρ0 E is no work of the stress. It is booked with the
+/// point's damage and E = c_v (θ − θ0) + e_c(η) after the step; a point that failed in this
+/// step is left to the failure's own book (its dissipation).
+fn book_degradation_switch(
+    v: &View<'_>,
+    ctx: &MatCtx<'_>,
+    i: usize,
+    before: &[f64],
+    out: &mut Partial,
+) {
+    let Some(di) = ctx.damage else { return };
+    let ns = ctx.material.state_len();
+    for (k, &p0) in (i..).zip(before) {
+        let info = &v.info[k];
+        if v.status[k] != Status::Active || info.failed_now || (p0 > 0.0) == (info.pressure0 > 0.0)
+        {
+            continue;
+        }
+        let st = &v.state[k * ns..(k + 1) * ns];
+        let failed = ctx.failed.is_some_and(|fi| st[fi] != 0.0);
+        let kappa = |p: f64| match (failed, p > 0.0) {
+            (true, true) => ctx.kappa1,
+            (true, false) => 0.0,
+            (false, _) => ctx.material.pressure_degradation(st[di], p),
+        };
+        let dk = kappa(info.pressure0) - kappa(p0);
+        if dk != 0.0 {
+            let theta = ctx.temperature.map_or(ctx.theta0, |ti| st[ti]);
+            let e = ctx.material.eos().evaluate(det3(&v.f[k]), theta).energy;
+            out.degradation_switch -= v.mass[k] * dk * e;
+        }
+    }
 }
 
 /// Re-runs one point's increment in `first`, 2 `first`, ... ≤ 64 sub-increments of linearly
@@ -388,12 +430,8 @@ fn bulk_factor(ctx: &MatCtx<'_>, state: &[f64], p0: f64) -> f64 {
     if state[fi] != 0.0 {
         return if p0 > 0.0 { ctx.kappa1 } else { 0.0 };
     }
-    let ks = 1.0 - ctx.a_p * state[di];
-    if p0 > 0.0 {
-        ks.max(ctx.kappa1)
-    } else {
-        ks
-    }
+    // the library's κ_p (eq. 6, with its κ2 floor when failure is off)
+    ctx.material.pressure_degradation(state[di], p0)
 }
 
 /// Heating from the viscous work and the chunk's sums.
@@ -417,7 +455,10 @@ fn sums(v: &mut View<'_>, ctx: &MatCtx<'_>, out: &mut Partial) {
             }
         }
         let mut heat = 0.0;
-        if w != 0.0 {
+        if w < 0.0 {
+            // the lagged q of an expanding point: energy back to the motion, not heat
+            out.viscous_lag += w * v.vol0[k] * jac;
+        } else if w > 0.0 {
             out.viscous += w * v.vol0[k] * jac;
             if let Some(ti) = ctx.temperature {
                 let st = &mut v.state[k * ns..(k + 1) * ns];

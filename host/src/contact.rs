@@ -40,8 +40,16 @@
 //! originals meet the images of the first).
 //!
 //! Time step: a pair is a spring of frequency ω = √(k/m_red); explicit integration is stable
-//! for ωΔt < 2, and Δt ≤ `contact.max_omega_dt`/ω_max (default 1) keeps the contact resolved.
-//! ω_max is computed once from the bodies' smallest particles.
+//! for ωΔt < 2, and Δt ≤ `contact.max_omega_dt`/ω_max (default 0.25) keeps the contact
+//! resolved. ω_max is computed once from the bodies' smallest particles. The limit applies
+//! while some pair is in contact or within one cell of touching; bodies apart take their
+//! own (CFL) step.
+//!
+//! Energy: the work the normal forces take from the particles is booked on their actual
+//! displacements with the trapezoidal rule over each step's two end forces (the kinetic
+//! energy of the step's velocities changes by exactly that in a leapfrog step); its
+//! difference from the potential ½ k g² is the contact's integration error, booked as the
+//! contact's numerical loss.
 //!
 //! Cost: the candidates are the particles inside another field's bounding box (dilated by the
 //! contact reach, mirrored across symmetric faces); they are sorted by cell and each looks at
@@ -71,7 +79,7 @@ impl Default for ContactLaw {
             friction: 0.0,
             penalty: 1.0,
             guard_depth: 0.5,
-            max_omega_dt: 0.5,
+            max_omega_dt: 0.25,
         }
     }
 }
@@ -84,6 +92,10 @@ pub struct ContactSums {
     /// Friction work done in the step that ended, booked from the friction forces of the
     /// previous pass and the particles' displacements \[J\].
     pub friction: f64,
+    /// Work the normal (penalty) forces took from the particles in the step that ended: the
+    /// trapezoidal −Σ Δx · (F_before + F_after)/2 on the particles' actual displacements
+    /// \[J\]; what the contact stored, to be compared with the change of the potential.
+    pub normal_work: f64,
     /// Change of the particles' kinetic energy made by the deep-penetration guard \[J\]
     /// (≤ 0: its negative is the energy the guard removes).
     pub guard_kinetic: f64,
@@ -93,6 +105,9 @@ pub struct ContactSums {
     pub guard_firings: usize,
     /// Largest overlap −g/(r_p + r_q) of an active pair.
     pub max_overlap: f64,
+    /// Some pair is in contact or within one cell h of touching: the contact's time-step
+    /// limit applies to the coming step.
+    pub engaged: bool,
     /// Candidate particles examined.
     pub candidates: usize,
 }
@@ -122,6 +137,8 @@ struct Own {
     pairs: usize,
     firings: usize,
     overlap: f64,
+    /// A particle of another field is within one cell of touching.
+    near: bool,
 }
 
 /// Pair contact between the velocity fields of a run.
@@ -134,14 +151,28 @@ pub struct PairContact {
     reach: f64,
     /// Largest pair frequency ω = √(k/m_red) over the bodies' smallest particles \[1/s\].
     pub omega_max: f64,
+    /// The last pass found pairs in contact or within one cell of touching.
+    engaged: bool,
     /// Mirror planes of the symmetric faces: (axis, coordinate).
     mirrors: Vec<(usize, f64)>,
     entries: Vec<Entry>,
     /// Forces of the last pass on their particles (particle, force \[N\]), in particle order.
     pub forces: Vec<(u32, [f64; 3])>,
+    /// Their normal (penalty) parts (particle, force \[N\]).
+    normals: Vec<(u32, [f64; 3])>,
+    /// Positions of all particles at the last pass \[m\] (empty before the first).
+    x_last: Vec<[f64; 3]>,
     /// Friction parts of those forces with the particles' positions when they were found
     /// (particle, force \[N\], position \[m\]).
     frictions: Vec<(u32, [f64; 3], [f64; 3])>,
+}
+
+fn sub(a: &[f64; 3], b: &[f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+fn dot(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
 /// Series mean 2 a b/(a + b) of two moduli.
@@ -203,9 +234,12 @@ impl PairContact {
             modulus,
             reach: 2.0 * rmax,
             omega_max: omega2.sqrt(),
+            engaged: false,
             mirrors,
             entries: Vec::new(),
             forces: Vec::new(),
+            normals: Vec::new(),
+            x_last: Vec::new(),
             frictions: Vec::new(),
         })
     }
@@ -215,9 +249,13 @@ impl PairContact {
         &self.law
     }
 
-    /// Largest time step the contact allows \[s\] (∞ when no pair can form).
+    /// Largest time step the contact allows \[s\]: ∞ when no pair can form, or when the last
+    /// pass found no pair in contact or within one cell of touching. Two bodies approach by
+    /// less than a cell in a step (the CFL number bounds each one's speed times the step by
+    /// half a cell), so a pair cannot close that gap unseen; away from contact the step is the
+    /// bodies' own.
     pub fn max_dt(&self) -> f64 {
-        if self.omega_max > 0.0 {
+        if self.omega_max > 0.0 && self.engaged {
             self.law.max_omega_dt / self.omega_max
         } else {
             f64::INFINITY
@@ -228,15 +266,14 @@ impl PairContact {
     /// step of length `dt`, applies the guard's velocity changes to `particles`, and returns
     /// what it booked.
     pub fn update(&mut self, grid: &Grid, particles: &mut Particles, dt: f64) -> ContactSums {
-        // friction work of the step that just ended: −Σ F_f · Δx
-        let mut friction = 0.0;
-        for &(p, f, x0) in &self.frictions {
-            let p = p as usize;
-            if particles.status[p] == Status::Active {
-                let x = particles.x[p];
-                friction -= f[0] * (x[0] - x0[0]) + f[1] * (x[1] - x0[1]) + f[2] * (x[2] - x0[2]);
-            }
-        }
+        // friction work of the step that just ended on the actual displacements: −Σ F_f · Δx
+        let active = |p: u32| particles.status[p as usize] == Status::Active;
+        let friction: f64 = self
+            .frictions
+            .iter()
+            .filter(|(p, _, _)| active(*p))
+            .map(|(p, f, x0)| -dot(f, &sub(&particles.x[*p as usize], x0)))
+            .sum();
         self.frictions.clear();
         self.collect(grid, particles);
         let mut sums = ContactSums {
@@ -244,47 +281,80 @@ impl PairContact {
             friction,
             ..ContactSums::default()
         };
+        // normal work of the step that ended, first half: the forces that acted in it
+        let old_normal = self.normal_work_on_last_step(particles, &self.normals);
         self.forces.clear();
-        if self.entries.is_empty() {
-            return sums;
-        }
-        let entries = &self.entries;
-        let law = self.law;
-        let h = grid.h;
-        let dims = key_dims(grid);
-        let own: Vec<(u32, Own)> = entries
-            .par_iter()
-            .with_min_len(256)
-            .filter(|e| e.image == 0)
-            .map(|e| (e.particle, pair_loop(entries, e, &law, dt, h, grid, dims)))
-            .collect();
-        for (p, o) in own {
-            sums.potential += o.potential;
-            if o.friction_force != [0.0; 3] {
-                self.frictions
-                    .push((p, o.friction_force, particles.x[p as usize]));
-            }
-            sums.pairs += o.pairs;
-            sums.guard_firings += o.firings;
-            sums.max_overlap = sums.max_overlap.max(o.overlap);
-            if o.dv != [0.0; 3] {
-                let (m, v) = (particles.mass[p as usize], &mut particles.v[p as usize]);
-                let mut dk = 0.0;
-                for d in 0..3 {
-                    dk += m * (v[d] * o.dv[d] + 0.5 * o.dv[d] * o.dv[d]);
-                    v[d] += o.dv[d];
+        self.normals.clear();
+        if !self.entries.is_empty() {
+            let entries = &self.entries;
+            let law = self.law;
+            let h = grid.h;
+            let dims = key_dims(grid);
+            let own: Vec<(u32, Own)> = entries
+                .par_iter()
+                .with_min_len(256)
+                .filter(|e| e.image == 0)
+                .map(|e| (e.particle, pair_loop(entries, e, &law, dt, h, grid, dims)))
+                .collect();
+            for (p, o) in own {
+                sums.potential += o.potential;
+                if o.friction_force != [0.0; 3] {
+                    self.frictions
+                        .push((p, o.friction_force, particles.x[p as usize]));
                 }
-                sums.guard_kinetic += dk;
-            }
-            if o.force != [0.0; 3] {
-                self.forces.push((p, o.force));
+                sums.pairs += o.pairs;
+                sums.guard_firings += o.firings;
+                sums.max_overlap = sums.max_overlap.max(o.overlap);
+                sums.engaged |= o.near;
+                if o.dv != [0.0; 3] {
+                    let (m, v) = (particles.mass[p as usize], &mut particles.v[p as usize]);
+                    let mut dk = 0.0;
+                    for d in 0..3 {
+                        dk += m * (v[d] * o.dv[d] + 0.5 * o.dv[d] * o.dv[d]);
+                        v[d] += o.dv[d];
+                    }
+                    sums.guard_kinetic += dk;
+                }
+                if o.force != [0.0; 3] {
+                    self.forces.push((p, o.force));
+                    self.normals.push((p, sub(&o.force, &o.friction_force)));
+                }
             }
         }
+        // second half: the forces found now, on the same displacements
+        let new_normal = self.normal_work_on_last_step(particles, &self.normals);
+        sums.normal_work = 0.5 * (old_normal + new_normal);
+        self.engaged = sums.engaged;
+        self.x_last.clear();
+        self.x_last.extend_from_slice(&particles.x);
         // every pair is seen from both sides: halve the pair energies and counts
         sums.potential *= 0.5;
         sums.pairs /= 2;
         sums.guard_firings /= 2;
         sums
+    }
+
+    /// −Σ F · Δx of normal forces on the displacements Δx since the last pass (0 on the first).
+    ///
+    /// The step is leapfrog-like: the forces found at positions x_n change the velocities
+    /// of the step that takes x_n to x_n+1, and the kinetic energy of those (half-step)
+    /// velocities changes by F_n · (Δx_n−1 + Δx_n)/2. The trapezoidal sum over the step's
+    /// displacement Δx_n of its two end forces, Δx_n · (F_n + F_n+1)/2, is that work summed
+    /// over the steps; over a contact that closes and opens again it equals the kinetic
+    /// energy the contact took, and its difference from the potential ½ k g² is the contact's
+    /// integration error.
+    fn normal_work_on_last_step(&self, particles: &Particles, normals: &[(u32, [f64; 3])]) -> f64 {
+        if self.x_last.len() != particles.x.len() {
+            return 0.0;
+        }
+        normals
+            .iter()
+            .filter(|(p, _)| particles.status[*p as usize] == Status::Active)
+            .map(|(p, f)| {
+                let p = *p as usize;
+                -dot(f, &sub(&particles.x[p], &self.x_last[p]))
+            })
+            .sum()
     }
 
     /// Gathers the candidates (and their mirror images) sorted by cell.
@@ -429,7 +499,7 @@ fn pair_loop(
             let start = entries.partition_point(|q| q.key < lo);
             for q in entries[start..].iter().take_while(|q| q.key <= hi) {
                 if q.field != e.field {
-                    pair(e, q, law, dt, &mut o);
+                    pair(e, q, law, dt, h, &mut o);
                 }
             }
         }
@@ -439,10 +509,11 @@ fn pair_loop(
 
 /// The force of `q` on `p` (and the pair's energies, counted from p's side).
 #[inline]
-fn pair(p: &Entry, q: &Entry, law: &ContactLaw, dt: f64, o: &mut Own) {
+fn pair(p: &Entry, q: &Entry, law: &ContactLaw, dt: f64, h: f64, o: &mut Own) {
     let d = [q.x[0] - p.x[0], q.x[1] - p.x[1], q.x[2] - p.x[2]];
     let sum_r = p.r + q.r;
     let dist2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    o.near |= dist2 < (sum_r + h) * (sum_r + h);
     if !(dist2 < sum_r * sum_r) || dist2 == 0.0 {
         return;
     }
@@ -514,8 +585,8 @@ mod tests {
         let p = entry([0.0, 0.0, 0.0], [1.0, 0.5, 0.0], 0, 0);
         let q = entry([0.9e-3, 0.1e-3, 0.0], [-1.0, 0.0, 0.2], 1, 1);
         let (mut a, mut b) = (Own::default(), Own::default());
-        pair(&p, &q, &law, 1e-8, &mut a);
-        pair(&q, &p, &law, 1e-8, &mut b);
+        pair(&p, &q, &law, 1e-8, 1e-3, &mut a);
+        pair(&q, &p, &law, 1e-8, 1e-3, &mut b);
         for d in 0..3 {
             assert_eq!(a.force[d], -b.force[d], "component {d}");
         }
@@ -543,7 +614,7 @@ mod tests {
         let p = entry([0.0; 3], [0.0; 3], 0, 0);
         let q = entry([1.0001e-3, 0.0, 0.0], [0.0; 3], 1, 1);
         let mut o = Own::default();
-        pair(&p, &q, &law, 1e-8, &mut o);
+        pair(&p, &q, &law, 1e-8, 1e-3, &mut o);
         assert_eq!(o.pairs, 0);
         assert_eq!(o.force, [0.0; 3]);
     }
@@ -558,7 +629,7 @@ mod tests {
         let p = entry([0.0; 3], [0.0; 3], 0, 0);
         let q = entry([0.99e-3, 0.0, 0.0], [0.0, 2.0, 0.0], 1, 1);
         let mut o = Own::default();
-        pair(&p, &q, &law, 1e-8, &mut o);
+        pair(&p, &q, &law, 1e-8, 1e-3, &mut o);
         let m_red = 0.5e-6;
         assert!((o.friction_force[1] * 1e-8 - m_red * 2.0).abs() < 1e-12 * m_red);
         assert_eq!(o.force[1], o.friction_force[1]);
@@ -570,8 +641,8 @@ mod tests {
         let p = entry([0.0; 3], [1.0, 0.0, 0.0], 0, 0);
         let q = entry([0.4e-3, 0.0, 0.0], [-1.0, 0.0, 0.0], 1, 1);
         let (mut a, mut b) = (Own::default(), Own::default());
-        pair(&p, &q, &law, 1e-8, &mut a);
-        pair(&q, &p, &law, 1e-8, &mut b);
+        pair(&p, &q, &law, 1e-8, 1e-3, &mut a);
+        pair(&q, &p, &law, 1e-8, 1e-3, &mut b);
         assert_eq!(a.firings, 1);
         // equal masses: each loses its approach speed
         assert!((a.dv[0] + 1.0).abs() < 1e-15 && (b.dv[0] - 1.0).abs() < 1e-15);

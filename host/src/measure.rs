@@ -6,8 +6,25 @@
 //!   including the heat the host adds from the artificial viscosity);
 //! - contact potential Σ ½ k g² of the overlapping particle pairs in contact (`contact`),
 //!   stored energy that the rebound returns;
+//! - contact numerical loss: the cumulative work the pair's normal forces took from the
+//!   particles (−Σ F_n · Δx per step, on their actual displacements) minus the potential
+//!   now. The explicit step applies forces found at the start of a step over the whole step,
+//!   so a pair that closes or opens inside a step stores slightly more or less than its work:
+//!   this is that integration error of the contact, booked, not hidden in `energy_error`;
 //! - dissipated by damage, cumulative Σ V0 Δ(dissipated energy density);
-//! - viscous, cumulative work of the artificial viscosity Σ (−q tr d) V dt;
+//! - viscous, cumulative work of the artificial viscosity Σ (−q tr d) V dt over the points
+//!   where it dissipates (−q tr d > 0); never negative, and all of it is heat;
+//! - viscous lag (≤ 0): the same work where it is negative. The q that acts in a step was
+//!   found from the compression of the step before; a point that starts to expand meets it
+//!   once more and q gives energy back to the motion. That energy is booked here (the
+//!   particles gain it), not taken from the heat;
+//! - degradation switch: the bulk factor κ_p of the stored energy W = κ_p ρ0 E + ... jumps
+//!   where P0 changes sign (paper eq. 6: max(κ*, κ1) in compression, κ* in tension; eq. 9:
+//!   κ1 and 0 for a failed point) while the stress κ_p P0 passes through 0: the jump
+//!   (κ_p,after − κ_p,before) m E is no work of the stress and is booked here with the
+//!   opposite sign. It is mostly heat: a failed point in tension holds no W, yet its
+//!   temperature (and the heat the viscosity adds to it) stays, and is back in W when it is
+//!   compressed again;
 //! - heat, cumulative Σ κ_p m c_v Δθ: the share of the heat added to temperature slots from
 //!   that work that the library's stored energy W = κ_p ρ0 E + ... reflects (κ_p the bulk
 //!   degradation factor of the point when it is heated; 0 for a failed point in tension).
@@ -18,8 +35,8 @@
 //!   from the particles' velocity changes;
 //! - outflow: energy carried by particles that left the grid or were eroded.
 //!
-//! The total is kinetic + internal + contact potential + dissipated + viscous − heat +
-//! friction + contact guard + outflow, and `energy_error` is its relative change from the
+//! The total is kinetic + internal + contact potential + contact numerical loss + dissipated +
+//! viscous + viscous lag + degradation switch − heat + friction + contact guard + outflow, and `energy_error` is its relative change from the
 //! start, against the initial total (or the largest kinetic energy seen when that is zero):
 //! what no sink books is the scheme's own numerical error.
 //!
@@ -37,8 +54,12 @@ pub struct Partial {
     pub internal: f64,
     /// Energy dissipated by damage this step \[J\].
     pub dissipated: f64,
-    /// Viscous work this step \[J\].
+    /// Viscous work this step where it dissipates \[J\].
     pub viscous: f64,
+    /// Viscous work this step where it is negative (lagged q) \[J\].
+    pub viscous_lag: f64,
+    /// Minus the jump of the stored energy at changes of sign of P0 this step \[J\].
+    pub degradation_switch: f64,
     /// Heat added to temperature slots this step \[J\].
     pub heat: f64,
     /// Σ m v [kg m/s].
@@ -79,6 +100,8 @@ impl Default for Partial {
             internal: 0.0,
             dissipated: 0.0,
             viscous: 0.0,
+            viscous_lag: 0.0,
+            degradation_switch: 0.0,
             heat: 0.0,
             momentum: [0.0; 3],
             outflow_energy: 0.0,
@@ -105,6 +128,8 @@ impl Partial {
         self.internal += o.internal;
         self.dissipated += o.dissipated;
         self.viscous += o.viscous;
+        self.viscous_lag += o.viscous_lag;
+        self.degradation_switch += o.degradation_switch;
         self.heat += o.heat;
         for d in 0..3 {
             self.momentum[d] += o.momentum[d];
@@ -134,8 +159,12 @@ pub struct Balance {
     pub internal: f64,
     /// Cumulative damage dissipation \[J\].
     pub dissipated: f64,
-    /// Cumulative viscous work \[J\].
+    /// Cumulative viscous work where it dissipates \[J\] (≥ 0).
     pub viscous: f64,
+    /// Cumulative viscous work where it is negative \[J\] (≤ 0).
+    pub viscous_lag: f64,
+    /// Minus the cumulative jumps of the stored energy at changes of sign of P0 \[J\].
+    pub degradation_switch: f64,
     /// Cumulative heat added \[J\].
     pub heat: f64,
     /// Cumulative outflow energy \[J\].
@@ -165,6 +194,9 @@ pub struct Balance {
     pub retry_s: f64,
     /// Contact potential of the pairs in contact now \[J\].
     pub contact_potential: f64,
+    /// Cumulative work of the contact pairs' normal forces on the particles \[J\] (the
+    /// potential plus the contact's numerical loss).
+    pub contact_work: f64,
     /// Cumulative friction work of the contact pairs \[J\].
     pub friction: f64,
     /// Cumulative kinetic energy removed by the contact's deep-penetration guard \[J\].
@@ -190,6 +222,8 @@ impl Balance {
             internal: p.internal,
             dissipated: 0.0,
             viscous: 0.0,
+            viscous_lag: 0.0,
+            degradation_switch: 0.0,
             heat: 0.0,
             outflow_energy: 0.0,
             outflow_momentum: [0.0; 3],
@@ -204,6 +238,7 @@ impl Balance {
             unreliable: 0,
             retry_s: 0.0,
             contact_potential: 0.0,
+            contact_work: 0.0,
             friction: 0.0,
             contact_guard: 0.0,
             initial_total: 0.0,
@@ -225,6 +260,8 @@ impl Balance {
         self.failed = p.failed;
         self.dissipated += p.dissipated;
         self.viscous += p.viscous;
+        self.viscous_lag += p.viscous_lag;
+        self.degradation_switch += p.degradation_switch;
         self.heat += p.heat;
         self.outflow_energy += p.outflow_energy;
         self.outflow_mass += p.outflow_mass;
@@ -244,20 +281,39 @@ impl Balance {
     /// the guard's loss with the kinetic-energy change it made after the step's sums.
     pub fn book_contact(&mut self, c: &crate::contact::ContactSums) {
         self.contact_potential = c.potential;
+        self.contact_work += c.normal_work;
         self.friction += c.friction;
         self.contact_guard -= c.guard_kinetic;
         self.kinetic += c.guard_kinetic;
     }
 
-    /// Restarts the balance's reference total (after the initial contact pass).
+    /// Restarts the balance's reference total (after the initial contact pass): the contact
+    /// work starts from the potential of the pairs already in contact.
     pub fn restart_total(&mut self) {
+        self.contact_work = self.contact_potential;
         self.initial_total = self.total();
     }
 
-    /// kinetic + internal + contact potential + dissipated + viscous − heat + friction
-    /// + contact guard + outflow \[J\].
+    /// Numerical loss of the contact: its normal forces' work minus the potential now \[J\].
+    pub fn contact_numerical(&self) -> f64 {
+        self.contact_work - self.contact_potential
+    }
+
+    /// Energy the contact booked as lost: friction, the guard and the numerical loss \[J\].
+    pub fn contact_dissipated(&self) -> f64 {
+        self.friction + self.contact_guard + self.contact_numerical()
+    }
+
+    /// kinetic + internal + contact potential + contact numerical loss + dissipated + viscous
+    /// + viscous lag + degradation switch − heat + friction + contact guard + outflow \[J\].
     pub fn total(&self) -> f64 {
-        self.kinetic + self.internal + self.contact_potential + self.dissipated + self.viscous
+        self.kinetic
+            + self.internal
+            + self.contact_work
+            + self.dissipated
+            + self.viscous
+            + self.viscous_lag
+            + self.degradation_switch
             - self.heat
             + self.friction
             + self.contact_guard

@@ -279,7 +279,7 @@ pub struct History {
 }
 
 /// Columns of the history CSV.
-pub const HISTORY_COLUMNS: &str = "time_s,step,dt_s,kinetic_j,internal_j,dissipated_j,viscous_j,heat_j,contact_potential_j,friction_j,contact_guard_j,outflow_j,total_j,energy_error,momentum_x,momentum_y,momentum_z,momentum_error,active,failed,max_damage,eroded,left_grid";
+pub const HISTORY_COLUMNS: &str = "time_s,step,dt_s,kinetic_j,internal_j,dissipated_j,viscous_j,viscous_lag_j,degradation_switch_j,heat_j,contact_potential_j,friction_j,contact_guard_j,contact_numerical_j,outflow_j,total_j,energy_error,momentum_x,momentum_y,momentum_z,momentum_error,active,failed,max_damage,eroded,left_grid";
 
 impl History {
     /// Creates the file and writes the header.
@@ -295,7 +295,7 @@ impl History {
         let p = b.total_momentum();
         writeln!(
             self.w,
-            "{:e},{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{},{},{:e},{},{}",
+            "{:e},{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{},{},{:e},{},{}",
             sim.time,
             sim.steps,
             sim.last_dt,
@@ -303,10 +303,13 @@ impl History {
             b.internal,
             b.dissipated,
             b.viscous,
+            b.viscous_lag,
+            b.degradation_switch,
             b.heat,
             b.contact_potential,
             b.friction,
             b.contact_guard,
+            b.contact_numerical(),
             b.outflow_energy,
             b.total(),
             b.energy_error(),
@@ -400,12 +403,15 @@ pub fn summary(
             "internal": b.internal,
             "dissipated": b.dissipated,
             "viscous": b.viscous,
+            "viscous_lag": b.viscous_lag,
+            "degradation_switch": b.degradation_switch,
             "heat": b.heat,
             "outflow": b.outflow_energy,
             "contact_potential": b.contact_potential,
             "friction": b.friction,
             "contact_guard": b.contact_guard,
-            "contact_dissipated": b.friction + b.contact_guard,
+            "contact_numerical": b.contact_numerical(),
+            "contact_dissipated": b.contact_dissipated(),
             "total": b.total(),
             "initial_total": b.initial_total,
         },

@@ -394,6 +394,9 @@ impl Simulation {
     fn contact_pass(&mut self) {
         let Some(c) = &mut self.contact else { return };
         let sums = c.update(&self.grid, &mut self.particles, self.dt);
+        // a pair that came within a cell of touching in this step: the limit from now on (the
+        // friction impulses found for the longer step only shrink with the step)
+        self.dt = self.dt.min(c.max_dt());
         self.balance.book_contact(&sums);
         self.guard_firings += sums.guard_firings as u64;
         self.max_contact_overlap = self.max_contact_overlap.max(sums.max_overlap);

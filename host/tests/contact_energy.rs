@@ -5,11 +5,14 @@
 //! t_c ≈ 2.87 (m*²/(R* E*² v))^{1/5} is about 9 µs here, and contact starts at 3.5 µs).
 //!
 //! - Frictionless: the total energy with every sink booked stays within 2 % of E0 at the end
-//!   (the contact stores its energy as the pair potential and returns it; the single-field MUSL
-//!   run of the same bodies stays within about 1 %), the contact books no loss (no friction, the
-//!   deep-penetration guard never fires at 100 m/s: the overlap stays near v/(2 β c_L) ≈ 1 % of
-//!   the particle size), the sphere rebounds, and linear momentum along the free axes y and z
-//!   is conserved to 1e-10 (the pair forces are equal and opposite, P2G keeps their sum).
+//!   (the single-field MUSL run of the same bodies stays within about 1 %); the contact's own
+//!   books (friction, guard and its numerical loss, the work of its forces minus the
+//!   potential) stay within 2 % of E0 (there is no friction, and the deep-penetration guard
+//!   never fires at 100 m/s: the overlap stays near v/(2 β c_L) ≈ 1 % of the particle size);
+//!   what the bodies hold at the end, kinetic plus elastic energy, is within 2 % of E0 (the
+//!   physical statement: nothing in this scene may dissipate); the sphere rebounds, and
+//!   linear momentum along the free axes y and z is conserved to 1e-10 (the pair forces are
+//!   equal and opposite, P2G keeps their sum).
 //! - With Coulomb friction μ = 0.3 in an oblique impact: friction work is booked (> 0) and the
 //!   balance still closes to 2 %; the tangential momentum the sphere loses is at most μ times
 //!   the normal momentum it gains (the Coulomb bound of every pair impulse), and momentum is
@@ -94,16 +97,21 @@ fn frictionless_elastic_sphere_rebounds_keeping_its_energy() {
     let b = &sim.balance;
     let e0 = b.initial_total;
     let err = b.energy_error();
-    let lost = (b.friction + b.contact_guard) / e0;
+    let lost = b.contact_dissipated() / e0;
+    let held = (b.kinetic + b.internal) / e0;
     let vz = common::momentum(sim, |i| sim.particles.body[i] == 1)[2];
     eprintln!(
-        "elastic sphere: energy error {err:.4}, contact loss {lost:.2e} E0, guard firings {}, max overlap {:.3}, momentum error {:.2e}, sphere p_z {vz:.3e}",
+        "elastic sphere: energy error {err:.4}, contact loss {lost:.2e} E0, bodies hold {held:.4} E0, guard firings {}, max overlap {:.3}, momentum error {:.2e}, sphere p_z {vz:.3e}",
         sim.guard_firings, sim.max_contact_overlap, o.worst_momentum
     );
     assert!(vz > 0.0, "the sphere did not rebound: p_z = {vz}");
     assert_eq!(sim.contact_sums.pairs, 0, "still in contact at the end");
     assert!(err.abs() <= 0.02, "energy error {err}");
-    assert!(lost <= 0.02, "contact loss {lost} E0");
+    assert!(lost.abs() <= 0.02, "contact loss {lost} E0");
+    assert!(
+        (held - 1.0).abs() <= 0.02,
+        "the bodies hold {held} E0 at the end"
+    );
     assert_eq!(sim.guard_firings, 0, "the guard fired at 100 m/s");
     assert!(
         o.worst_momentum <= 1e-10,
