@@ -9,8 +9,8 @@
 //!
 //! `cargo bench -p brittle --bench step`
 
-use brittle::scene::load_default;
-use brittle::sim::Simulation;
+use brittle_core::input::scene::load_default;
+use brittle_core::input::Simulation;
 use criterion::{criterion_group, criterion_main, BatchSize, Criterion, Throughput};
 
 /// Steps per timed iteration.

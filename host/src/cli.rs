@@ -9,10 +9,12 @@ use serde_json::json;
 use tonge_ramesh::driver::{calibrate, run_point, DriverOptions, Path as LoadPath};
 use tonge_ramesh::Material;
 
-use crate::matspec::{self, describe_switches};
-use crate::run::{run, RunOptions};
-use crate::scene::{self, Scene};
-use crate::sim::Simulation;
+use brittle_core::impact::run;
+use brittle_core::input::matspec::{self, describe_switches};
+use brittle_core::input::scene::{self, Scene};
+use brittle_core::input::Simulation;
+use brittle_core::run::{set_threads, RunOptions};
+use brittle_core::solver::constitutive::retry_copy_bytes_per_particle;
 
 #[derive(Parser, Debug)]
 #[command(
@@ -34,21 +36,11 @@ enum Cmd {
     /// Find the flaw density giving a target uniaxial compressive strength.
     Calibrate(CalibrateArgs),
     /// Measure what accuracy costs in time and write accuracy.md with its plots.
-    Study(StudyArgs),
-    /// Write a generated report: `brittle report impact` (the paper's impacts, impact.md).
-    Report(crate::report::ReportArgs),
+    Study(brittle_reports::StudyArgs),
+    /// Write a generated report: accuracy, effects, impact, calibration or properties.
+    Report(brittle_reports::ReportArgs),
     /// Measure what each physics switch costs and changes and write effects.md.
-    Effects(crate::effects::EffectsArgs),
-}
-
-#[derive(Args, Debug)]
-struct StudyArgs {
-    /// Fewer settings and a cheaper reference (a few minutes).
-    #[arg(long)]
-    quick: bool,
-    /// Output folder for accuracy.md and the PNG plots.
-    #[arg(long, default_value = "docs")]
-    out: PathBuf,
+    Effects(brittle_reports::effects::EffectsArgs),
 }
 
 #[derive(Args, Debug)]
@@ -139,15 +131,9 @@ pub fn main() -> i32 {
         Cmd::Run(a) => cmd_run(a),
         Cmd::Point(a) => cmd_point(a),
         Cmd::Calibrate(a) => cmd_calibrate(a),
-        Cmd::Report(a) => crate::report::cmd_report(a),
-        Cmd::Effects(a) => crate::effects::cmd_effects(a),
-        Cmd::Study(a) => crate::study::run_study(a.quick, &a.out).map(|s| {
-            println!(
-                "wrote {} ({} samples)",
-                a.out.join("accuracy.md").display(),
-                s.len()
-            )
-        }),
+        Cmd::Report(a) => brittle_reports::cmd_report(a),
+        Cmd::Effects(a) => brittle_reports::effects::cmd_effects(a),
+        Cmd::Study(a) => brittle_reports::cmd_study(a),
     };
     match result {
         Ok(()) => 0,
@@ -162,16 +148,6 @@ fn load_scene(a: &RunArgs) -> Result<Scene, String> {
     match &a.scene {
         Some(p) => scene::load_file(p, &a.set),
         None => scene::load_default(&a.set),
-    }
-}
-
-/// Bytes per particle of the material phase's start-of-step copy (state and stress), kept
-/// for the retries of materials with damage only.
-pub fn retry_copy_bytes_per_particle(m: &Material) -> usize {
-    if m.layout().damage.is_some() {
-        8 * m.state_len() + std::mem::size_of::<[f64; 6]>()
-    } else {
-        0
     }
 }
 
@@ -197,7 +173,7 @@ pub fn explain(scene: &Scene) -> Result<String, String> {
             .map_err(|e| format!("materials.{}.{}: {}", m.name, e.field, e.message))?;
         materials.push(mat);
     }
-    let (particles, warnings) = crate::seed::seed(scene, &materials)?;
+    let (particles, warnings) = brittle_core::input::seed::seed(scene, &materials)?;
     let host = particles.host_bytes_per_particle();
     let optional = particles.optional_arrays();
     let _ = writeln!(
@@ -475,20 +451,6 @@ fn cmd_calibrate(a: CalibrateArgs) -> Result<(), String> {
         });
         std::fs::write(j, serde_json::to_string_pretty(&out).expect("json"))
             .map_err(|e| format!("cannot write --json {}: {e}", j.display()))?;
-    }
-    Ok(())
-}
-
-/// Sizes rayon's global pool to `--threads N` (all cores when not given); 0 is an error.
-pub fn set_threads(threads: Option<usize>) -> Result<(), String> {
-    if let Some(n) = threads {
-        if n == 0 {
-            return Err("--threads must be >= 1, got 0".into());
-        }
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build_global()
-            .map_err(|e| format!("--threads {n}: {e}"))?;
     }
     Ok(())
 }

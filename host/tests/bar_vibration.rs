@@ -37,7 +37,7 @@ max = [{L}, {h}, {h}]
     )
 }
 
-fn started(text: &str) -> brittle::sim::Simulation {
+fn started(text: &str) -> brittle_core::input::Simulation {
     let mut sim = common::sim(text);
     let v0 = 0.5; // m/s: strain amplitude v0/c ~ 1e-4
     for i in 0..sim.particles.len() {
@@ -82,7 +82,7 @@ fn first_mode_period_within_one_percent() {
     let c = common::c_l(p.density(), p.bulk_sound_speed(), p.shear_modulus());
     let period = 2.0 * L / c;
     // Momentum of the left half ∝ cos(2πt/T): find its sign changes.
-    let left = |sim: &brittle::sim::Simulation| {
+    let left = |sim: &brittle_core::input::Simulation| {
         common::momentum(sim, |i| sim.particles.x[i][0] < L / 2.0)[0]
     };
     let mut crossings = Vec::new();

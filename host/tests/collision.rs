@@ -17,7 +17,7 @@
 
 mod common;
 
-use brittle::sim::Simulation;
+use brittle_core::input::Simulation;
 
 const H: f64 = 0.5e-3;
 const R: f64 = 5.0e-3;

@@ -17,7 +17,7 @@
 
 mod common;
 
-use brittle::sim::Simulation;
+use brittle_core::input::Simulation;
 
 fn scene(velocity: [f64; 3], friction: f64) -> String {
     format!(

@@ -38,7 +38,7 @@ fn effects_report_covers_every_combination() {
             .filter(|l| l.starts_with(&format!("| {label} |")))
             .count()
     };
-    for c in brittle::effects::COMBOS {
+    for c in brittle_reports::effects::COMBOS {
         // combination table, (a), two materials in (b), the two tables of (c)
         assert_eq!(rows(c.label), 6, "rows of {}:\n{md}", c.label);
     }
@@ -46,7 +46,7 @@ fn effects_report_covers_every_combination() {
     let j: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("effects.json")).unwrap()).unwrap();
     let runs = j["runs"].as_array().unwrap();
-    assert_eq!(runs.len(), brittle::effects::COMBOS.len() + 1);
+    assert_eq!(runs.len(), brittle_reports::effects::COMBOS.len() + 1);
     let run = |label: &str| {
         runs.iter()
             .find(|r| r["combination"] == label && r["shortcuts"] == true)

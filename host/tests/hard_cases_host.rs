@@ -2,10 +2,10 @@
 //! throughout, and overlapping bodies. Each runs the built-in default scene coarsened to
 //! 3 mm cells for a few steps and asserts that every particle stays finite.
 
-use brittle::impact::damage_and_failed;
-use brittle::particles::Status;
-use brittle::scene::load_default;
-use brittle::sim::Simulation;
+use brittle_core::impact::damage_and_failed;
+use brittle_core::solver::particles::Status;
+use brittle_core::input::scene::load_default;
+use brittle_core::input::Simulation;
 
 fn sim(extra: &[&str]) -> Result<Simulation, String> {
     let mut sets: Vec<String> = vec!["grid.cell_size=0.003".into(), "output.vtu=false".into()];

@@ -25,9 +25,9 @@
 
 use std::path::PathBuf;
 
-use brittle::impact::ImpactTracker;
-use brittle::scene::load_file;
-use brittle::sim::Simulation;
+use brittle_core::impact::ImpactTracker;
+use brittle_core::input::scene::load_file;
+use brittle_core::input::Simulation;
 
 const CELL: f64 = 0.005;
 

@@ -14,7 +14,7 @@ mod common;
 
 use std::f64::consts::PI;
 
-use brittle::sim::Simulation;
+use brittle_core::input::Simulation;
 
 const H: f64 = 0.5e-3;
 const SPLIT: f64 = 0.060;

@@ -16,7 +16,7 @@
 
 mod common;
 
-use brittle::sim::Simulation;
+use brittle_core::input::Simulation;
 
 const H: f64 = 0.25e-3;
 const V: f64 = 1000.0;

@@ -2,8 +2,8 @@
 //! nodes, and the chunk's node range (computed with x/h) and the particle's stencil (computed
 //! with x·(1/h)) rounded to different nodes: P2G indexed below its buffer and panicked.
 
-use brittle::scene::load_default;
-use brittle::sim::Simulation;
+use brittle_core::input::scene::load_default;
+use brittle_core::input::Simulation;
 
 #[test]
 fn regression_p2g_range_with_one_particle_per_cell() {

@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use brittle::scene::{load, load_default};
+use brittle_core::input::scene::{load, load_default};
 
 const BASE: &str = r#"
 [grid]

@@ -3,7 +3,7 @@
 //! and through the 27-node stencil. Tolerance: 1e-13 (round-off).
 #![allow(clippy::needless_range_loop)]
 
-use brittle::shape::{gimp_1d, Axis, Stencil};
+use brittle_core::solver::shape::{gimp_1d, Axis, Stencil};
 
 /// Deterministic pseudo-random numbers in [0, 1) (xorshift).
 fn rng(seed: &mut u64) -> f64 {

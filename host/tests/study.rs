@@ -1,7 +1,7 @@
 //! `brittle study --quick`: the report has its sections and plots, and the peak-strength
 //! and damage-history errors fall as the number of bins grows.
 
-use brittle::study::run_study;
+use brittle_reports::study::run_study;
 
 #[test]
 fn quick_study_report_and_bin_convergence() {

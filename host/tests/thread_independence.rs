@@ -7,7 +7,7 @@
 
 mod common;
 
-use brittle::sim::Simulation;
+use brittle_core::input::Simulation;
 
 fn scene(scheme: &str) -> String {
     format!(

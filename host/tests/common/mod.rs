@@ -3,8 +3,8 @@
 
 use std::path::Path;
 
-use brittle::scene::{load, Scene};
-use brittle::sim::Simulation;
+use brittle_core::input::scene::{load, Scene};
+use brittle_core::input::Simulation;
 
 /// Builds a simulation from TOML text.
 pub fn sim(toml: &str) -> Simulation {
@@ -29,7 +29,7 @@ pub fn momentum(sim: &Simulation, pick: impl Fn(usize) -> bool) -> [f64; 3] {
     let p = &sim.particles;
     let mut out = [0.0; 3];
     for i in 0..p.len() {
-        if p.status[i] == brittle::particles::Status::Active && pick(i) {
+        if p.status[i] == brittle_core::solver::particles::Status::Active && pick(i) {
             for (o, v) in out.iter_mut().zip(p.v[i]) {
                 *o += p.mass[i] * v;
             }

@@ -8,8 +8,8 @@ use std::path::{Path, PathBuf};
 
 use serde_json::json;
 
-use crate::particles::Status;
-use crate::sim::Simulation;
+use crate::solver::particles::Status;
+use crate::input::Simulation;
 
 const B64: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
 
@@ -341,18 +341,7 @@ pub struct OutputFiles {
     pub summary: PathBuf,
 }
 
-/// CPU time of this process so far, user + system, all threads \[s\] (getrusage).
-pub fn process_cpu_seconds() -> f64 {
-    // SAFETY: getrusage writes into the zero-initialised struct we own; RUSAGE_SELF is valid.
-    unsafe {
-        let mut u: libc::rusage = std::mem::zeroed();
-        if libc::getrusage(libc::RUSAGE_SELF, &mut u) != 0 {
-            return f64::NAN;
-        }
-        let tv = |t: libc::timeval| t.tv_sec as f64 + t.tv_usec as f64 * 1e-6;
-        tv(u.ru_utime) + tv(u.ru_stime)
-    }
-}
+pub use crate::solver::timing::process_cpu_seconds;
 
 /// The JSON summary of a run. `cpu_s` is the CPU time (all threads) of the time loop.
 pub fn summary(
@@ -372,7 +361,7 @@ pub fn summary(
         .map(|(sm, m)| {
             json!({
                 "name": sm.name,
-                "switches": crate::matspec::describe_switches(m.params()),
+                "switches": crate::input::matspec::describe_switches(m.params()),
                 "state_len": m.state_len(),
             })
         })

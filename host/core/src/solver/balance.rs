@@ -242,7 +242,7 @@ impl Balance {
 
     /// Books a contact pass at the end of a step: the potential at the current positions and
     /// the guard's loss with the kinetic-energy change it made after the step's sums.
-    pub fn book_contact(&mut self, c: &crate::contact::ContactSums) {
+    pub fn book_contact(&mut self, c: &crate::solver::contact::ContactSums) {
         self.contact_potential = c.potential;
         self.friction += c.friction;
         self.contact_guard -= c.guard_kinetic;

@@ -13,49 +13,31 @@ use std::time::Instant;
 
 use tonge_ramesh::Material;
 
-use crate::constitutive::{update_materials, MatCtx};
-use crate::contact::{ContactSums, PairContact};
-use crate::g2p::{grid_to_particles, project_velocity, xpic_velocity, G2pConfig, Pass};
-use crate::grid::{Face, Grid, Nodes};
-use crate::measure::{Balance, Partial};
-use crate::p2g::{
+use crate::solver::config::{Scheme, SolverConfig};
+
+use crate::solver::constitutive::{update_materials, MatCtx};
+use crate::solver::contact::{ContactSums, PairContact};
+use crate::solver::g2p::{grid_to_particles, project_velocity, xpic_velocity, G2pConfig, Pass};
+use crate::solver::grid::{Face, Grid, Nodes};
+use crate::solver::balance::{Balance, Partial};
+use crate::solver::p2g::{
     default_chunk_size, make_chunks, particles_to_grid, remap_momentum, scatter_point_forces,
     scatter_projected, Chunk,
 };
-use crate::particles::Particles;
-use crate::scene::{Scene, Scheme};
-use crate::shape::ShapeKind;
-use crate::solver::{grid_update, next_dt};
+use crate::solver::particles::Particles;
+use crate::solver::shape::ShapeKind;
+pub use crate::solver::timing::Timings;
+use crate::solver::timing::process_cpu_seconds;
+use crate::solver::grid_update::{grid_update, next_dt};
 
-/// Wall time per phase \[s\].
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct Timings {
-    /// Particle-to-grid transfer.
-    pub p2g: f64,
-    /// Grid update and boundary faces.
-    pub grid: f64,
-    /// Pair contact: search, forces and their scatter to the grid.
-    pub contact: f64,
-    /// Grid-to-particle transfer.
-    pub g2p: f64,
-    /// XPIC smoothing (projection and re-scatter).
-    pub xpic: f64,
-    /// Material update (library batch calls), heating, sums.
-    pub material: f64,
-    /// CPU time of the process (user + system, all threads) in the material phase \[s\]: less
-    /// sensitive than the wall time to other jobs on a shared machine.
-    pub material_cpu: f64,
-    /// Output writing.
-    pub output: f64,
-    /// Scene setup (seeding, initial update).
-    pub setup: f64,
-}
-
-/// A running simulation.
+/// A running simulation. `S` is the caller's description of the run (the scene layer keeps
+/// the scene it was built from there); the solver never reads it.
 #[derive(Clone)]
-pub struct Simulation {
-    /// The scene.
-    pub scene: Scene,
+pub struct Simulation<S = ()> {
+    /// The caller's description of the run, opaque to the solver.
+    pub scene: S,
+    /// What the solver needs to know about the run.
+    pub config: SolverConfig,
     /// Grid geometry.
     pub grid: Grid,
     /// Nodal arrays.
@@ -114,52 +96,50 @@ const MAX_EROSION_NOTES: usize = 10;
 /// Error of a run: a message naming what went wrong and where.
 pub type SimError = String;
 
-impl Simulation {
-    /// Builds materials, grid and particles and performs the initial (dt = 0) update.
-    pub fn new(scene: Scene) -> Result<Simulation, SimError> {
+impl<S> Simulation<S> {
+    /// Builds the grid from `config`, takes the seeded `particles` and the library
+    /// `materials` (in material order) and performs the initial (dt = 0) update. `warnings`
+    /// are the ones met while building (unused properties, empty bodies).
+    pub fn from_parts(
+        config: SolverConfig,
+        materials: Vec<Material>,
+        particles: Particles,
+        warnings: Vec<String>,
+        scene: S,
+    ) -> Result<Self, SimError> {
         let t0 = Instant::now();
-        let mut materials = Vec::new();
-        for m in &scene.materials {
-            materials.push(
-                Material::new(m.spec.params.clone())
-                    .map_err(|e| format!("materials.{}.{}: {}", m.name, e.field, e.message))?,
-            );
-        }
-        let grid = Grid::new(scene.origin, scene.cell_size, scene.ncell, scene.faces);
-        let (particles, mut warnings) = crate::seed::seed(&scene, &materials)?;
-        warnings.splice(0..0, scene.warnings.iter().cloned());
-        let chunk = scene
+        let grid = Grid::new(config.origin, config.cell_size, config.ncell, config.faces);
+        let chunk = config
             .chunk
             .unwrap_or_else(|| default_chunk_size(particles.len()));
         let chunks = make_chunks(&particles, chunk);
         let bounds = chunks.iter().map(|c| (c.start, c.end, c.block)).collect();
-        let nodes = Nodes::new(grid.num_nodes(), scene.fields.len());
-        let xnodes = (scene.xpic && scene.pic_fraction > 0.0)
-            .then(|| Nodes::new(grid.num_nodes(), scene.fields.len()));
+        let nodes = Nodes::new(grid.num_nodes(), config.fields);
+        let xnodes = (config.xpic && config.pic_fraction > 0.0)
+            .then(|| Nodes::new(grid.num_nodes(), config.fields));
         let min_mass = particles.mass.iter().cloned().fold(f64::INFINITY, f64::min);
-        let any_fixed = scene.faces.iter().flatten().any(|f| *f == Face::Fixed);
+        let any_fixed = config.faces.iter().flatten().any(|f| *f == Face::Fixed);
         let free_axes =
-            [0, 1, 2].map(|d| !any_fixed && scene.faces[d].iter().all(|f| *f == Face::Free));
+            [0, 1, 2].map(|d| !any_fixed && config.faces[d].iter().all(|f| *f == Face::Free));
         let max_reference_speed = materials
             .iter()
             .map(|m| m.reference_wave_speed())
             .fold(0.0, f64::max);
         let g2p = G2pConfig {
-            pic_fraction: scene.pic_fraction,
-            viscosity: scene.viscosity,
-            cpgimp_l0: (scene.shape == ShapeKind::Cpgimp).then(|| 0.5 / scene.per_axis as f64),
+            pic_fraction: config.pic_fraction,
+            viscosity: config.viscosity,
+            cpgimp_l0: (config.shape == ShapeKind::Cpgimp).then(|| 0.5 / config.per_axis as f64),
         };
         let retry_materials = materials
             .iter()
-            .map(crate::constitutive::retry_material)
+            .map(crate::solver::constitutive::retry_material)
             .collect();
         // reference P-wave modulus M = ρ0 c_L² = K0 + 4/3 G0 of each material (contact stiffness)
         let moduli = materials
             .iter()
             .map(|m| m.params().density() * m.reference_wave_speed().powi(2))
             .collect();
-        let contact =
-            PairContact::new(scene.contact, &grid, &particles, scene.fields.len(), moduli);
+        let contact = PairContact::new(config.contact, &grid, &particles, config.fields, moduli);
         let mut sim = Simulation {
             grid,
             nodes,
@@ -188,6 +168,7 @@ impl Simulation {
             warnings,
             erosion_notes: 0,
             exact_shortcuts: true,
+            config,
             scene,
         };
         sim.refresh()?;
@@ -236,57 +217,67 @@ impl Simulation {
 
     /// True when the end time or the step limit is reached.
     pub fn done(&self) -> bool {
-        self.time >= self.scene.end_time * (1.0 - 1e-12)
-            || self.scene.max_steps.is_some_and(|n| self.steps >= n)
+        self.time >= self.config.end_time * (1.0 - 1e-12)
+            || self.config.max_steps.is_some_and(|n| self.steps >= n)
     }
 
-    /// One explicit step of length `self.dt`.
+    /// One explicit step of length `self.dt`: P2G, grid update (with the contact forces and
+    /// the faces), G2P, material update; then the sums, the next dt and the pair contact at
+    /// the new positions (forces for the next step).
     pub fn step(&mut self) -> Result<(), SimError> {
         let dt = self.dt;
         self.particle_steps += self.active as u64;
-        let t = Instant::now();
-        particles_to_grid(
-            &self.grid,
-            &self.particles,
-            &mut self.chunks,
-            &mut self.nodes,
-        );
-        let t = self.lap(t, |tm| &mut tm.p2g);
-        if let Some(c) = &self.contact {
-            scatter_point_forces(&self.grid, &self.particles, &c.forces, &mut self.nodes);
-        }
-        let t = self.lap(t, |tm| &mut tm.contact);
-        grid_update(&self.grid, &mut self.nodes, dt, self.mass_eps);
-        let t = self.lap(t, |tm| &mut tm.grid);
-        let t = self.xpic(t);
-        let t = match self.scene.scheme {
-            Scheme::Usl => self.g2p_pass(t, dt, Pass::Full),
+        self.timed(|t| &mut t.p2g, |s| s.p2g());
+        self.timed(|t| &mut t.contact, |s| s.scatter_contact_forces());
+        self.timed(|t| &mut t.grid, |s| s.grid_update(dt));
+        self.timed(|t| &mut t.xpic, |s| s.xpic());
+        match self.config.scheme {
+            Scheme::Usl => self.timed(|t| &mut t.g2p, |s| s.g2p(dt, Pass::Full)),
             Scheme::Musl => {
-                let t = self.g2p_pass(t, dt, Pass::Velocity);
-                remap_momentum(
-                    &self.grid,
-                    &self.particles,
-                    &mut self.chunks,
-                    &mut self.nodes,
-                );
-                let t = self.lap(t, |tm| &mut tm.p2g);
-                grid_update(&self.grid, &mut self.nodes, 0.0, self.mass_eps);
-                let t = self.lap(t, |tm| &mut tm.grid);
-                self.g2p_pass(t, dt, Pass::Deformation)
+                self.timed(|t| &mut t.g2p, |s| s.g2p(dt, Pass::Velocity));
+                self.timed(|t| &mut t.p2g, |s| s.remap_momentum());
+                self.timed(|t| &mut t.grid, |s| s.grid_update(0.0));
+                self.timed(|t| &mut t.g2p, |s| s.g2p(dt, Pass::Deformation));
             }
-        };
-        let cpu = crate::output::process_cpu_seconds();
-        self.material_update(dt)?;
-        self.timings.material_cpu += crate::output::process_cpu_seconds() - cpu;
-        self.lap(t, |tm| &mut tm.material);
+        }
+        let cpu = process_cpu_seconds();
+        self.timed(|t| &mut t.material, |s| s.material_update(dt))?;
+        self.timings.material_cpu += process_cpu_seconds() - cpu;
         self.finish_step(dt);
-        let t = Instant::now();
-        self.contact_pass();
-        self.lap(t, |tm| &mut tm.contact);
+        self.timed(|t| &mut t.contact, |s| s.contact_pass());
         Ok(())
     }
 
-    fn g2p_pass(&mut self, t: Instant, dt: f64, pass: Pass) -> Instant {
+    /// Runs one phase and adds its wall time to the slot `slot` of [`Self::timings`].
+    fn timed<R>(&mut self, slot: fn(&mut Timings) -> &mut f64, phase: impl FnOnce(&mut Self) -> R) -> R {
+        let t = Instant::now();
+        let r = phase(self);
+        *slot(&mut self.timings) += t.elapsed().as_secs_f64();
+        r
+    }
+
+    /// Mass, momentum and internal force of the particles on the grid.
+    fn p2g(&mut self) {
+        particles_to_grid(&self.grid, &self.particles, &mut self.chunks, &mut self.nodes);
+    }
+
+    /// The pair-contact forces of the last contact pass onto the grid.
+    fn scatter_contact_forces(&mut self) {
+        if let Some(c) = &self.contact {
+            scatter_point_forces(&self.grid, &self.particles, &c.forces, &mut self.nodes);
+        }
+    }
+
+    /// MUSL: the updated particle momenta back onto the grid.
+    fn remap_momentum(&mut self) {
+        remap_momentum(&self.grid, &self.particles, &mut self.chunks, &mut self.nodes);
+    }
+
+    fn grid_update(&mut self, dt: f64) {
+        grid_update(&self.grid, &mut self.nodes, dt, self.mass_eps);
+    }
+
+    fn g2p(&mut self, dt: f64, pass: Pass) {
         let views = self.particles.views(&self.bounds);
         let xpic = self.xnodes.as_ref();
         grid_to_particles(
@@ -299,13 +290,12 @@ impl Simulation {
             pass,
             xpic,
         );
-        self.lap(t, |tm| &mut tm.g2p)
     }
 
     /// XPIC(2) smoothing of the start-of-step grid velocities (only with `solver.xpic`).
-    fn xpic(&mut self, t: Instant) -> Instant {
+    fn xpic(&mut self) {
         let Some(mut xn) = self.xnodes.take() else {
-            return t;
+            return;
         };
         let views = self.particles.views(&self.bounds);
         project_velocity(&self.grid, &self.nodes, views, &self.chunks);
@@ -313,13 +303,6 @@ impl Simulation {
         grid_update(&self.grid, &mut xn, 0.0, self.mass_eps);
         xpic_velocity(&self.nodes, &mut xn);
         self.xnodes = Some(xn);
-        self.lap(t, |tm| &mut tm.xpic)
-    }
-
-    fn lap(&mut self, t: Instant, slot: impl Fn(&mut Timings) -> &mut f64) -> Instant {
-        let now = Instant::now();
-        *slot(&mut self.timings) += (now - t).as_secs_f64();
-        now
     }
 
     fn material_update(&mut self, dt: f64) -> Result<(), SimError> {
@@ -335,12 +318,12 @@ impl Simulation {
             })
             .collect();
         let views = self.particles.views(&self.bounds);
-        let policy = self.scene.on_material_error;
+        let policy = self.config.on_material_error;
         let r = update_materials(views, &mut self.chunks, &ctx, policy, dt);
         for c in &self.chunks {
             if let Some((p, msg)) = &c.eroded_note {
                 if self.erosion_notes < MAX_EROSION_NOTES {
-                    let body = &self.scene.bodies[self.particles.body[*p] as usize].name;
+                    let body = &self.config.body_names[self.particles.body[*p] as usize];
                     let x = self.particles.x[*p];
                     self.warnings.push(format!(
                         "warning: eroded particle {p} (body {body}) at x = [{:.4e}, {:.4e}, {:.4e}] m, t = {:.4e} s: {msg}",
@@ -353,12 +336,12 @@ impl Simulation {
         }
         r.map_err(|f| {
             let p = f.particle;
-            let body = &self.scene.bodies[self.particles.body[p] as usize];
-            let mat = &self.scene.materials[self.particles.material[p] as usize].name;
+            let body = &self.config.body_names[self.particles.body[p] as usize];
+            let mat = &self.config.material_names[self.particles.material[p] as usize];
             let x = self.particles.x[p];
             format!(
                 "material update failed at particle {p} (body {}, material {mat}) at x = [{:.6e}, {:.6e}, {:.6e}] m, t = {:.6e} s, dt = {dt:.3e} s, after sub-stepping: {} (set solver.on_material_error = \"erode\" to remove such particles instead)",
-                body.name, x[0], x[1], x[2], self.time, f.error
+                body, x[0], x[1], x[2], self.time, f.error
             )
         })
     }
@@ -379,12 +362,12 @@ impl Simulation {
         };
         let contact_dt = self.contact.as_ref().map_or(f64::INFINITY, |c| c.max_dt());
         next_dt(
-            self.scene.cfl,
+            self.config.cfl,
             self.grid.h,
             speed,
             p.min_pnewdt,
             dt_last,
-            self.scene.end_time - self.time,
+            self.config.end_time - self.time,
         )
         .min(contact_dt)
     }

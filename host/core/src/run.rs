@@ -1,12 +1,13 @@
-//! A full run: time loop with VTU frames, history rows, progress bar and the JSON summary.
+//! A full run: time loop with VTU frames, history rows, progress bar and the JSON summary;
+//! what else a run records (the impact measurements) comes in through [`RunObserver`]s.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use crate::output::{summary, write_vtu, History, OutputFiles, Series};
-use crate::sim::Simulation;
+use crate::input::Simulation;
 
 /// Options of a run.
 #[derive(Clone, Debug)]
@@ -30,8 +31,38 @@ pub struct RunResult {
     pub files: OutputFiles,
 }
 
-/// Runs `sim` to its end time, writing outputs into `opts.out_dir`.
-pub fn run(sim: &mut Simulation, opts: &RunOptions) -> Result<RunResult, String> {
+/// What a run calls besides its own outputs: measurements that watch the run.
+pub trait RunObserver {
+    /// Before the first step, after the first frame and history row.
+    fn on_start(&mut self, sim: &Simulation) {
+        self.on_step(sim);
+    }
+    /// After every step (after its history row, before its frame).
+    fn on_step(&mut self, sim: &Simulation);
+    /// After every VTU frame written.
+    fn on_output(&mut self, _sim: &Simulation) {}
+    /// After the last step and the last outputs: the final measurement; returns the
+    /// warnings a user must see (they go to stderr and into the summary).
+    fn finish(&mut self, _sim: &Simulation) -> Vec<String> {
+        Vec::new()
+    }
+    /// Writes the observer's files into `dir` and adds its entries to the summary.
+    fn write(
+        &mut self,
+        _sim: &Simulation,
+        _dir: &Path,
+        _summary: &mut serde_json::Value,
+    ) -> Result<(), String> {
+        Ok(())
+    }
+}
+
+/// Runs `sim` to its end time, writing outputs into `opts.out_dir`, calling `observers`.
+pub fn run_observed(
+    sim: &mut Simulation,
+    opts: &RunOptions,
+    observers: &mut [&mut dyn RunObserver],
+) -> Result<RunResult, String> {
     let dir = &opts.out_dir;
     std::fs::create_dir_all(dir)
         .map_err(|e| format!("cannot create --out {}: {e}", dir.display()))?;
@@ -56,9 +87,8 @@ pub fn run(sim: &mut Simulation, opts: &RunOptions) -> Result<RunResult, String>
     };
     frame(sim, &mut series)?;
     history.row(sim).map_err(|e| io("history.csv", e))?;
-    let mut impact = crate::impact::ImpactTracker::new(sim);
-    if let Some(t) = impact.as_mut() {
-        t.observe(sim);
+    for o in observers.iter_mut() {
+        o.on_start(sim);
     }
     let bar = if opts.progress {
         ProgressBar::with_draw_target(Some(1000), ProgressDrawTarget::stderr_with_hz(4))
@@ -87,11 +117,14 @@ pub fn run(sim: &mut Simulation, opts: &RunOptions) -> Result<RunResult, String>
         if sim.steps.is_multiple_of(sim.scene.history_every) {
             history.row(sim).map_err(|e| io("history.csv", e))?;
         }
-        if let Some(t) = impact.as_mut() {
-            t.observe(sim);
+        for o in observers.iter_mut() {
+            o.on_step(sim);
         }
         if every > 0.0 && sim.time >= next_frame * (1.0 - 1e-9) {
             frame(sim, &mut series)?;
+            for o in observers.iter_mut() {
+                o.on_output(sim);
+            }
             last_frame_step = sim.steps;
             while next_frame <= sim.time * (1.0 + 1e-9) {
                 next_frame += every;
@@ -115,6 +148,9 @@ pub fn run(sim: &mut Simulation, opts: &RunOptions) -> Result<RunResult, String>
     bar.finish_and_clear();
     if last_frame_step != sim.steps {
         frame(sim, &mut series)?;
+        for o in observers.iter_mut() {
+            o.on_output(sim);
+        }
     }
     if !sim.steps.is_multiple_of(sim.scene.history_every) {
         history.row(sim).map_err(|e| io("history.csv", e))?;
@@ -122,17 +158,17 @@ pub fn run(sim: &mut Simulation, opts: &RunOptions) -> Result<RunResult, String>
     history.flush().map_err(|e| io("history.csv", e))?;
     let wall = start.elapsed().as_secs_f64();
     let cpu = crate::output::process_cpu_seconds() - cpu0;
-    if let Some(t) = impact.as_mut() {
-        t.measure(sim);
+    let mut observed = Vec::new();
+    for o in observers.iter_mut() {
+        observed.extend(o.finish(sim));
     }
-    for w in end_of_run_warnings(sim, impact.as_ref()) {
+    for w in end_of_run_warnings(sim, observed) {
         eprintln!("{w}");
         sim.warnings.push(w);
     }
     let mut s = summary(sim, wall, cpu, opts.threads, &files);
-    if let Some(t) = impact.as_mut() {
-        let written = t.write_outputs(sim, dir)?;
-        t.add_to_summary(&mut s, &written);
+    for o in observers.iter_mut() {
+        o.write(sim, dir, &mut s)?;
     }
     let text = serde_json::to_string_pretty(&s).expect("serialisable summary");
     std::fs::write(&files.summary, &text).map_err(|e| io("summary.json", e))?;
@@ -147,12 +183,10 @@ pub fn run(sim: &mut Simulation, opts: &RunOptions) -> Result<RunResult, String>
 pub const ENERGY_WARNING: f64 = 0.05;
 
 /// What a user must know about a finished run: an energy balance that does not close to
-/// [`ENERGY_WARNING`], damage that reaches the target's faces (the measurements are then cut
-/// off by the domain), and particles held at the host's temperature floor.
-pub fn end_of_run_warnings(
-    sim: &Simulation,
-    impact: Option<&crate::impact::ImpactTracker>,
-) -> Vec<String> {
+/// [`ENERGY_WARNING`], the observers' warnings (`observed`: e.g. damage that reaches the
+/// target's faces, so that the measurements are cut off by the domain), and particles held
+/// at the host's temperature floor.
+pub fn end_of_run_warnings(sim: &Simulation, observed: Vec<String>) -> Vec<String> {
     let mut out = Vec::new();
     let e = sim.balance.energy_error();
     if !(e.abs() <= ENERGY_WARNING) {
@@ -160,20 +194,14 @@ pub fn end_of_run_warnings(
             "warning: energy_error = {e:.4} (|error| > {ENERGY_WARNING}): the energy balance does not close; refine grid.cell_size or lower time.cfl, or see docs/impact.md for what each scheme loses"
         ));
     }
-    if let Some(t) = impact {
-        out.extend(
-            t.faces_reached(sim)
-                .into_iter()
-                .map(|w| format!("warning: {w}")),
-        );
-    }
-    let floor = crate::constitutive::TEMPERATURE_FLOOR;
+    out.extend(observed);
+    let floor = crate::solver::constitutive::TEMPERATURE_FLOOR;
     let mut at_floor = 0usize;
     for b in &sim.particles.blocks {
         if let Some(ti) = sim.materials[b.material].layout().temperature {
             at_floor += (b.start..b.end)
                 .filter(|&i| {
-                    sim.particles.status[i] == crate::particles::Status::Active
+                    sim.particles.status[i] == crate::solver::particles::Status::Active
                         && b.state[(i - b.start) * b.state_len + ti] <= floor
                 })
                 .count();
@@ -185,4 +213,18 @@ pub fn end_of_run_warnings(
         ));
     }
     out
+}
+
+/// Sizes rayon's global pool to `--threads N` (all cores when not given); 0 is an error.
+pub fn set_threads(threads: Option<usize>) -> Result<(), String> {
+    if let Some(n) = threads {
+        if n == 0 {
+            return Err("--threads must be >= 1, got 0".into());
+        }
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()
+            .map_err(|e| format!("--threads {n}: {e}"))?;
+    }
+    Ok(())
 }

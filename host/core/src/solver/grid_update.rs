@@ -1,10 +1,10 @@
 //! Grid update and time step: nodal velocities v = p/m and v* = v + (f/m) dt on every field
 //! (the fields never meet on the grid: bodies in different fields interact through the pair
-//! contact of [`crate::contact`]), then the boundary faces; the CFL time step.
+//! contact of [`crate::solver::contact`]), then the boundary faces; the CFL time step.
 
 use rayon::prelude::*;
 
-use crate::grid::{apply_faces, fold_symmetric, Grid, Nodes, F, M, P};
+use crate::solver::grid::{apply_faces, fold_symmetric, Grid, Nodes, F, M, P};
 
 /// Nodes per parallel task.
 const SEGMENT: usize = 4096;

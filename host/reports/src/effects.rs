@@ -22,11 +22,12 @@ use clap::Args;
 use serde_json::{json, Value};
 use tonge_ramesh::Material;
 
-use crate::cli::retry_copy_bytes_per_particle;
-use crate::matspec::describe_switches;
-use crate::run::{run, RunOptions};
-use crate::scene::{self, Scene};
-use crate::sim::Simulation;
+use brittle_core::solver::constitutive::retry_copy_bytes_per_particle;
+use brittle_core::input::matspec::describe_switches;
+use brittle_core::impact::run;
+use brittle_core::run::RunOptions;
+use brittle_core::input::scene::{self, Scene};
+use brittle_core::input::Simulation;
 
 /// End time of the default scene's runs in the report \[s\] (the scene's own end time).
 pub const DEFAULT_END: f64 = 5e-6;
@@ -544,7 +545,7 @@ fn opt_m(v: &Value, key: &str) -> String {
     }
 }
 
-/// Summary keys of the impact measurements in the report's table (see `crate::impact`).
+/// Summary keys of the impact measurements in the report's table (see `brittle_core::impact`).
 const IMPACT_KEYS: [&str; 6] = [
     "crater_depth_m",
     "crater_diameter_m",
@@ -1013,7 +1014,7 @@ pub fn to_json(m: &Measurements, command: &str) -> Value {
 
 /// `brittle effects`: measures and writes `effects.md` and `effects.json` into `a.out`.
 pub fn cmd_effects(a: EffectsArgs) -> Result<(), String> {
-    crate::cli::set_threads(a.threads)?;
+    brittle_core::run::set_threads(a.threads)?;
     if let Some(t) = a.end {
         if !(t > 0.0 && t.is_finite()) {
             return Err(format!("--end must be > 0, got {t}"));

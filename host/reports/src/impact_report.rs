@@ -15,59 +15,48 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use clap::{Args, Subcommand};
+use clap::Args;
 
-use crate::figures::{self, ConvergenceLine, FrontRun, PlanePanel};
-use crate::impact::{
+use crate::figures::ConvergenceLine;
+use brittle_core::impact::figures::{self, FrontRun, PlanePanel};
+use brittle_core::impact::{
     read_history_csv, read_plane_csv, ImpactRecord, PlanePoint, WaveSpeeds, HISTORY_HEADER,
 };
-use crate::run::{run, RunOptions};
-use crate::sim::Simulation;
+use brittle_core::impact::run;
+use brittle_core::run::RunOptions;
+use brittle_core::input::Simulation;
 
-/// `brittle report ...`
+/// Arguments of `brittle report impact`.
 #[derive(Args, Debug)]
-pub struct ReportArgs {
-    #[command(subcommand)]
-    what: ReportWhat,
-}
-
-#[derive(Subcommand, Debug)]
-enum ReportWhat {
-    /// The paper's 1.0 and 2.2 km/s impacts: run them (or read earlier outputs) and write
-    /// impact.md with its figures.
-    Impact(ImpactArgs),
-}
-
-#[derive(Args, Debug)]
-struct ImpactArgs {
+pub struct ImpactArgs {
     /// Folder for impact.md and the PNG figures.
     #[arg(long, default_value = "docs")]
-    out: PathBuf,
+    pub out: PathBuf,
     /// Folder holding impact-1.0kms.toml and impact-2.2kms.toml.
     #[arg(long, default_value = "scenes")]
-    scenes: PathBuf,
+    pub scenes: PathBuf,
     /// Folder for the runs' outputs (one sub-folder per speed and resolution).
     #[arg(long, default_value = "out/impact-report")]
-    runs: PathBuf,
+    pub runs: PathBuf,
     /// Cell sizes \[m\], comma separated, run coarse to fine.
     #[arg(long, value_delimiter = ',', default_value = "0.005,0.0025,0.002")]
-    cells: Vec<f64>,
+    pub cells: Vec<f64>,
     /// Particles per cell (1, 8, 27 or 64).
     #[arg(long, default_value_t = 8)]
-    ppc: u32,
+    pub ppc: u32,
     /// Cell sizes \[m\] at which the other step schemes (update-stress-last, and MUSL with an
     /// XPIC(2) blend) are run beside the scenes' own MUSL, comma separated; empty for none.
     #[arg(long, value_delimiter = ',', default_value = "0.005,0.0025")]
-    scheme_cells: Vec<f64>,
+    pub scheme_cells: Vec<f64>,
     /// Wall-time budget for the runs \[s\].
     #[arg(long, default_value_t = 1500.0)]
-    budget: f64,
+    pub budget: f64,
     /// Read the outputs of earlier runs where they exist instead of running again.
     #[arg(long)]
-    reuse: bool,
+    pub reuse: bool,
     /// Worker threads [default: all cores].
     #[arg(long)]
-    threads: Option<usize>,
+    pub threads: Option<usize>,
 }
 
 /// One of the paper's impacts with its published values.
@@ -110,26 +99,22 @@ pub const CASES: [Case; 2] = [
     },
 ];
 
-/// Entry point of `brittle report`.
-pub fn cmd_report(a: ReportArgs) -> Result<(), String> {
-    match a.what {
-        ReportWhat::Impact(o) => {
-            crate::cli::set_threads(o.threads)?;
-            let opts = ImpactReport {
-                out: o.out,
-                scenes: o.scenes,
-                runs: o.runs,
-                cells: o.cells,
-                scheme_cells: o.scheme_cells,
-                ppc: o.ppc,
-                budget_s: o.budget,
-                reuse: o.reuse,
-            };
-            let md = impact_report(&opts)?;
-            println!("wrote {}", md.display());
-            Ok(())
-        }
-    }
+/// Entry point of `brittle report impact`.
+pub fn cmd_impact(o: ImpactArgs) -> Result<(), String> {
+    brittle_core::run::set_threads(o.threads)?;
+    let opts = ImpactReport {
+        out: o.out,
+        scenes: o.scenes,
+        runs: o.runs,
+        cells: o.cells,
+        scheme_cells: o.scheme_cells,
+        ppc: o.ppc,
+        budget_s: o.budget,
+        reuse: o.reuse,
+    };
+    let md = impact_report(&opts)?;
+    println!("wrote {}", md.display());
+    Ok(())
 }
 
 /// Options of the impact report.
@@ -301,7 +286,7 @@ fn run_case(o: &ImpactReport, case: usize, cell: f64, scheme: usize) -> Result<O
         "output.vtu=false".to_string(),
     ];
     sets.extend(SCHEMES[scheme].sets.iter().map(|x| x.to_string()));
-    let scene = crate::scene::load_file(&o.scenes.join(c.file), &sets)?;
+    let scene = brittle_core::input::scene::load_file(&o.scenes.join(c.file), &sets)?;
     if scene.impact.is_none() {
         return Err(format!(
             "{}: no [impact] table",
@@ -659,7 +644,7 @@ fn write_report(
             paper: None,
         });
     }
-    figures::convergence(&o.out.join("impact-convergence.png"), &lines)?;
+    crate::figures::convergence(&o.out.join("impact-convergence.png"), &lines)?;
 
     let _ = writeln!(w, "## Final damage on the symmetry plane (cf. Fig. 2)\n");
     let _ = writeln!(
@@ -1073,9 +1058,9 @@ mod tests {
 
     #[test]
     fn scenes_end_at_the_papers_times_after_impact() {
-        let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenes");
+        let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenes");
         for c in &CASES {
-            let s = crate::scene::load_file(&dir.join(c.file), &[]).unwrap();
+            let s = brittle_core::input::scene::load_file(&dir.join(c.file), &[]).unwrap();
             let g = s.impact.as_ref().unwrap().geometry.clone();
             assert!(
                 (s.end_time - g.t_impact - c.end_after_impact).abs() < 1e-12,

@@ -49,8 +49,8 @@
 
 use rayon::prelude::*;
 
-use crate::grid::{Face, Grid};
-use crate::particles::{Particles, Status};
+use crate::solver::grid::{Face, Grid};
+use crate::solver::particles::{Particles, Status};
 
 /// The contact law of a scene (`[contact]`).
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -4,8 +4,8 @@
 
 use tonge_ramesh::Material;
 
-use crate::particles::{blank_info, MaterialBlock, Needs, Particles, Status};
-use crate::scene::Scene;
+use crate::solver::particles::{blank_info, MaterialBlock, Needs, Particles, Status};
+use crate::input::scene::Scene;
 
 const IDENTITY: [f64; 9] = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
 
@@ -73,7 +73,7 @@ pub fn seed(scene: &Scene, materials: &[Material]) -> Result<(Particles, Vec<Str
             scene.source
         ));
     }
-    let needs = Needs::of(scene);
+    let needs = Needs::of(&scene.solver_config());
     let mut p = Particles {
         needs,
         ..Particles::default()

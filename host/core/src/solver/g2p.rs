@@ -21,11 +21,11 @@
 
 use rayon::prelude::*;
 
-use crate::grid::{Grid, Nodes, F, P};
-use crate::measure::Partial;
-use crate::p2g::{in_grid, stencil, Chunk};
-use crate::particles::{det3, Status, View};
-use crate::shape::cpgimp_half_width;
+use crate::solver::grid::{Grid, Nodes, F, P};
+use crate::solver::balance::Partial;
+use crate::solver::p2g::{in_grid, stencil, Chunk};
+use crate::solver::particles::{det3, Status, View};
+use crate::solver::shape::cpgimp_half_width;
 
 /// Settings of the G2P phase.
 #[derive(Clone, Copy, Debug)]

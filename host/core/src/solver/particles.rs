@@ -48,12 +48,12 @@ pub struct Needs {
 }
 
 impl Needs {
-    /// What `scene` needs.
-    pub fn of(scene: &crate::scene::Scene) -> Needs {
+    /// What a run of configuration `c` needs.
+    pub fn of(c: &crate::solver::config::SolverConfig) -> Needs {
         Needs {
-            viscosity: scene.viscosity.is_some(),
-            step_displacement: scene.scheme == crate::scene::Scheme::Musl,
-            xpic: scene.xpic && scene.pic_fraction > 0.0,
+            viscosity: c.viscosity.is_some(),
+            step_displacement: c.scheme == crate::solver::config::Scheme::Musl,
+            xpic: c.xpic && c.pic_fraction > 0.0,
         }
     }
 }

@@ -628,16 +628,16 @@ const IMPACT_SPEC22: &str = "cell 3 mm, §22.7: explicit, tol_D = 1e-4";
 fn impact_run(sets: &[String]) -> Result<serde_json::Value, String> {
     let mut all = vec!["output.vtu=false".to_string()];
     all.extend(sets.iter().cloned());
-    let scene = crate::scene::load_default(&all)?;
-    let mut sim = crate::sim::Simulation::new(scene)?;
+    let scene = brittle_core::input::scene::load_default(&all)?;
+    let mut sim = brittle_core::input::Simulation::new(scene)?;
     let out = std::env::temp_dir().join(format!("brittle-study-impact-{}", std::process::id()));
-    let opts = crate::run::RunOptions {
+    let opts = brittle_core::run::RunOptions {
         out_dir: out.clone(),
         progress: false,
         json: None,
         threads: rayon::current_num_threads(),
     };
-    let r = crate::run::run(&mut sim, &opts)?;
+    let r = brittle_core::impact::run(&mut sim, &opts)?;
     std::fs::remove_dir_all(&out).ok();
     Ok(r.summary)
 }

@@ -16,11 +16,11 @@ use tonge_ramesh::batch::{update_batch, Strides};
 use tonge_ramesh::tensor::lerp;
 use tonge_ramesh::{Material, Reliability, StepInfo, UpdateError};
 
-use crate::g2p::book_outflow;
-use crate::measure::Partial;
-use crate::p2g::Chunk;
-use crate::particles::{det3, Status, View};
-use crate::scene::ErrorPolicy;
+use crate::solver::g2p::book_outflow;
+use crate::solver::balance::Partial;
+use crate::solver::p2g::Chunk;
+use crate::solver::particles::{det3, Status, View};
+use crate::input::scene::ErrorPolicy;
 
 /// What the material phase needs to know about one material.
 pub struct MatCtx<'a> {
@@ -57,6 +57,16 @@ pub fn retry_material(m: &Material) -> Option<Material> {
     let budget = (f64::from(p.max_evaluations()) * f64::from(RETRY_BUDGET)).min(1e9);
     p.set("max_evaluations", budget).ok()?;
     Material::new(p).ok()
+}
+
+/// Bytes per particle of the material phase's start-of-step copy (state and stress), kept
+/// for the retries of materials with damage only.
+pub fn retry_copy_bytes_per_particle(m: &Material) -> usize {
+    if m.layout().damage.is_some() {
+        8 * m.state_len() + std::mem::size_of::<[f64; 6]>()
+    } else {
+        0
+    }
 }
 
 impl<'a> MatCtx<'a> {
@@ -314,7 +324,7 @@ fn retry(
     loop {
         work.copy_from_slice(&start);
         let mut sig = *stress;
-        let mut info = crate::particles::blank_info();
+        let mut info = crate::solver::particles::blank_info();
         let mut dissipated = 0.0;
         let mut reliable = true;
         let mut ok = true;
@@ -325,7 +335,7 @@ fn retry(
             } else {
                 lerp(f0, f1, (s + 1) as f64 / k as f64)
             };
-            let mut inf = [crate::particles::blank_info()];
+            let mut inf = [crate::solver::particles::blank_info()];
             let rep = update_batch(
                 m,
                 dt / k as f64,

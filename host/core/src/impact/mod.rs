@@ -88,6 +88,8 @@
 //!   longitudinal speed c_L = sqrt((K0 + 4/3 G0)/ρ0) (`Material::reference_wave_speed`) and
 //!   shear speed c_s = sqrt(G0/ρ0).
 
+pub mod figures;
+
 use std::collections::HashMap;
 use std::fs::File;
 use std::io::{self, BufWriter, Write};
@@ -95,71 +97,13 @@ use std::path::{Path, PathBuf};
 
 use serde_json::json;
 
-use crate::grid::Face;
-use crate::particles::Status;
-use crate::scene::{Body, Scene, SceneMaterial};
-use crate::sim::Simulation;
+use crate::solver::grid::Face;
+use crate::solver::particles::Status;
+pub use crate::input::impact_spec::{ImpactGeometry, ImpactSpec, DEFAULT_DAMAGE_THRESHOLD, DEFAULT_EVERY};
+use crate::input::scene::Scene;
+use crate::input::Simulation;
+use crate::run::{run_observed, RunObserver, RunOptions, RunResult};
 
-/// Default damage threshold of the damage front: D_c = 0.1 of the paper's Table 1 (both
-/// materials), the damage at which crack growth turns unstable.
-pub const DEFAULT_DAMAGE_THRESHOLD: f64 = 0.1;
-
-/// Default time between measurements \[s\]: about 150 points over the paper's 77 µs.
-pub const DEFAULT_EVERY: f64 = 0.5e-6;
-
-/// Impact axis, impact point and top face (see the module docs).
-#[derive(Clone, Debug, PartialEq)]
-pub struct ImpactGeometry {
-    /// Coordinate axis of the impact velocity (0, 1, 2).
-    pub axis: usize,
-    /// Direction of travel along `axis`: +1 or −1.
-    pub sign: f64,
-    /// Impact point P on the top face \[m\].
-    pub point: [f64; 3],
-    /// Coordinate of the top face along `axis` \[m\].
-    pub top: f64,
-    /// Time of first contact of the undiscretised projectile \[s\].
-    pub t_impact: f64,
-    /// Impact speed \[m/s\].
-    pub speed: f64,
-    /// Half-extent of the projectile along the axis (its radius for a sphere) \[m\].
-    pub projectile_radius: f64,
-}
-
-impl ImpactGeometry {
-    /// Depth d(X) = (X − P)·u below the top face \[m\] (negative above it).
-    pub fn depth(&self, x: &[f64; 3]) -> f64 {
-        self.sign * (x[self.axis] - self.point[self.axis])
-    }
-
-    /// Distance r(X) from the impact axis \[m\].
-    pub fn radius(&self, x: &[f64; 3]) -> f64 {
-        let mut r2 = 0.0;
-        for d in 0..3 {
-            if d != self.axis {
-                r2 += (x[d] - self.point[d]).powi(2);
-            }
-        }
-        r2.sqrt()
-    }
-
-    /// Distance |X − P| from the impact point \[m\].
-    pub fn distance(&self, x: &[f64; 3]) -> f64 {
-        (0..3)
-            .map(|d| (x[d] - self.point[d]).powi(2))
-            .sum::<f64>()
-            .sqrt()
-    }
-
-    /// Name of the direction of travel, e.g. "-z".
-    pub fn direction(&self) -> String {
-        format!(
-            "{}{}",
-            if self.sign < 0.0 { "-" } else { "+" },
-            ["x", "y", "z"][self.axis]
-        )
-    }
-}
 
 /// The seeding lattice: particle centres at origin + h_p (i + 1/2) (see `seed`).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -185,181 +129,6 @@ impl Lattice {
     /// Lattice index of an initial particle position.
     pub fn index(&self, x: &[f64; 3]) -> [i64; 3] {
         [0, 1, 2].map(|d| ((x[d] - self.origin[d]) / self.spacing - 0.5).round() as i64)
-    }
-}
-
-/// The `[impact]` table of a scene, validated against its bodies and materials.
-#[derive(Clone, Debug, PartialEq)]
-pub struct ImpactSpec {
-    /// Projectile body index.
-    pub projectile: usize,
-    /// Material reported as basalt (index into the scene's materials).
-    pub basalt: Option<usize>,
-    /// Material reported as glass.
-    pub glass: Option<usize>,
-    /// Damage at or above which a point is in the damage zone [-].
-    pub damage_threshold: f64,
-    /// Time between measurements \[s\].
-    pub every: f64,
-    /// Axis, impact point, top face, impact time.
-    pub geometry: ImpactGeometry,
-}
-
-fn number(v: &toml::Value, key: &str) -> Result<f64, String> {
-    match v {
-        toml::Value::Float(x) => Ok(*x),
-        toml::Value::Integer(i) => Ok(*i as f64),
-        _ => Err(format!("impact.{key} must be a number, got {v}")),
-    }
-}
-
-fn string(v: &toml::Value, key: &str) -> Result<String, String> {
-    v.as_str()
-        .map(str::to_string)
-        .ok_or_else(|| format!("impact.{key} must be a string, got {v}"))
-}
-
-impl ImpactSpec {
-    /// Reads the `[impact]` table (None when the scene has none). Errors name the key and
-    /// the value.
-    pub fn from_table(
-        table: Option<&toml::Table>,
-        bodies: &[Body],
-        materials: &[SceneMaterial],
-    ) -> Result<Option<ImpactSpec>, String> {
-        let Some(t) = table else { return Ok(None) };
-        let mut projectile = "projectile".to_string();
-        let (mut basalt, mut glass) = (None, None);
-        let mut threshold = DEFAULT_DAMAGE_THRESHOLD;
-        let mut every = DEFAULT_EVERY;
-        for (k, v) in t {
-            match k.as_str() {
-                "projectile" => projectile = string(v, k)?,
-                "basalt" => basalt = Some(string(v, k)?),
-                "glass" => glass = Some(string(v, k)?),
-                "damage_threshold" => threshold = number(v, k)?,
-                "every" => every = number(v, k)?,
-                _ => {
-                    return Err(format!(
-                        "impact.{k}: unknown key; expected projectile, basalt, glass, damage_threshold or every"
-                    ))
-                }
-            }
-        }
-        if !(threshold > 0.0 && threshold.is_finite()) {
-            return Err(format!(
-                "impact.damage_threshold must be > 0, got {threshold}"
-            ));
-        }
-        if !(every > 0.0 && every.is_finite()) {
-            return Err(format!("impact.every must be > 0, got {every}"));
-        }
-        let names = || {
-            bodies
-                .iter()
-                .map(|b| b.name.as_str())
-                .collect::<Vec<_>>()
-                .join(", ")
-        };
-        let pi = bodies
-            .iter()
-            .position(|b| b.name == projectile)
-            .ok_or_else(|| {
-                format!(
-                    "impact.projectile = \"{projectile}\": no body of that name (have: {})",
-                    names()
-                )
-            })?;
-        let pb = &bodies[pi];
-        let targets: Vec<&Body> = bodies.iter().filter(|b| b.field != pb.field).collect();
-        if targets.is_empty() {
-            return Err(format!(
-                "impact.projectile = \"{projectile}\": every body shares its velocity field, so there is no target"
-            ));
-        }
-        let v = pb.velocity;
-        let moving: Vec<usize> = (0..3).filter(|&d| v[d] != 0.0).collect();
-        if moving.len() != 1 {
-            return Err(format!(
-                "impact.projectile = \"{projectile}\": its velocity {v:?} m/s must be non-zero along exactly one coordinate axis"
-            ));
-        }
-        let axis = moving[0];
-        let sign = v[axis].signum();
-        let speed = v[axis].abs();
-        let (plo, phi) = pb.geometry.bounds();
-        let centre = [0, 1, 2].map(|d| 0.5 * (plo[d] + phi[d]));
-        let half = 0.5 * (phi[axis] - plo[axis]);
-        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-        for b in &targets {
-            let (a, c) = b.geometry.bounds();
-            for d in 0..3 {
-                lo[d] = lo[d].min(a[d]);
-                hi[d] = hi[d].max(c[d]);
-            }
-        }
-        let top = if sign < 0.0 { hi[axis] } else { lo[axis] };
-        let mut point = centre;
-        point[axis] = top;
-        for d in (0..3).filter(|&d| d != axis) {
-            if point[d] < lo[d] || point[d] > hi[d] {
-                return Err(format!(
-                    "impact.projectile = \"{projectile}\": the impact axis through {centre:?} m misses the target (extent {:?} .. {:?} m)",
-                    lo, hi
-                ));
-            }
-        }
-        let gap = sign * (top - centre[axis]) - half;
-        if gap < 0.0 {
-            return Err(format!(
-                "impact.projectile = \"{projectile}\": it starts {:.3e} m inside the target's top face ({} = {top} m)",
-                -gap,
-                ["x", "y", "z"][axis]
-            ));
-        }
-        let material = |key: &str, name: &Option<String>| -> Result<Option<usize>, String> {
-            let Some(n) = name else { return Ok(None) };
-            let mi = materials.iter().position(|m| &m.name == n).ok_or_else(|| {
-                format!(
-                    "impact.{key} = \"{n}\": no [materials.{n}] table (have: {})",
-                    materials
-                        .iter()
-                        .map(|m| m.name.as_str())
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                )
-            })?;
-            if !targets.iter().any(|b| b.material == mi) {
-                return Err(format!(
-                    "impact.{key} = \"{n}\": no target body is made of it"
-                ));
-            }
-            Ok(Some(mi))
-        };
-        let basalt = material("basalt", &basalt)?;
-        let glass = material("glass", &glass)?;
-        if basalt.is_none() && glass.is_none() {
-            return Err(
-                "impact: name the target materials with basalt = \"...\" and/or glass = \"...\""
-                    .into(),
-            );
-        }
-        Ok(Some(ImpactSpec {
-            projectile: pi,
-            basalt,
-            glass,
-            damage_threshold: threshold,
-            every,
-            geometry: ImpactGeometry {
-                axis,
-                sign,
-                point,
-                top,
-                t_impact: gap / speed,
-                speed,
-                projectile_radius: half,
-            },
-        }))
     }
 }
 
@@ -909,7 +678,7 @@ impl ImpactTracker {
             .find(|&d| d != g.axis && d != n)
             .expect("one axis left");
         let exact = match scene.bodies[spec.projectile].geometry {
-            crate::scene::Geometry::Sphere { radius, .. } => {
+            crate::input::scene::Geometry::Sphere { radius, .. } => {
                 let rho = sim.materials[scene.bodies[spec.projectile].material]
                     .params()
                     .density();
@@ -1193,9 +962,9 @@ impl ImpactTracker {
         let (lat, _) = self.plane_axes();
         let dmg = dir.join("impact_damage.png");
         let scale = damage_scale(sim);
-        crate::figures::damage_planes(
+        crate::impact::figures::damage_planes(
             &dmg,
-            &[crate::figures::PlanePanel {
+            &[crate::impact::figures::PlanePanel {
                 title: title.clone(),
                 points: pts,
                 spacing: self.lattice.spacing,
@@ -1204,8 +973,8 @@ impl ImpactTracker {
             scale,
         )?;
         let fronts = dir.join("impact_fronts.png");
-        let run = crate::figures::FrontRun::from_tracker(self, &title);
-        crate::figures::fronts(&fronts, &[run], &self.waves, self.max_target_distance())?;
+        let run = crate::impact::figures::FrontRun::from_tracker(self, &title);
+        crate::impact::figures::fronts(&fronts, &[run], &self.waves, self.max_target_distance())?;
         Ok(vec![hist, plane, dmg, fronts])
     }
 
@@ -1262,6 +1031,40 @@ impl ImpactTracker {
             .filter(|&i| self.target[i])
             .map(|i| g.distance(&self.x0[i]))
             .fold(0.0, f64::max)
+    }
+}
+
+impl RunObserver for ImpactTracker {
+    fn on_step(&mut self, sim: &Simulation) {
+        self.observe(sim);
+    }
+
+    fn finish(&mut self, sim: &Simulation) -> Vec<String> {
+        self.measure(sim);
+        self.faces_reached(sim)
+            .into_iter()
+            .map(|w| format!("warning: {w}"))
+            .collect()
+    }
+
+    fn write(
+        &mut self,
+        sim: &Simulation,
+        dir: &Path,
+        summary: &mut serde_json::Value,
+    ) -> Result<(), String> {
+        let written = self.write_outputs(sim, dir)?;
+        self.add_to_summary(summary, &written);
+        Ok(())
+    }
+}
+
+/// A run of `sim` with the impact measurements of its scene's `[impact]` table (none
+/// without one): [`run_observed`] with an [`ImpactTracker`].
+pub fn run(sim: &mut Simulation, opts: &RunOptions) -> Result<RunResult, String> {
+    match ImpactTracker::new(sim) {
+        Some(mut t) => run_observed(sim, opts, &mut [&mut t]),
+        None => run_observed(sim, opts, &mut []),
     }
 }
 
@@ -1873,7 +1676,7 @@ velocity = [0.0, 0.0, -2000.0]
 
     fn load(extra: &str, sets: &[&str]) -> Result<Scene, String> {
         let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-        crate::scene::load(&format!("{SCENE}{extra}"), "test", Path::new("."), &sets)
+        crate::input::scene::load(&format!("{SCENE}{extra}"), "test", Path::new("."), &sets)
     }
 
     #[test]

@@ -1,6 +1,6 @@
-//! PNG figures of the impact runs (plotters): the damage field on the symmetry plane at the
+//! PNG figures of one impact run (plotters): the damage field on the symmetry plane at the
 //! end time (like the paper's Fig. 2), the damage-front position against time with the P- and
-//! S-wave lines (like its Fig. 3), and crater and failed-zone size against cell size.
+//! S-wave lines (like its Fig. 3).
 
 use std::path::Path;
 
@@ -165,7 +165,7 @@ impl FrontRun {
 }
 
 /// Line colours, one per run (fronts) or per line (convergence: four lines per impact).
-const RUN_COLOURS: [RGBColor; 8] = [
+pub const RUN_COLOURS: [RGBColor; 8] = [
     RGBColor(200, 30, 30),
     RGBColor(30, 60, 200),
     RGBColor(230, 140, 0),
@@ -266,146 +266,4 @@ pub fn fronts(
         .map_err(err)?;
     root.present().map_err(err)?;
     Ok(())
-}
-
-/// One line of the convergence figure: a value against cell size.
-#[derive(Clone, Debug)]
-pub struct ConvergenceLine {
-    /// Legend label.
-    pub label: String,
-    /// (cell size \[m\], value \[m\]).
-    pub points: Vec<(f64, f64)>,
-    /// The paper's simulated value \[m\] (a horizontal line in the same colour).
-    pub paper: Option<f64>,
-}
-
-/// Crater and failed-zone sizes against cell size, with the paper's simulated values as
-/// horizontal dotted lines.
-pub fn convergence(path: &Path, lines: &[ConvergenceLine]) -> Result<(), String> {
-    let mm = |x: f64| x * 1e3;
-    let (mut hmax, mut vmax) = (0.0f64, 1e-3f64);
-    for l in lines {
-        for &(h, v) in &l.points {
-            hmax = hmax.max(h);
-            vmax = vmax.max(v);
-        }
-        if let Some(p) = l.paper {
-            vmax = vmax.max(p);
-        }
-    }
-    if !(hmax > 0.0) {
-        hmax = 2e-3;
-    }
-    let root = BitMapBackend::new(path, (800, 520)).into_drawing_area();
-    root.fill(&WHITE).map_err(err)?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(
-            "crater and failed zone against cell size",
-            ("sans-serif", 20),
-        )
-        .margin(12)
-        .x_label_area_size(45)
-        .y_label_area_size(60)
-        .build_cartesian_2d(0.0..mm(hmax) * 1.1, 0.0..mm(vmax) * 1.15)
-        .map_err(err)?;
-    chart
-        .configure_mesh()
-        .x_desc("cell size h [mm]")
-        .y_desc("[mm]")
-        .draw()
-        .map_err(err)?;
-    for (k, l) in lines.iter().enumerate() {
-        let colour = RUN_COLOURS[k % RUN_COLOURS.len()];
-        let style = colour.stroke_width(2);
-        let pts: Vec<(f64, f64)> = l.points.iter().map(|&(h, v)| (mm(h), mm(v))).collect();
-        chart
-            .draw_series(LineSeries::new(pts.clone(), style))
-            .map_err(err)?
-            .label(l.label.clone())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], style));
-        chart
-            .draw_series(pts.iter().map(|&p| Circle::new(p, 4, colour.filled())))
-            .map_err(err)?;
-        if let Some(p) = l.paper {
-            let thin = colour.stroke_width(1);
-            chart
-                .draw_series(DashedLineSeries::new(
-                    vec![(0.0, mm(p)), (mm(hmax) * 1.1, mm(p))],
-                    2,
-                    4,
-                    thin,
-                ))
-                .map_err(err)?;
-        }
-    }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperLeft)
-        .draw()
-        .map_err(err)?;
-    root.present().map_err(err)?;
-    Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn jet_ends_and_middle() {
-        assert_eq!(jet(0.0), RGBColor(0, 0, 127));
-        assert_eq!(jet(1.0), RGBColor(127, 0, 0));
-        assert_eq!(jet(0.5), RGBColor(127, 255, 127));
-        assert_eq!(jet(f64::NAN), jet(0.0));
-        assert_eq!(jet(2.0), jet(1.0));
-    }
-
-    #[test]
-    fn figures_write_pngs() {
-        let dir = std::env::temp_dir().join(format!("brittle-figures-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let pts: Vec<PlanePoint> = (0..400)
-            .map(|k| PlanePoint {
-                lateral: 0.001 * (k % 20) as f64 - 0.01,
-                height: -0.001 * (k / 20) as f64,
-                damage: 0.3 * (k % 20) as f64 / 20.0,
-                failed: false,
-                target: k > 3,
-            })
-            .collect();
-        let panel = PlanePanel {
-            title: "test".into(),
-            points: pts,
-            spacing: 0.001,
-            lateral_axis: "y".into(),
-        };
-        let p = dir.join("plane.png");
-        damage_planes(&p, &[panel.clone(), panel], 0.3).unwrap();
-        assert!(std::fs::metadata(&p).unwrap().len() > 1000);
-        let run = FrontRun {
-            label: "run".into(),
-            t: vec![0.0, 1e-6, 2e-6],
-            basalt: Some(vec![0.0, 0.002, 0.004]),
-            glass: Some(vec![0.0, 0.003, 0.006]),
-        };
-        let waves = [WaveSpeeds {
-            label: "glass",
-            p: 6000.0,
-            s: 3500.0,
-        }];
-        let f = dir.join("fronts.png");
-        fronts(&f, &[run], &waves, 0.1).unwrap();
-        assert!(std::fs::metadata(&f).unwrap().len() > 1000);
-        let c = dir.join("conv.png");
-        let line = ConvergenceLine {
-            label: "depth".into(),
-            points: vec![(0.004, 0.01), (0.002, 0.012)],
-            paper: Some(0.008),
-        };
-        convergence(&c, &[line]).unwrap();
-        assert!(std::fs::metadata(&c).unwrap().len() > 1000);
-        let _ = std::fs::remove_dir_all(&dir);
-    }
 }

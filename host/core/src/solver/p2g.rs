@@ -12,10 +12,10 @@
 
 use rayon::prelude::*;
 
-use crate::grid::{Grid, NodeRec, Nodes, F, M, P};
-use crate::measure::Partial;
-use crate::particles::{det3, Particles, Status};
-use crate::shape::{nearest_node, Axis, Stencil};
+use crate::solver::grid::{Grid, NodeRec, Nodes, F, M, P};
+use crate::solver::balance::Partial;
+use crate::solver::particles::{det3, Particles, Status};
+use crate::solver::shape::{nearest_node, Axis, Stencil};
 
 /// Nodes per reduction segment.
 const SEGMENT: usize = 2048;

@@ -48,13 +48,15 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
-use crate::contact::ContactLaw;
-use crate::grid::Face;
-use crate::matspec::{self, MaterialSpec};
-use crate::shape::ShapeKind;
+pub use crate::solver::config::{ErrorPolicy, Scheme};
+use crate::solver::config::SolverConfig;
+use crate::solver::contact::ContactLaw;
+use crate::solver::grid::Face;
+use crate::input::matspec::{self, MaterialSpec};
+use crate::solver::shape::ShapeKind;
 
 /// The built-in default scene (embedded in the binary).
-pub const DEFAULT_SCENE: &str = include_str!("../scenes/default.toml");
+pub const DEFAULT_SCENE: &str = include_str!("../../../../scenes/default.toml");
 
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -71,7 +73,7 @@ struct RawScene {
     contact: RawContact,
     #[serde(default)]
     solver: RawSolver,
-    /// Impact measurements (`crate::impact`), read after the bodies.
+    /// Impact measurements (`impact_spec`), read after the bodies.
     impact: Option<toml::Table>,
     materials: BTreeMap<String, toml::Table>,
     bodies: Vec<RawBody>,
@@ -319,26 +321,6 @@ pub struct SceneMaterial {
     pub spec: MaterialSpec,
 }
 
-/// Explicit step variant.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Scheme {
-    /// Update stress last: L from the updated grid velocities v* (the default).
-    Usl,
-    /// Modified USL (Sulsky et al. 1995): the updated particle momenta are re-mapped to the
-    /// grid and L is taken from those velocities; much less numerical dissipation in impacts
-    /// of elastic bodies (Bardenhagen 2002), one extra transfer per step.
-    Musl,
-}
-
-/// What the host does with a particle whose material update fails even after sub-stepping.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum ErrorPolicy {
-    /// Stop the run with a message naming the particle.
-    Abort,
-    /// Remove the particle (booked as outflow) and go on; counted in the summary.
-    Erode,
-}
-
 /// A validated scene.
 #[derive(Clone, Debug)]
 pub struct Scene {
@@ -392,8 +374,35 @@ pub struct Scene {
     pub bodies: Vec<Body>,
     /// Warnings found while reading (unused properties).
     pub warnings: Vec<String>,
-    /// Impact measurements (`[impact]` table), see [`crate::impact`].
-    pub impact: Option<crate::impact::ImpactSpec>,
+    /// Impact measurements (`[impact]` table), measured by `crate::impact`.
+    pub impact: Option<crate::input::impact_spec::ImpactSpec>,
+}
+
+impl Scene {
+    /// The values the solver needs (grid, step, contact, policies, names).
+    pub fn solver_config(&self) -> SolverConfig {
+        SolverConfig {
+            origin: self.origin,
+            ncell: self.ncell,
+            cell_size: self.cell_size,
+            per_axis: self.per_axis,
+            shape: self.shape,
+            faces: self.faces,
+            end_time: self.end_time,
+            cfl: self.cfl,
+            max_steps: self.max_steps,
+            viscosity: self.viscosity,
+            contact: self.contact,
+            scheme: self.scheme,
+            pic_fraction: self.pic_fraction,
+            xpic: self.xpic,
+            on_material_error: self.on_material_error,
+            chunk: self.chunk,
+            fields: self.fields.len(),
+            body_names: self.bodies.iter().map(|b| b.name.clone()).collect(),
+            material_names: self.materials.iter().map(|m| m.name.clone()).collect(),
+        }
+    }
 }
 
 /// Parses a `--set` value: a TOML value (number, boolean, array, quoted string) or, failing
@@ -761,7 +770,7 @@ fn validate(raw: RawScene, source: &str, base_dir: &Path) -> Result<Scene, Strin
             velocity: rb.velocity,
         });
     }
-    let impact = crate::impact::ImpactSpec::from_table(raw.impact.as_ref(), &bodies, &materials)
+    let impact = crate::input::impact_spec::ImpactSpec::from_table(raw.impact.as_ref(), &bodies, &materials)
         .map_err(e)?;
     Ok(Scene {
         source: source.to_string(),

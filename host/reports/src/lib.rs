@@ -1,0 +1,109 @@
+//! `brittle-reports`: the generators of the host's reports, above the solver, its outputs
+//! and the impact measurements (`brittle-core`), behind one command:
+//! `brittle report accuracy|effects|impact|calibration|properties`.
+//!
+//! - [`study`]: what accuracy costs (`accuracy.md`), with [`batch_timing`];
+//! - [`effects`]: what each physics switch costs and changes (`effects.md`, `effects.json`);
+//! - [`impact_report`]: the paper's impacts (`impact.md`), with the figures over several runs
+//!   ([`figures`]);
+//! - [`calibration`]: strength against strain rate (`calibration.md`);
+//! - [`properties`]: the property table and state layout (`properties.md`).
+#![warn(missing_docs)]
+#![allow(clippy::needless_range_loop)]
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+use std::path::PathBuf;
+
+use clap::{Args, Subcommand};
+
+pub mod batch_timing;
+pub mod calibration;
+pub mod effects;
+pub mod figures;
+pub mod impact_report;
+pub mod properties;
+pub mod study;
+
+/// `brittle report ...`
+#[derive(Args, Debug)]
+pub struct ReportArgs {
+    #[command(subcommand)]
+    what: ReportWhat,
+}
+
+#[derive(Subcommand, Debug)]
+enum ReportWhat {
+    /// Measure what accuracy costs in time and write accuracy.md with its plots
+    /// (also `brittle study`).
+    Accuracy(StudyArgs),
+    /// Measure what each physics switch costs and changes and write effects.md
+    /// (also `brittle effects`).
+    Effects(effects::EffectsArgs),
+    /// The paper's 1.0 and 2.2 km/s impacts: run them (or read earlier outputs) and write
+    /// impact.md with its figures.
+    Impact(impact_report::ImpactArgs),
+    /// Uniaxial-stress strength of both presets against strain rate: calibration.md.
+    Calibration(CalibrationArgs),
+    /// The property table and the state layout of the library: properties.md.
+    Properties(PropertiesArgs),
+}
+
+/// Arguments of `brittle report accuracy` (and `brittle study`).
+#[derive(Args, Debug)]
+pub struct StudyArgs {
+    /// Fewer settings and a cheaper reference (a few minutes).
+    #[arg(long)]
+    pub quick: bool,
+    /// Output folder for accuracy.md and the PNG plots.
+    #[arg(long, default_value = "docs")]
+    pub out: PathBuf,
+}
+
+/// Arguments of `brittle report calibration`.
+#[derive(Args, Debug)]
+pub struct CalibrationArgs {
+    /// Skip the slowest rate, 1e-2 1/s, which takes minutes.
+    #[arg(long)]
+    pub quick: bool,
+    /// Output folder for calibration.md (`--out docs` rewrites the committed one).
+    #[arg(long, default_value = "out")]
+    pub out: PathBuf,
+}
+
+/// Arguments of `brittle report properties`.
+#[derive(Args, Debug)]
+pub struct PropertiesArgs {
+    /// Output folder for properties.md (`--out docs` rewrites the committed one).
+    #[arg(long, default_value = "out")]
+    pub out: PathBuf,
+}
+
+/// Entry point of `brittle report`.
+pub fn cmd_report(a: ReportArgs) -> Result<(), String> {
+    match a.what {
+        ReportWhat::Accuracy(a) => cmd_study(a),
+        ReportWhat::Effects(a) => effects::cmd_effects(a),
+        ReportWhat::Impact(a) => impact_report::cmd_impact(a),
+        ReportWhat::Calibration(a) => {
+            let path = calibration::write(&a.out, a.quick)?;
+            println!("wrote {}", path.display());
+            Ok(())
+        }
+        ReportWhat::Properties(a) => {
+            let path = properties::write(&a.out)?;
+            println!("wrote {}", path.display());
+            Ok(())
+        }
+    }
+}
+
+/// Entry point of `brittle report accuracy` and `brittle study`.
+pub fn cmd_study(a: StudyArgs) -> Result<(), String> {
+    let s = study::run_study(a.quick, &a.out)?;
+    println!(
+        "wrote {} ({} samples)",
+        a.out.join("accuracy.md").display(),
+        s.len()
+    );
+    Ok(())
+}
