@@ -1,4 +1,4 @@
-//! The host pays only for the physics a scene asks for (issue 5): the optional per-particle
+//! The host pays only for the physics a scene asks for: the optional per-particle
 //! arrays exist only when the scene's options need them, the VTU frames carry temperature,
 //! damage and viscosity only when some material or option has them, `--explain` reports the
 //! bytes the run allocates, and switching the library's exact shortcuts off changes nothing.

@@ -1,4 +1,4 @@
-//! `brittle effects` (issue 5) on a very coarse, very short default scene: the report has a
+//! `brittle effects` on a very coarse, very short default scene: the report has a
 //! row for every combination in each section, the state bytes follow the switches, damage
 //! off damages nothing, and the shortcut runs give identical histories.
 

@@ -1,4 +1,4 @@
-//! Host-level hard cases of issue 4: particles that leave the grid, a body that fails
+//! Host-level hard cases: particles that leave the grid, a body that fails
 //! throughout, and overlapping bodies. Each runs the built-in default scene coarsened to
 //! 3 mm cells for a few steps and asserts that every particle stays finite.
 

@@ -1,4 +1,4 @@
-//! `brittle effects`: what each physics switch costs and what it changes (issue 5), written
+//! `brittle effects`: what each physics switch costs and what it changes, written
 //! to `effects.md` (and the raw numbers to `effects.json`).
 //!
 //! For a set of switch combinations, each applied to every material of the scene (the
@@ -563,7 +563,7 @@ pub fn report(a: &EffectsArgs, m: &Measurements, command: &str) -> String {
     let _ = writeln!(s, "# What the physics switches cost and what they change\n");
     let _ = writeln!(
         s,
-        "Written by `{command}` (issue 5); every number below is that command's own output. \
+        "Written by `{command}`; every number below is that command's own output. \
          The raw numbers are in `effects.json`.\n"
     );
     let _ = writeln!(

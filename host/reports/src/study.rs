@@ -955,7 +955,7 @@ fn benchmark_section(md: &mut String) {
         }
         writeln!(
             md,
-            "\nTargets (issue 7): elastic at least 1.4e6 particle-steps/s per core: {}; \
+            "\nTargets: elastic at least 1.4e6 particle-steps/s per core: {}; \
              full model at most about twice the elastic cost: {} with the library defaults.",
             met(1.0 / e1 >= 1.4e6),
             met(f1 / e1 <= 2.0)

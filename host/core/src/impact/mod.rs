@@ -1,6 +1,6 @@
 //! Impact measurements: the crater (the open hole in the target), the failed zone and the
 //! failed sheet along the glass–basalt interface, damage fronts in basalt and glass, P- and
-//! S-wave positions (Tonge & Ramesh, sections 3–4: the sphere-on-cube experiments; issue 8).
+//! S-wave positions (Tonge & Ramesh, sections 3–4: the sphere-on-cube experiments).
 //!
 //! A scene turns them on with an `[impact]` table:
 //!

@@ -1,6 +1,6 @@
 //! The `[impact]` table of a scene: which body is the projectile, which materials are
 //! reported, the threshold and the interval of the measurements, and the impact geometry
-//! (axis, impact point, top face). The measurements themselves are in `crate::impact`.
+//! (axis, impact point, top face). The measurements themselves are in the impact layer above.
 
 use crate::input::scene::{Body, SceneMaterial};
 

@@ -374,7 +374,7 @@ pub struct Scene {
     pub bodies: Vec<Body>,
     /// Warnings found while reading (unused properties).
     pub warnings: Vec<String>,
-    /// Impact measurements (`[impact]` table), measured by `crate::impact`.
+    /// Impact measurements (`[impact]` table), read by the impact measurements.
     pub impact: Option<crate::input::impact_spec::ImpactSpec>,
 }
 

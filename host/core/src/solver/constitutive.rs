@@ -18,7 +18,7 @@ use tonge_ramesh::{Material, Reliability, StepInfo, UpdateError};
 
 use crate::solver::g2p::book_outflow;
 use crate::solver::balance::Partial;
-use crate::solver::p2g::Chunk;
+use crate::solver::scratch::Chunk;
 use crate::solver::particles::{det3, Status, View};
 use crate::input::scene::ErrorPolicy;
 

@@ -23,7 +23,8 @@ use rayon::prelude::*;
 
 use crate::solver::grid::{Grid, Nodes, F, P};
 use crate::solver::balance::Partial;
-use crate::solver::p2g::{in_grid, stencil, Chunk};
+use crate::solver::p2g::{in_grid, stencil};
+use crate::solver::scratch::Chunk;
 use crate::solver::particles::{det3, Status, View};
 use crate::solver::shape::cpgimp_half_width;
 
@@ -101,17 +102,10 @@ pub fn project_velocity(grid: &Grid, nodes: &Nodes, views: Vec<View<'_>>, chunks
                 };
                 let base = grid.index([s.ax[0].base, s.ax[1].base, s.ax[2].base]);
                 let mut u = [0.0; 3];
-                for cz in 0..3 {
-                    for cy in 0..3 {
-                        let row = base + cz * st[2] + cy * st[1];
-                        let wyz = s.ax[1].w[cy] * s.ax[2].w[cz];
-                        for cx in 0..3 {
-                            let w = s.ax[0].w[cx] * wyz;
-                            let r = &nodes.rec[(row + cx) * nf + c.field];
-                            for d in 0..3 {
-                                u[d] += w * r[P + d];
-                            }
-                        }
+                for (node, w, _) in s.nodes(st, base) {
+                    let r = &nodes.rec[node * nf + c.field];
+                    for d in 0..3 {
+                        u[d] += w * r[P + d];
                     }
                 }
                 p.u[i] = u;
@@ -159,33 +153,21 @@ fn g2p_chunk<const MODE: u8>(
             continue;
         };
         let base = grid.index([s.ax[0].base, s.ax[1].base, s.ax[2].base]);
-        let [ax, ay, az] = &s.ax;
         let mut vpic = [0.0; 3];
         let mut dv = [0.0; 3];
         let mut l = [0.0; 9];
-        for cz in 0..3 {
-            for cy in 0..3 {
-                let row = base + cz * st[2] + cy * st[1];
-                let wyz = ay.w[cy] * az.w[cz];
-                let gy = ay.dw[cy] * az.w[cz];
-                let gz = ay.w[cy] * az.dw[cz];
-                let recs = &nodes.rec[row * nf..(row + 3) * nf];
-                for cx in 0..3 {
-                    let w = ax.w[cx] * wyz;
-                    let g = [ax.dw[cx] * wyz, ax.w[cx] * gy, ax.w[cx] * gz];
-                    let r = &recs[cx * nf + field];
-                    let vs = [r[F], r[F + 1], r[F + 2]];
-                    for d in 0..3 {
-                        if MODE != DEFORMATION {
-                            vpic[d] += w * vs[d];
-                            dv[d] += w * (vs[d] - r[P + d]);
-                        }
-                        if MODE != VELOCITY {
-                            l[3 * d] += vs[d] * g[0];
-                            l[3 * d + 1] += vs[d] * g[1];
-                            l[3 * d + 2] += vs[d] * g[2];
-                        }
-                    }
+        for (node, w, g) in s.nodes(st, base) {
+            let r = &nodes.rec[node * nf + field];
+            let vs = [r[F], r[F + 1], r[F + 2]];
+            for d in 0..3 {
+                if MODE != DEFORMATION {
+                    vpic[d] += w * vs[d];
+                    dv[d] += w * (vs[d] - r[P + d]);
+                }
+                if MODE != VELOCITY {
+                    l[3 * d] += vs[d] * g[0];
+                    l[3 * d + 1] += vs[d] * g[1];
+                    l[3 * d + 2] += vs[d] * g[2];
                 }
             }
         }
@@ -194,17 +176,10 @@ fn g2p_chunk<const MODE: u8>(
             let mut pic = vpic;
             if let Some(xn) = xpic {
                 pic = dv;
-                for cz in 0..3 {
-                    for cy in 0..3 {
-                        let row = base + cz * st[2] + cy * st[1];
-                        let wyz = ay.w[cy] * az.w[cz];
-                        for cx in 0..3 {
-                            let w = ax.w[cx] * wyz;
-                            let r = &xn.rec[(row + cx) * nf + field];
-                            for d in 0..3 {
-                                pic[d] += w * r[F + d];
-                            }
-                        }
+                for (node, w, _) in s.nodes(st, base) {
+                    let r = &xn.rec[node * nf + field];
+                    for d in 0..3 {
+                        pic[d] += w * r[F + d];
                     }
                 }
             }

@@ -12,6 +12,7 @@ pub mod grid;
 pub mod grid_update;
 pub mod p2g;
 pub mod particles;
+pub mod scratch;
 pub mod shape;
 pub mod sim;
 pub mod timing;

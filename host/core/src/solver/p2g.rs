@@ -13,64 +13,12 @@
 use rayon::prelude::*;
 
 use crate::solver::grid::{Grid, NodeRec, Nodes, F, M, P};
-use crate::solver::balance::Partial;
 use crate::solver::particles::{det3, Particles, Status};
+use crate::solver::scratch::Chunk;
 use crate::solver::shape::{nearest_node, Axis, Stencil};
 
 /// Nodes per reduction segment.
 const SEGMENT: usize = 2048;
-
-/// A fixed particle range of one material block, with its private scatter buffer.
-#[derive(Clone, Debug, Default)]
-pub struct Chunk {
-    /// First particle.
-    pub start: usize,
-    /// One past the last particle.
-    pub end: usize,
-    /// Material block index.
-    pub block: usize,
-    /// Velocity field.
-    pub field: usize,
-    /// First linear node index of the buffer.
-    pub lo: usize,
-    /// One past the last linear node index (lo == hi: nothing to add).
-    pub hi: usize,
-    /// Mass, momentum, force per node of [lo, hi).
-    pub acc: Vec<NodeRec>,
-    /// Sums of this chunk's particles, filled by the later phases of the step.
-    pub partial: Partial,
-    /// First particle eroded in this chunk this step, with the library's message.
-    pub eroded_note: Option<(usize, String)>,
-    /// Start-of-step copy of the chunk's state (materials with damage), for retries.
-    pub scratch_state: Vec<f64>,
-    /// Start-of-step copy of the chunk's stresses (materials with damage), for retries.
-    pub scratch_stress: Vec<[f64; 6]>,
-}
-
-/// Cuts every material block into chunks of at most `size` particles.
-pub fn make_chunks(particles: &Particles, size: usize) -> Vec<Chunk> {
-    let mut chunks = Vec::new();
-    for (b, blk) in particles.blocks.iter().enumerate() {
-        let mut s = blk.start;
-        while s < blk.end {
-            let e = (s + size).min(blk.end);
-            chunks.push(Chunk {
-                start: s,
-                end: e,
-                block: b,
-                field: blk.field,
-                ..Chunk::default()
-            });
-            s = e;
-        }
-    }
-    chunks
-}
-
-/// Default chunk size: about 64 chunks, between 256 and 16384 particles each.
-pub fn default_chunk_size(n: usize) -> usize {
-    (n / 64).clamp(256, 16384)
-}
 
 /// Whether a particle at `x` has its whole stencil inside the grid.
 #[inline(always)]
@@ -153,37 +101,10 @@ pub fn scatter_point_forces(
             continue; // cannot happen: active particles are inside the grid
         };
         let base = grid.index([s.ax[0].base, s.ax[1].base, s.ax[2].base]);
-        for_each_node(&s, st, base, |node, w, _| {
+        for (node, w, _) in s.nodes(st, base) {
             let r = &mut nodes.rec[node * nf + field];
             for d in 0..3 {
                 r[F + d] += w * f[d];
-            }
-        });
-    }
-}
-
-/// Calls `f(linear node, weight, weight gradient)` for the 27 nodes of a stencil whose first
-/// node has linear index `base`.
-#[inline(always)]
-pub fn for_each_node(
-    s: &Stencil,
-    st: [usize; 3],
-    base: usize,
-    mut f: impl FnMut(usize, f64, [f64; 3]),
-) {
-    let [ax, ay, az] = &s.ax;
-    for cz in 0..3 {
-        for cy in 0..3 {
-            let row = base + cz * st[2] + cy * st[1];
-            let wyz = ay.w[cy] * az.w[cz];
-            let gy = ay.dw[cy] * az.w[cz];
-            let gz = ay.w[cy] * az.dw[cz];
-            for cx in 0..3 {
-                f(
-                    row + cx,
-                    ax.w[cx] * wyz,
-                    [ax.dw[cx] * wyz, ax.w[cx] * gy, ax.w[cx] * gz],
-                );
             }
         }
     }
@@ -244,28 +165,16 @@ fn scatter_chunk<const FORCES: bool>(grid: &Grid, p: &Particles, vel: &[[f64; 3]
         ];
         let mv = [mp * vel[i][0], mp * vel[i][1], mp * vel[i][2]];
         let base = grid.index([s.ax[0].base, s.ax[1].base, s.ax[2].base]) - lo;
-        let [ax, ay, az] = &s.ax;
-        for cz in 0..3 {
-            for cy in 0..3 {
-                let row = base + cz * st[2] + cy * st[1];
-                let wyz = ay.w[cy] * az.w[cz];
-                let gy = ay.dw[cy] * az.w[cz];
-                let gz = ay.w[cy] * az.dw[cz];
-                let recs = &mut c.acc[row..row + 3];
-                for cx in 0..3 {
-                    let w = ax.w[cx] * wyz;
-                    let g = [ax.dw[cx] * wyz, ax.w[cx] * gy, ax.w[cx] * gz];
-                    let r = &mut recs[cx];
-                    r[M] += w * mp;
-                    r[P] += w * mv[0];
-                    r[P + 1] += w * mv[1];
-                    r[P + 2] += w * mv[2];
-                    if FORCES {
-                        r[F] += a[0] * g[0] + a[3] * g[1] + a[4] * g[2];
-                        r[F + 1] += a[3] * g[0] + a[1] * g[1] + a[5] * g[2];
-                        r[F + 2] += a[4] * g[0] + a[5] * g[1] + a[2] * g[2];
-                    }
-                }
+        for (node, w, g) in s.nodes(st, base) {
+            let r = &mut c.acc[node];
+            r[M] += w * mp;
+            r[P] += w * mv[0];
+            r[P + 1] += w * mv[1];
+            r[P + 2] += w * mv[2];
+            if FORCES {
+                r[F] += a[0] * g[0] + a[3] * g[1] + a[4] * g[2];
+                r[F + 1] += a[3] * g[0] + a[1] * g[1] + a[5] * g[2];
+                r[F + 2] += a[4] * g[0] + a[5] * g[1] + a[2] * g[2];
             }
         }
     }

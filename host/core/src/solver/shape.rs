@@ -114,6 +114,91 @@ impl Stencil {
     }
 }
 
+impl Stencil {
+    /// The 27 nodes of the stencil, z slowest and x fastest, as (linear node index, weight
+    /// S, gradient ∇S \[1/m\]); `strides` are the grid's linear strides and `first` the
+    /// linear index of node (0, 0, 0) of the stencil. No allocation: the iterator carries the
+    /// y–z factors of the current row of three x nodes.
+    #[inline(always)]
+    pub fn nodes(&self, strides: [usize; 3], first: usize) -> StencilNodes<'_> {
+        let mut it = StencilNodes {
+            s: self,
+            strides,
+            first,
+            cx: 0,
+            cy: 0,
+            cz: 0,
+            row: 0,
+            wyz: 0.0,
+            gy: 0.0,
+            gz: 0.0,
+        };
+        it.load_row();
+        it
+    }
+}
+
+/// Iterator over the nodes of a [`Stencil`] (see [`Stencil::nodes`]).
+#[derive(Clone, Debug)]
+pub struct StencilNodes<'a> {
+    s: &'a Stencil,
+    strides: [usize; 3],
+    first: usize,
+    cx: usize,
+    cy: usize,
+    cz: usize,
+    row: usize,
+    wyz: f64,
+    gy: f64,
+    gz: f64,
+}
+
+impl StencilNodes<'_> {
+    /// The y–z factors of row (cy, cz): S_y S_z, dS_y S_z, S_y dS_z.
+    #[inline(always)]
+    fn load_row(&mut self) {
+        let [_, ay, az] = &self.s.ax;
+        let (cy, cz) = (self.cy, self.cz);
+        self.row = self.first + cz * self.strides[2] + cy * self.strides[1];
+        self.wyz = ay.w[cy] * az.w[cz];
+        self.gy = ay.dw[cy] * az.w[cz];
+        self.gz = ay.w[cy] * az.dw[cz];
+    }
+}
+
+impl Iterator for StencilNodes<'_> {
+    type Item = (usize, f64, [f64; 3]);
+
+    #[inline(always)]
+    fn next(&mut self) -> Option<Self::Item> {
+        if self.cx == 3 {
+            if self.cz == 3 {
+                return None;
+            }
+            self.cx = 0;
+            self.cy += 1;
+            if self.cy == 3 {
+                self.cy = 0;
+                self.cz += 1;
+                if self.cz == 3 {
+                    self.cx = 3;
+                    return None;
+                }
+            }
+            self.load_row();
+        }
+        let cx = self.cx;
+        self.cx += 1;
+        let ax = &self.s.ax[0];
+        let w = ax.w[cx] * self.wyz;
+        Some((
+            self.row + cx,
+            w,
+            [ax.dw[cx] * self.wyz, ax.w[cx] * self.gy, ax.w[cx] * self.gz],
+        ))
+    }
+}
+
 /// Half-width in cell units of a uGIMP particle with `ppc` particles per cell (ppc = n³):
 /// l = 1/(2n).
 pub fn ugimp_half_width(per_axis: usize) -> f64 {

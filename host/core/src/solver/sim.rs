@@ -21,9 +21,9 @@ use crate::solver::g2p::{grid_to_particles, project_velocity, xpic_velocity, G2p
 use crate::solver::grid::{Face, Grid, Nodes};
 use crate::solver::balance::{Balance, Partial};
 use crate::solver::p2g::{
-    default_chunk_size, make_chunks, particles_to_grid, remap_momentum, scatter_point_forces,
-    scatter_projected, Chunk,
+    particles_to_grid, remap_momentum, scatter_point_forces, scatter_projected,
 };
+use crate::solver::scratch::{default_chunk_size, make_chunks, Chunk};
 use crate::solver::particles::Particles;
 use crate::solver::shape::ShapeKind;
 pub use crate::solver::timing::Timings;
