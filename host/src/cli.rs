@@ -306,13 +306,15 @@ fn cmd_run(a: RunArgs) -> Result<(), String> {
         threads,
     };
     let r = run(&mut sim, &opts)?;
-    let s = &r.summary;
+    let s = r.summary();
+    // as written to summary.json: a non-finite value is null there, printed as 0
+    let finite = |x: f64| if x.is_finite() { x } else { 0.0 };
     println!(
         "done: {} steps, t = {:.4e} s, wall {:.2} s, {:.3e} particle-steps/s, energy error {:.2e}, momentum error {:.2e}",
-        s["steps"], sim.time, s["wall_s"].as_f64().unwrap_or(0.0),
-        s["particle_steps_per_s"].as_f64().unwrap_or(0.0),
-        s["energy_error"].as_f64().unwrap_or(0.0),
-        s["momentum_error"].as_f64().unwrap_or(0.0)
+        s.steps, sim.time, finite(s.wall_s),
+        finite(s.particle_steps_per_s),
+        finite(s.energy_error),
+        finite(s.momentum_error)
     );
     if sim.balance.eroded > 0 {
         println!(
@@ -320,14 +322,15 @@ fn cmd_run(a: RunArgs) -> Result<(), String> {
             sim.balance.eroded
         );
     }
-    println!("outputs in {}:", r.files.dir.display());
-    if let Some(p) = &r.files.pvd {
+    let files = &r.run.files;
+    println!("outputs in {}:", files.dir.display());
+    if let Some(p) = &files.pvd {
         println!("  {} (ParaView time series)", p.display());
     }
-    println!("  {} (energies, momentum, dt)", r.files.history.display());
-    println!("  {} (summary)", r.files.summary.display());
-    for f in s["impact"]["files"].as_array().into_iter().flatten() {
-        println!("  {} (impact measurements)", f.as_str().unwrap_or_default());
+    println!("  {} (energies, momentum, dt)", files.history.display());
+    println!("  {} (summary)", files.summary.display());
+    for f in r.impact.iter().flat_map(|i| &i.impact.files) {
+        println!("  {} (impact measurements)", f.display());
     }
     if let Some(j) = &a.json {
         println!("  {}", j.display());

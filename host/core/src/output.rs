@@ -6,6 +6,7 @@ use std::fs::File;
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
+use serde::{Deserialize, Serialize};
 use serde_json::json;
 
 use crate::solver::particles::Status;
@@ -343,101 +344,283 @@ pub struct OutputFiles {
 
 pub use crate::solver::timing::process_cpu_seconds;
 
-/// The JSON summary of a run. `cpu_s` is the CPU time (all threads) of the time loop.
+/// Energies of the balance \[J\] (`energy_j` in the summary).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct EnergySummary {
+    /// Kinetic energy.
+    pub kinetic: f64,
+    /// Internal (stored) energy.
+    pub internal: f64,
+    /// Dissipated by damage and failure.
+    pub dissipated: f64,
+    /// Work of the artificial viscosity.
+    pub viscous: f64,
+    /// Heat.
+    pub heat: f64,
+    /// Carried out by particles that left or eroded.
+    pub outflow: f64,
+    /// Potential of the contact springs.
+    pub contact_potential: f64,
+    /// Friction work.
+    pub friction: f64,
+    /// Kinetic energy removed by the contact's penetration guard.
+    pub contact_guard: f64,
+    /// friction + contact_guard.
+    pub contact_dissipated: f64,
+    /// Total of the balance.
+    pub total: f64,
+    /// Total at the start.
+    pub initial_total: f64,
+}
+
+/// The pair contact of a run (`contact` in the summary).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ContactSummary {
+    /// Penalty factor β.
+    pub penalty: f64,
+    /// Coulomb coefficient, or the string "no-slip".
+    pub friction: serde_json::Value,
+    /// Largest spring frequency \[1/s\].
+    pub omega_max_per_s: f64,
+    /// ω_max dt of the last step.
+    pub omega_dt: f64,
+    /// Pairs in contact now.
+    pub pairs_now: usize,
+    /// Pairs stopped by the guard, cumulative.
+    pub guard_firings: u64,
+    /// Largest overlap −g/(r_p + r_q) seen.
+    pub max_overlap: f64,
+}
+
+/// Wall time per phase \[s\] (`timings_s` in the summary).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct TimingSummary {
+    /// Scene setup.
+    pub setup: f64,
+    /// Particle-to-grid.
+    pub p2g: f64,
+    /// Grid update.
+    pub grid: f64,
+    /// Pair contact.
+    pub contact: f64,
+    /// Grid-to-particle.
+    pub g2p: f64,
+    /// XPIC smoothing.
+    pub xpic: f64,
+    /// Material update.
+    pub material: f64,
+    /// CPU time of the material phase.
+    pub material_cpu: f64,
+    /// Thread time of the material retries.
+    pub material_retries_thread_s: f64,
+    /// Output writing.
+    pub output: f64,
+}
+
+/// One material of the run (`materials` in the summary).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MaterialSummary {
+    /// Scene name.
+    pub name: String,
+    /// Switches in force.
+    pub switches: String,
+    /// State values per particle.
+    pub state_len: usize,
+}
+
+/// Files of the run (`outputs` in the summary).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct OutputsSummary {
+    /// Output folder.
+    pub dir: PathBuf,
+    /// PVD series (None without VTU output).
+    pub pvd: Option<PathBuf>,
+    /// History CSV.
+    pub history: PathBuf,
+    /// Summary JSON.
+    pub summary: PathBuf,
+}
+
+/// The summary of a run; serialised (keys sorted) it is `summary.json`, together with the
+/// observers' entries (the impact measurements).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RunSummary {
+    /// Scene source.
+    pub scene: String,
+    /// Steps taken.
+    pub steps: u64,
+    /// Particles seeded.
+    pub particles: usize,
+    /// Particles still active.
+    pub active_particles: usize,
+    /// Cells per axis.
+    pub cells: [usize; 3],
+    /// Cell size \[m\].
+    pub cell_size_m: f64,
+    /// Simulated time at the end \[s\].
+    pub end_time_s: f64,
+    /// Wall time of the time loop \[s\].
+    pub wall_s: f64,
+    /// Threads in use.
+    pub threads: usize,
+    /// Particle updates performed.
+    pub particle_steps: u64,
+    /// Particle updates per second of step time.
+    pub particle_steps_per_s: f64,
+    /// Particle updates per second of wall time.
+    pub particle_steps_per_s_wall: f64,
+    /// CPU time of the time loop (all threads) \[s\].
+    pub cpu_s: f64,
+    /// Particle updates per CPU second.
+    pub particle_steps_per_cpu_s: f64,
+    /// Relative energy error of the balance.
+    pub energy_error: f64,
+    /// Relative momentum error.
+    pub momentum_error: f64,
+    /// Energies.
+    pub energy_j: EnergySummary,
+    /// Pair contact (None with one velocity field).
+    pub contact: Option<ContactSummary>,
+    /// Total momentum at the end \[kg m/s\].
+    pub momentum: [f64; 3],
+    /// Initial momentum \[kg m/s\].
+    pub initial_momentum: [f64; 3],
+    /// Failed particles.
+    pub failed_particles: usize,
+    /// Largest damage.
+    pub max_damage: f64,
+    /// Eroded particles.
+    pub eroded_particles: usize,
+    /// Particles that left the grid.
+    pub left_grid_particles: usize,
+    /// Material updates redone.
+    pub retried_updates: usize,
+    /// Rate evaluations of the library.
+    pub material_evaluations: u64,
+    /// Updates reported unreliable.
+    pub unreliable_updates: usize,
+    /// Last time step \[s\].
+    pub last_dt_s: f64,
+    /// The library's exact shortcuts were on.
+    pub exact_shortcuts: bool,
+    /// Host bytes per particle.
+    pub host_bytes_per_particle: usize,
+    /// Wall time per phase.
+    pub timings_s: TimingSummary,
+    /// Materials.
+    pub materials: Vec<MaterialSummary>,
+    /// Warnings.
+    pub warnings: Vec<String>,
+    /// Files.
+    pub outputs: OutputsSummary,
+}
+
+impl RunSummary {
+    /// Wall time of the step phases (P2G, grid, G2P, XPIC, material) \[s\].
+    pub fn step_wall(&self) -> f64 {
+        let t = &self.timings_s;
+        t.p2g + t.grid + t.g2p + t.xpic + t.material
+    }
+}
+
+/// The summary of a run. `cpu_s` is the CPU time (all threads) of the time loop.
 pub fn summary(
     sim: &Simulation,
     wall_s: f64,
     cpu_s: f64,
     threads: usize,
     files: &OutputFiles,
-) -> serde_json::Value {
+) -> RunSummary {
     let b = &sim.balance;
     let t = &sim.timings;
-    let materials: Vec<_> = sim
+    let materials = sim
         .scene
         .materials
         .iter()
         .zip(&sim.materials)
-        .map(|(sm, m)| {
-            json!({
-                "name": sm.name,
-                "switches": crate::input::matspec::describe_switches(m.params()),
-                "state_len": m.state_len(),
-            })
+        .map(|(sm, m)| MaterialSummary {
+            name: sm.name.clone(),
+            switches: crate::input::matspec::describe_switches(m.params()),
+            state_len: m.state_len(),
         })
         .collect();
     let step_wall = t.p2g + t.grid + t.contact + t.g2p + t.material;
-    json!({
-        "scene": sim.scene.source,
-        "steps": sim.steps,
-        "particles": sim.particles.len(),
-        "active_particles": sim.active,
-        "cells": sim.scene.ncell,
-        "cell_size_m": sim.grid.h,
-        "end_time_s": sim.time,
-        "wall_s": wall_s,
-        "threads": threads,
-        "particle_steps": sim.particle_steps,
-        "particle_steps_per_s": if step_wall > 0.0 { sim.particle_steps as f64 / step_wall } else { 0.0 },
-        "particle_steps_per_s_wall": if wall_s > 0.0 { sim.particle_steps as f64 / wall_s } else { 0.0 },
-        "cpu_s": cpu_s,
-        "particle_steps_per_cpu_s": if cpu_s > 0.0 { sim.particle_steps as f64 / cpu_s } else { 0.0 },
-        "energy_error": b.energy_error(),
-        "momentum_error": b.momentum_error(),
-        "energy_j": {
-            "kinetic": b.kinetic,
-            "internal": b.internal,
-            "dissipated": b.dissipated,
-            "viscous": b.viscous,
-            "heat": b.heat,
-            "outflow": b.outflow_energy,
-            "contact_potential": b.contact_potential,
-            "friction": b.friction,
-            "contact_guard": b.contact_guard,
-            "contact_dissipated": b.friction + b.contact_guard,
-            "total": b.total(),
-            "initial_total": b.initial_total,
+    let per = |n: u64, s: f64| if s > 0.0 { n as f64 / s } else { 0.0 };
+    RunSummary {
+        scene: sim.scene.source.clone(),
+        steps: sim.steps,
+        particles: sim.particles.len(),
+        active_particles: sim.active,
+        cells: sim.scene.ncell,
+        cell_size_m: sim.grid.h,
+        end_time_s: sim.time,
+        wall_s,
+        threads,
+        particle_steps: sim.particle_steps,
+        particle_steps_per_s: per(sim.particle_steps, step_wall),
+        particle_steps_per_s_wall: per(sim.particle_steps, wall_s),
+        cpu_s,
+        particle_steps_per_cpu_s: per(sim.particle_steps, cpu_s),
+        energy_error: b.energy_error(),
+        momentum_error: b.momentum_error(),
+        energy_j: EnergySummary {
+            kinetic: b.kinetic,
+            internal: b.internal,
+            dissipated: b.dissipated,
+            viscous: b.viscous,
+            heat: b.heat,
+            outflow: b.outflow_energy,
+            contact_potential: b.contact_potential,
+            friction: b.friction,
+            contact_guard: b.contact_guard,
+            contact_dissipated: b.friction + b.contact_guard,
+            total: b.total(),
+            initial_total: b.initial_total,
         },
-        "contact": sim.contact.as_ref().map(|c| json!({
-            "penalty": c.law().penalty,
-            "friction": if c.law().friction.is_finite() { json!(c.law().friction) } else { json!("no-slip") },
-            "omega_max_per_s": c.omega_max,
-            "omega_dt": c.omega_max * sim.last_dt,
-            "pairs_now": sim.contact_sums.pairs,
-            "guard_firings": sim.guard_firings,
-            "max_overlap": sim.max_contact_overlap,
-        })),
-        "momentum": b.total_momentum(),
-        "initial_momentum": b.initial_momentum,
-        "failed_particles": b.failed,
-        "max_damage": b.max_damage,
-        "eroded_particles": b.eroded,
-        "left_grid_particles": b.left,
-        "retried_updates": b.retried,
-        "material_evaluations": b.evaluations,
-        "unreliable_updates": b.unreliable,
-        "last_dt_s": sim.last_dt,
-        "exact_shortcuts": sim.exact_shortcuts,
-        "host_bytes_per_particle": sim.particles.host_bytes_per_particle(),
-        "timings_s": {
-            "setup": t.setup,
-            "p2g": t.p2g,
-            "grid": t.grid,
-            "contact": t.contact,
-            "g2p": t.g2p,
-            "xpic": t.xpic,
-            "material": t.material,
-            "material_cpu": t.material_cpu,
-            "material_retries_thread_s": b.retry_s,
-            "output": t.output,
+        contact: sim.contact.as_ref().map(|c| ContactSummary {
+            penalty: c.law().penalty,
+            friction: if c.law().friction.is_finite() {
+                json!(c.law().friction)
+            } else {
+                json!("no-slip")
+            },
+            omega_max_per_s: c.omega_max,
+            omega_dt: c.omega_max * sim.last_dt,
+            pairs_now: sim.contact_sums.pairs,
+            guard_firings: sim.guard_firings,
+            max_overlap: sim.max_contact_overlap,
+        }),
+        momentum: b.total_momentum(),
+        initial_momentum: b.initial_momentum,
+        failed_particles: b.failed,
+        max_damage: b.max_damage,
+        eroded_particles: b.eroded,
+        left_grid_particles: b.left,
+        retried_updates: b.retried,
+        material_evaluations: b.evaluations,
+        unreliable_updates: b.unreliable,
+        last_dt_s: sim.last_dt,
+        exact_shortcuts: sim.exact_shortcuts,
+        host_bytes_per_particle: sim.particles.host_bytes_per_particle(),
+        timings_s: TimingSummary {
+            setup: t.setup,
+            p2g: t.p2g,
+            grid: t.grid,
+            contact: t.contact,
+            g2p: t.g2p,
+            xpic: t.xpic,
+            material: t.material,
+            material_cpu: t.material_cpu,
+            material_retries_thread_s: b.retry_s,
+            output: t.output,
         },
-        "materials": materials,
-        "warnings": sim.warnings,
-        "outputs": {
-            "dir": files.dir,
-            "pvd": files.pvd,
-            "history": files.history,
-            "summary": files.summary,
+        materials,
+        warnings: sim.warnings.clone(),
+        outputs: OutputsSummary {
+            dir: files.dir.clone(),
+            pvd: files.pvd.clone(),
+            history: files.history.clone(),
+            summary: files.summary.clone(),
         },
-    })
+    }
 }

@@ -6,7 +6,7 @@ use std::time::{Duration, Instant};
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use crate::output::{summary, write_vtu, History, OutputFiles, Series};
+use crate::output::{summary, write_vtu, History, OutputFiles, RunSummary, Series};
 use crate::input::Simulation;
 
 /// Options of a run.
@@ -25,10 +25,27 @@ pub struct RunOptions {
 /// Result of a run.
 #[derive(Clone, Debug)]
 pub struct RunResult {
-    /// The JSON summary.
-    pub summary: serde_json::Value,
+    /// The summary.
+    pub summary: RunSummary,
+    /// The observers' summary entries (JSON objects), in observer order.
+    pub observed: Vec<serde_json::Value>,
     /// Files written.
     pub files: OutputFiles,
+}
+
+impl RunResult {
+    /// `summary.json` as a JSON value: the summary with the observers' entries added.
+    pub fn json(&self) -> serde_json::Value {
+        let mut s = serde_json::to_value(&self.summary).expect("serialisable summary");
+        if let Some(obj) = s.as_object_mut() {
+            for o in &self.observed {
+                if let Some(entries) = o.as_object() {
+                    obj.extend(entries.clone());
+                }
+            }
+        }
+        s
+    }
 }
 
 /// What a run calls besides its own outputs: measurements that watch the run.
@@ -46,14 +63,10 @@ pub trait RunObserver {
     fn finish(&mut self, _sim: &Simulation) -> Vec<String> {
         Vec::new()
     }
-    /// Writes the observer's files into `dir` and adds its entries to the summary.
-    fn write(
-        &mut self,
-        _sim: &Simulation,
-        _dir: &Path,
-        _summary: &mut serde_json::Value,
-    ) -> Result<(), String> {
-        Ok(())
+    /// Writes the observer's files into `dir`; returns its summary entries (a JSON object
+    /// whose keys join the top level of `summary.json`).
+    fn write(&mut self, _sim: &Simulation, _dir: &Path) -> Result<serde_json::Value, String> {
+        Ok(serde_json::Value::Object(Default::default()))
     }
 }
 
@@ -166,17 +179,23 @@ pub fn run_observed(
         eprintln!("{w}");
         sim.warnings.push(w);
     }
-    let mut s = summary(sim, wall, cpu, opts.threads, &files);
+    let summary = summary(sim, wall, cpu, opts.threads, &files);
+    let mut observed = Vec::new();
     for o in observers.iter_mut() {
-        o.write(sim, dir, &mut s)?;
+        observed.push(o.write(sim, dir)?);
     }
-    let text = serde_json::to_string_pretty(&s).expect("serialisable summary");
-    std::fs::write(&files.summary, &text).map_err(|e| io("summary.json", e))?;
+    let result = RunResult {
+        summary,
+        observed,
+        files,
+    };
+    let text = serde_json::to_string_pretty(&result.json()).expect("serialisable summary");
+    std::fs::write(&result.files.summary, &text).map_err(|e| io("summary.json", e))?;
     if let Some(j) = &opts.json {
         std::fs::write(j, &text)
             .map_err(|e| format!("cannot write --json {}: {e}", j.display()))?;
     }
-    Ok(RunResult { summary: s, files })
+    Ok(result)
 }
 
 /// Largest |energy_error| a run ends with before it warns.

@@ -24,7 +24,8 @@ use tonge_ramesh::Material;
 
 use brittle_core::solver::constitutive::retry_copy_bytes_per_particle;
 use brittle_core::input::matspec::describe_switches;
-use brittle_core::impact::run;
+use brittle_core::impact::{run, ImpactDetails, ImpactSummary};
+use brittle_core::output::RunSummary;
 use brittle_core::run::RunOptions;
 use brittle_core::input::scene::{self, Scene};
 use brittle_core::input::Simulation;
@@ -145,8 +146,12 @@ pub struct SceneRun {
     pub combo: usize,
     /// Exact shortcuts on.
     pub shortcuts: bool,
-    /// The run's JSON summary.
-    pub summary: Value,
+    /// The run's summary.
+    pub summary: RunSummary,
+    /// Its impact measurements (scenes with an `[impact]` table).
+    pub impact: Option<ImpactSummary>,
+    /// Its `summary.json`, as written.
+    pub json: Value,
     /// The run's history CSV (to compare runs).
     pub history: String,
     /// Bytes per particle per material.
@@ -154,30 +159,36 @@ pub struct SceneRun {
 }
 
 impl SceneRun {
-    fn f(&self, key: &str) -> f64 {
-        self.summary[key].as_f64().unwrap_or(f64::NAN)
-    }
-    fn timing(&self, key: &str) -> f64 {
-        self.summary["timings_s"][key].as_f64().unwrap_or(0.0)
-    }
     /// Particle updates performed.
     pub fn particle_steps(&self) -> f64 {
-        self.f("particle_steps")
+        self.summary.particle_steps as f64
     }
     /// Wall time of the step phases (P2G, grid, G2P, XPIC, material) \[s\].
     pub fn step_wall(&self) -> f64 {
-        ["p2g", "grid", "g2p", "xpic", "material"]
-            .iter()
-            .map(|k| self.timing(k))
-            .sum()
+        self.summary.step_wall()
     }
     /// Wall time of the material phase \[s\].
     pub fn material_wall(&self) -> f64 {
-        self.timing("material")
+        self.summary.timings_s.material
     }
     /// CPU time (all threads) of the material phase \[s\].
     pub fn material_cpu(&self) -> f64 {
-        self.timing("material_cpu")
+        self.summary.timings_s.material_cpu
+    }
+    /// The impact values of the report's table: crater depth and diameter, failed-zone
+    /// depth in basalt and glass, damage front in basalt and glass \[m\].
+    fn impact_values(&self) -> [Option<f64>; 6] {
+        match &self.impact {
+            Some(i) => [
+                i.crater_depth_m,
+                i.crater_diameter_m,
+                i.failed_zone_depth_basalt_m,
+                i.failed_zone_depth_glass_m,
+                i.damage_front_basalt_m,
+                i.damage_front_glass_m,
+            ],
+            None => [None; 6],
+        }
     }
 }
 
@@ -407,12 +418,14 @@ fn run_scene(
     };
     let r =
         run(&mut sim, &opts).map_err(|e| format!("effects: run {}: {e}", COMBOS[combo].label))?;
-    let history = std::fs::read_to_string(&r.files.history)
-        .map_err(|e| format!("reading {}: {e}", r.files.history.display()))?;
+    let history = std::fs::read_to_string(&r.run.files.history)
+        .map_err(|e| format!("reading {}: {e}", r.run.files.history.display()))?;
     Ok(SceneRun {
         combo,
         shortcuts,
-        summary: r.summary,
+        json: r.json(),
+        summary: r.run.summary,
+        impact: r.impact,
         history,
         bytes,
     })
@@ -498,9 +511,9 @@ pub fn measure(a: &EffectsArgs, work: &Path) -> Result<Measurements, String> {
         k += 1;
         eprintln!(
             "effects: [{k}/{total}] {what}: {} steps, material phase {:.1} s, wall {:.1} s",
-            r.summary["steps"],
+            r.summary.steps,
             r.material_wall(),
-            r.summary["wall_s"].as_f64().unwrap_or(0.0)
+            r.summary.wall_s
         );
     };
     let mut runs = Vec::new();
@@ -538,22 +551,13 @@ fn us(x: f64) -> String {
     format!("{:.3}", x * 1e6)
 }
 
-fn opt_m(v: &Value, key: &str) -> String {
-    match v.get(key).and_then(Value::as_f64) {
+fn opt_m(v: Option<f64>) -> String {
+    match v {
         Some(x) if x.is_finite() => format!("{:.2}", x * 1e3),
         _ => "—".into(),
     }
 }
 
-/// Summary keys of the impact measurements in the report's table (see `brittle_core::impact`).
-const IMPACT_KEYS: [&str; 6] = [
-    "crater_depth_m",
-    "crater_diameter_m",
-    "failed_zone_depth_basalt_m",
-    "failed_zone_depth_glass_m",
-    "damage_front_basalt_m",
-    "damage_front_glass_m",
-];
 
 /// The markdown report.
 pub fn report(a: &EffectsArgs, m: &Measurements, command: &str) -> String {
@@ -586,13 +590,13 @@ pub fn report(a: &EffectsArgs, m: &Measurements, command: &str) -> String {
          without VTU output. Each combination applies its switches to every material of the \
          scene (glass = Pyrex, rock = basalt in the built-in scene); everything else is the \
          scene's.{}\n",
-        sm["scene"].as_str().unwrap_or("?"),
-        sm["particles"],
-        sm["cells"][0],
-        sm["cells"][1],
-        sm["cells"][2],
-        sm["cell_size_m"],
-        sm["end_time_s"].as_f64().unwrap_or(0.0),
+        sm.scene,
+        sm.particles,
+        sm.cells[0],
+        sm.cells[1],
+        sm.cells[2],
+        Value::from(sm.cell_size_m),
+        sm.end_time_s,
         if a.scene.is_none() && a.end.is_none() {
             " (the built-in scene runs 20 µs; shortened so that the report takes minutes)"
         } else {
@@ -641,7 +645,7 @@ pub fn report(a: &EffectsArgs, m: &Measurements, command: &str) -> String {
         names.join(" / ")
     );
     let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|");
-    let ref_cost = r0.f("cpu_s") / r0.particle_steps();
+    let ref_cost = r0.summary.cpu_s / r0.particle_steps();
     for r in &m.runs {
         let ps = r.particle_steps();
         let _ = writeln!(
@@ -658,14 +662,14 @@ pub fn report(a: &EffectsArgs, m: &Measurements, command: &str) -> String {
                 .map(|b| b.total().to_string())
                 .collect::<Vec<_>>()
                 .join(" / "),
-            r.summary["steps"],
-            r.summary["particle_steps"],
+            r.summary.steps,
+            r.summary.particle_steps,
             us(r.step_wall() / ps),
             us(r.material_wall() / ps),
-            us(r.f("cpu_s") / ps),
+            us(r.summary.cpu_s / ps),
             us(r.material_cpu() / ps),
-            r.f("cpu_s") / ps / ref_cost,
-            r.summary["retried_updates"],
+            r.summary.cpu_s / ps / ref_cost,
+            r.summary.retried_updates,
         );
     }
     let _ = writeln!(s);
@@ -726,7 +730,7 @@ pub fn report(a: &EffectsArgs, m: &Measurements, command: &str) -> String {
     let have_impact = m
         .runs
         .iter()
-        .any(|r| IMPACT_KEYS.iter().any(|k| r.summary.get(*k).is_some()));
+        .any(|r| r.impact.is_some());
     let _ = writeln!(
         s,
         "At the end of each run: `energy_error` (relative change of the total energy with \
@@ -746,14 +750,11 @@ pub fn report(a: &EffectsArgs, m: &Measurements, command: &str) -> String {
             s,
             "| {} | {:.3e} | {:.3e} | {:.4} | {} | {} |",
             COMBOS[r.combo].label,
-            r.f("energy_error"),
-            v["energy_j"]["contact_dissipated"]
-                .as_f64()
-                .unwrap_or(f64::NAN)
-                / v["energy_j"]["initial_total"].as_f64().unwrap_or(f64::NAN),
-            r.f("max_damage"),
-            v["failed_particles"],
-            v["eroded_particles"],
+            v.energy_error,
+            v.energy_j.contact_dissipated / v.energy_j.initial_total,
+            v.max_damage,
+            v.failed_particles,
+            v.eroded_particles,
         );
     }
     let _ = writeln!(s);
@@ -763,7 +764,7 @@ pub fn report(a: &EffectsArgs, m: &Measurements, command: &str) -> String {
             "The run's impact measurements (`crater_depth_m`, `crater_diameter_m`, \
              `failed_zone_depth_basalt_m`, `failed_zone_depth_glass_m`, \
              `damage_front_basalt_m`, `damage_front_glass_m` and the particle counts under \
-             `impact` in the summary; definitions in `host/src/impact.rs`). The crater is the \
+             `impact` in the summary; definitions in `host/core/src/impact/mod.rs`). The crater is the \
              open hole left in the target (current positions); the failed zone is the failed \
              target material connected to the impact site (initial positions, outside the band \
              along the glass–basalt interface), so it is empty without failure; a damage front \
@@ -786,33 +787,33 @@ pub fn report(a: &EffectsArgs, m: &Measurements, command: &str) -> String {
         );
         let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
         for r in &m.runs {
-            let v = &r.summary;
-            let imp = |k: &str| match v["impact"].get(k) {
-                Some(x) => x.to_string(),
+            let v = r.impact_values();
+            let imp = |k: fn(&ImpactDetails) -> usize| match &r.impact {
+                Some(i) => k(&i.impact).to_string(),
                 None => "—".into(),
             };
-            let spacing = v["impact"]["particle_spacing_m"].as_f64().unwrap_or(0.0);
+            let spacing = r.impact.as_ref().map_or(0.0, |i| i.impact.particle_spacing_m);
             // a depth that reaches the far face, marked *
-            let depth = |key: &str| {
-                let through = match (m.target_depth_m, v[key].as_f64()) {
+            let depth = |k: usize| {
+                let through = match (m.target_depth_m, v[k]) {
                     (Some(d), Some(c)) => c > 0.0 && c >= d - spacing,
                     _ => false,
                 };
-                format!("{}{}", opt_m(v, key), if through { " *" } else { "" })
+                format!("{}{}", opt_m(v[k]), if through { " *" } else { "" })
             };
             let _ = writeln!(
                 s,
                 "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
                 COMBOS[r.combo].label,
-                depth(IMPACT_KEYS[0]),
-                opt_m(v, IMPACT_KEYS[1]),
-                depth(IMPACT_KEYS[2]),
-                depth(IMPACT_KEYS[3]),
-                opt_m(v, IMPACT_KEYS[4]),
-                opt_m(v, IMPACT_KEYS[5]),
-                imp("damaged_basalt_particles"),
-                imp("damaged_glass_particles"),
-                imp("failed_target_particles"),
+                depth(0),
+                opt_m(v[1]),
+                depth(2),
+                depth(3),
+                opt_m(v[4]),
+                opt_m(v[5]),
+                imp(|i| i.damaged_basalt_particles),
+                imp(|i| i.damaged_glass_particles),
+                imp(|i| i.failed_target_particles),
             );
         }
     } else {
@@ -854,8 +855,8 @@ pub fn report(a: &EffectsArgs, m: &Measurements, command: &str) -> String {
             r.material_wall(),
             r.material_cpu(),
             us(r.material_cpu() / r.particle_steps()),
-            r.timing("material_retries_thread_s"),
-            r.f("cpu_s"),
+            r.summary.timings_s.material_retries_thread_s,
+            r.summary.cpu_s,
         );
     }
     let pick = |on: bool, f: fn(&SceneRun) -> f64| -> Vec<f64> {
@@ -976,7 +977,7 @@ pub fn to_json(m: &Measurements, command: &str) -> Value {
                     "material": b.name, "switches": b.switches, "state": b.state,
                     "retry_copy": b.retry_copy, "host": b.host, "total": b.total(),
                 })).collect::<Vec<_>>(),
-                "summary": r.summary,
+                "summary": r.json,
             })
         })
         .collect();

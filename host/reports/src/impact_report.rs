@@ -23,6 +23,8 @@ use brittle_core::impact::{
     read_history_csv, read_plane_csv, ImpactRecord, PlanePoint, WaveSpeeds, HISTORY_HEADER,
 };
 use brittle_core::impact::run;
+use brittle_core::impact::ImpactSummary;
+use brittle_core::output::RunSummary;
 use brittle_core::run::RunOptions;
 use brittle_core::input::Simulation;
 
@@ -147,8 +149,10 @@ pub struct Outcome {
     pub cell: f64,
     /// Particles per cell.
     pub ppc: u32,
-    /// The run's JSON summary.
-    pub summary: serde_json::Value,
+    /// The run's summary.
+    pub summary: RunSummary,
+    /// Its impact measurements.
+    pub impact: ImpactSummary,
     /// Impact measurements.
     pub records: Vec<ImpactRecord>,
     /// Symmetry-plane layer at the end.
@@ -195,24 +199,18 @@ pub const SCHEMES: [SchemeVariant; 3] = [
 ];
 
 impl Outcome {
-    fn f(&self, key: &str) -> f64 {
-        self.summary[key].as_f64().unwrap_or(f64::NAN)
-    }
-    fn impact(&self, key: &str) -> f64 {
-        self.summary["impact"][key].as_f64().unwrap_or(f64::NAN)
-    }
     fn t_impact(&self) -> f64 {
-        self.impact("t_impact_s")
+        self.impact.impact.t_impact_s
     }
     fn waves(&self) -> Vec<WaveSpeeds> {
         let mut v = Vec::new();
         for label in ["basalt", "glass"] {
-            let w = &self.summary["impact"]["waves"][label];
-            if let (Some(p), Some(s)) = (
-                w["p_wave_speed_m_per_s"].as_f64(),
-                w["s_wave_speed_m_per_s"].as_f64(),
-            ) {
-                v.push(WaveSpeeds { label, p, s });
+            if let Some(w) = self.impact.impact.waves.get(label) {
+                v.push(WaveSpeeds {
+                    label,
+                    p: w.p_wave_speed_m_per_s,
+                    s: w.s_wave_speed_m_per_s,
+                });
             }
         }
         v
@@ -255,14 +253,18 @@ fn read_outcome(
     let sp = dir.join("summary.json");
     let text =
         std::fs::read_to_string(&sp).map_err(|e| format!("cannot read {}: {e}", sp.display()))?;
-    let summary: serde_json::Value =
+    let json: serde_json::Value =
         serde_json::from_str(&text).map_err(|e| format!("{}: {e}", sp.display()))?;
-    if summary.get("crater_depth_m").is_none() {
+    if json.get("crater_depth_m").is_none() {
         return Err(format!(
             "{}: no crater_depth_m (not an impact run)",
             sp.display()
         ));
     }
+    let summary: RunSummary = serde_json::from_value(json.clone())
+        .map_err(|e| format!("{}: {e}", sp.display()))?;
+    let impact: ImpactSummary =
+        serde_json::from_value(json).map_err(|e| format!("{}: {e}", sp.display()))?;
     let records = read_history_csv(&dir.join("impact.csv"))?;
     let plane = read_plane_csv(&dir.join("impact_plane.csv"))?;
     Ok(Outcome {
@@ -270,6 +272,7 @@ fn read_outcome(
         cell,
         ppc,
         summary,
+        impact,
         records,
         plane,
         reused,
@@ -300,8 +303,19 @@ fn run_case(o: &ImpactReport, case: usize, cell: f64, scheme: usize) -> Result<O
         json: None,
         threads: rayon::current_num_threads(),
     };
-    run(&mut sim, &opts)?;
-    read_outcome(&dir, case, cell, o.ppc, false, scheme)
+    let r = run(&mut sim, &opts)?;
+    let impact = r.impact.ok_or_else(|| format!("{}: no impact measurements", dir.display()))?;
+    Ok(Outcome {
+        case,
+        cell,
+        ppc: o.ppc,
+        summary: r.run.summary,
+        impact,
+        records: r.records,
+        plane: r.plane,
+        reused: false,
+        scheme,
+    })
 }
 
 /// Runs (or reads) the impacts and writes `impact.md` and its figures; returns the path.
@@ -376,13 +390,13 @@ pub fn impact_report(o: &ImpactReport) -> Result<PathBuf, String> {
         let prev = done.iter().rev().find(|r| r.case == case && r.scheme == 0);
         let estimate = same
             .or(prev)
-            .map(|p| p.f("wall_s") * (p.cell / cell).powi(4) * SCHEMES[scheme].cost);
+            .map(|p| p.summary.wall_s * (p.cell / cell).powi(4) * SCHEMES[scheme].cost);
         // time spent: this invocation plus the wall time of the runs read back, so that a
         // --reuse report takes the same decisions as the run that produced the outputs
         let reused: f64 = done
             .iter()
             .filter(|r| r.reused)
-            .map(|r| r.f("wall_s"))
+            .map(|r| r.summary.wall_s)
             .sum();
         let elapsed = start.elapsed().as_secs_f64() + reused;
         if let Some(e) = estimate {
@@ -411,17 +425,17 @@ pub fn impact_report(o: &ImpactReport) -> Result<PathBuf, String> {
         let r = run_case(o, case, cell, scheme)?;
         eprintln!(
             "  {} particles, {} steps, wall {:.1} s, energy error {:.4}",
-            r.summary["particles"],
-            r.summary["steps"],
-            r.f("wall_s"),
-            r.f("energy_error")
+            r.summary.particles,
+            r.summary.steps,
+            r.summary.wall_s,
+            r.summary.energy_error
         );
         done.push(r);
     }
     let reused: f64 = done
         .iter()
         .filter(|r| r.reused)
-        .map(|r| r.f("wall_s"))
+        .map(|r| r.summary.wall_s)
         .sum();
     let total = start.elapsed().as_secs_f64() + reused;
     let (main, variants): (Vec<Outcome>, Vec<Outcome>) =
@@ -531,7 +545,7 @@ fn write_report(
     );
     let threads = done
         .first()
-        .and_then(|r| r.summary["threads"].as_u64())
+        .map(|r| r.summary.threads)
         .unwrap_or(0);
     let _ = writeln!(
         w,
@@ -578,10 +592,10 @@ fn write_report(
                 "{}, h = {} mm, t = {:.0} us after impact",
                 CASES[r.case].label,
                 r.cell * 1e3,
-                (r.f("end_time_s") - r.t_impact()) * 1e6
+                (r.summary.end_time_s - r.t_impact()) * 1e6
             ),
             points: r.plane.clone(),
-            spacing: r.impact("particle_spacing_m"),
+            spacing: r.impact.impact.particle_spacing_m,
             lateral_axis: "y (glass < 0 < basalt)".into(),
         })
         .collect();
@@ -745,7 +759,7 @@ fn write_report(
             w,
             "| {} | {:.0} µs | {} mm | {} mm | {} mm | {} mm | {} mm | {} mm | {} mm | {} mm |",
             c.label,
-            (r.f("end_time_s") - r.t_impact()) * 1e6,
+            (r.summary.end_time_s - r.t_impact()) * 1e6,
             r.cell * 1e3,
             mm(l.crater.depth),
             mm(l.crater.diameter),
@@ -811,22 +825,18 @@ fn write_report(
     rows.sort_by(|a, b| a.case.cmp(&b.case).then(b.cell.total_cmp(&a.cell)));
     for r in &rows {
         let l = r.last();
-        let e0 = r.summary["energy_j"]["initial_total"]
-            .as_f64()
-            .unwrap_or(f64::NAN);
-        let contact = r.summary["energy_j"]["contact_dissipated"]
-            .as_f64()
-            .unwrap_or(f64::NAN);
+        let e0 = r.summary.energy_j.initial_total;
+        let contact = r.summary.energy_j.contact_dissipated;
         let _ = writeln!(
             w,
             "| {} | {} | {} | {} | {} | {:.1} | {:.1} | {} | {} | {} | {} | {} | {} | {} | {:.3} | {:.3} | {:.3} |",
             CASES[r.case].label,
             r.cell * 1e3,
             r.ppc,
-            r.summary["particles"],
-            r.summary["steps"],
-            r.f("wall_s"),
-            r.f("cpu_s"),
+            r.summary.particles,
+            r.summary.steps,
+            r.summary.wall_s,
+            r.summary.cpu_s,
             mm(l.crater.depth),
             mm(l.crater.diameter),
             mm(l.crater.rim_diameter),
@@ -834,9 +844,10 @@ fn write_report(
             mm(l.zone.depth_glass),
             mm(l.front_basalt),
             mm(l.front_glass),
-            r.f("energy_error"),
+            r.summary.energy_error,
             contact / e0,
-            r.impact("projectile_mass_kg") / r.impact("projectile_exact_mass_kg")
+            r.impact.impact.projectile_mass_kg
+                / r.impact.impact.projectile_exact_mass_kg.unwrap_or(f64::NAN)
         );
     }
     let _ = writeln!(
@@ -861,7 +872,7 @@ fn write_report(
         );
     }
     let (cpu, wall): (f64, f64) = rows.iter().fold((0.0, 0.0), |(c, t), r| {
-        (c + r.f("cpu_s"), t + r.f("wall_s"))
+        (c + r.summary.cpu_s, t + r.summary.wall_s)
     });
     if wall > 0.0 && threads > 0 {
         let use_ = cpu / (wall * threads as f64);
@@ -881,11 +892,7 @@ fn write_report(
     }
     let negative_viscous: Vec<String> = rows
         .iter()
-        .filter(|r| {
-            r.summary["energy_j"]["viscous"]
-                .as_f64()
-                .is_some_and(|v| v < 0.0)
-        })
+        .filter(|r| r.summary.energy_j.viscous < 0.0)
         .map(|r| format!("{} at h = {} mm", CASES[r.case].label, r.cell * 1e3))
         .collect();
     if !negative_viscous.is_empty() {
@@ -946,8 +953,8 @@ fn write_report(
     // the paper's 1 mm resolution
     if let Some(r) = fin.iter().copied().max_by(|a, b| a.case.cmp(&b.case)) {
         if r.cell > 1e-3 * (1.0 + 1e-9) {
-            let est = r.f("wall_s") * (r.cell / 1e-3).powi(4);
-            let parts = r.summary["particles"].as_f64().unwrap_or(0.0) * (r.cell / 1e-3).powi(3);
+            let est = r.summary.wall_s * (r.cell / 1e-3).powi(4);
+            let parts = r.summary.particles as f64 * (r.cell / 1e-3).powi(3);
             let _ = writeln!(
                 w,
                 "The paper's resolution, 1 mm cells with 8 particles per cell, was not run: for {} it \
@@ -1025,15 +1032,15 @@ fn write_scheme_table(w: &mut String, done: &[Outcome], variants: &[Outcome]) {
             CASES[r.case].label,
             r.cell * 1e3,
             SCHEMES[r.scheme].label,
-            r.f("energy_error"),
+            r.summary.energy_error,
             mm(l.crater.depth),
             mm(l.crater.diameter),
             mm(l.zone.depth_basalt),
             mm(l.zone.depth_glass),
             mm(l.front_basalt),
             mm(l.front_glass),
-            r.summary["steps"],
-            r.f("wall_s")
+            r.summary.steps,
+            r.summary.wall_s
         );
     }
     let _ = writeln!(w);

@@ -12,6 +12,7 @@ use std::time::Instant;
 
 use plotters::prelude::*;
 use tonge_ramesh::driver::{run_point, DriverOptions, Path, PointResult};
+use brittle_core::impact::{ImpactSummary, MeasuredRun};
 use tonge_ramesh::{Material, Params};
 
 /// One setting of the study: the parameter overrides and the driver step.
@@ -625,7 +626,7 @@ fn plot_error_cost(path: &FsPath, title: &str, s: &[&Sample]) -> Result<(), Stri
 const IMPACT_SPEC22: &str = "cell 3 mm, §22.7: explicit, tol_D = 1e-4";
 
 /// One coarse impact run: the built-in default scene with `sets`, no VTU frames.
-fn impact_run(sets: &[String]) -> Result<serde_json::Value, String> {
+fn impact_run(sets: &[String]) -> Result<MeasuredRun, String> {
     let mut all = vec!["output.vtu=false".to_string()];
     all.extend(sets.iter().cloned());
     let scene = brittle_core::input::scene::load_default(&all)?;
@@ -639,14 +640,20 @@ fn impact_run(sets: &[String]) -> Result<serde_json::Value, String> {
     };
     let r = brittle_core::impact::run(&mut sim, &opts)?;
     std::fs::remove_dir_all(&out).ok();
-    Ok(r.summary)
+    Ok(r)
 }
+
+/// An impact value of a run, NaN where the run has none.
+fn impact_value(r: &MeasuredRun, f: fn(&ImpactSummary) -> Option<f64>) -> f64 {
+    r.impact.as_ref().and_then(f).unwrap_or(f64::NAN)
+}
+
+/// The values of the impact table that the default and §22.7 are compared on.
+type Measured = (&'static str, fn(&MeasuredRun) -> f64);
 
 /// The impact part: crater and damage fronts of the default scene against cell size and
 /// particles per cell (with wall time), and against bins and damage tolerance at a fixed grid.
 fn impact_section(md: &mut String) -> Result<(), String> {
-    let key =
-        |v: &serde_json::Value, k: &str| v.get(k).and_then(|x| x.as_f64()).unwrap_or(f64::NAN);
     let both = |prop: &str, x: f64| {
         vec![
             format!("materials.glass.{prop}={x}"),
@@ -690,14 +697,18 @@ fn impact_section(md: &mut String) -> Result<(), String> {
     s.extend(both("integrator", 0.0));
     s.extend(both("damage_tolerance", 1e-4));
     cases.push((IMPACT_SPEC22.into(), s));
-    let measured = [
-        "crater_depth_m",
-        "crater_diameter_m",
-        "damage_front_basalt_m",
-        "damage_front_glass_m",
-        "failed_zone_depth_basalt_m",
-        "failed_zone_depth_glass_m",
-        "failed_particles",
+    let measured: [Measured; 7] = [
+        ("crater_depth_m", |r| impact_value(r, |i| i.crater_depth_m)),
+        ("crater_diameter_m", |r| impact_value(r, |i| i.crater_diameter_m)),
+        ("damage_front_basalt_m", |r| impact_value(r, |i| i.damage_front_basalt_m)),
+        ("damage_front_glass_m", |r| impact_value(r, |i| i.damage_front_glass_m)),
+        ("failed_zone_depth_basalt_m", |r| {
+            impact_value(r, |i| i.failed_zone_depth_basalt_m)
+        }),
+        ("failed_zone_depth_glass_m", |r| {
+            impact_value(r, |i| i.failed_zone_depth_glass_m)
+        }),
+        ("failed_particles", |r| r.summary().failed_particles as f64),
     ];
     let mut by_label: Vec<(String, Vec<f64>, f64)> = Vec::new();
     for (label, sets) in cases {
@@ -705,16 +716,16 @@ fn impact_section(md: &mut String) -> Result<(), String> {
         writeln!(
             md,
             "| {label} | {} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} |",
-            v.get("particles").and_then(|x| x.as_u64()).unwrap_or(0),
-            key(&v, "crater_depth_m") * 1e3,
-            key(&v, "crater_diameter_m") * 1e3,
-            key(&v, "damage_front_basalt_m") * 1e3,
-            key(&v, "damage_front_glass_m") * 1e3,
-            key(&v, "wall_s"),
+            v.summary().particles,
+            impact_value(&v, |i| i.crater_depth_m) * 1e3,
+            impact_value(&v, |i| i.crater_diameter_m) * 1e3,
+            impact_value(&v, |i| i.damage_front_basalt_m) * 1e3,
+            impact_value(&v, |i| i.damage_front_glass_m) * 1e3,
+            v.summary().wall_s,
         )
         .unwrap();
-        let vals = measured.iter().map(|k| key(&v, k)).collect();
-        by_label.push((label, vals, key(&v, "wall_s")));
+        let vals = measured.iter().map(|(_, get)| get(&v)).collect();
+        by_label.push((label, vals, v.summary().wall_s));
     }
     // The library default (the scenes' settings) against MODEL_SPEC §22.7.
     let pick = |l: &str| by_label.iter().find(|(x, _, _)| x == l);
@@ -729,7 +740,7 @@ fn impact_section(md: &mut String) -> Result<(), String> {
                 } else {
                     (a - b).abs()
                 };
-                (rel, *k)
+                (rel, k.0)
             })
             .fold((0.0, ""), |m, x| if x.0 > m.0 { x } else { m });
         writeln!(

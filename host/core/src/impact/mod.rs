@@ -95,13 +95,15 @@ use std::fs::File;
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-use serde_json::json;
 
 use crate::solver::grid::Face;
 use crate::solver::particles::Status;
 pub use crate::input::impact_spec::{ImpactGeometry, ImpactSpec, DEFAULT_DAMAGE_THRESHOLD, DEFAULT_EVERY};
 use crate::input::scene::Scene;
 use crate::input::Simulation;
+use serde::{Deserialize, Serialize};
+
+use crate::output::RunSummary;
 use crate::run::{run_observed, RunObserver, RunOptions, RunResult};
 
 
@@ -622,6 +624,8 @@ pub struct ImpactTracker {
     /// Plane layer: (normal axis, plane coordinate, lateral axis, half-model side).
     plane: (usize, f64, usize, bool),
     next: f64,
+    /// The summary entries, once written.
+    written: Option<ImpactSummary>,
 }
 
 impl ImpactTracker {
@@ -705,6 +709,7 @@ impl ImpactTracker {
             projectile_exact_mass: exact,
             plane: (n, at, lateral, half),
             next: 0.0,
+            written: None,
             spec,
         })
     }
@@ -863,85 +868,63 @@ impl ImpactTracker {
         w.flush()
     }
 
-    /// Adds the measurements to a run's JSON summary: the final values under
-    /// `crater_depth_m`, `crater_diameter_m`, `crater_rim_diameter_m`,
-    /// `failed_zone_depth_basalt_m`, `failed_zone_depth_glass_m`,
-    /// `failed_zone_radius_basalt_m`, `failed_zone_radius_glass_m`,
-    /// `interface_failed_length_m`, `damage_front_basalt_m`, `damage_front_glass_m` (null for
-    /// a material the scene does not name, and the interface length null without an
-    /// interface) and the details under `impact`.
-    pub fn add_to_summary(&self, s: &mut serde_json::Value, files: &[PathBuf]) {
-        let Some(obj) = s.as_object_mut() else { return };
+    /// The summary entries of the measurements (see [`ImpactSummary`]); `files` are the
+    /// files written.
+    pub fn summary(&self, files: &[PathBuf]) -> ImpactSummary {
         let r = self.last().copied().unwrap_or_default();
         let g = &self.spec.geometry;
         let (basalt, glass) = (self.spec.basalt.is_some(), self.spec.glass.is_some());
         let z = &r.zone;
-        let values = [
-            ("crater_depth_m", Some(r.crater.depth)),
-            ("crater_diameter_m", Some(r.crater.diameter)),
-            ("crater_rim_diameter_m", Some(r.crater.rim_diameter)),
-            (
-                "failed_zone_depth_basalt_m",
-                basalt.then_some(z.depth_basalt),
-            ),
-            ("failed_zone_depth_glass_m", glass.then_some(z.depth_glass)),
-            (
-                "failed_zone_radius_basalt_m",
-                basalt.then_some(z.radius_basalt),
-            ),
-            (
-                "failed_zone_radius_glass_m",
-                glass.then_some(z.radius_glass),
-            ),
-            (
-                "interface_failed_length_m",
-                self.interface.map(|_| z.interface_length),
-            ),
-            ("damage_front_basalt_m", basalt.then_some(r.front_basalt)),
-            ("damage_front_glass_m", glass.then_some(r.front_glass)),
-        ];
-        for (k, v) in values {
-            obj.insert(k.into(), json!(v));
-        }
-        let waves: serde_json::Map<String, serde_json::Value> = self
-            .waves
-            .iter()
-            .map(|w| {
-                (
-                    w.label.to_string(),
-                    json!({"p_wave_speed_m_per_s": w.p, "s_wave_speed_m_per_s": w.s}),
-                )
-            })
-            .collect();
-        obj.insert(
-            "impact".into(),
-            json!({
-                "direction": g.direction(),
-                "impact_point_m": g.point,
-                "top_face_m": g.top,
-                "impact_speed_m_per_s": g.speed,
-                "t_impact_s": g.t_impact,
-                "t_contact_s": self.t_contact,
-                "damage_threshold": self.spec.damage_threshold,
-                "every_s": self.spec.every,
-                "cell_size_m": self.lattice.cell,
-                "particle_spacing_m": self.lattice.spacing,
-                "failed_zone_particles": z.particles,
-                "interface": self.interface.map(|f| {
-                    let axis = ["x", "y", "z"][f.axis];
-                    json!({"axis": axis, "at_m": f.at})
+        ImpactSummary {
+            crater_depth_m: Some(r.crater.depth),
+            crater_diameter_m: Some(r.crater.diameter),
+            crater_rim_diameter_m: Some(r.crater.rim_diameter),
+            failed_zone_depth_basalt_m: basalt.then_some(z.depth_basalt),
+            failed_zone_depth_glass_m: glass.then_some(z.depth_glass),
+            failed_zone_radius_basalt_m: basalt.then_some(z.radius_basalt),
+            failed_zone_radius_glass_m: glass.then_some(z.radius_glass),
+            interface_failed_length_m: self.interface.map(|_| z.interface_length),
+            damage_front_basalt_m: basalt.then_some(r.front_basalt),
+            damage_front_glass_m: glass.then_some(r.front_glass),
+            impact: ImpactDetails {
+                direction: g.direction(),
+                impact_point_m: g.point,
+                top_face_m: g.top,
+                impact_speed_m_per_s: g.speed,
+                t_impact_s: g.t_impact,
+                t_contact_s: self.t_contact,
+                damage_threshold: self.spec.damage_threshold,
+                every_s: self.spec.every,
+                cell_size_m: self.lattice.cell,
+                particle_spacing_m: self.lattice.spacing,
+                failed_zone_particles: z.particles,
+                interface: self.interface.map(|f| InterfaceSummary {
+                    axis: ["x", "y", "z"][f.axis].to_string(),
+                    at_m: f.at,
                 }),
-                "failed_target_particles": r.failed_target,
-                "damaged_basalt_particles": r.damaged_basalt,
-                "damaged_glass_particles": r.damaged_glass,
-                "waves": waves,
-                "projectile_particles": self.projectile_particles,
-                "projectile_mass_kg": self.projectile_mass,
-                "projectile_exact_mass_kg": self.projectile_exact_mass,
-                "measurements": self.records.len(),
-                "files": files,
-            }),
-        );
+                failed_target_particles: r.failed_target,
+                damaged_basalt_particles: r.damaged_basalt,
+                damaged_glass_particles: r.damaged_glass,
+                waves: self
+                    .waves
+                    .iter()
+                    .map(|w| {
+                        (
+                            w.label.to_string(),
+                            WaveSummary {
+                                p_wave_speed_m_per_s: w.p,
+                                s_wave_speed_m_per_s: w.s,
+                            },
+                        )
+                    })
+                    .collect(),
+                projectile_particles: self.projectile_particles,
+                projectile_mass_kg: self.projectile_mass,
+                projectile_exact_mass_kg: self.projectile_exact_mass,
+                measurements: self.records.len(),
+                files: files.to_vec(),
+            },
+        }
     }
 
     /// Writes `impact.csv`, `impact_plane.csv`, `impact_damage.png` and `impact_fronts.png`
@@ -1047,24 +1030,152 @@ impl RunObserver for ImpactTracker {
             .collect()
     }
 
-    fn write(
-        &mut self,
-        sim: &Simulation,
-        dir: &Path,
-        summary: &mut serde_json::Value,
-    ) -> Result<(), String> {
+    fn write(&mut self, sim: &Simulation, dir: &Path) -> Result<serde_json::Value, String> {
         let written = self.write_outputs(sim, dir)?;
-        self.add_to_summary(summary, &written);
-        Ok(())
+        let s = self.summary(&written);
+        self.written = Some(s.clone());
+        Ok(serde_json::to_value(s).expect("serialisable impact summary"))
+    }
+}
+
+/// The summary entries of the impact measurements: the ten headline values at the top level
+/// of `summary.json` (null for a material the scene does not name, the interface length null
+/// without an interface) and the details under `impact`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct ImpactSummary {
+    /// Crater depth \[m\].
+    pub crater_depth_m: Option<f64>,
+    /// Crater diameter at the top face \[m\].
+    pub crater_diameter_m: Option<f64>,
+    /// Rim diameter \[m\].
+    pub crater_rim_diameter_m: Option<f64>,
+    /// Failed-zone depth in basalt \[m\].
+    pub failed_zone_depth_basalt_m: Option<f64>,
+    /// Failed-zone depth in glass \[m\].
+    pub failed_zone_depth_glass_m: Option<f64>,
+    /// Failed-zone radius in basalt \[m\].
+    pub failed_zone_radius_basalt_m: Option<f64>,
+    /// Failed-zone radius in glass \[m\].
+    pub failed_zone_radius_glass_m: Option<f64>,
+    /// Failed length along the interface \[m\].
+    pub interface_failed_length_m: Option<f64>,
+    /// Damage front in basalt \[m\].
+    pub damage_front_basalt_m: Option<f64>,
+    /// Damage front in glass \[m\].
+    pub damage_front_glass_m: Option<f64>,
+    /// Details.
+    pub impact: ImpactDetails,
+}
+
+/// The `impact` object of the summary.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct ImpactDetails {
+    /// Direction of travel, e.g. "-z".
+    pub direction: String,
+    /// Impact point \[m\].
+    pub impact_point_m: [f64; 3],
+    /// Top face coordinate \[m\].
+    pub top_face_m: f64,
+    /// Impact speed \[m/s\].
+    pub impact_speed_m_per_s: f64,
+    /// Time of first contact of the undiscretised projectile \[s\].
+    pub t_impact_s: f64,
+    /// Numerical first contact \[s\].
+    pub t_contact_s: Option<f64>,
+    /// Damage threshold.
+    pub damage_threshold: f64,
+    /// Time between measurements \[s\].
+    pub every_s: f64,
+    /// Cell size \[m\].
+    pub cell_size_m: f64,
+    /// Particle spacing \[m\].
+    pub particle_spacing_m: f64,
+    /// Particles in the failed zone.
+    pub failed_zone_particles: usize,
+    /// Plane between the reported materials.
+    pub interface: Option<InterfaceSummary>,
+    /// Failed target particles.
+    pub failed_target_particles: usize,
+    /// Damaged basalt particles.
+    pub damaged_basalt_particles: usize,
+    /// Damaged glass particles.
+    pub damaged_glass_particles: usize,
+    /// Wave speeds per reported material.
+    pub waves: std::collections::BTreeMap<String, WaveSummary>,
+    /// Projectile particles.
+    pub projectile_particles: usize,
+    /// Projectile mass on the particles \[kg\].
+    pub projectile_mass_kg: f64,
+    /// Mass of the modelled part of the undiscretised projectile \[kg\].
+    pub projectile_exact_mass_kg: Option<f64>,
+    /// Measurements taken.
+    pub measurements: usize,
+    /// Files written.
+    pub files: Vec<PathBuf>,
+}
+
+/// The interface plane in the summary.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct InterfaceSummary {
+    /// Normal axis.
+    pub axis: String,
+    /// Coordinate \[m\].
+    pub at_m: f64,
+}
+
+/// Wave speeds of one material in the summary.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct WaveSummary {
+    /// P-wave speed \[m/s\].
+    pub p_wave_speed_m_per_s: f64,
+    /// S-wave speed \[m/s\].
+    pub s_wave_speed_m_per_s: f64,
+}
+
+/// A run with its impact measurements.
+#[derive(Clone, Debug)]
+pub struct MeasuredRun {
+    /// The run's summary and files.
+    pub run: RunResult,
+    /// The impact measurements (None without an `[impact]` table).
+    pub impact: Option<ImpactSummary>,
+    /// The measurements in time order (what `impact.csv` holds).
+    pub records: Vec<ImpactRecord>,
+    /// The symmetry-plane layer at the end (what `impact_plane.csv` holds).
+    pub plane: Vec<PlanePoint>,
+}
+
+impl MeasuredRun {
+    /// The run's summary.
+    pub fn summary(&self) -> &RunSummary {
+        &self.run.summary
+    }
+
+    /// `summary.json` as a JSON value (the run's summary with the impact entries).
+    pub fn json(&self) -> serde_json::Value {
+        self.run.json()
     }
 }
 
 /// A run of `sim` with the impact measurements of its scene's `[impact]` table (none
 /// without one): [`run_observed`] with an [`ImpactTracker`].
-pub fn run(sim: &mut Simulation, opts: &RunOptions) -> Result<RunResult, String> {
+pub fn run(sim: &mut Simulation, opts: &RunOptions) -> Result<MeasuredRun, String> {
     match ImpactTracker::new(sim) {
-        Some(mut t) => run_observed(sim, opts, &mut [&mut t]),
-        None => run_observed(sim, opts, &mut []),
+        Some(mut t) => {
+            let run = run_observed(sim, opts, &mut [&mut t])?;
+            Ok(MeasuredRun {
+                run,
+                impact: t.written.take(),
+                plane: t.plane_points(sim),
+                records: t.records,
+            })
+        }
+        None => Ok(MeasuredRun {
+            run: run_observed(sim, opts, &mut [])?,
+            impact: None,
+            records: Vec::new(),
+            plane: Vec::new(),
+        }),
     }
 }
 
@@ -1214,6 +1325,7 @@ pub fn read_plane_csv(path: &Path) -> Result<Vec<PlanePoint>, String> {
 
 #[cfg(test)]
 mod tests {
+    use serde_json::json;
     use super::*;
 
     /// Impact along −z onto the top face z = 0 at the origin.
@@ -1767,6 +1879,7 @@ velocity = [0.0, 0.0, -2000.0]
             projectile_exact_mass: None,
             plane: (0, 0.0, 1, true),
             next: 0.0,
+            written: None,
             spec,
         };
         let dir = std::env::temp_dir().join(format!("brittle-impact-hist-{}", std::process::id()));
@@ -1798,8 +1911,7 @@ velocity = [0.0, 0.0, -2000.0]
         assert_eq!(col("interface_failed_length_m"), 0.0311);
         assert_eq!(col("failed_zone_particles"), 17.0);
         // the summary: null for the unnamed basalt and the missing interface
-        let mut summary = json!({});
-        t.add_to_summary(&mut summary, &[]);
+        let summary = serde_json::to_value(t.summary(&[])).unwrap();
         assert_eq!(summary["crater_rim_diameter_m"], json!(0.0155));
         assert_eq!(summary["failed_zone_depth_glass_m"], json!(0.0072));
         assert_eq!(summary["failed_zone_radius_glass_m"], json!(0.0093));

@@ -1,5 +1,5 @@
 //! What the solver needs to know about a run: plain values, filled in by the scene layer
-//! (`crate::input::scene`), so that the solver never reads the scene format.
+//! (the scene input above it), so that the solver never reads the scene format.
 
 use crate::solver::contact::ContactLaw;
 use crate::solver::grid::Face;

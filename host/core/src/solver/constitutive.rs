@@ -20,7 +20,7 @@ use crate::solver::g2p::book_outflow;
 use crate::solver::balance::Partial;
 use crate::solver::scratch::Chunk;
 use crate::solver::particles::{det3, Status, View};
-use crate::input::scene::ErrorPolicy;
+use crate::solver::config::ErrorPolicy;
 
 /// What the material phase needs to know about one material.
 pub struct MatCtx<'a> {
