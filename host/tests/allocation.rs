@@ -8,9 +8,9 @@ mod common;
 use std::path::Path;
 
 use brittle::cli::explain;
-use brittle_core::output::write_vtu;
 use brittle_core::input::scene::load;
 use brittle_core::input::Simulation;
+use brittle_core::output::write_vtu;
 
 /// A small impact: a glass ball on a rock block. `{glass}`, `{rock}` and `{extra}` are filled
 /// in by the tests.

@@ -3,9 +3,9 @@
 //! 3 mm cells for a few steps and asserts that every particle stays finite.
 
 use brittle_core::impact::damage_and_failed;
-use brittle_core::solver::particles::Status;
 use brittle_core::input::scene::load_default;
 use brittle_core::input::Simulation;
+use brittle_core::solver::particles::Status;
 
 fn sim(extra: &[&str]) -> Result<Simulation, String> {
     let mut sets: Vec<String> = vec!["grid.cell_size=0.003".into(), "output.vtu=false".into()];

@@ -56,7 +56,11 @@ fn solver_imports_neither_input_outputs_measurements_nor_plots() {
             "std::fs",
         ],
     );
-    assert!(bad.is_empty(), "solver layer reaches up:\n{}", bad.join("\n"));
+    assert!(
+        bad.is_empty(),
+        "solver layer reaches up:\n{}",
+        bad.join("\n")
+    );
 }
 
 #[test]
@@ -71,6 +75,12 @@ fn input_and_outputs_do_not_import_the_measurements() {
 fn core_does_not_depend_on_the_reports() {
     let toml = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("core/Cargo.toml");
     let text = std::fs::read_to_string(toml).unwrap();
-    assert!(!text.contains("brittle-reports"), "brittle-core depends on brittle-reports");
-    assert!(!text.contains("clap"), "brittle-core depends on the command line");
+    assert!(
+        !text.contains("brittle-reports"),
+        "brittle-core depends on brittle-reports"
+    );
+    assert!(
+        !text.contains("clap"),
+        "brittle-core depends on the command line"
+    );
 }

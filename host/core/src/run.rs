@@ -6,8 +6,8 @@ use std::time::{Duration, Instant};
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use crate::output::{summary, write_vtu, History, OutputFiles, RunSummary, Series};
 use crate::input::Simulation;
+use crate::output::{summary, write_vtu, History, OutputFiles, RunSummary, Series};
 
 /// Options of a run.
 #[derive(Clone, Debug)]

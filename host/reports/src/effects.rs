@@ -22,13 +22,13 @@ use clap::Args;
 use serde_json::{json, Value};
 use tonge_ramesh::Material;
 
-use brittle_core::solver::constitutive::retry_copy_bytes_per_particle;
-use brittle_core::input::matspec::describe_switches;
 use brittle_core::impact::{run, ImpactDetails, ImpactSummary};
-use brittle_core::output::RunSummary;
-use brittle_core::run::RunOptions;
+use brittle_core::input::matspec::describe_switches;
 use brittle_core::input::scene::{self, Scene};
 use brittle_core::input::Simulation;
+use brittle_core::output::RunSummary;
+use brittle_core::run::RunOptions;
+use brittle_core::solver::constitutive::retry_copy_bytes_per_particle;
 
 /// End time of the default scene's runs in the report \[s\] (the scene's own end time).
 pub const DEFAULT_END: f64 = 5e-6;
@@ -558,7 +558,6 @@ fn opt_m(v: Option<f64>) -> String {
     }
 }
 
-
 /// The markdown report.
 pub fn report(a: &EffectsArgs, m: &Measurements, command: &str) -> String {
     let mut s = String::new();
@@ -727,10 +726,7 @@ pub fn report(a: &EffectsArgs, m: &Measurements, command: &str) -> String {
 
     // (c)
     let _ = writeln!(s, "## (c) What each switch changes in the impact\n");
-    let have_impact = m
-        .runs
-        .iter()
-        .any(|r| r.impact.is_some());
+    let have_impact = m.runs.iter().any(|r| r.impact.is_some());
     let _ = writeln!(
         s,
         "At the end of each run: `energy_error` (relative change of the total energy with \
@@ -792,7 +788,10 @@ pub fn report(a: &EffectsArgs, m: &Measurements, command: &str) -> String {
                 Some(i) => k(&i.impact).to_string(),
                 None => "—".into(),
             };
-            let spacing = r.impact.as_ref().map_or(0.0, |i| i.impact.particle_spacing_m);
+            let spacing = r
+                .impact
+                .as_ref()
+                .map_or(0.0, |i| i.impact.particle_spacing_m);
             // a depth that reaches the far face, marked *
             let depth = |k: usize| {
                 let through = match (m.target_depth_m, v[k]) {

@@ -19,14 +19,14 @@ use clap::Args;
 
 use crate::figures::ConvergenceLine;
 use brittle_core::impact::figures::{self, FrontRun, PlanePanel};
+use brittle_core::impact::run;
+use brittle_core::impact::ImpactSummary;
 use brittle_core::impact::{
     read_history_csv, read_plane_csv, ImpactRecord, PlanePoint, WaveSpeeds, HISTORY_HEADER,
 };
-use brittle_core::impact::run;
-use brittle_core::impact::ImpactSummary;
+use brittle_core::input::Simulation;
 use brittle_core::output::RunSummary;
 use brittle_core::run::RunOptions;
-use brittle_core::input::Simulation;
 
 /// Arguments of `brittle report impact`.
 #[derive(Args, Debug)]
@@ -261,8 +261,8 @@ fn read_outcome(
             sp.display()
         ));
     }
-    let summary: RunSummary = serde_json::from_value(json.clone())
-        .map_err(|e| format!("{}: {e}", sp.display()))?;
+    let summary: RunSummary =
+        serde_json::from_value(json.clone()).map_err(|e| format!("{}: {e}", sp.display()))?;
     let impact: ImpactSummary =
         serde_json::from_value(json).map_err(|e| format!("{}: {e}", sp.display()))?;
     let records = read_history_csv(&dir.join("impact.csv"))?;
@@ -304,7 +304,9 @@ fn run_case(o: &ImpactReport, case: usize, cell: f64, scheme: usize) -> Result<O
         threads: rayon::current_num_threads(),
     };
     let r = run(&mut sim, &opts)?;
-    let impact = r.impact.ok_or_else(|| format!("{}: no impact measurements", dir.display()))?;
+    let impact = r
+        .impact
+        .ok_or_else(|| format!("{}: no impact measurements", dir.display()))?;
     Ok(Outcome {
         case,
         cell,
@@ -425,10 +427,7 @@ pub fn impact_report(o: &ImpactReport) -> Result<PathBuf, String> {
         let r = run_case(o, case, cell, scheme)?;
         eprintln!(
             "  {} particles, {} steps, wall {:.1} s, energy error {:.4}",
-            r.summary.particles,
-            r.summary.steps,
-            r.summary.wall_s,
-            r.summary.energy_error
+            r.summary.particles, r.summary.steps, r.summary.wall_s, r.summary.energy_error
         );
         done.push(r);
     }
@@ -543,10 +542,7 @@ fn write_report(
         o.scenes.display(),
         o.runs.display()
     );
-    let threads = done
-        .first()
-        .map(|r| r.summary.threads)
-        .unwrap_or(0);
+    let threads = done.first().map(|r| r.summary.threads).unwrap_or(0);
     let _ = writeln!(
         w,
         "Tonge & Ramesh, sections 3–4: a Pyrex sphere 6.5 mm in diameter hits a 100 mm cube made of \

@@ -10,9 +10,9 @@ use std::fmt::Write as _;
 use std::path::Path as FsPath;
 use std::time::Instant;
 
+use brittle_core::impact::{ImpactSummary, MeasuredRun};
 use plotters::prelude::*;
 use tonge_ramesh::driver::{run_point, DriverOptions, Path, PointResult};
-use brittle_core::impact::{ImpactSummary, MeasuredRun};
 use tonge_ramesh::{Material, Params};
 
 /// One setting of the study: the parameter overrides and the driver step.
@@ -699,9 +699,15 @@ fn impact_section(md: &mut String) -> Result<(), String> {
     cases.push((IMPACT_SPEC22.into(), s));
     let measured: [Measured; 7] = [
         ("crater_depth_m", |r| impact_value(r, |i| i.crater_depth_m)),
-        ("crater_diameter_m", |r| impact_value(r, |i| i.crater_diameter_m)),
-        ("damage_front_basalt_m", |r| impact_value(r, |i| i.damage_front_basalt_m)),
-        ("damage_front_glass_m", |r| impact_value(r, |i| i.damage_front_glass_m)),
+        ("crater_diameter_m", |r| {
+            impact_value(r, |i| i.crater_diameter_m)
+        }),
+        ("damage_front_basalt_m", |r| {
+            impact_value(r, |i| i.damage_front_basalt_m)
+        }),
+        ("damage_front_glass_m", |r| {
+            impact_value(r, |i| i.damage_front_glass_m)
+        }),
         ("failed_zone_depth_basalt_m", |r| {
             impact_value(r, |i| i.failed_zone_depth_basalt_m)
         }),

@@ -95,17 +95,17 @@ use std::fs::File;
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-
-use crate::solver::grid::Face;
-use crate::solver::particles::Status;
-pub use crate::input::impact_spec::{ImpactGeometry, ImpactSpec, DEFAULT_DAMAGE_THRESHOLD, DEFAULT_EVERY};
+pub use crate::input::impact_spec::{
+    ImpactGeometry, ImpactSpec, DEFAULT_DAMAGE_THRESHOLD, DEFAULT_EVERY,
+};
 use crate::input::scene::Scene;
 use crate::input::Simulation;
+use crate::solver::grid::Face;
+use crate::solver::particles::Status;
 use serde::{Deserialize, Serialize};
 
 use crate::output::RunSummary;
 use crate::run::{run_observed, RunObserver, RunOptions, RunResult};
-
 
 /// The seeding lattice: particle centres at origin + h_p (i + 1/2) (see `seed`).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -1325,8 +1325,8 @@ pub fn read_plane_csv(path: &Path) -> Result<Vec<PlanePoint>, String> {
 
 #[cfg(test)]
 mod tests {
-    use serde_json::json;
     use super::*;
+    use serde_json::json;
 
     /// Impact along −z onto the top face z = 0 at the origin.
     fn geom() -> ImpactGeometry {

@@ -48,11 +48,11 @@ use std::path::{Path, PathBuf};
 
 use serde::Deserialize;
 
-pub use crate::solver::config::{ErrorPolicy, Scheme};
+use crate::input::matspec::{self, MaterialSpec};
 use crate::solver::config::SolverConfig;
+pub use crate::solver::config::{ErrorPolicy, Scheme};
 use crate::solver::contact::ContactLaw;
 use crate::solver::grid::Face;
-use crate::input::matspec::{self, MaterialSpec};
 use crate::solver::shape::ShapeKind;
 
 /// The built-in default scene (embedded in the binary).
@@ -770,8 +770,9 @@ fn validate(raw: RawScene, source: &str, base_dir: &Path) -> Result<Scene, Strin
             velocity: rb.velocity,
         });
     }
-    let impact = crate::input::impact_spec::ImpactSpec::from_table(raw.impact.as_ref(), &bodies, &materials)
-        .map_err(e)?;
+    let impact =
+        crate::input::impact_spec::ImpactSpec::from_table(raw.impact.as_ref(), &bodies, &materials)
+            .map_err(e)?;
     Ok(Scene {
         source: source.to_string(),
         origin: g.min,

@@ -4,8 +4,8 @@
 
 use tonge_ramesh::Material;
 
-use crate::solver::particles::{blank_info, MaterialBlock, Needs, Particles, Status};
 use crate::input::scene::Scene;
+use crate::solver::particles::{blank_info, MaterialBlock, Needs, Particles, Status};
 
 const IDENTITY: [f64; 9] = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
 

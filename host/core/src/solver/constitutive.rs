@@ -16,11 +16,11 @@ use tonge_ramesh::batch::{update_batch, Strides};
 use tonge_ramesh::tensor::lerp;
 use tonge_ramesh::{Material, Reliability, StepInfo, UpdateError};
 
-use crate::solver::g2p::book_outflow;
 use crate::solver::balance::Partial;
-use crate::solver::scratch::Chunk;
-use crate::solver::particles::{det3, Status, View};
 use crate::solver::config::ErrorPolicy;
+use crate::solver::g2p::book_outflow;
+use crate::solver::particles::{det3, Status, View};
+use crate::solver::scratch::Chunk;
 
 /// What the material phase needs to know about one material.
 pub struct MatCtx<'a> {

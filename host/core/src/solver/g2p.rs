@@ -21,11 +21,11 @@
 
 use rayon::prelude::*;
 
-use crate::solver::grid::{Grid, Nodes, F, P};
 use crate::solver::balance::Partial;
+use crate::solver::grid::{Grid, Nodes, F, P};
 use crate::solver::p2g::{in_grid, stencil};
-use crate::solver::scratch::Chunk;
 use crate::solver::particles::{det3, Status, View};
+use crate::solver::scratch::Chunk;
 use crate::solver::shape::cpgimp_half_width;
 
 /// Settings of the G2P phase.

@@ -15,20 +15,20 @@ use tonge_ramesh::Material;
 
 use crate::solver::config::{Scheme, SolverConfig};
 
+use crate::solver::balance::{Balance, Partial};
 use crate::solver::constitutive::{update_materials, MatCtx};
 use crate::solver::contact::{ContactSums, PairContact};
 use crate::solver::g2p::{grid_to_particles, project_velocity, xpic_velocity, G2pConfig, Pass};
 use crate::solver::grid::{Face, Grid, Nodes};
-use crate::solver::balance::{Balance, Partial};
+use crate::solver::grid_update::{grid_update, next_dt};
 use crate::solver::p2g::{
     particles_to_grid, remap_momentum, scatter_point_forces, scatter_projected,
 };
-use crate::solver::scratch::{default_chunk_size, make_chunks, Chunk};
 use crate::solver::particles::Particles;
+use crate::solver::scratch::{default_chunk_size, make_chunks, Chunk};
 use crate::solver::shape::ShapeKind;
-pub use crate::solver::timing::Timings;
 use crate::solver::timing::process_cpu_seconds;
-use crate::solver::grid_update::{grid_update, next_dt};
+pub use crate::solver::timing::Timings;
 
 /// A running simulation. `S` is the caller's description of the run (the scene layer keeps
 /// the scene it was built from there); the solver never reads it.
@@ -249,7 +249,11 @@ impl<S> Simulation<S> {
     }
 
     /// Runs one phase and adds its wall time to the slot `slot` of [`Self::timings`].
-    fn timed<R>(&mut self, slot: fn(&mut Timings) -> &mut f64, phase: impl FnOnce(&mut Self) -> R) -> R {
+    fn timed<R>(
+        &mut self,
+        slot: fn(&mut Timings) -> &mut f64,
+        phase: impl FnOnce(&mut Self) -> R,
+    ) -> R {
         let t = Instant::now();
         let r = phase(self);
         *slot(&mut self.timings) += t.elapsed().as_secs_f64();
@@ -258,7 +262,12 @@ impl<S> Simulation<S> {
 
     /// Mass, momentum and internal force of the particles on the grid.
     fn p2g(&mut self) {
-        particles_to_grid(&self.grid, &self.particles, &mut self.chunks, &mut self.nodes);
+        particles_to_grid(
+            &self.grid,
+            &self.particles,
+            &mut self.chunks,
+            &mut self.nodes,
+        );
     }
 
     /// The pair-contact forces of the last contact pass onto the grid.
@@ -270,7 +279,12 @@ impl<S> Simulation<S> {
 
     /// MUSL: the updated particle momenta back onto the grid.
     fn remap_momentum(&mut self) {
-        remap_momentum(&self.grid, &self.particles, &mut self.chunks, &mut self.nodes);
+        remap_momentum(
+            &self.grid,
+            &self.particles,
+            &mut self.chunks,
+            &mut self.nodes,
+        );
     }
 
     fn grid_update(&mut self, dt: f64) {

@@ -24,7 +24,6 @@ pub struct Timings {
     pub setup: f64,
 }
 
-
 /// CPU time of this process so far, user + system, all threads \[s\] (getrusage).
 pub fn process_cpu_seconds() -> f64 {
     // SAFETY: getrusage writes into the zero-initialised struct we own; RUSAGE_SELF is valid.
@@ -37,4 +36,3 @@ pub fn process_cpu_seconds() -> f64 {
         tv(u.ru_utime) + tv(u.ru_stime)
     }
 }
-
