@@ -2,7 +2,20 @@
 //! issue names; `--explain` describes the materials; errors name the flag or key.
 #![allow(clippy::needless_range_loop)]
 
-use std::process::Command;
+use std::path::Path;
+use std::process::{Command, Output};
+
+/// Asserts that the command succeeded and reads the JSON file it wrote, checking that every
+/// key of `keys` is present.
+fn succeeded_json(o: &Output, json: &Path, keys: &[&str]) -> serde_json::Value {
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(json).unwrap()).unwrap();
+    for k in keys {
+        assert!(s.get(k).is_some(), "{} lacks {k}", json.display());
+    }
+    s
+}
 
 fn brittle() -> Command {
     Command::new(env!("CARGO_BIN_EXE_brittle"))
@@ -63,21 +76,20 @@ fn run_writes_outputs_and_summary_keys() {
         ])
         .output()
         .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
-    for k in [
-        "steps",
-        "particles",
-        "end_time_s",
-        "wall_s",
-        "particle_steps_per_s",
-        "energy_error",
-        "momentum_error",
-        "timings_s",
-    ] {
-        assert!(s.get(k).is_some(), "summary lacks {k}");
-    }
+    let s = succeeded_json(
+        &o,
+        &json,
+        &[
+            "steps",
+            "particles",
+            "end_time_s",
+            "wall_s",
+            "particle_steps_per_s",
+            "energy_error",
+            "momentum_error",
+            "timings_s",
+        ],
+    );
     assert!((s["end_time_s"].as_f64().unwrap() - 0.3e-6).abs() < 1e-15);
     for k in ["p2g", "grid", "g2p", "material", "output"] {
         assert!(s["timings_s"].get(k).is_some(), "timings lack {k}");
@@ -197,20 +209,19 @@ fn point_writes_json_keys() {
         ])
         .output()
         .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
-    for k in [
-        "peak_stress_pa",
-        "strain_at_peak",
-        "damage_at_peak",
-        "final_damage",
-        "failed",
-        "updates",
-        "wall_s",
-    ] {
-        assert!(s.get(k).is_some(), "point JSON lacks {k}");
-    }
+    let s = succeeded_json(
+        &o,
+        &json,
+        &[
+            "peak_stress_pa",
+            "strain_at_peak",
+            "damage_at_peak",
+            "final_damage",
+            "failed",
+            "updates",
+            "wall_s",
+        ],
+    );
     // basalt's quasi-static strength is of the order of the paper's 450 MPa
     let peak = s["peak_stress_pa"].as_f64().unwrap();
     assert!(peak > 1e8 && peak < 2e9, "peak {peak}");
