@@ -1,6 +1,6 @@
 //! Impact measurements: the crater (the open hole in the target), the failed zone and the
 //! failed sheet along the glass–basalt interface, damage fronts in basalt and glass, P- and
-//! S-wave positions (Tonge & Ramesh, sections 3–4: the sphere-on-cube experiments; issue 8).
+//! S-wave positions (Tonge & Ramesh, sections 3–4: the sphere-on-cube experiments).
 //!
 //! A scene turns them on with an `[impact]` table:
 //!
@@ -88,78 +88,24 @@
 //!   longitudinal speed c_L = sqrt((K0 + 4/3 G0)/ρ0) (`Material::reference_wave_speed`) and
 //!   shear speed c_s = sqrt(G0/ρ0).
 
+pub mod figures;
+
 use std::collections::HashMap;
 use std::fs::File;
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-use serde_json::json;
+pub use crate::input::impact_spec::{
+    ImpactGeometry, ImpactSpec, DEFAULT_DAMAGE_THRESHOLD, DEFAULT_EVERY,
+};
+use crate::input::scene::Scene;
+use crate::input::Simulation;
+use crate::solver::grid::Face;
+use crate::solver::particles::Status;
+use serde::{Deserialize, Serialize};
 
-use crate::grid::Face;
-use crate::particles::Status;
-use crate::scene::{Body, Scene, SceneMaterial};
-use crate::sim::Simulation;
-
-/// Default damage threshold of the damage front: D_c = 0.1 of the paper's Table 1 (both
-/// materials), the damage at which crack growth turns unstable.
-pub const DEFAULT_DAMAGE_THRESHOLD: f64 = 0.1;
-
-/// Default time between measurements \[s\]: about 150 points over the paper's 77 µs.
-pub const DEFAULT_EVERY: f64 = 0.5e-6;
-
-/// Impact axis, impact point and top face (see the module docs).
-#[derive(Clone, Debug, PartialEq)]
-pub struct ImpactGeometry {
-    /// Coordinate axis of the impact velocity (0, 1, 2).
-    pub axis: usize,
-    /// Direction of travel along `axis`: +1 or −1.
-    pub sign: f64,
-    /// Impact point P on the top face \[m\].
-    pub point: [f64; 3],
-    /// Coordinate of the top face along `axis` \[m\].
-    pub top: f64,
-    /// Time of first contact of the undiscretised projectile \[s\].
-    pub t_impact: f64,
-    /// Impact speed \[m/s\].
-    pub speed: f64,
-    /// Half-extent of the projectile along the axis (its radius for a sphere) \[m\].
-    pub projectile_radius: f64,
-}
-
-impl ImpactGeometry {
-    /// Depth d(X) = (X − P)·u below the top face \[m\] (negative above it).
-    pub fn depth(&self, x: &[f64; 3]) -> f64 {
-        self.sign * (x[self.axis] - self.point[self.axis])
-    }
-
-    /// Distance r(X) from the impact axis \[m\].
-    pub fn radius(&self, x: &[f64; 3]) -> f64 {
-        let mut r2 = 0.0;
-        for d in 0..3 {
-            if d != self.axis {
-                r2 += (x[d] - self.point[d]).powi(2);
-            }
-        }
-        r2.sqrt()
-    }
-
-    /// Distance |X − P| from the impact point \[m\].
-    pub fn distance(&self, x: &[f64; 3]) -> f64 {
-        (0..3)
-            .map(|d| (x[d] - self.point[d]).powi(2))
-            .sum::<f64>()
-            .sqrt()
-    }
-
-    /// Name of the direction of travel, e.g. "-z".
-    pub fn direction(&self) -> String {
-        format!(
-            "{}{}",
-            if self.sign < 0.0 { "-" } else { "+" },
-            ["x", "y", "z"][self.axis]
-        )
-    }
-}
+use crate::output::RunSummary;
+use crate::run::{run_observed, RunObserver, RunOptions, RunResult};
 
 /// The seeding lattice: particle centres at origin + h_p (i + 1/2) (see `seed`).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -185,181 +131,6 @@ impl Lattice {
     /// Lattice index of an initial particle position.
     pub fn index(&self, x: &[f64; 3]) -> [i64; 3] {
         [0, 1, 2].map(|d| ((x[d] - self.origin[d]) / self.spacing - 0.5).round() as i64)
-    }
-}
-
-/// The `[impact]` table of a scene, validated against its bodies and materials.
-#[derive(Clone, Debug, PartialEq)]
-pub struct ImpactSpec {
-    /// Projectile body index.
-    pub projectile: usize,
-    /// Material reported as basalt (index into the scene's materials).
-    pub basalt: Option<usize>,
-    /// Material reported as glass.
-    pub glass: Option<usize>,
-    /// Damage at or above which a point is in the damage zone [-].
-    pub damage_threshold: f64,
-    /// Time between measurements \[s\].
-    pub every: f64,
-    /// Axis, impact point, top face, impact time.
-    pub geometry: ImpactGeometry,
-}
-
-fn number(v: &toml::Value, key: &str) -> Result<f64, String> {
-    match v {
-        toml::Value::Float(x) => Ok(*x),
-        toml::Value::Integer(i) => Ok(*i as f64),
-        _ => Err(format!("impact.{key} must be a number, got {v}")),
-    }
-}
-
-fn string(v: &toml::Value, key: &str) -> Result<String, String> {
-    v.as_str()
-        .map(str::to_string)
-        .ok_or_else(|| format!("impact.{key} must be a string, got {v}"))
-}
-
-impl ImpactSpec {
-    /// Reads the `[impact]` table (None when the scene has none). Errors name the key and
-    /// the value.
-    pub fn from_table(
-        table: Option<&toml::Table>,
-        bodies: &[Body],
-        materials: &[SceneMaterial],
-    ) -> Result<Option<ImpactSpec>, String> {
-        let Some(t) = table else { return Ok(None) };
-        let mut projectile = "projectile".to_string();
-        let (mut basalt, mut glass) = (None, None);
-        let mut threshold = DEFAULT_DAMAGE_THRESHOLD;
-        let mut every = DEFAULT_EVERY;
-        for (k, v) in t {
-            match k.as_str() {
-                "projectile" => projectile = string(v, k)?,
-                "basalt" => basalt = Some(string(v, k)?),
-                "glass" => glass = Some(string(v, k)?),
-                "damage_threshold" => threshold = number(v, k)?,
-                "every" => every = number(v, k)?,
-                _ => {
-                    return Err(format!(
-                        "impact.{k}: unknown key; expected projectile, basalt, glass, damage_threshold or every"
-                    ))
-                }
-            }
-        }
-        if !(threshold > 0.0 && threshold.is_finite()) {
-            return Err(format!(
-                "impact.damage_threshold must be > 0, got {threshold}"
-            ));
-        }
-        if !(every > 0.0 && every.is_finite()) {
-            return Err(format!("impact.every must be > 0, got {every}"));
-        }
-        let names = || {
-            bodies
-                .iter()
-                .map(|b| b.name.as_str())
-                .collect::<Vec<_>>()
-                .join(", ")
-        };
-        let pi = bodies
-            .iter()
-            .position(|b| b.name == projectile)
-            .ok_or_else(|| {
-                format!(
-                    "impact.projectile = \"{projectile}\": no body of that name (have: {})",
-                    names()
-                )
-            })?;
-        let pb = &bodies[pi];
-        let targets: Vec<&Body> = bodies.iter().filter(|b| b.field != pb.field).collect();
-        if targets.is_empty() {
-            return Err(format!(
-                "impact.projectile = \"{projectile}\": every body shares its velocity field, so there is no target"
-            ));
-        }
-        let v = pb.velocity;
-        let moving: Vec<usize> = (0..3).filter(|&d| v[d] != 0.0).collect();
-        if moving.len() != 1 {
-            return Err(format!(
-                "impact.projectile = \"{projectile}\": its velocity {v:?} m/s must be non-zero along exactly one coordinate axis"
-            ));
-        }
-        let axis = moving[0];
-        let sign = v[axis].signum();
-        let speed = v[axis].abs();
-        let (plo, phi) = pb.geometry.bounds();
-        let centre = [0, 1, 2].map(|d| 0.5 * (plo[d] + phi[d]));
-        let half = 0.5 * (phi[axis] - plo[axis]);
-        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-        for b in &targets {
-            let (a, c) = b.geometry.bounds();
-            for d in 0..3 {
-                lo[d] = lo[d].min(a[d]);
-                hi[d] = hi[d].max(c[d]);
-            }
-        }
-        let top = if sign < 0.0 { hi[axis] } else { lo[axis] };
-        let mut point = centre;
-        point[axis] = top;
-        for d in (0..3).filter(|&d| d != axis) {
-            if point[d] < lo[d] || point[d] > hi[d] {
-                return Err(format!(
-                    "impact.projectile = \"{projectile}\": the impact axis through {centre:?} m misses the target (extent {:?} .. {:?} m)",
-                    lo, hi
-                ));
-            }
-        }
-        let gap = sign * (top - centre[axis]) - half;
-        if gap < 0.0 {
-            return Err(format!(
-                "impact.projectile = \"{projectile}\": it starts {:.3e} m inside the target's top face ({} = {top} m)",
-                -gap,
-                ["x", "y", "z"][axis]
-            ));
-        }
-        let material = |key: &str, name: &Option<String>| -> Result<Option<usize>, String> {
-            let Some(n) = name else { return Ok(None) };
-            let mi = materials.iter().position(|m| &m.name == n).ok_or_else(|| {
-                format!(
-                    "impact.{key} = \"{n}\": no [materials.{n}] table (have: {})",
-                    materials
-                        .iter()
-                        .map(|m| m.name.as_str())
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                )
-            })?;
-            if !targets.iter().any(|b| b.material == mi) {
-                return Err(format!(
-                    "impact.{key} = \"{n}\": no target body is made of it"
-                ));
-            }
-            Ok(Some(mi))
-        };
-        let basalt = material("basalt", &basalt)?;
-        let glass = material("glass", &glass)?;
-        if basalt.is_none() && glass.is_none() {
-            return Err(
-                "impact: name the target materials with basalt = \"...\" and/or glass = \"...\""
-                    .into(),
-            );
-        }
-        Ok(Some(ImpactSpec {
-            projectile: pi,
-            basalt,
-            glass,
-            damage_threshold: threshold,
-            every,
-            geometry: ImpactGeometry {
-                axis,
-                sign,
-                point,
-                top,
-                t_impact: gap / speed,
-                speed,
-                projectile_radius: half,
-            },
-        }))
     }
 }
 
@@ -853,6 +624,8 @@ pub struct ImpactTracker {
     /// Plane layer: (normal axis, plane coordinate, lateral axis, half-model side).
     plane: (usize, f64, usize, bool),
     next: f64,
+    /// The summary entries, once written.
+    written: Option<ImpactSummary>,
 }
 
 impl ImpactTracker {
@@ -909,7 +682,7 @@ impl ImpactTracker {
             .find(|&d| d != g.axis && d != n)
             .expect("one axis left");
         let exact = match scene.bodies[spec.projectile].geometry {
-            crate::scene::Geometry::Sphere { radius, .. } => {
+            crate::input::scene::Geometry::Sphere { radius, .. } => {
                 let rho = sim.materials[scene.bodies[spec.projectile].material]
                     .params()
                     .density();
@@ -936,6 +709,7 @@ impl ImpactTracker {
             projectile_exact_mass: exact,
             plane: (n, at, lateral, half),
             next: 0.0,
+            written: None,
             spec,
         })
     }
@@ -1094,85 +868,63 @@ impl ImpactTracker {
         w.flush()
     }
 
-    /// Adds the measurements to a run's JSON summary: the final values under
-    /// `crater_depth_m`, `crater_diameter_m`, `crater_rim_diameter_m`,
-    /// `failed_zone_depth_basalt_m`, `failed_zone_depth_glass_m`,
-    /// `failed_zone_radius_basalt_m`, `failed_zone_radius_glass_m`,
-    /// `interface_failed_length_m`, `damage_front_basalt_m`, `damage_front_glass_m` (null for
-    /// a material the scene does not name, and the interface length null without an
-    /// interface) and the details under `impact`.
-    pub fn add_to_summary(&self, s: &mut serde_json::Value, files: &[PathBuf]) {
-        let Some(obj) = s.as_object_mut() else { return };
+    /// The summary entries of the measurements (see [`ImpactSummary`]); `files` are the
+    /// files written.
+    pub fn summary(&self, files: &[PathBuf]) -> ImpactSummary {
         let r = self.last().copied().unwrap_or_default();
         let g = &self.spec.geometry;
         let (basalt, glass) = (self.spec.basalt.is_some(), self.spec.glass.is_some());
         let z = &r.zone;
-        let values = [
-            ("crater_depth_m", Some(r.crater.depth)),
-            ("crater_diameter_m", Some(r.crater.diameter)),
-            ("crater_rim_diameter_m", Some(r.crater.rim_diameter)),
-            (
-                "failed_zone_depth_basalt_m",
-                basalt.then_some(z.depth_basalt),
-            ),
-            ("failed_zone_depth_glass_m", glass.then_some(z.depth_glass)),
-            (
-                "failed_zone_radius_basalt_m",
-                basalt.then_some(z.radius_basalt),
-            ),
-            (
-                "failed_zone_radius_glass_m",
-                glass.then_some(z.radius_glass),
-            ),
-            (
-                "interface_failed_length_m",
-                self.interface.map(|_| z.interface_length),
-            ),
-            ("damage_front_basalt_m", basalt.then_some(r.front_basalt)),
-            ("damage_front_glass_m", glass.then_some(r.front_glass)),
-        ];
-        for (k, v) in values {
-            obj.insert(k.into(), json!(v));
-        }
-        let waves: serde_json::Map<String, serde_json::Value> = self
-            .waves
-            .iter()
-            .map(|w| {
-                (
-                    w.label.to_string(),
-                    json!({"p_wave_speed_m_per_s": w.p, "s_wave_speed_m_per_s": w.s}),
-                )
-            })
-            .collect();
-        obj.insert(
-            "impact".into(),
-            json!({
-                "direction": g.direction(),
-                "impact_point_m": g.point,
-                "top_face_m": g.top,
-                "impact_speed_m_per_s": g.speed,
-                "t_impact_s": g.t_impact,
-                "t_contact_s": self.t_contact,
-                "damage_threshold": self.spec.damage_threshold,
-                "every_s": self.spec.every,
-                "cell_size_m": self.lattice.cell,
-                "particle_spacing_m": self.lattice.spacing,
-                "failed_zone_particles": z.particles,
-                "interface": self.interface.map(|f| {
-                    let axis = ["x", "y", "z"][f.axis];
-                    json!({"axis": axis, "at_m": f.at})
+        ImpactSummary {
+            crater_depth_m: Some(r.crater.depth),
+            crater_diameter_m: Some(r.crater.diameter),
+            crater_rim_diameter_m: Some(r.crater.rim_diameter),
+            failed_zone_depth_basalt_m: basalt.then_some(z.depth_basalt),
+            failed_zone_depth_glass_m: glass.then_some(z.depth_glass),
+            failed_zone_radius_basalt_m: basalt.then_some(z.radius_basalt),
+            failed_zone_radius_glass_m: glass.then_some(z.radius_glass),
+            interface_failed_length_m: self.interface.map(|_| z.interface_length),
+            damage_front_basalt_m: basalt.then_some(r.front_basalt),
+            damage_front_glass_m: glass.then_some(r.front_glass),
+            impact: ImpactDetails {
+                direction: g.direction(),
+                impact_point_m: g.point,
+                top_face_m: g.top,
+                impact_speed_m_per_s: g.speed,
+                t_impact_s: g.t_impact,
+                t_contact_s: self.t_contact,
+                damage_threshold: self.spec.damage_threshold,
+                every_s: self.spec.every,
+                cell_size_m: self.lattice.cell,
+                particle_spacing_m: self.lattice.spacing,
+                failed_zone_particles: z.particles,
+                interface: self.interface.map(|f| InterfaceSummary {
+                    axis: ["x", "y", "z"][f.axis].to_string(),
+                    at_m: f.at,
                 }),
-                "failed_target_particles": r.failed_target,
-                "damaged_basalt_particles": r.damaged_basalt,
-                "damaged_glass_particles": r.damaged_glass,
-                "waves": waves,
-                "projectile_particles": self.projectile_particles,
-                "projectile_mass_kg": self.projectile_mass,
-                "projectile_exact_mass_kg": self.projectile_exact_mass,
-                "measurements": self.records.len(),
-                "files": files,
-            }),
-        );
+                failed_target_particles: r.failed_target,
+                damaged_basalt_particles: r.damaged_basalt,
+                damaged_glass_particles: r.damaged_glass,
+                waves: self
+                    .waves
+                    .iter()
+                    .map(|w| {
+                        (
+                            w.label.to_string(),
+                            WaveSummary {
+                                p_wave_speed_m_per_s: w.p,
+                                s_wave_speed_m_per_s: w.s,
+                            },
+                        )
+                    })
+                    .collect(),
+                projectile_particles: self.projectile_particles,
+                projectile_mass_kg: self.projectile_mass,
+                projectile_exact_mass_kg: self.projectile_exact_mass,
+                measurements: self.records.len(),
+                files: files.to_vec(),
+            },
+        }
     }
 
     /// Writes `impact.csv`, `impact_plane.csv`, `impact_damage.png` and `impact_fronts.png`
@@ -1193,9 +945,9 @@ impl ImpactTracker {
         let (lat, _) = self.plane_axes();
         let dmg = dir.join("impact_damage.png");
         let scale = damage_scale(sim);
-        crate::figures::damage_planes(
+        crate::impact::figures::damage_planes(
             &dmg,
-            &[crate::figures::PlanePanel {
+            &[crate::impact::figures::PlanePanel {
                 title: title.clone(),
                 points: pts,
                 spacing: self.lattice.spacing,
@@ -1204,8 +956,8 @@ impl ImpactTracker {
             scale,
         )?;
         let fronts = dir.join("impact_fronts.png");
-        let run = crate::figures::FrontRun::from_tracker(self, &title);
-        crate::figures::fronts(&fronts, &[run], &self.waves, self.max_target_distance())?;
+        let run = crate::impact::figures::FrontRun::from_tracker(self, &title);
+        crate::impact::figures::fronts(&fronts, &[run], &self.waves, self.max_target_distance())?;
         Ok(vec![hist, plane, dmg, fronts])
     }
 
@@ -1262,6 +1014,168 @@ impl ImpactTracker {
             .filter(|&i| self.target[i])
             .map(|i| g.distance(&self.x0[i]))
             .fold(0.0, f64::max)
+    }
+}
+
+impl RunObserver for ImpactTracker {
+    fn on_step(&mut self, sim: &Simulation) {
+        self.observe(sim);
+    }
+
+    fn finish(&mut self, sim: &Simulation) -> Vec<String> {
+        self.measure(sim);
+        self.faces_reached(sim)
+            .into_iter()
+            .map(|w| format!("warning: {w}"))
+            .collect()
+    }
+
+    fn write(&mut self, sim: &Simulation, dir: &Path) -> Result<serde_json::Value, String> {
+        let written = self.write_outputs(sim, dir)?;
+        let s = self.summary(&written);
+        self.written = Some(s.clone());
+        Ok(serde_json::to_value(s).expect("serialisable impact summary"))
+    }
+}
+
+/// The summary entries of the impact measurements: the ten headline values at the top level
+/// of `summary.json` (null for a material the scene does not name, the interface length null
+/// without an interface) and the details under `impact`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct ImpactSummary {
+    /// Crater depth \[m\].
+    pub crater_depth_m: Option<f64>,
+    /// Crater diameter at the top face \[m\].
+    pub crater_diameter_m: Option<f64>,
+    /// Rim diameter \[m\].
+    pub crater_rim_diameter_m: Option<f64>,
+    /// Failed-zone depth in basalt \[m\].
+    pub failed_zone_depth_basalt_m: Option<f64>,
+    /// Failed-zone depth in glass \[m\].
+    pub failed_zone_depth_glass_m: Option<f64>,
+    /// Failed-zone radius in basalt \[m\].
+    pub failed_zone_radius_basalt_m: Option<f64>,
+    /// Failed-zone radius in glass \[m\].
+    pub failed_zone_radius_glass_m: Option<f64>,
+    /// Failed length along the interface \[m\].
+    pub interface_failed_length_m: Option<f64>,
+    /// Damage front in basalt \[m\].
+    pub damage_front_basalt_m: Option<f64>,
+    /// Damage front in glass \[m\].
+    pub damage_front_glass_m: Option<f64>,
+    /// Details.
+    pub impact: ImpactDetails,
+}
+
+/// The `impact` object of the summary.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct ImpactDetails {
+    /// Direction of travel, e.g. "-z".
+    pub direction: String,
+    /// Impact point \[m\].
+    pub impact_point_m: [f64; 3],
+    /// Top face coordinate \[m\].
+    pub top_face_m: f64,
+    /// Impact speed \[m/s\].
+    pub impact_speed_m_per_s: f64,
+    /// Time of first contact of the undiscretised projectile \[s\].
+    pub t_impact_s: f64,
+    /// Numerical first contact \[s\].
+    pub t_contact_s: Option<f64>,
+    /// Damage threshold.
+    pub damage_threshold: f64,
+    /// Time between measurements \[s\].
+    pub every_s: f64,
+    /// Cell size \[m\].
+    pub cell_size_m: f64,
+    /// Particle spacing \[m\].
+    pub particle_spacing_m: f64,
+    /// Particles in the failed zone.
+    pub failed_zone_particles: usize,
+    /// Plane between the reported materials.
+    pub interface: Option<InterfaceSummary>,
+    /// Failed target particles.
+    pub failed_target_particles: usize,
+    /// Damaged basalt particles.
+    pub damaged_basalt_particles: usize,
+    /// Damaged glass particles.
+    pub damaged_glass_particles: usize,
+    /// Wave speeds per reported material.
+    pub waves: std::collections::BTreeMap<String, WaveSummary>,
+    /// Projectile particles.
+    pub projectile_particles: usize,
+    /// Projectile mass on the particles \[kg\].
+    pub projectile_mass_kg: f64,
+    /// Mass of the modelled part of the undiscretised projectile \[kg\].
+    pub projectile_exact_mass_kg: Option<f64>,
+    /// Measurements taken.
+    pub measurements: usize,
+    /// Files written.
+    pub files: Vec<PathBuf>,
+}
+
+/// The interface plane in the summary.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct InterfaceSummary {
+    /// Normal axis.
+    pub axis: String,
+    /// Coordinate \[m\].
+    pub at_m: f64,
+}
+
+/// Wave speeds of one material in the summary.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct WaveSummary {
+    /// P-wave speed \[m/s\].
+    pub p_wave_speed_m_per_s: f64,
+    /// S-wave speed \[m/s\].
+    pub s_wave_speed_m_per_s: f64,
+}
+
+/// A run with its impact measurements.
+#[derive(Clone, Debug)]
+pub struct MeasuredRun {
+    /// The run's summary and files.
+    pub run: RunResult,
+    /// The impact measurements (None without an `[impact]` table).
+    pub impact: Option<ImpactSummary>,
+    /// The measurements in time order (what `impact.csv` holds).
+    pub records: Vec<ImpactRecord>,
+    /// The symmetry-plane layer at the end (what `impact_plane.csv` holds).
+    pub plane: Vec<PlanePoint>,
+}
+
+impl MeasuredRun {
+    /// The run's summary.
+    pub fn summary(&self) -> &RunSummary {
+        &self.run.summary
+    }
+
+    /// `summary.json` as a JSON value (the run's summary with the impact entries).
+    pub fn json(&self) -> serde_json::Value {
+        self.run.json()
+    }
+}
+
+/// A run of `sim` with the impact measurements of its scene's `[impact]` table (none
+/// without one): [`run_observed`] with an [`ImpactTracker`].
+pub fn run(sim: &mut Simulation, opts: &RunOptions) -> Result<MeasuredRun, String> {
+    match ImpactTracker::new(sim) {
+        Some(mut t) => {
+            let run = run_observed(sim, opts, &mut [&mut t])?;
+            Ok(MeasuredRun {
+                run,
+                impact: t.written.take(),
+                plane: t.plane_points(sim),
+                records: t.records,
+            })
+        }
+        None => Ok(MeasuredRun {
+            run: run_observed(sim, opts, &mut [])?,
+            impact: None,
+            records: Vec::new(),
+            plane: Vec::new(),
+        }),
     }
 }
 
@@ -1412,6 +1326,7 @@ pub fn read_plane_csv(path: &Path) -> Result<Vec<PlanePoint>, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use serde_json::json;
 
     /// Impact along −z onto the top face z = 0 at the origin.
     fn geom() -> ImpactGeometry {
@@ -1873,7 +1788,7 @@ velocity = [0.0, 0.0, -2000.0]
 
     fn load(extra: &str, sets: &[&str]) -> Result<Scene, String> {
         let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
-        crate::scene::load(&format!("{SCENE}{extra}"), "test", Path::new("."), &sets)
+        crate::input::scene::load(&format!("{SCENE}{extra}"), "test", Path::new("."), &sets)
     }
 
     #[test]
@@ -1964,6 +1879,7 @@ velocity = [0.0, 0.0, -2000.0]
             projectile_exact_mass: None,
             plane: (0, 0.0, 1, true),
             next: 0.0,
+            written: None,
             spec,
         };
         let dir = std::env::temp_dir().join(format!("brittle-impact-hist-{}", std::process::id()));
@@ -1995,8 +1911,7 @@ velocity = [0.0, 0.0, -2000.0]
         assert_eq!(col("interface_failed_length_m"), 0.0311);
         assert_eq!(col("failed_zone_particles"), 17.0);
         // the summary: null for the unnamed basalt and the missing interface
-        let mut summary = json!({});
-        t.add_to_summary(&mut summary, &[]);
+        let summary = serde_json::to_value(t.summary(&[])).unwrap();
         assert_eq!(summary["crater_rim_diameter_m"], json!(0.0155));
         assert_eq!(summary["failed_zone_depth_glass_m"], json!(0.0072));
         assert_eq!(summary["failed_zone_radius_glass_m"], json!(0.0093));
