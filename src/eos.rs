@@ -20,6 +20,9 @@ pub struct Eos {
     gamma0: f64,
     cv: f64,
     theta0: f64,
+    /// c_v θ0 Γ0 for an isothermal Mie–Grüneisen material (heating off), else 0: the term
+    /// that turns the internal energy E(η, θ0) into the free energy ψ (see [`EosPoint`]).
+    isothermal_shift: f64,
     /// eta_cap = min(0.95/S, 0.9) (§22.1 item 7); infinite for the linear EOS.
     eta_cap: f64,
     /// Table spacing and values of I(eta) = ∫0^eta e^{-Γ0 x} (p_H/ρ0)(1 − Γ0 x/2) dx (§3.3).
@@ -34,8 +37,12 @@ pub struct Eos {
 pub struct EosPoint {
     /// Undamaged pressure P0 \[Pa\], compression positive.
     pub pressure: f64,
-    /// Specific internal energy E = c_v (θ − θ0) + e_c(η) \[J/kg\] (ρ0 E is the volumetric
-    /// stored energy per reference volume, §23.2).
+    /// Specific stored energy \[J/kg\], whose ρ0-multiple is the volumetric stored energy per
+    /// reference volume of §23.2 (W = κ_p ρ0 E + ...): with heating on the internal energy
+    /// E = c_v (θ − θ0) + e_c(η), the work potential of P0 along the isentropes (§23.1). With
+    /// heating off (θ = θ0 throughout) the work potential of P0(η, θ0) is the free energy
+    /// ψ = E(η, θ0) − θ0 s = E(η, θ0) + c_v θ0 Γ0 η (s = c_v ln(θ/(θ0 e^{Γ0 η})), zero on
+    /// the isentrope through θ0), and that is what this holds: ρ0 dψ/dη = P0(η, θ0).
     pub energy: f64,
     /// Tangent modulus K_t = dP0/dη along the isentrope \[Pa\] (§3.4, = K0 at η ≤ 0).
     pub tangent_modulus: f64,
@@ -68,6 +75,11 @@ impl Eos {
             gamma0,
             cv: p.specific_heat(),
             theta0: p.reference_temperature(),
+            isothermal_shift: if model == EosModel::MieGruneisen && !p.effects().heating {
+                p.specific_heat() * p.reference_temperature() * gamma0
+            } else {
+                0.0
+            },
             eta_cap,
             h: 0.0,
             table: Vec::new(),
@@ -209,7 +221,8 @@ impl Eos {
                 };
                 EosPoint {
                     pressure,
-                    energy,
+                    // isothermal: ψ = E + c_v θ0 Γ0 η, the work potential at θ0
+                    energy: energy + self.isothermal_shift * eta,
                     tangent_modulus,
                 }
             }

@@ -4,7 +4,6 @@
 #![forbid(unsafe_code)]
 
 use super::Material;
-use crate::eos::EosPoint;
 use crate::params::Params;
 
 /// The degradation constants of one material and the factors they give at a damage D: what
@@ -114,17 +113,5 @@ impl Material {
     /// (paper eq. 6): what multiplies P0 in the stress of an unfailed point.
     pub fn pressure_degradation(&self, d: f64, p0: f64) -> f64 {
         self.degradation.pressure_factor(d, p0)
-    }
-
-    /// Dissipation per unit damage increment (§22.5 step 5.6, §23.2).
-    #[inline]
-    pub(super) fn dissipation_rate(&self, eos: &EosPoint, tr_bbar: f64, d: f64) -> f64 {
-        let dg = &self.degradation;
-        let chi = if eos.pressure > 0.0 && dg.bulk_factor(d) < dg.kappa1 {
-            0.0
-        } else {
-            1.0
-        };
-        dg.a_p * chi * self.rho0 * eos.energy + 0.5 * dg.a_g * self.g0 * (tr_bbar - 3.0)
     }
 }

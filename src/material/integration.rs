@@ -6,6 +6,7 @@
 use super::growth::{stress_intensity_pi, Eval};
 use super::report::{Reliability, StepInfo, UpdateError};
 use super::Material;
+use crate::eos::EosPoint;
 use crate::tensor::{det, lerp, Mat3};
 
 /// What the damage integration of one increment produced (§22.5 steps 4–7).
@@ -255,8 +256,7 @@ impl Material {
         } else {
             (d, false) // nothing grew: l and D stay exactly as they are
         };
-        run.dissipated +=
-            self.dissipation_rate(&ev.kin.eos, ev.kin.tr_bbar, d) * (d_acc - d).max(0.0);
+        run.dissipated += self.damage_release(&ev.kin.eos, ev.kin.tr_bbar, d, d_acc);
         run.end_eval = if last && self.growth_shortcut {
             Some(*ev)
         } else {
@@ -359,6 +359,26 @@ impl Material {
         let j = det(f1);
         let theta = self.theta_at(j, j_n, theta_n);
         let (_, eos, tr_bbar) = self.stress(f1, theta, d0, false);
-        self.dissipation_rate(&eos, tr_bbar, d0) * (d1 - d0).max(0.0)
+        self.damage_release(&eos, tr_bbar, d0, d1)
+    }
+
+    /// Dissipation of a damage increment d0 → d1 at one state (§22.5 steps 5.6 and 6,
+    /// §23.2): the integral of the bracket [a_p χ_p ρ0 E + ½ a_G G0 (tr b̄ − 3)] over D,
+    /// which is the drop W(d0) − W(d1) of the stored energy at that state. Taken exactly,
+    /// not as the bracket at d0 times ΔD: the bracket jumps where the κ1 floor of eq. 6
+    /// takes over (χ_p → 0) and where the κ2 floor of a material that cannot fail does, and a
+    /// large increment across either would book energy that W never held. With failure on,
+    /// the integral stops at D_fail, where the failure's own release (step 8) takes over.
+    #[inline]
+    pub(super) fn damage_release(&self, eos: &EosPoint, tr_bbar: f64, d0: f64, d1: f64) -> f64 {
+        let d1 = if self.effects.failure {
+            d1.min(self.d_fail)
+        } else {
+            d1
+        };
+        if d1 <= d0 {
+            return 0.0;
+        }
+        self.stored_energy(eos, tr_bbar, d0, false) - self.stored_energy(eos, tr_bbar, d1, false)
     }
 }

@@ -1,0 +1,162 @@
+//! The energy identity of the default formulation (spec §23.2): at fixed damage the stress
+//! derives from the stored energy W(F, D), and a damage increment dissipates what W loses at
+//! fixed F. So along any strain path the work of the stress equals the change of W plus the
+//! booked dissipation, and at fixed F (no work) the dissipation is exactly the drop of W.
+//! Each test drives one point with diagonal F, where the work per reference volume is
+//! Σ_i P_ii ΔF_ii with P = J σ F^{-T} (trapezoidal rule in each increment).
+
+mod common;
+
+use common::{fresh, material, stretch};
+use tonge_ramesh::tensor::Mat3;
+use tonge_ramesh::Material;
+
+/// First Piola–Kirchhoff diagonal of a Cauchy stress at a diagonal F.
+fn piola_diagonal(f: &Mat3, sig: &[f64; 6]) -> [f64; 3] {
+    let j = f[0] * f[4] * f[8];
+    [0, 1, 2].map(|i| j * sig[i] / f[4 * i])
+}
+
+/// Totals of a walk, per reference volume \[J/m^3\].
+struct Walk {
+    work: f64,
+    stored: f64,
+    dissipated: f64,
+    damage: f64,
+    failed: bool,
+}
+
+impl Walk {
+    /// What no book holds: ΔW + dissipation − work.
+    fn residual(&self) -> f64 {
+        self.stored + self.dissipated - self.work
+    }
+}
+
+/// Drives a fresh point through legs of (Δ axial, Δ lateral log strain, increments) at the
+/// strain rate `rate` of the axial strain.
+fn walk(m: &Material, legs: &[(f64, f64, usize)], rate: f64) -> Walk {
+    let mut st = fresh(m);
+    let mut sig = [0.0; 6];
+    let (mut a, mut l) = (0.0, 0.0);
+    let mut f0 = stretch(a, l);
+    let (mut work, mut dissipated, mut w) = (0.0, 0.0, 0.0);
+    let mut failed = false;
+    for &(da, dl, n) in legs {
+        let dt = da.abs() / n as f64 / rate;
+        for _ in 0..n {
+            a += da / n as f64;
+            l += dl / n as f64;
+            let f1 = stretch(a, l);
+            let p0 = piola_diagonal(&f0, &sig);
+            let info = m.update(dt, &f0, &f1, &mut sig, &mut st).unwrap();
+            let p1 = piola_diagonal(&f1, &sig);
+            work += (0..3)
+                .map(|i| 0.5 * (p0[i] + p1[i]) * (f1[4 * i] - f0[4 * i]))
+                .sum::<f64>();
+            dissipated += info.dissipated_energy;
+            w = info.stored_energy * m.params().density();
+            failed |= info.failed_now;
+            f0 = f1;
+        }
+    }
+    let damage = m.layout().damage.map_or(0.0, |i| st[i]);
+    Walk {
+        work,
+        stored: w,
+        dissipated,
+        damage,
+        failed,
+    }
+}
+
+/// Compression with lateral expansion to failure, opening in tension, recompression.
+const PATH: [(f64, f64, usize); 3] = [
+    (-0.02, 0.008, 4000),
+    (0.04, 0.02, 4000),
+    (-0.03, -0.02, 4000),
+];
+
+/// The work of the stress is stored or dissipated, to the trapezoidal rule's accuracy
+/// (0.2 % of the work), with heating on and off, with and without failure, for both presets.
+#[test]
+fn work_is_stored_or_dissipated_along_a_damaging_path() {
+    for (name, sets) in [
+        ("basalt", &[][..]),
+        ("basalt", &[("heating", 0.0)][..]),
+        ("basalt", &[("failure", 0.0)][..]),
+        ("pyrex", &[][..]),
+        ("pyrex", &[("heating", 0.0)][..]),
+    ] {
+        let m = material(name, sets);
+        let r = walk(&m, &PATH, 1e4 / 4.0);
+        assert!(
+            r.damage > 0.25,
+            "{name} {sets:?}: the path must damage (D = {})",
+            r.damage
+        );
+        assert!(r.dissipated > 0.0, "{name} {sets:?}: damage dissipates");
+        assert!(
+            r.residual().abs() <= 2e-3 * r.work,
+            "{name} {sets:?}: work {:.6e}, ΔW {:.6e}, dissipated {:.6e}, residual {:.3e} J/m^3",
+            r.work,
+            r.stored,
+            r.dissipated,
+            r.residual()
+        );
+    }
+}
+
+/// At fixed F the stress does no work, so whatever damage grows in one long increment, the
+/// booked dissipation is exactly the drop of W — also when the increment carries D across
+/// the κ1 floor of eq. 6 (the bracket of §23.2 drops its bulk term there), to failure, and
+/// for a material that cannot fail (the κ2 floor).
+#[test]
+fn dissipation_at_fixed_deformation_is_the_drop_of_stored_energy() {
+    for (name, sets) in [
+        ("basalt", &[][..]),
+        ("basalt", &[("failure", 0.0)][..]),
+        ("basalt", &[("heating", 0.0)][..]),
+        ("pyrex", &[][..]),
+    ] {
+        let m = material(name, sets);
+        let rho0 = m.params().density();
+        for hold in [1e-6, 1e-5, 1e-4] {
+            let mut st = fresh(&m);
+            let mut sig = [0.0; 6];
+            // ramp the compression until damage has started to grow
+            let di = m.layout().damage.unwrap();
+            let mut f0 = stretch(0.0, 0.0);
+            let mut k = 0;
+            while st[di] < 0.005 {
+                k += 1;
+                assert!(k < 10_000, "{name} {sets:?}: no growth on the ramp");
+                let f1 = stretch(-1e-5 * k as f64, 4e-6 * k as f64);
+                m.update(1e-9, &f0, &f1, &mut sig, &mut st).unwrap();
+                f0 = f1;
+            }
+            let w0 = m
+                .update(0.0, &f0, &f0, &mut sig, &mut st)
+                .unwrap()
+                .stored_energy
+                * rho0;
+            let d0 = st[di];
+            let info = m.update(hold, &f0, &f0, &mut sig, &mut st).unwrap();
+            let w1 = info.stored_energy * rho0;
+            assert!(
+                st[di] > d0 + 0.05,
+                "{name} {sets:?} hold {hold}: damage must grow a lot ({d0} -> {})",
+                st[di]
+            );
+            let drop = w0 - w1;
+            assert!(
+                (info.dissipated_energy - drop).abs() <= 1e-9 * w0,
+                "{name} {sets:?} hold {hold}: D {d0:.4} -> {:.4}, failed {}: dissipated {:.9e} \
+                 but W dropped {drop:.9e} J/m^3",
+                st[di],
+                info.failed_now,
+                info.dissipated_energy
+            );
+        }
+    }
+}
