@@ -5,72 +5,32 @@
 
 mod common;
 
-use std::path::Path;
-
 use brittle::cli::explain;
-use brittle_core::input::scene::load;
 use brittle_core::input::Simulation;
 use brittle_core::output::write_vtu;
 
-/// A small impact: a glass ball on a rock block. `{glass}`, `{rock}` and `{extra}` are filled
-/// in by the tests.
-const SCENE: &str = r#"
-[grid]
-min = [0.0, 0.0, 0.0]
-max = [0.004, 0.004, 0.008]
-cell_size = 0.001
-[boundary]
-x_min = "symmetric"
-[time]
-end = 0.6e-6
-{extra}
-[materials.glass]
-preset = "pyrex"
-{glass}
-[materials.rock]
-preset = "basalt"
-{rock}
-[[bodies]]
-name = "block"
-material = "rock"
-shape = "box"
-min = [0.0, 0.0, 0.0]
-max = [0.004, 0.004, 0.004]
-[[bodies]]
-name = "ball"
-material = "glass"
-shape = "sphere"
-center = [0.0, 0.002, 0.0055]
-radius = 0.0012
-velocity = [0.0, 0.0, -2000.0]
-"#;
-
+/// The impact of `common::ball_on_block` at 2 km/s over 0.6 µs; `glass`, `rock` and `extra`
+/// are filled in by the tests.
 fn scene_text(glass: &str, rock: &str, extra: &str) -> String {
-    SCENE
-        .replace("{glass}", glass)
-        .replace("{rock}", rock)
-        .replace("{extra}", extra)
+    common::ball_on_block(0.6e-6, 2000.0, glass, rock, extra)
 }
 
 fn build(glass: &str, rock: &str, extra: &str) -> Simulation {
-    let scene = load(&scene_text(glass, rock, extra), "test", Path::new("."), &[]).unwrap();
-    Simulation::new(scene).unwrap()
+    common::sim(&scene_text(glass, rock, extra))
 }
 
 fn vtu_text(sim: &Simulation, tag: &str) -> String {
-    let path = std::env::temp_dir().join(format!("brittle-alloc-{}-{tag}.vtu", std::process::id()));
+    let dir = common::TempDir::new(&format!("alloc-{tag}"));
+    let path = dir.join("particles.vtu");
     write_vtu(&path, sim, false).unwrap();
-    let t = std::fs::read_to_string(&path).unwrap();
-    std::fs::remove_file(&path).ok();
-    t
+    std::fs::read_to_string(&path).unwrap()
 }
 
-const VISCOSITY_OFF: &str = "[viscosity]\nenabled = false";
 const MUSL_XPIC: &str = "[solver]\nscheme = \"musl\"\npic_fraction = 0.1\nxpic = true";
 
 #[test]
 fn optional_arrays_follow_the_scene() {
-    let lean = build("", "", VISCOSITY_OFF);
+    let lean = build("", "", common::NO_VISCOSITY);
     let p = &lean.particles;
     assert!(p.q.is_empty() && p.q_work.is_empty(), "viscosity off: no q");
     assert!(p.dx.is_empty(), "USL: no step displacement");
@@ -109,22 +69,18 @@ fn optional_arrays_follow_the_scene() {
 fn outputs_only_what_some_material_has() {
     // no material heats or damages, viscosity off
     let off = "damage = \"off\"\nheating = false";
-    let mut sim = build(off, off, VISCOSITY_OFF);
+    let mut sim = build(off, off, common::NO_VISCOSITY);
     common::advance(&mut sim, 0.05e-6);
     let t = vtu_text(&sim, "off");
-    for name in ["temperature", "damage", "failed", "viscosity"] {
-        assert!(!t.contains(&format!("Name=\"{name}\"")), "VTU has {name}");
+    for name in common::vtu_arrays(&common::VTU_OPTIONAL) {
+        assert!(!t.contains(&name), "VTU has {name}");
     }
-    for name in ["velocity", "stress", "pressure", "material", "body"] {
-        assert!(t.contains(&format!("Name=\"{name}\"")), "VTU lacks {name}");
-    }
+    common::assert_has_all(&t, common::vtu_arrays(&common::VTU_ALWAYS), "VTU");
     // one material heats (rock), one damages (glass), viscosity on
     let mut sim = build("heating = false", "damage = \"off\"", "");
     common::advance(&mut sim, 0.05e-6);
     let t = vtu_text(&sim, "on");
-    for name in ["temperature", "damage", "failed", "viscosity"] {
-        assert!(t.contains(&format!("Name=\"{name}\"")), "VTU lacks {name}");
-    }
+    common::assert_has_all(&t, common::vtu_arrays(&common::VTU_OPTIONAL), "VTU");
 }
 
 /// The `bytes per particle: N (...)` value of each material in `--explain` order.
@@ -137,8 +93,7 @@ fn explained_bytes(text: &str) -> Vec<usize> {
 
 #[test]
 fn explain_reports_the_allocated_bytes() {
-    let text = scene_text("heating = false", "", VISCOSITY_OFF);
-    let scene = load(&text, "test", Path::new("."), &[]).unwrap();
+    let scene = common::scene(&scene_text("heating = false", "", common::NO_VISCOSITY));
     let e = explain(&scene).unwrap();
     let sim = Simulation::new(scene).unwrap();
     let host = sim.particles.host_bytes_per_particle();
@@ -159,13 +114,7 @@ fn explain_reports_the_allocated_bytes() {
         "{e}"
     );
     // the viscosity adds its two arrays to every material's bytes
-    let with_q = load(
-        &scene_text("heating = false", "", ""),
-        "test",
-        Path::new("."),
-        &[],
-    )
-    .unwrap();
+    let with_q = common::scene(&scene_text("heating = false", "", ""));
     let b2 = explained_bytes(&explain(&with_q).unwrap());
     assert_eq!(b2[0] - b[0], 16);
     assert_eq!(b2[1] - b[1], 16);

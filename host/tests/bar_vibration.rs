@@ -17,23 +17,11 @@ fn scene() -> String {
 
 fn scene_with(solver: &str) -> String {
     format!(
-        r#"
-{solver}
-{bar}[viscosity]
-enabled = false
-[materials.rock]
-preset = "basalt"
-damage = "off"
-eos = "linear"
-heating = false
-[[bodies]]
-material = "rock"
-shape = "box"
-min = [0.0, 0.0, 0.0]
-max = [{L}, {h}, {h}]
-"#,
+        "{solver}\n{bar}{no_viscosity}{rock}{body}",
         bar = common::uniaxial_strain_bar(-3.0 * H, L + 3.0 * H, H),
-        h = H,
+        no_viscosity = common::NO_VISCOSITY,
+        rock = common::elastic("rock", "basalt"),
+        body = common::cuboid("bar", "rock", [0.0; 3], [L, H, H], ""),
     )
 }
 

@@ -2,8 +2,12 @@
 //! issue names; `--explain` describes the materials; errors name the flag or key.
 #![allow(clippy::needless_range_loop)]
 
+mod common;
+
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
+
+use common::brittle;
 
 /// Asserts that the command succeeded and reads the JSON file it wrote, checking that every
 /// key of `keys` is present.
@@ -17,53 +21,29 @@ fn succeeded_json(o: &Output, json: &Path, keys: &[&str]) -> serde_json::Value {
     s
 }
 
-fn brittle() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_brittle"))
+/// The impact of `common::ball_on_block` at 500 m/s (undamaged glass) over 0.3 µs, with an
+/// output frame every 0.1 µs.
+fn scene() -> String {
+    common::ball_on_block(
+        0.3e-6,
+        500.0,
+        "damage = \"off\"",
+        "",
+        "[output]\nevery = 0.1e-6",
+    )
 }
-
-const SCENE: &str = r#"
-[grid]
-min = [0.0, 0.0, 0.0]
-max = [0.004, 0.004, 0.008]
-cell_size = 0.001
-[boundary]
-x_min = "symmetric"
-[time]
-end = 0.3e-6
-[output]
-every = 0.1e-6
-[materials.glass]
-preset = "pyrex"
-damage = "off"
-[materials.rock]
-preset = "basalt"
-[[bodies]]
-name = "block"
-material = "rock"
-shape = "box"
-min = [0.0, 0.0, 0.0]
-max = [0.004, 0.004, 0.004]
-[[bodies]]
-name = "ball"
-material = "glass"
-shape = "sphere"
-center = [0.0, 0.002, 0.0055]
-radius = 0.0012
-velocity = [0.0, 0.0, -500.0]
-"#;
 
 #[test]
 fn run_writes_outputs_and_summary_keys() {
-    let dir = std::env::temp_dir().join(format!("brittle-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let scene = dir.join("s.toml");
-    std::fs::write(&scene, SCENE).unwrap();
+    let dir = common::TempDir::new("cli");
+    let scene_file = dir.join("s.toml");
+    std::fs::write(&scene_file, scene()).unwrap();
     let out = dir.join("out");
     let json = dir.join("summary-copy.json");
     let o = brittle()
         .args([
             "run",
-            scene.to_str().unwrap(),
+            scene_file.to_str().unwrap(),
             "--out",
             out.to_str().unwrap(),
             "--json",
@@ -97,33 +77,20 @@ fn run_writes_outputs_and_summary_keys() {
     let pvd = std::fs::read_to_string(out.join("particles.pvd")).unwrap();
     assert!(pvd.matches("<DataSet").count() >= 4, "{pvd}");
     let vtu = std::fs::read_to_string(out.join("particles_00001.vtu")).unwrap();
-    for name in [
-        "velocity",
-        "stress",
-        "pressure",
-        "damage",
-        "temperature",
-        "material",
-        "failed",
-    ] {
-        assert!(
-            vtu.contains(&format!("Name=\"{name}\"")),
-            "VTU lacks {name}"
-        );
-    }
+    // the rock damages and heats, the viscosity is on: the optional arrays are written too
+    let arrays = common::VTU_ALWAYS.iter().chain(&common::VTU_OPTIONAL);
+    common::assert_has_all(&vtu, common::vtu_arrays(arrays), "VTU");
     let hist = std::fs::read_to_string(out.join("history.csv")).unwrap();
     let header = hist.lines().next().unwrap();
-    for c in [
+    let columns = [
         "kinetic_j",
         "internal_j",
         "dissipated_j",
         "viscous_j",
         "momentum_x",
         "dt_s",
-    ] {
-        assert!(header.contains(c), "history lacks {c}");
-    }
-    std::fs::remove_dir_all(&dir).ok();
+    ];
+    common::assert_has_all(header, columns, "history");
 }
 
 #[test]
@@ -131,16 +98,15 @@ fn explain_lists_switches_slots_and_bytes() {
     let o = brittle().args(["run", "--explain"]).output().unwrap();
     assert!(o.status.success());
     let t = String::from_utf8_lossy(&o.stdout);
-    for p in [
+    let parts = [
         "material glass",
         "material rock",
         "damage = interaction",
         "temperature [K]",
         "wing_length_0",
         "bytes per particle",
-    ] {
-        assert!(t.contains(p), "--explain lacks `{p}`:\n{t}");
-    }
+    ];
+    common::assert_has_all(&t, parts, "--explain");
     let o = brittle()
         .args([
             "run",
@@ -189,8 +155,7 @@ fn errors_name_the_key() {
 
 #[test]
 fn point_writes_json_keys() {
-    let dir = std::env::temp_dir().join(format!("brittle-point-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::TempDir::new("point");
     let json = dir.join("p.json");
     let csv = dir.join("c.csv");
     let o = brittle()
@@ -226,5 +191,4 @@ fn point_writes_json_keys() {
     let peak = s["peak_stress_pa"].as_f64().unwrap();
     assert!(peak > 1e8 && peak < 2e9, "peak {peak}");
     assert!(std::fs::read_to_string(&csv).unwrap().lines().count() > 10);
-    std::fs::remove_dir_all(&dir).ok();
 }

@@ -25,22 +25,16 @@ const V: f64 = 20.0;
 const T_END: f64 = 300e-6;
 
 fn scene(scheme: &str) -> String {
+    let centre = |x: f64| [x, 0.0, 0.0];
     format!(
-        r#"
-[grid]
-min = [-0.020, -0.008, 0.0]
-max = [0.020, 0.008, {h}]
-cell_size = {h}
-ppc = 8
+        r#"{grid}ppc = 8
 [boundary]
 z_min = "symmetric"
 z_max = "symmetric"
 [time]
 end = 1.0
 cfl = 0.3
-[viscosity]
-enabled = false
-[solver]
+{no_viscosity}[solver]
 scheme = "{scheme}"
 [contact]
 kind = "friction"
@@ -52,23 +46,11 @@ eos = "linear"
 heating = false
 bulk_sound_speed = 200.0
 shear_modulus = 5.0e7
-[[bodies]]
-name = "A"
-material = "glass"
-shape = "sphere"
-center = [{ca}, 0.0, 0.0]
-radius = {R}
-velocity = [{V}, 0.0, 0.0]
-[[bodies]]
-name = "B"
-material = "glass"
-shape = "sphere"
-center = [{cb}, 0.0, 0.0]
-radius = {R}
-"#,
-        h = H,
-        ca = -R - 1.5 * H,
-        cb = R + 1.5 * H,
+{a}{b}"#,
+        grid = common::grid([-0.020, -0.008, 0.0], [0.020, 0.008, H], H),
+        no_viscosity = common::NO_VISCOSITY,
+        a = common::sphere("A", "glass", centre(-R - 1.5 * H), R, [V, 0.0, 0.0]),
+        b = common::sphere("B", "glass", centre(R + 1.5 * H), R, [0.0; 3]),
     )
 }
 

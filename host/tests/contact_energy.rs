@@ -24,43 +24,22 @@ use brittle_core::input::Simulation;
 
 fn scene(velocity: [f64; 3], friction: f64) -> String {
     format!(
-        r#"
-[grid]
-min = [0.0, -0.013, -0.013]
-max = [0.013, 0.013, 0.008]
-cell_size = 0.001
-ppc = 8
+        r#"{grid}ppc = 8
 [boundary]
 x_min = "symmetric"
 [time]
 end = 20e-6
-[viscosity]
-enabled = false
-[solver]
+{no_viscosity}[solver]
 scheme = "musl"
 [contact]
 kind = "friction"
 friction = {friction}
-[materials.glass]
-preset = "pyrex"
-damage = "off"
-eos = "linear"
-heating = false
-[[bodies]]
-name = "block"
-material = "glass"
-shape = "box"
-min = [0.0, -0.01, -0.01]
-max = [0.01, 0.01, 0.0]
-[[bodies]]
-name = "sphere"
-material = "glass"
-shape = "sphere"
-center = [0.0, 0.0, 0.0035]
-radius = 0.00325
-velocity = [{}, {}, {}]
-"#,
-        velocity[0], velocity[1], velocity[2]
+{glass}{block}{sphere}"#,
+        grid = common::grid([0.0, -0.013, -0.013], [0.013, 0.013, 0.008], 0.001),
+        no_viscosity = common::NO_VISCOSITY,
+        glass = common::elastic("glass", "pyrex"),
+        block = common::cuboid("block", "glass", [0.0, -0.01, -0.01], [0.01, 0.01, 0.0], ""),
+        sphere = common::sphere("sphere", "glass", [0.0, 0.0, 0.0035], 0.00325, velocity),
     )
 }
 

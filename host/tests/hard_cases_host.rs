@@ -26,19 +26,32 @@ fn all_finite(s: &Simulation) -> bool {
         })
 }
 
+/// Takes `n` steps, asserting after each that every particle is finite.
+fn steps_stay_finite(s: &mut Simulation, n: usize) {
+    for _ in 0..n {
+        s.step().unwrap();
+        assert!(all_finite(s));
+    }
+}
+
+/// The coarsened default scene with the overrides `extra`, after `n` steps that stay finite.
+fn finite_run(extra: &[&str], n: usize) -> Simulation {
+    let mut s = sim(extra).unwrap();
+    steps_stay_finite(&mut s, n);
+    s
+}
+
 /// The target block moves at 4 km/s towards the free x_max face and leaves the grid through
 /// it: its particles are booked as having left, and nothing becomes NaN.
 #[test]
 fn particles_leaving_the_grid() {
-    let mut s = sim(&[
-        "bodies.0.velocity=[4000.0, 0.0, 0.0]",
-        "bodies.1.velocity=[4000.0, 0.0, 0.0]",
-    ])
-    .unwrap();
-    for _ in 0..200 {
-        s.step().unwrap();
-        assert!(all_finite(&s));
-    }
+    let s = finite_run(
+        &[
+            "bodies.0.velocity=[4000.0, 0.0, 0.0]",
+            "bodies.1.velocity=[4000.0, 0.0, 0.0]",
+        ],
+        200,
+    );
     let left = s
         .particles
         .status
@@ -52,15 +65,13 @@ fn particles_leaving_the_grid() {
 /// its cracks at once: most of the target fails, and the run stays finite.
 #[test]
 fn a_body_that_fails_throughout() {
-    let mut s = sim(&[
-        "materials.rock.fracture_toughness=1600",
-        "materials.glass.fracture_toughness=780",
-    ])
-    .unwrap();
-    for _ in 0..60 {
-        s.step().unwrap();
-        assert!(all_finite(&s));
-    }
+    let s = finite_run(
+        &[
+            "materials.rock.fracture_toughness=1600",
+            "materials.glass.fracture_toughness=780",
+        ],
+        60,
+    );
     let (_, failed) = damage_and_failed(&s);
     let n = failed.iter().filter(|&&f| f).count();
     assert!(n > 0, "weakened material must fail");
@@ -75,11 +86,6 @@ fn overlapping_bodies_are_refused_or_finite() {
             msg.contains("projectile") && msg.contains("inside"),
             "{msg}"
         ),
-        Ok(mut s) => {
-            for _ in 0..50 {
-                s.step().unwrap();
-                assert!(all_finite(&s));
-            }
-        }
+        Ok(mut s) => steps_stay_finite(&mut s, 50),
     }
 }

@@ -24,37 +24,15 @@ const W: f64 = 0.008;
 const EPS0: f64 = 1.0e-4;
 
 fn scene() -> String {
+    let bar = common::field("bar");
     format!(
-        r#"
-{bar}[viscosity]
-enabled = false
-[materials.glass]
-preset = "pyrex"
-damage = "off"
-eos = "linear"
-heating = false
-[materials.rock]
-preset = "basalt"
-damage = "off"
-eos = "linear"
-heating = false
-[[bodies]]
-name = "glass"
-material = "glass"
-field = "bar"
-shape = "box"
-min = [0.0, 0.0, 0.0]
-max = [{SPLIT}, {h}, {h}]
-[[bodies]]
-name = "rock"
-material = "rock"
-field = "bar"
-shape = "box"
-min = [{SPLIT}, 0.0, 0.0]
-max = [{END}, {h}, {h}]
-"#,
-        bar = common::uniaxial_strain_bar(-3.0 * H, END + 3.0 * H, H),
-        h = H,
+        "{grid}{no_viscosity}{glass}{rock}{glass_half}{rock_half}",
+        grid = common::uniaxial_strain_bar(-3.0 * H, END + 3.0 * H, H),
+        no_viscosity = common::NO_VISCOSITY,
+        glass = common::elastic("glass", "pyrex"),
+        rock = common::elastic("rock", "basalt"),
+        glass_half = common::cuboid("glass", "glass", [0.0; 3], [SPLIT, H, H], &bar),
+        rock_half = common::cuboid("rock", "rock", [SPLIT, 0.0, 0.0], [END, H, H], &bar),
     )
 }
 

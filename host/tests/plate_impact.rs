@@ -24,9 +24,10 @@ const FLYER: f64 = 0.010;
 const TARGET: f64 = 0.040;
 
 fn scene() -> String {
+    let plates = common::field("plates");
+    let flyer_extra = format!("{plates}\nvelocity = {:?}", [V, 0.0, 0.0]);
     format!(
-        r#"
-{bar}[viscosity]
+        r#"{bar}[viscosity]
 linear = 0.2
 quadratic = 2.0
 [materials.glass]
@@ -35,25 +36,16 @@ damage = "off"
 eos = "mie-gruneisen"
 heating = true
 shear_modulus = 1.0e6
-[[bodies]]
-name = "flyer"
-field = "plates"
-material = "glass"
-shape = "box"
-min = [{fmin}, 0.0, 0.0]
-max = [0.0, {h}, {h}]
-velocity = [{V}, 0.0, 0.0]
-[[bodies]]
-name = "target"
-field = "plates"
-material = "glass"
-shape = "box"
-min = [0.0, 0.0, 0.0]
-max = [{TARGET}, {h}, {h}]
-"#,
+{flyer}{target}"#,
         bar = common::uniaxial_strain_bar(-FLYER - 4.0 * H, TARGET + 4.0 * H, H),
-        fmin = -FLYER,
-        h = H,
+        flyer = common::cuboid(
+            "flyer",
+            "glass",
+            [-FLYER, 0.0, 0.0],
+            [0.0, H, H],
+            &flyer_extra
+        ),
+        target = common::cuboid("target", "glass", [0.0; 3], [TARGET, H, H], &plates),
     )
 }
 

@@ -35,6 +35,14 @@ fn has(msg: &str, parts: &[&str]) {
     }
 }
 
+/// For each `(set, parts)`: the base scene with the override `set` is refused with a message
+/// that contains every one of `parts`.
+fn refused(cases: &[(&str, &[&str])]) {
+    for (set, parts) in cases {
+        has(&err(BASE, &[set]), parts);
+    }
+}
+
 #[test]
 fn base_scene_and_default_scene_load() {
     load(BASE, "s.toml", Path::new("."), &[]).unwrap();
@@ -44,104 +52,91 @@ fn base_scene_and_default_scene_load() {
 
 #[test]
 fn unknown_keys_are_named() {
-    has(
-        &err(BASE, &["grid.cel_size=0.002"]),
-        &["grid", "cel_size", "unknown field"],
-    );
-    has(&err(BASE, &["tiem.end=1"]), &["tiem", "unknown field"]);
-    has(
-        &err(BASE, &["bodies.0.radiuss=1"]),
-        &["bodies[0]", "radiuss"],
-    );
+    refused(&[
+        (
+            "grid.cel_size=0.002",
+            &["grid", "cel_size", "unknown field"],
+        ),
+        ("tiem.end=1", &["tiem", "unknown field"]),
+        ("bodies.0.radiuss=1", &["bodies[0]", "radiuss"]),
+    ]);
 }
 
 #[test]
 fn bad_values_are_named_with_the_value() {
-    has(&err(BASE, &["time.cfl=2"]), &["time.cfl", "(0, 1]", "2"]);
-    has(
-        &err(BASE, &["grid.cell_size=-1"]),
-        &["grid.cell_size", "-1"],
-    );
-    has(
-        &err(BASE, &["grid.ppc=6"]),
-        &["grid.ppc = 6", "1, 8, 27 or 64"],
-    );
-    has(
-        &err(BASE, &["grid.shape=gimp"]),
-        &["grid.shape = \"gimp\"", "ugimp", "cpgimp"],
-    );
-    has(
-        &err(BASE, &["boundary.x_min=wall"]),
-        &["boundary.x_min = \"wall\"", "symmetric"],
-    );
-    has(
-        &err(BASE, &["grid.cell_size=fast"]),
-        &["grid.cell_size", "fast"],
-    );
-    has(
-        &err(BASE, &["solver.scheme=rk4"]),
-        &["solver.scheme = \"rk4\""],
-    );
-    has(
-        &err(BASE, &["contact.friction=-0.1"]),
-        &["contact.friction", "-0.1"],
-    );
+    refused(&[
+        ("time.cfl=2", &["time.cfl", "(0, 1]", "2"]),
+        ("grid.cell_size=-1", &["grid.cell_size", "-1"]),
+        ("grid.ppc=6", &["grid.ppc = 6", "1, 8, 27 or 64"]),
+        (
+            "grid.shape=gimp",
+            &["grid.shape = \"gimp\"", "ugimp", "cpgimp"],
+        ),
+        (
+            "boundary.x_min=wall",
+            &["boundary.x_min = \"wall\"", "symmetric"],
+        ),
+        ("grid.cell_size=fast", &["grid.cell_size", "fast"]),
+        ("solver.scheme=rk4", &["solver.scheme = \"rk4\""]),
+        ("contact.friction=-0.1", &["contact.friction", "-0.1"]),
+    ]);
 }
 
 #[test]
 fn material_mistakes_are_named() {
-    has(
-        &err(BASE, &["materials.glass.preset=glass"]),
-        &["materials.glass.preset", "glass", "basalt, pyrex"],
-    );
-    has(
-        &err(BASE, &["materials.glass.damage=full"]),
-        &["materials.glass.damage = \"full\"", "interaction"],
-    );
-    has(
-        &err(BASE, &["materials.glass.eos=ideal-gas"]),
-        &["materials.glass.eos", "mie-gruneisen"],
-    );
-    has(
-        &err(BASE, &["materials.glass.flaw_densty=1e13"]),
-        &["materials.glass.flaw_densty", "unknown key", "flaw_density"],
-    );
-    has(
-        &err(BASE, &["materials.glass.density=-5"]),
-        &["materials.glass.density", "-5"],
-    );
-    has(
-        &err(BASE, &["materials.glass.heating=maybe"]),
-        &["materials.glass.heating", "maybe"],
-    );
-    has(
-        &err(BASE, &["bodies.0.material=steel"]),
-        &["bodies[0].material = \"steel\"", "glass"],
-    );
-    has(
-        &err(BASE, &["materials.glass.file=missing.toml"]),
-        &["materials.glass.file", "missing.toml"],
-    );
+    refused(&[
+        (
+            "materials.glass.preset=glass",
+            &["materials.glass.preset", "glass", "basalt, pyrex"],
+        ),
+        (
+            "materials.glass.damage=full",
+            &["materials.glass.damage = \"full\"", "interaction"],
+        ),
+        (
+            "materials.glass.eos=ideal-gas",
+            &["materials.glass.eos", "mie-gruneisen"],
+        ),
+        (
+            "materials.glass.flaw_densty=1e13",
+            &["materials.glass.flaw_densty", "unknown key", "flaw_density"],
+        ),
+        (
+            "materials.glass.density=-5",
+            &["materials.glass.density", "-5"],
+        ),
+        (
+            "materials.glass.heating=maybe",
+            &["materials.glass.heating", "maybe"],
+        ),
+        (
+            "bodies.0.material=steel",
+            &["bodies[0].material = \"steel\"", "glass"],
+        ),
+        (
+            "materials.glass.file=missing.toml",
+            &["materials.glass.file", "missing.toml"],
+        ),
+    ]);
 }
 
 #[test]
 fn body_geometry_mistakes_are_named() {
-    has(
-        &err(BASE, &["bodies.0.shape=sphere"]),
-        &["bodies[0].min", "not used by shape = \"sphere\""],
-    );
-    has(
-        &err(BASE, &["bodies.0.shape=cone"]),
-        &["bodies[0].shape = \"cone\""],
-    );
-    has(
-        &err(BASE, &["bodies.0.max=[0.0, 0.005, 0.005]"]),
-        &["bodies[0].max[0]", "bodies[0].min[0]"],
-    );
-    has(
-        &err(BASE, &["bodies.3.velocity=[0,0,1]"]),
-        &["bodies", "index 3 out of range"],
-    );
+    refused(&[
+        (
+            "bodies.0.shape=sphere",
+            &["bodies[0].min", "not used by shape = \"sphere\""],
+        ),
+        ("bodies.0.shape=cone", &["bodies[0].shape = \"cone\""]),
+        (
+            "bodies.0.max=[0.0, 0.005, 0.005]",
+            &["bodies[0].max[0]", "bodies[0].min[0]"],
+        ),
+        (
+            "bodies.3.velocity=[0,0,1]",
+            &["bodies", "index 3 out of range"],
+        ),
+    ]);
 }
 
 #[test]

@@ -1,23 +1,31 @@
 //! `brittle study --quick`: the report has its sections and plots, and the peak-strength
 //! and damage-history errors fall as the number of bins grows.
 
+mod common;
+
 use brittle_reports::study::run_study;
+
+/// Asserts that `error(n)` falls from 1 to 5 to 20 bins; `what` names it in the message.
+fn falls_with_bins(error: impl Fn(usize) -> f64, what: &str) {
+    let (e1, e5, e20) = (error(1), error(5), error(20));
+    assert!(e1 > e5 && e5 > e20, "{what}: {e1} {e5} {e20}");
+}
 
 #[test]
 fn quick_study_report_and_bin_convergence() {
-    let out = std::env::temp_dir().join(format!("brittle-study-{}", std::process::id()));
-    let samples = run_study(true, &out).expect("quick study runs");
+    let dir = common::TempDir::new("study");
+    let out = dir.path();
+    let samples = run_study(true, out).expect("quick study runs");
     let md = std::fs::read_to_string(out.join("accuracy.md")).unwrap();
-    for section in [
+    let sections = [
         "# Accuracy against cost",
         "References:",
         "## Recommendation",
         "| setting | peak error |",
         "### Batch against single calls, interleaved",
         "| full model (25 state slots) | batch, component-major |",
-    ] {
-        assert!(md.contains(section), "accuracy.md lacks `{section}`");
-    }
+    ];
+    common::assert_has_all(&md, sections, "accuracy.md");
     for p in ["basalt", "pyrex"] {
         for r in ["1e3", "1e4"] {
             let png = out.join(format!("accuracy-{p}-{r}.png"));
@@ -44,21 +52,11 @@ fn quick_study_report_and_bin_convergence() {
             };
             let err = |n: usize| sample(n).peak_error;
             // So does the damage history's error, measured up to the earlier peak.
-            let d_err = |n: usize| sample(n).damage_error;
-            assert!(
-                d_err(1) > d_err(5) && d_err(5) > d_err(20),
-                "{p} {rate:e}: damage errors {} {} {}",
-                d_err(1),
-                d_err(5),
-                d_err(20)
+            falls_with_bins(
+                |n| sample(n).damage_error,
+                &format!("{p} {rate:e}: damage errors"),
             );
-            assert!(
-                err(1) > err(5) && err(5) > err(20),
-                "{p} {rate:e}: {} {} {}",
-                err(1),
-                err(5),
-                err(20)
-            );
+            falls_with_bins(err, &format!("{p} {rate:e}: peak errors"));
             assert!(
                 err(20) < 0.02,
                 "{p} {rate:e}: 20 bins within 2 % of the reference, got {}",
@@ -66,5 +64,4 @@ fn quick_study_report_and_bin_convergence() {
             );
         }
     }
-    std::fs::remove_dir_all(&out).ok();
 }

@@ -11,12 +11,7 @@ use brittle_core::input::Simulation;
 
 fn scene(scheme: &str) -> String {
     format!(
-        r#"
-[grid]
-min = [0.0, -0.008, -0.008]
-max = [0.008, 0.008, 0.012]
-cell_size = 0.001
-ppc = 8
+        r#"{grid}ppc = 8
 [boundary]
 x_min = "symmetric"
 [time]
@@ -31,28 +26,15 @@ damage = "interaction"
 [materials.rock]
 preset = "basalt"
 damage = "no-interaction"
-[[bodies]]
-name = "target-glass"
-material = "glass"
-field = "target"
-shape = "box"
-min = [0.0, -0.006, -0.006]
-max = [0.006, 0.0, 0.006]
-[[bodies]]
-name = "target-rock"
-material = "rock"
-field = "target"
-shape = "box"
-min = [0.0, 0.0, -0.006]
-max = [0.006, 0.006, 0.006]
-[[bodies]]
-name = "projectile"
-material = "glass"
-shape = "sphere"
-center = [0.0, 0.0, 0.0085]
-radius = 0.002
-velocity = [0.0, 0.0, -1500.0]
-"#
+{bodies}"#,
+        grid = common::grid([0.0, -0.008, -0.008], [0.008, 0.008, 0.012], 0.001),
+        bodies = common::split_target_and_projectile(
+            ["target-glass", "target-rock", "projectile"],
+            0.006,
+            0.0085,
+            0.002,
+            1500.0,
+        ),
     )
 }
 
@@ -63,9 +45,7 @@ fn run(threads: usize, scheme: &str) -> Simulation {
         .expect("pool");
     pool.install(|| {
         let mut sim = common::sim(&scene(scheme));
-        while !sim.done() {
-            sim.step().expect("step");
-        }
+        common::run_to_end(&mut sim);
         sim
     })
 }
