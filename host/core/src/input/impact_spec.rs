@@ -199,11 +199,7 @@ impl ImpactSpec {
             let mi = materials.iter().position(|m| &m.name == n).ok_or_else(|| {
                 format!(
                     "impact.{key} = \"{n}\": no [materials.{n}] table (have: {})",
-                    materials
-                        .iter()
-                        .map(|m| m.name.as_str())
-                        .collect::<Vec<_>>()
-                        .join(", ")
+                    crate::input::scene::material_names(materials)
                 )
             })?;
             if !targets.iter().any(|b| b.material == mi) {

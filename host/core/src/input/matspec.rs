@@ -148,44 +148,31 @@ pub fn from_table(
     for (k, v) in table {
         match k.as_str() {
             "preset" | "file" => {}
-            "damage" => {
-                let s = as_str(v, &key(k))?;
-                let model = match s {
-                    "off" => 0.0,
-                    "no-interaction" => 1.0,
-                    "interaction" => 2.0,
-                    _ => {
-                        return Err(format!(
-                            "{} = \"{s}\": expected \"interaction\", \"no-interaction\" or \"off\"",
-                            key(k)
-                        ))
-                    }
+            "damage" | "eos" => {
+                // The keyword spellings of the two model switches.
+                let (prop, choices, expected): (&str, &[(&str, f64)], &str) = if k == "damage" {
+                    (
+                        "damage_model",
+                        &[("off", 0.0), ("no-interaction", 1.0), ("interaction", 2.0)],
+                        "\"interaction\", \"no-interaction\" or \"off\"",
+                    )
+                } else {
+                    (
+                        "eos_model",
+                        &[("linear", 0.0), ("mie-gruneisen", 1.0)],
+                        "\"mie-gruneisen\" or \"linear\"",
+                    )
                 };
-                if table.contains_key("damage_model") {
-                    return Err(format!(
-                        "{path}: give either `damage` or `damage_model`, not both"
-                    ));
-                }
-                set("damage_model", model, &mut spec.explicit);
-            }
-            "eos" => {
                 let s = as_str(v, &key(k))?;
-                let model = match s {
-                    "linear" => 0.0,
-                    "mie-gruneisen" => 1.0,
-                    _ => {
-                        return Err(format!(
-                            "{} = \"{s}\": expected \"mie-gruneisen\" or \"linear\"",
-                            key(k)
-                        ))
-                    }
-                };
-                if table.contains_key("eos_model") {
-                    return Err(format!(
-                        "{path}: give either `eos` or `eos_model`, not both"
-                    ));
+                let model = choices
+                    .iter()
+                    .find(|(name, _)| *name == s)
+                    .map(|&(_, model)| model)
+                    .ok_or_else(|| format!("{} = \"{s}\": expected {expected}", key(k)))?;
+                if table.contains_key(prop) {
+                    return Err(format!("{path}: give either `{k}` or `{prop}`, not both"));
                 }
-                set("eos_model", model, &mut spec.explicit);
+                set(prop, model, &mut spec.explicit);
             }
             name => {
                 let Some(i) = property_index(name) else {

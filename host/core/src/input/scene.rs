@@ -321,29 +321,15 @@ pub struct SceneMaterial {
     pub spec: MaterialSpec,
 }
 
-/// A validated scene.
+/// A validated scene: the solver's configuration of the run ([`SolverConfig`], whose fields
+/// read as the scene's own through `Deref`: `scene.cell_size`) and what only the scene layer
+/// uses (source, output, materials, bodies, measurements).
 #[derive(Clone, Debug)]
 pub struct Scene {
     /// Source (file path or "built-in default").
     pub source: String,
-    /// Grid origin \[m\].
-    pub origin: [f64; 3],
-    /// Cells per axis.
-    pub ncell: [usize; 3],
-    /// Cell size \[m\].
-    pub cell_size: f64,
-    /// Particles per axis per cell (ppc = n³).
-    pub per_axis: usize,
-    /// uGIMP or cpGIMP.
-    pub shape: ShapeKind,
-    /// Boundary faces [axis][min, max].
-    pub faces: [[Face; 2]; 3],
-    /// End time \[s\].
-    pub end_time: f64,
-    /// CFL number.
-    pub cfl: f64,
-    /// Step limit.
-    pub max_steps: Option<u64>,
+    /// Grid, step, contact, policies and names, as the solver gets them.
+    pub solver: SolverConfig,
     /// Time between VTU frames \[s\] (0: first and last only).
     pub output_every: f64,
     /// Write VTU frames.
@@ -352,20 +338,6 @@ pub struct Scene {
     pub vtu_base64: bool,
     /// Steps between history rows.
     pub history_every: u64,
-    /// Artificial viscosity (A1, A2), None when off.
-    pub viscosity: Option<(f64, f64)>,
-    /// Pair contact between velocity fields.
-    pub contact: ContactLaw,
-    /// Step variant.
-    pub scheme: Scheme,
-    /// PIC fraction β of the velocity update (0 = FLIP).
-    pub pic_fraction: f64,
-    /// Use XPIC(2) instead of PIC for the β part (needs pic_fraction > 0).
-    pub xpic: bool,
-    /// Failed-update policy.
-    pub on_material_error: ErrorPolicy,
-    /// Particles per P2G chunk (None: automatic).
-    pub chunk: Option<usize>,
     /// Materials.
     pub materials: Vec<SceneMaterial>,
     /// Velocity field names.
@@ -378,30 +350,29 @@ pub struct Scene {
     pub impact: Option<crate::input::impact_spec::ImpactSpec>,
 }
 
+/// The names of `materials`, comma-separated (for messages naming a missing one).
+pub(crate) fn material_names(materials: &[SceneMaterial]) -> String {
+    let names: Vec<&str> = materials.iter().map(|m| m.name.as_str()).collect();
+    names.join(", ")
+}
+
+impl std::ops::Deref for Scene {
+    type Target = SolverConfig;
+    fn deref(&self) -> &SolverConfig {
+        &self.solver
+    }
+}
+
+impl std::ops::DerefMut for Scene {
+    fn deref_mut(&mut self) -> &mut SolverConfig {
+        &mut self.solver
+    }
+}
+
 impl Scene {
     /// The values the solver needs (grid, step, contact, policies, names).
     pub fn solver_config(&self) -> SolverConfig {
-        SolverConfig {
-            origin: self.origin,
-            ncell: self.ncell,
-            cell_size: self.cell_size,
-            per_axis: self.per_axis,
-            shape: self.shape,
-            faces: self.faces,
-            end_time: self.end_time,
-            cfl: self.cfl,
-            max_steps: self.max_steps,
-            viscosity: self.viscosity,
-            contact: self.contact,
-            scheme: self.scheme,
-            pic_fraction: self.pic_fraction,
-            xpic: self.xpic,
-            on_material_error: self.on_material_error,
-            chunk: self.chunk,
-            fields: self.fields.len(),
-            body_names: self.bodies.iter().map(|b| b.name.clone()).collect(),
-            material_names: self.materials.iter().map(|m| m.name.clone()).collect(),
-        }
+        self.solver.clone()
     }
 }
 
@@ -745,11 +716,7 @@ fn validate(raw: RawScene, source: &str, base_dir: &Path) -> Result<Scene, Strin
                     key("material"),
                     rb.material,
                     rb.material,
-                    materials
-                        .iter()
-                        .map(|m| m.name.as_str())
-                        .collect::<Vec<_>>()
-                        .join(", ")
+                    material_names(&materials)
                 ))
             })?;
         finite_vec(&rb.velocity, &key("velocity")).map_err(e)?;
@@ -773,8 +740,7 @@ fn validate(raw: RawScene, source: &str, base_dir: &Path) -> Result<Scene, Strin
     let impact =
         crate::input::impact_spec::ImpactSpec::from_table(raw.impact.as_ref(), &bodies, &materials)
             .map_err(e)?;
-    Ok(Scene {
-        source: source.to_string(),
+    let solver = SolverConfig {
         origin: g.min,
         ncell,
         cell_size: g.cell_size,
@@ -784,10 +750,6 @@ fn validate(raw: RawScene, source: &str, base_dir: &Path) -> Result<Scene, Strin
         end_time: t.end,
         cfl: t.cfl,
         max_steps: t.max_steps.map(|n| n as u64),
-        output_every: o.every,
-        vtu: o.vtu,
-        vtu_base64,
-        history_every: o.history_every as u64,
         viscosity,
         contact,
         scheme,
@@ -795,6 +757,17 @@ fn validate(raw: RawScene, source: &str, base_dir: &Path) -> Result<Scene, Strin
         xpic: s.xpic,
         on_material_error,
         chunk,
+        fields: fields.len(),
+        body_names: bodies.iter().map(|b| b.name.clone()).collect(),
+        material_names: materials.iter().map(|m| m.name.clone()).collect(),
+    };
+    Ok(Scene {
+        source: source.to_string(),
+        solver,
+        output_every: o.every,
+        vtu: o.vtu,
+        vtu_base64,
+        history_every: o.history_every as u64,
         materials,
         fields,
         bodies,
@@ -804,46 +777,55 @@ fn validate(raw: RawScene, source: &str, base_dir: &Path) -> Result<Scene, Strin
 }
 
 fn body_geometry(rb: &RawBody, key: &dyn Fn(&str) -> String) -> Result<Geometry, String> {
-    let unused = |names: &[(&str, bool)]| -> Result<(), String> {
-        for (n, present) in names {
-            if *present {
-                return Err(format!(
-                    "{} is not used by shape = \"{}\"",
-                    key(n),
-                    rb.shape
-                ));
-            }
+    // The optional keys a shape may leave out, in the order their misuse is reported.
+    let optional = [
+        ("radius", rb.radius.is_some()),
+        ("min", rb.min.is_some()),
+        ("max", rb.max.is_some()),
+        ("size", rb.size.is_some()),
+        ("keep", rb.keep.is_some()),
+    ];
+    let only = |used: &[&str]| -> Result<(), String> {
+        match optional
+            .iter()
+            .find(|(n, present)| *present && !used.contains(n))
+        {
+            Some((n, _)) => Err(format!(
+                "{} is not used by shape = \"{}\"",
+                key(n),
+                rb.shape
+            )),
+            None => Ok(()),
         }
-        Ok(())
     };
     let need = |v: Option<[f64; 3]>, n: &str| -> Result<[f64; 3], String> {
         let v = v.ok_or_else(|| format!("{} is required by shape = \"{}\"", key(n), rb.shape))?;
         finite_vec(&v, &key(n))?;
         Ok(v)
     };
-    let positive_size = |size: [f64; 3]| -> Result<(), String> {
-        if size.iter().all(|&s| s > 0.0) {
-            Ok(())
-        } else {
-            Err(format!(
+    type Point = [f64; 3];
+    // The centre and corners of the box of `center` and `size` (every size > 0).
+    let centred = || -> Result<(Point, Point, Point), String> {
+        let c = need(rb.center, "center")?;
+        let size = need(rb.size, "size")?;
+        if !size.iter().all(|&s| s > 0.0) {
+            return Err(format!(
                 "{} must be > 0 on every axis, got {size:?}",
                 key("size")
-            ))
+            ));
         }
+        let min = std::array::from_fn(|d| c[d] - size[d] / 2.0);
+        let max = std::array::from_fn(|d| c[d] + size[d] / 2.0);
+        Ok((c, min, max))
     };
     match rb.shape.as_str() {
         "box" => {
-            unused(&[("radius", rb.radius.is_some()), ("keep", rb.keep.is_some())])?;
+            only(&["min", "max", "size"])?;
             let (min, max) = match (rb.min, rb.max, rb.center, rb.size) {
                 (Some(_), Some(_), None, None) => (need(rb.min, "min")?, need(rb.max, "max")?),
                 (None, None, Some(_), Some(_)) => {
-                    let c = need(rb.center, "center")?;
-                    let s = need(rb.size, "size")?;
-                    positive_size(s)?;
-                    (
-                        [c[0] - s[0] / 2.0, c[1] - s[1] / 2.0, c[2] - s[2] / 2.0],
-                        [c[0] + s[0] / 2.0, c[1] + s[1] / 2.0, c[2] + s[2] / 2.0],
-                    )
+                    let (_, min, max) = centred()?;
+                    (min, max)
                 }
                 _ => {
                     return Err(format!(
@@ -866,33 +848,23 @@ fn body_geometry(rb: &RawBody, key: &dyn Fn(&str) -> String) -> Result<Geometry,
             Ok(Geometry::Box { min, max })
         }
         "half-box" => {
-            unused(&[
-                ("radius", rb.radius.is_some()),
-                ("min", rb.min.is_some()),
-                ("max", rb.max.is_some()),
-            ])?;
-            let c = need(rb.center, "center")?;
-            let s = need(rb.size, "size")?;
-            positive_size(s)?;
+            only(&["size", "keep"])?;
+            let (c, mut min, mut max) = centred()?;
             let keep = rb.keep.as_deref().ok_or_else(|| {
                 format!("{} is required by shape = \"half-box\" (\"+x\", \"-x\", \"+y\", \"-y\", \"+z\" or \"-z\")", key("keep"))
             })?;
-            let (axis, plus) = match keep {
-                "+x" => (0, true),
-                "-x" => (0, false),
-                "+y" => (1, true),
-                "-y" => (1, false),
-                "+z" => (2, true),
-                "-z" => (2, false),
-                k => {
+            // A sign and an axis letter: "+x" keeps the half of larger x.
+            let (axis, plus) = match keep.as_bytes() {
+                &[sign @ (b'+' | b'-'), axis @ b'x'..=b'z'] => {
+                    ((axis - b'x') as usize, sign == b'+')
+                }
+                _ => {
                     return Err(format!(
-                        "{} = \"{k}\": expected \"+x\", \"-x\", \"+y\", \"-y\", \"+z\" or \"-z\"",
-                        key("keep")
-                    ))
+                    "{} = \"{keep}\": expected \"+x\", \"-x\", \"+y\", \"-y\", \"+z\" or \"-z\"",
+                    key("keep")
+                ))
                 }
             };
-            let mut min = [c[0] - s[0] / 2.0, c[1] - s[1] / 2.0, c[2] - s[2] / 2.0];
-            let mut max = [c[0] + s[0] / 2.0, c[1] + s[1] / 2.0, c[2] + s[2] / 2.0];
             if plus {
                 min[axis] = c[axis];
             } else {
@@ -901,12 +873,7 @@ fn body_geometry(rb: &RawBody, key: &dyn Fn(&str) -> String) -> Result<Geometry,
             Ok(Geometry::Box { min, max })
         }
         "sphere" => {
-            unused(&[
-                ("min", rb.min.is_some()),
-                ("max", rb.max.is_some()),
-                ("size", rb.size.is_some()),
-                ("keep", rb.keep.is_some()),
-            ])?;
+            only(&["radius"])?;
             let c = need(rb.center, "center")?;
             let r = rb
                 .radius

@@ -5,7 +5,7 @@
 use tonge_ramesh::Material;
 
 use crate::input::scene::Scene;
-use crate::solver::particles::{blank_info, MaterialBlock, Needs, Particles, Status};
+use crate::solver::particles::{MaterialBlock, Needs, Particles, Status};
 
 const IDENTITY: [f64; 9] = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
 
@@ -73,7 +73,7 @@ pub fn seed(scene: &Scene, materials: &[Material]) -> Result<(Particles, Vec<Str
             scene.source
         ));
     }
-    let needs = Needs::of(&scene.solver_config());
+    let needs = Needs::of(&scene.solver);
     let mut p = Particles {
         needs,
         ..Particles::default()
@@ -117,7 +117,7 @@ pub fn seed(scene: &Scene, materials: &[Material]) -> Result<(Particles, Vec<Str
                     p.body.push(bi as u16);
                     p.material.push(mi as u16);
                     p.status.push(Status::Active);
-                    p.info.push(blank_info());
+                    p.info.push(tonge_ramesh::StepInfo::empty(1.0));
                 }
             }
             let end = p.x.len();
