@@ -11,6 +11,7 @@ use serde_json::json;
 
 use crate::input::Simulation;
 use crate::solver::particles::Status;
+use crate::solver::timing::Timings;
 
 const B64: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
 
@@ -221,20 +222,10 @@ pub fn write_vtu(path: &Path, sim: &Simulation, b64: bool) -> io::Result<()> {
     if any_temperature {
         data_array(&mut w, "temperature", 1, &Values::F32(temperature), b64)?;
     }
-    data_array(
-        &mut w,
-        "material",
-        1,
-        &Values::I32(idx.iter().map(|&i| p.material[i] as i32).collect()),
-        b64,
-    )?;
-    data_array(
-        &mut w,
-        "body",
-        1,
-        &Values::I32(idx.iter().map(|&i| p.body[i] as i32).collect()),
-        b64,
-    )?;
+    for (name, index) in [("material", &p.material), ("body", &p.body)] {
+        let values = Values::I32(idx.iter().map(|&i| index[i] as i32).collect());
+        data_array(&mut w, name, 1, &values, b64)?;
+    }
     if any_damage {
         data_array(&mut w, "failed", 1, &Values::U8(failed), b64)?;
     }
@@ -404,31 +395,6 @@ pub struct ContactSummary {
     pub max_overlap: f64,
 }
 
-/// Wall time per phase \[s\] (`timings_s` in the summary).
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct TimingSummary {
-    /// Scene setup.
-    pub setup: f64,
-    /// Particle-to-grid.
-    pub p2g: f64,
-    /// Grid update.
-    pub grid: f64,
-    /// Pair contact.
-    pub contact: f64,
-    /// Grid-to-particle.
-    pub g2p: f64,
-    /// XPIC smoothing.
-    pub xpic: f64,
-    /// Material update.
-    pub material: f64,
-    /// CPU time of the material phase.
-    pub material_cpu: f64,
-    /// Thread time of the material retries.
-    pub material_retries_thread_s: f64,
-    /// Output writing.
-    pub output: f64,
-}
-
 /// One material of the run (`materials` in the summary).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct MaterialSummary {
@@ -518,7 +484,7 @@ pub struct RunSummary {
     /// Host bytes per particle.
     pub host_bytes_per_particle: usize,
     /// Wall time per phase.
-    pub timings_s: TimingSummary,
+    pub timings_s: Timings,
     /// Materials.
     pub materials: Vec<MaterialSummary>,
     /// Warnings.
@@ -617,17 +583,9 @@ pub fn summary(
         last_dt_s: sim.last_dt,
         exact_shortcuts: sim.exact_shortcuts,
         host_bytes_per_particle: sim.particles.host_bytes_per_particle(),
-        timings_s: TimingSummary {
-            setup: t.setup,
-            p2g: t.p2g,
-            grid: t.grid,
-            contact: t.contact,
-            g2p: t.g2p,
-            xpic: t.xpic,
-            material: t.material,
-            material_cpu: t.material_cpu,
+        timings_s: Timings {
             material_retries_thread_s: b.retry_s,
-            output: t.output,
+            ..*t
         },
         materials,
         warnings: sim.warnings.clone(),

@@ -45,6 +45,63 @@
 //! `momentum_error` (all components when a face is fixed); the error is relative to the initial
 //! momentum magnitude, or to the total mass times the largest initial speed when that is zero.
 
+/// What the steps add to a run's books: one step's (one chunk's) in a [`Partial`], the run's
+/// so far in a [`Balance`].
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Flows {
+    /// Energy dissipated by damage \[J\].
+    pub dissipated: f64,
+    /// Viscous work where it dissipates \[J\] (≥ 0).
+    pub viscous: f64,
+    /// Viscous work where it is negative (lagged q) \[J\] (≤ 0).
+    pub viscous_lag: f64,
+    /// Minus the jumps of the stored energy at changes of sign of P0 \[J\].
+    pub degradation_switch: f64,
+    /// Heat added to temperature slots \[J\].
+    pub heat: f64,
+    /// Energy that left with particles (kinetic + internal) \[J\].
+    pub outflow_energy: f64,
+    /// Momentum that left with particles [kg m/s].
+    pub outflow_momentum: [f64; 3],
+    /// Mass that left \[kg\].
+    pub outflow_mass: f64,
+    /// Particles eroded.
+    pub eroded: usize,
+    /// Particles that left the grid.
+    pub left: usize,
+    /// Particles that needed sub-stepped retries.
+    pub retried: usize,
+    /// Growth-rate evaluations of the committed library updates (StepInfo::evaluations; the
+    /// discarded attempts of a retry are not counted).
+    pub evaluations: u64,
+    /// Particles whose update was unreliable.
+    pub unreliable: usize,
+    /// Wall time spent re-running points in sub-increments (summed over threads) \[s\].
+    pub retry_s: f64,
+}
+
+impl Flows {
+    /// Adds another's flows.
+    pub fn add(&mut self, o: &Flows) {
+        self.dissipated += o.dissipated;
+        self.viscous += o.viscous;
+        self.viscous_lag += o.viscous_lag;
+        self.degradation_switch += o.degradation_switch;
+        self.heat += o.heat;
+        self.outflow_energy += o.outflow_energy;
+        for d in 0..3 {
+            self.outflow_momentum[d] += o.outflow_momentum[d];
+        }
+        self.outflow_mass += o.outflow_mass;
+        self.eroded += o.eroded;
+        self.left += o.left;
+        self.retried += o.retried;
+        self.evaluations += o.evaluations;
+        self.unreliable += o.unreliable;
+        self.retry_s += o.retry_s;
+    }
+}
+
 /// Sums over one chunk's particles for one step.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Partial {
@@ -52,24 +109,8 @@ pub struct Partial {
     pub kinetic: f64,
     /// Σ m W/ρ0 \[J\].
     pub internal: f64,
-    /// Energy dissipated by damage this step \[J\].
-    pub dissipated: f64,
-    /// Viscous work this step where it dissipates \[J\].
-    pub viscous: f64,
-    /// Viscous work this step where it is negative (lagged q) \[J\].
-    pub viscous_lag: f64,
-    /// Minus the jump of the stored energy at changes of sign of P0 this step \[J\].
-    pub degradation_switch: f64,
-    /// Heat added to temperature slots this step \[J\].
-    pub heat: f64,
     /// Σ m v [kg m/s].
     pub momentum: [f64; 3],
-    /// Energy that left with particles this step (kinetic + internal) \[J\].
-    pub outflow_energy: f64,
-    /// Momentum that left with particles this step [kg m/s].
-    pub outflow_momentum: [f64; 3],
-    /// Mass that left this step \[kg\].
-    pub outflow_mass: f64,
     /// Largest c + |v| \[m/s\].
     pub max_speed: f64,
     /// Smallest step-cut factor requested.
@@ -78,19 +119,8 @@ pub struct Partial {
     pub max_damage: f64,
     /// Failed particles (failed flag set).
     pub failed: usize,
-    /// Particles whose update was unreliable this step.
-    pub unreliable: usize,
-    /// Particles that needed sub-stepped retries this step.
-    pub retried: usize,
-    /// Growth-rate evaluations of the committed library updates (StepInfo::evaluations; the
-    /// discarded attempts of a retry are not counted).
-    pub evaluations: u64,
-    /// Particles eroded this step.
-    pub eroded: usize,
-    /// Particles that left the grid this step.
-    pub left: usize,
-    /// Wall time spent re-running points in sub-increments (summed over threads) \[s\].
-    pub retry_s: f64,
+    /// What this step adds to the books.
+    pub flows: Flows,
 }
 
 impl Default for Partial {
@@ -98,25 +128,12 @@ impl Default for Partial {
         Partial {
             kinetic: 0.0,
             internal: 0.0,
-            dissipated: 0.0,
-            viscous: 0.0,
-            viscous_lag: 0.0,
-            degradation_switch: 0.0,
-            heat: 0.0,
             momentum: [0.0; 3],
-            outflow_energy: 0.0,
-            outflow_momentum: [0.0; 3],
-            outflow_mass: 0.0,
             max_speed: 0.0,
             min_pnewdt: 1.0,
             max_damage: 0.0,
             failed: 0,
-            unreliable: 0,
-            retried: 0,
-            evaluations: 0,
-            eroded: 0,
-            left: 0,
-            retry_s: 0.0,
+            flows: Flows::default(),
         }
     }
 }
@@ -126,72 +143,33 @@ impl Partial {
     pub fn add(&mut self, o: &Partial) {
         self.kinetic += o.kinetic;
         self.internal += o.internal;
-        self.dissipated += o.dissipated;
-        self.viscous += o.viscous;
-        self.viscous_lag += o.viscous_lag;
-        self.degradation_switch += o.degradation_switch;
-        self.heat += o.heat;
         for d in 0..3 {
             self.momentum[d] += o.momentum[d];
-            self.outflow_momentum[d] += o.outflow_momentum[d];
         }
-        self.outflow_energy += o.outflow_energy;
-        self.outflow_mass += o.outflow_mass;
         self.max_speed = self.max_speed.max(o.max_speed);
         self.min_pnewdt = self.min_pnewdt.min(o.min_pnewdt);
         self.max_damage = self.max_damage.max(o.max_damage);
         self.failed += o.failed;
-        self.unreliable += o.unreliable;
-        self.retried += o.retried;
-        self.evaluations += o.evaluations;
-        self.eroded += o.eroded;
-        self.left += o.left;
-        self.retry_s += o.retry_s;
+        self.flows.add(&o.flows);
     }
 }
 
-/// Cumulative balances of a run.
+/// Cumulative balances of a run. Its [`Flows`], the run's so far, read as its own fields
+/// through `Deref` (`balance.viscous`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Balance {
     /// Kinetic energy now \[J\].
     pub kinetic: f64,
     /// Internal (stored) energy now \[J\].
     pub internal: f64,
-    /// Cumulative damage dissipation \[J\].
-    pub dissipated: f64,
-    /// Cumulative viscous work where it dissipates \[J\] (≥ 0).
-    pub viscous: f64,
-    /// Cumulative viscous work where it is negative \[J\] (≤ 0).
-    pub viscous_lag: f64,
-    /// Minus the cumulative jumps of the stored energy at changes of sign of P0 \[J\].
-    pub degradation_switch: f64,
-    /// Cumulative heat added \[J\].
-    pub heat: f64,
-    /// Cumulative outflow energy \[J\].
-    pub outflow_energy: f64,
-    /// Cumulative outflow momentum [kg m/s].
-    pub outflow_momentum: [f64; 3],
-    /// Cumulative outflow mass \[kg\].
-    pub outflow_mass: f64,
     /// Momentum of the active particles now [kg m/s].
     pub momentum: [f64; 3],
     /// Largest damage now.
     pub max_damage: f64,
     /// Failed particles now.
     pub failed: usize,
-    /// Cumulative eroded particles.
-    pub eroded: usize,
-    /// Cumulative particles that left the grid.
-    pub left: usize,
-    /// Cumulative retried updates.
-    pub retried: usize,
-    /// Growth-rate evaluations of the committed library updates (StepInfo::evaluations; the
-    /// discarded attempts of a retry are not counted).
-    pub evaluations: u64,
-    /// Cumulative unreliable updates.
-    pub unreliable: usize,
-    /// Cumulative time in sub-stepped retries (summed over threads) \[s\].
-    pub retry_s: f64,
+    /// What the steps so far added to the books.
+    pub flows: Flows,
     /// Contact potential of the pairs in contact now \[J\].
     pub contact_potential: f64,
     /// Cumulative work of the contact pairs' normal forces on the particles \[J\] (the
@@ -220,23 +198,10 @@ impl Balance {
         let mut b = Balance {
             kinetic: p.kinetic,
             internal: p.internal,
-            dissipated: 0.0,
-            viscous: 0.0,
-            viscous_lag: 0.0,
-            degradation_switch: 0.0,
-            heat: 0.0,
-            outflow_energy: 0.0,
-            outflow_momentum: [0.0; 3],
-            outflow_mass: 0.0,
             momentum: p.momentum,
             max_damage: p.max_damage,
             failed: p.failed,
-            eroded: 0,
-            left: 0,
-            retried: 0,
-            evaluations: 0,
-            unreliable: 0,
-            retry_s: 0.0,
+            flows: Flows::default(),
             contact_potential: 0.0,
             contact_work: 0.0,
             friction: 0.0,
@@ -258,22 +223,7 @@ impl Balance {
         self.momentum = p.momentum;
         self.max_damage = p.max_damage;
         self.failed = p.failed;
-        self.dissipated += p.dissipated;
-        self.viscous += p.viscous;
-        self.viscous_lag += p.viscous_lag;
-        self.degradation_switch += p.degradation_switch;
-        self.heat += p.heat;
-        self.outflow_energy += p.outflow_energy;
-        self.outflow_mass += p.outflow_mass;
-        for d in 0..3 {
-            self.outflow_momentum[d] += p.outflow_momentum[d];
-        }
-        self.eroded += p.eroded;
-        self.left += p.left;
-        self.retried += p.retried;
-        self.evaluations += p.evaluations;
-        self.unreliable += p.unreliable;
-        self.retry_s += p.retry_s;
+        self.flows.add(&p.flows);
         self.max_kinetic = self.max_kinetic.max(p.kinetic);
     }
 
@@ -310,14 +260,14 @@ impl Balance {
         self.kinetic
             + self.internal
             + self.contact_work
-            + self.dissipated
-            + self.viscous
-            + self.viscous_lag
-            + self.degradation_switch
-            - self.heat
+            + self.flows.dissipated
+            + self.flows.viscous
+            + self.flows.viscous_lag
+            + self.flows.degradation_switch
+            - self.flows.heat
             + self.friction
             + self.contact_guard
-            + self.outflow_energy
+            + self.flows.outflow_energy
     }
 
     /// Relative change of the total energy.
@@ -333,9 +283,9 @@ impl Balance {
     /// Momentum including outflow [kg m/s].
     pub fn total_momentum(&self) -> [f64; 3] {
         [
-            self.momentum[0] + self.outflow_momentum[0],
-            self.momentum[1] + self.outflow_momentum[1],
-            self.momentum[2] + self.outflow_momentum[2],
+            self.momentum[0] + self.flows.outflow_momentum[0],
+            self.momentum[1] + self.flows.outflow_momentum[1],
+            self.momentum[2] + self.flows.outflow_momentum[2],
         ]
     }
 
@@ -353,5 +303,12 @@ impl Balance {
         } else {
             0.0
         }
+    }
+}
+
+impl std::ops::Deref for Balance {
+    type Target = Flows;
+    fn deref(&self) -> &Flows {
+        &self.flows
     }
 }

@@ -228,7 +228,7 @@ fn update_sub(
                 if !failed && !unreliable {
                     continue;
                 }
-                out.retried += 1;
+                out.flows.retried += 1;
                 let t0 = std::time::Instant::now();
                 let state = &mut v.state[k * ns..(k + 1) * ns];
                 if unreliable {
@@ -264,7 +264,7 @@ fn update_sub(
                     Some(info) => Ok(info),
                     None => retry(m, dt, &v.f_prev[k], &v.f[k], &mut v.stress[k], state, first),
                 };
-                out.retry_s += t0.elapsed().as_secs_f64();
+                out.flows.retry_s += t0.elapsed().as_secs_f64();
                 match result {
                     Ok(info) => v.info[k] = info,
                     Err(error) => match policy {
@@ -282,7 +282,7 @@ fn update_sub(
                             if let Some(q) = v.q.get_mut(k) {
                                 *q = 0.0;
                             }
-                            out.eroded += 1;
+                            out.flows.eroded += 1;
                             if note.is_none() {
                                 *note = Some((v.start + k, error.message));
                             }
@@ -331,7 +331,7 @@ fn book_degradation_switch(
         if dk != 0.0 {
             let theta = ctx.temperature.map_or(ctx.theta0, |ti| st[ti]);
             let e = ctx.material.eos().evaluate(det3(&v.f[k]), theta).energy;
-            out.degradation_switch -= v.mass[k] * dk * e;
+            out.flows.degradation_switch -= v.mass[k] * dk * e;
         }
     }
 }
@@ -358,7 +358,7 @@ fn retry(
     loop {
         work.copy_from_slice(&start);
         let mut sig = *stress;
-        let mut info = crate::solver::particles::blank_info();
+        let mut info = StepInfo::empty(1.0);
         let mut dissipated = 0.0;
         let mut reliable = true;
         let mut ok = true;
@@ -369,7 +369,7 @@ fn retry(
             } else {
                 lerp(f0, f1, (s + 1) as f64 / k as f64)
             };
-            let mut inf = [crate::solver::particles::blank_info()];
+            let mut inf = [StepInfo::empty(1.0)];
             let arrays = BatchArrays::point_major(&fa, &fb, &mut sig, &mut work, ns);
             let rep = update_batch(m, dt / k as f64, 1, arrays, Some(&mut inf))?;
             if let Some((_, e)) = rep.first_error {
@@ -447,9 +447,9 @@ fn sums(v: &mut View<'_>, ctx: &MatCtx<'_>, out: &mut Partial) {
         let mut heat = 0.0;
         if w < 0.0 {
             // the lagged q of an expanding point: energy back to the motion, not heat
-            out.viscous_lag += w * v.vol0[k] * jac;
+            out.flows.viscous_lag += w * v.vol0[k] * jac;
         } else if w > 0.0 {
-            out.viscous += w * v.vol0[k] * jac;
+            out.flows.viscous += w * v.vol0[k] * jac;
             if let Some(ti) = ctx.temperature {
                 let st = &mut v.state[k * ns..(k + 1) * ns];
                 let new = (st[ti] + w * jac / (ctx.rho0 * ctx.cv)).max(TEMPERATURE_FLOOR);
@@ -459,20 +459,20 @@ fn sums(v: &mut View<'_>, ctx: &MatCtx<'_>, out: &mut Partial) {
                 st[ti] = new;
             }
         }
-        out.heat += heat;
+        out.flows.heat += heat;
         let vel = v.v[k];
         let v2 = vel[0] * vel[0] + vel[1] * vel[1] + vel[2] * vel[2];
         out.kinetic += 0.5 * m * v2;
         out.internal += m * info.stored_energy + heat;
-        out.dissipated += v.vol0[k] * info.dissipated_energy;
+        out.flows.dissipated += v.vol0[k] * info.dissipated_energy;
         for d in 0..3 {
             out.momentum[d] += m * vel[d];
         }
         out.max_speed = out.max_speed.max(info.wave_speed + v2.sqrt());
         out.min_pnewdt = out.min_pnewdt.min(info.pnewdt);
-        out.evaluations += u64::from(info.evaluations);
+        out.flows.evaluations += u64::from(info.evaluations);
         if info.reliability == Reliability::Unreliable {
-            out.unreliable += 1;
+            out.flows.unreliable += 1;
         }
         if let Some(di) = ctx.damage {
             out.max_damage = out.max_damage.max(v.state[k * ns + di]);

@@ -149,7 +149,7 @@ fn g2p_chunk<const MODE: u8>(
         let Some(s) = stencil(grid, &p.x[i], &p.lp[i]) else {
             p.status[i] = Status::Left;
             book_outflow(out, p.mass[i], &p.v[i], p.info[i].stored_energy);
-            out.left += 1;
+            out.flows.left += 1;
             continue;
         };
         let base = grid.index([s.ax[0].base, s.ax[1].base, s.ax[2].base]);
@@ -236,17 +236,17 @@ fn g2p_chunk<const MODE: u8>(
         if !in_grid(grid, &p.x[i]) {
             p.status[i] = Status::Left;
             book_outflow(out, p.mass[i], &p.v[i], p.info[i].stored_energy);
-            out.left += 1;
+            out.flows.left += 1;
         }
     }
 }
 
 /// Books a particle that leaves the computation: its mass, momentum and energy.
 pub fn book_outflow(out: &mut Partial, m: f64, v: &[f64; 3], stored: f64) {
-    out.outflow_mass += m;
+    out.flows.outflow_mass += m;
     let v2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
-    out.outflow_energy += 0.5 * m * v2 + m * stored;
+    out.flows.outflow_energy += 0.5 * m * v2 + m * stored;
     for d in 0..3 {
-        out.outflow_momentum[d] += m * v[d];
+        out.flows.outflow_momentum[d] += m * v[d];
     }
 }

@@ -39,33 +39,12 @@ pub fn stencil(grid: &Grid, x: &[f64; 3], lp: &[f64; 3]) -> Option<Stencil> {
 }
 
 /// Scatters every chunk into its buffer (parallel over chunks) and adds the buffers into
-/// `nodes` in chunk order (parallel over node segments).
-pub fn particles_to_grid(
-    grid: &Grid,
-    particles: &Particles,
-    chunks: &mut [Chunk],
-    nodes: &mut Nodes,
-) {
-    scatter_all::<true>(grid, particles, &particles.v, chunks, nodes);
-}
-
-/// MUSL re-map: mass and momentum of the updated particle velocities (no forces), on the
-/// shape functions of the start of the step (positions are moved after it).
-pub fn remap_momentum(grid: &Grid, particles: &Particles, chunks: &mut [Chunk], nodes: &mut Nodes) {
-    scatter_all::<false>(grid, particles, &particles.v, chunks, nodes);
-}
-
-/// XPIC: mass and momentum of the projected velocities u_p = S+ v (no forces).
-pub fn scatter_projected(
-    grid: &Grid,
-    particles: &Particles,
-    chunks: &mut [Chunk],
-    nodes: &mut Nodes,
-) {
-    scatter_all::<false>(grid, particles, &particles.u, chunks, nodes);
-}
-
-fn scatter_all<const FORCES: bool>(
+/// `nodes` in chunk order (parallel over node segments): mass and the momentum of the
+/// velocities `vel`, and with `FORCES` the internal force. The step's P2G is `particles.v`
+/// with forces; the MUSL re-map of the updated momenta (on the shape functions of the start
+/// of the step: positions are moved after it) is `particles.v` without; XPIC's projected
+/// velocities u_p = S+ v are `particles.u` without.
+pub fn particles_to_grid<const FORCES: bool>(
     grid: &Grid,
     particles: &Particles,
     vel: &[[f64; 3]],

@@ -185,21 +185,6 @@ impl Particles {
     }
 }
 
-/// Empty step report used before the first update.
-pub fn blank_info() -> StepInfo {
-    StepInfo {
-        reliability: tonge_ramesh::Reliability::Reliable,
-        pnewdt: 1.0,
-        wave_speed: 0.0,
-        dissipated_energy: 0.0,
-        stored_energy: 0.0,
-        substeps: 0,
-        evaluations: 0,
-        failed_now: false,
-        pressure0: 0.0,
-    }
-}
-
 /// Determinant of a row-major 3×3 matrix.
 #[inline(always)]
 pub fn det3(m: &[f64; 9]) -> f64 {

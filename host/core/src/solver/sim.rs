@@ -21,9 +21,7 @@ use crate::solver::contact::{ContactSums, PairContact};
 use crate::solver::g2p::{grid_to_particles, project_velocity, xpic_velocity, G2pConfig, Pass};
 use crate::solver::grid::{Face, Grid, Nodes};
 use crate::solver::grid_update::{grid_update, next_dt};
-use crate::solver::p2g::{
-    particles_to_grid, remap_momentum, scatter_point_forces, scatter_projected,
-};
+use crate::solver::p2g::{particles_to_grid, scatter_point_forces};
 use crate::solver::particles::Particles;
 use crate::solver::scratch::{default_chunk_size, make_chunks, Chunk};
 use crate::solver::shape::ShapeKind;
@@ -227,7 +225,7 @@ impl<S> Simulation<S> {
     pub fn step(&mut self) -> Result<(), SimError> {
         let dt = self.dt;
         self.particle_steps += self.active as u64;
-        self.timed(|t| &mut t.p2g, |s| s.p2g());
+        self.timed(|t| &mut t.p2g, |s| s.p2g::<true>());
         self.timed(|t| &mut t.contact, |s| s.scatter_contact_forces());
         self.timed(|t| &mut t.grid, |s| s.grid_update(dt));
         self.timed(|t| &mut t.xpic, |s| s.xpic());
@@ -235,7 +233,7 @@ impl<S> Simulation<S> {
             Scheme::Usl => self.timed(|t| &mut t.g2p, |s| s.g2p(dt, Pass::Full)),
             Scheme::Musl => {
                 self.timed(|t| &mut t.g2p, |s| s.g2p(dt, Pass::Velocity));
-                self.timed(|t| &mut t.p2g, |s| s.remap_momentum());
+                self.timed(|t| &mut t.p2g, |s| s.p2g::<false>());
                 self.timed(|t| &mut t.grid, |s| s.grid_update(0.0));
                 self.timed(|t| &mut t.g2p, |s| s.g2p(dt, Pass::Deformation));
             }
@@ -260,14 +258,11 @@ impl<S> Simulation<S> {
         r
     }
 
-    /// Mass, momentum and internal force of the particles on the grid.
-    fn p2g(&mut self) {
-        particles_to_grid(
-            &self.grid,
-            &self.particles,
-            &mut self.chunks,
-            &mut self.nodes,
-        );
+    /// Mass, momentum and (with `FORCES`) internal force of the particles on the grid:
+    /// the step's P2G, or without forces the MUSL re-map of the updated particle momenta.
+    fn p2g<const FORCES: bool>(&mut self) {
+        let p = &self.particles;
+        particles_to_grid::<FORCES>(&self.grid, p, &p.v, &mut self.chunks, &mut self.nodes);
     }
 
     /// The pair-contact forces of the last contact pass onto the grid.
@@ -275,16 +270,6 @@ impl<S> Simulation<S> {
         if let Some(c) = &self.contact {
             scatter_point_forces(&self.grid, &self.particles, &c.forces, &mut self.nodes);
         }
-    }
-
-    /// MUSL: the updated particle momenta back onto the grid.
-    fn remap_momentum(&mut self) {
-        remap_momentum(
-            &self.grid,
-            &self.particles,
-            &mut self.chunks,
-            &mut self.nodes,
-        );
     }
 
     fn grid_update(&mut self, dt: f64) {
@@ -313,7 +298,8 @@ impl<S> Simulation<S> {
         };
         let views = self.particles.views(&self.bounds);
         project_velocity(&self.grid, &self.nodes, views, &self.chunks);
-        scatter_projected(&self.grid, &self.particles, &mut self.chunks, &mut xn);
+        let p = &self.particles;
+        particles_to_grid::<false>(&self.grid, p, &p.u, &mut self.chunks, &mut xn);
         grid_update(&self.grid, &mut xn, 0.0, self.mass_eps);
         xpic_velocity(&self.nodes, &mut xn);
         self.xnodes = Some(xn);
@@ -403,7 +389,7 @@ impl<S> Simulation<S> {
     fn finish_step(&mut self, dt: f64) {
         let p = self.sum_partials();
         self.balance.step(&p);
-        self.active -= p.left + p.eroded;
+        self.active -= p.flows.left + p.flows.eroded;
         self.last = p;
         self.time += dt;
         self.steps += 1;

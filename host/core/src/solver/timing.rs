@@ -1,8 +1,10 @@
 //! Wall and CPU time of the step's phases.
 
-/// Wall time per phase \[s\].
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+/// Wall time per phase \[s\] (`timings_s` in the run summary, in this order).
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Timings {
+    /// Scene setup (seeding, initial update).
+    pub setup: f64,
     /// Particle-to-grid transfer.
     pub p2g: f64,
     /// Grid update and boundary faces.
@@ -18,10 +20,11 @@ pub struct Timings {
     /// CPU time of the process (user + system, all threads) in the material phase \[s\]: less
     /// sensitive than the wall time to other jobs on a shared machine.
     pub material_cpu: f64,
+    /// Thread time of the material retries (summed over threads) \[s\]: the balance books it
+    /// (`retry_s`); the run summary copies it here.
+    pub material_retries_thread_s: f64,
     /// Output writing.
     pub output: f64,
-    /// Scene setup (seeding, initial update).
-    pub setup: f64,
 }
 
 /// CPU time of this process so far, user + system, all threads \[s\] (getrusage).
