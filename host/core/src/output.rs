@@ -292,44 +292,49 @@ impl History {
 
     /// Appends one row.
     pub fn row(&mut self, sim: &Simulation) -> io::Result<()> {
-        let b = &sim.balance;
-        let p = b.total_momentum();
-        writeln!(
-            self.w,
-            "{:e},{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{},{},{:e},{},{}",
-            sim.time,
-            sim.steps,
-            sim.last_dt,
-            b.kinetic,
-            b.internal,
-            b.dissipated,
-            b.viscous,
-            b.viscous_lag,
-            b.degradation_switch,
-            b.heat,
-            b.contact_potential,
-            b.friction,
-            b.contact_guard,
-            b.contact_numerical(),
-            b.outflow_energy,
-            b.total(),
-            b.energy_error(),
-            p[0],
-            p[1],
-            p[2],
-            b.momentum_error(),
-            sim.active,
-            b.failed,
-            b.max_damage,
-            b.eroded,
-            b.left
-        )
+        write_history_row(&mut self.w, sim)
     }
 
     /// Flushes.
     pub fn flush(&mut self) -> io::Result<()> {
         self.w.flush()
     }
+}
+
+/// Writes one row of the history CSV ([`HISTORY_COLUMNS`]) for the present state of `sim`.
+pub fn write_history_row(w: &mut impl Write, sim: &Simulation) -> io::Result<()> {
+    let b = &sim.balance;
+    let p = b.total_momentum();
+    writeln!(
+        w,
+        "{:e},{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{},{},{:e},{},{}",
+        sim.time,
+        sim.steps,
+        sim.last_dt,
+        b.kinetic,
+        b.internal,
+        b.dissipated,
+        b.viscous,
+        b.viscous_lag,
+        b.degradation_switch,
+        b.heat,
+        b.contact_potential,
+        b.friction,
+        b.contact_guard,
+        b.contact_numerical(),
+        b.outflow_energy,
+        b.total(),
+        b.energy_error(),
+        p[0],
+        p[1],
+        p[2],
+        b.momentum_error(),
+        sim.active,
+        b.failed,
+        b.max_damage,
+        b.eroded,
+        b.left
+    )
 }
 
 /// Output files of a run.

@@ -22,13 +22,15 @@ use clap::Args;
 use serde_json::{json, Value};
 use tonge_ramesh::Material;
 
-use brittle_core::impact::{run, ImpactDetails, ImpactSummary};
+use brittle_core::impact::{ImpactDetails, ImpactSummary, ImpactTracker};
 use brittle_core::input::matspec::describe_switches;
 use brittle_core::input::scene::{self, Scene};
 use brittle_core::input::Simulation;
-use brittle_core::output::RunSummary;
-use brittle_core::run::RunOptions;
+use brittle_core::output::{write_history_row, RunSummary};
+use brittle_core::run::{run_observed, RunObserver, RunOptions, RunResult};
 use brittle_core::solver::constitutive::retry_copy_bytes_per_particle;
+
+use crate::markdown;
 
 /// End time of the default scene's runs in the report \[s\] (the scene's own end time).
 pub const DEFAULT_END: f64 = 5e-6;
@@ -152,7 +154,7 @@ pub struct SceneRun {
     pub impact: Option<ImpactSummary>,
     /// Its `summary.json`, as written.
     pub json: Value,
-    /// The run's history CSV (to compare runs).
+    /// The run's history rows, as `history.csv` holds them (to compare runs).
     pub history: String,
     /// Bytes per particle per material.
     pub bytes: Vec<MaterialBytes>,
@@ -405,30 +407,75 @@ fn run_scene(
             host,
         })
         .collect();
-    let dir = work.join(format!(
-        "{}-{}",
-        COMBOS[combo].label,
-        if shortcuts { "on" } else { "off" }
-    ));
+    let label = COMBOS[combo].label;
     let opts = RunOptions {
-        out_dir: dir.clone(),
+        out_dir: work.join(format!("{label}-{}", on_off(shortcuts))),
         progress: false,
         json: None,
         threads,
     };
-    let r =
-        run(&mut sim, &opts).map_err(|e| format!("effects: run {}: {e}", COMBOS[combo].label))?;
-    let history = std::fs::read_to_string(&r.run.files.history)
-        .map_err(|e| format!("reading {}: {e}", r.run.files.history.display()))?;
+    let mut history = HistoryRows::default();
+    let mut tracker = ImpactTracker::new(&sim);
+    let mut observers: Vec<&mut dyn RunObserver> = Vec::new();
+    if let Some(t) = tracker.as_mut() {
+        observers.push(t);
+    }
+    observers.push(&mut history);
+    let r = run_observed(&mut sim, &opts, &mut observers)
+        .map_err(|e| format!("effects: run {label}: {e}"))?;
+    let impact = match &tracker {
+        Some(t) => Some(t.summary(&impact_files(&r)?)),
+        None => None,
+    };
     Ok(SceneRun {
         combo,
         shortcuts,
         json: r.json(),
-        summary: r.run.summary,
-        impact: r.impact,
-        history,
+        summary: r.summary,
+        impact,
+        history: history.text,
         bytes,
     })
+}
+
+/// The files the impact measurements wrote (their summary entry `impact.files`).
+fn impact_files(r: &RunResult) -> Result<Vec<PathBuf>, String> {
+    let files = r.json()["impact"]["files"].clone();
+    serde_json::from_value(files).map_err(|e| format!("effects: impact.files: {e}"))
+}
+
+/// The run's history rows (as `history.csv` holds them, without its header), kept in memory
+/// to compare runs.
+#[derive(Default)]
+struct HistoryRows {
+    text: String,
+    every: u64,
+}
+
+impl HistoryRows {
+    fn row(&mut self, sim: &Simulation) {
+        let mut line = Vec::new();
+        write_history_row(&mut line, sim).expect("writing to memory");
+        self.text.push_str(&String::from_utf8_lossy(&line));
+    }
+}
+
+impl RunObserver for HistoryRows {
+    fn on_start(&mut self, sim: &Simulation) {
+        self.every = sim.scene.history_every;
+        self.row(sim);
+    }
+    fn on_step(&mut self, sim: &Simulation) {
+        if sim.steps.is_multiple_of(self.every) {
+            self.row(sim);
+        }
+    }
+    fn finish(&mut self, sim: &Simulation) -> Vec<String> {
+        if !sim.steps.is_multiple_of(self.every) {
+            self.row(sim);
+        }
+        Vec::new()
+    }
 }
 
 fn load_average() -> String {
@@ -457,6 +504,16 @@ pub struct Measurements {
     /// Depth of the target's far face below the impact point, along the impact axis \[m\]
     /// (scenes with impact measurements).
     pub target_depth_m: Option<f64>,
+}
+
+impl Measurements {
+    /// The single-point timing of `material` in the default combination, with the
+    /// shortcuts on or off.
+    pub fn default_point(&self, material: &str, shortcuts: bool) -> Option<&PointTiming> {
+        self.points
+            .iter()
+            .find(|p| p.combo == 0 && p.shortcuts == shortcuts && p.material == material)
+    }
 }
 
 /// Depth below the impact point of the target's far face (bodies outside the projectile's
@@ -561,8 +618,20 @@ fn opt_m(v: Option<f64>) -> String {
 /// The markdown report.
 pub fn report(a: &EffectsArgs, m: &Measurements, command: &str) -> String {
     let mut s = String::new();
-    let r0 = &m.runs[0];
-    let sm = &r0.summary;
+    write_intro(&mut s, m, command);
+    write_scene(&mut s, a, m);
+    write_cost(&mut s, m);
+    write_point_table(&mut s, a, m);
+    write_switch_changes(&mut s, m);
+    write_impact_measurements(&mut s, m);
+    write_shortcut_runs(&mut s, m);
+    write_shortcut_points(&mut s, m);
+    write_host_notes(&mut s);
+    s
+}
+
+/// Title, the command and the machine.
+fn write_intro(s: &mut String, m: &Measurements, command: &str) {
     let _ = writeln!(s, "# What the physics switches cost and what they change\n");
     let _ = writeln!(
         s,
@@ -583,6 +652,12 @@ pub fn report(a: &EffectsArgs, m: &Measurements, command: &str) -> String {
         m.load.1,
         m.wall_s
     );
+}
+
+/// The scene, the combinations and the default combination's switches.
+fn write_scene(s: &mut String, a: &EffectsArgs, m: &Measurements) {
+    let r0 = &m.runs[0];
+    let sm = &r0.summary;
     let _ = writeln!(
         s,
         "**Scene**: {} ({} particles, {} x {} x {} cells of {} m), run to t = {:.3e} s{} \
@@ -607,8 +682,7 @@ pub fn report(a: &EffectsArgs, m: &Measurements, command: &str) -> String {
             format!(" Overrides: `{}`.", a.set.join("`, `"))
         }
     );
-    let _ = writeln!(s, "| combination | switches changed |");
-    let _ = writeln!(s, "|---|---|");
+    markdown::table_head(s, &["combination", "switches changed"], "");
     for c in COMBOS {
         let _ = writeln!(s, "| {} | {} |", c.label, c.change);
     }
@@ -616,14 +690,18 @@ pub fn report(a: &EffectsArgs, m: &Measurements, command: &str) -> String {
     let _ = writeln!(
         s,
         "Switches of the scene's materials in the `default` combination: {}.\n",
-        r0.bytes
-            .iter()
-            .map(|b| format!("{}: {}", b.name, b.switches))
-            .collect::<Vec<_>>()
-            .join("; ")
+        markdown::join(
+            r0.bytes
+                .iter()
+                .map(|b| format!("{}: {}", b.name, b.switches)),
+            "; "
+        )
     );
+}
 
-    // (a)
+/// (a): time and bytes per particle-step of each combination.
+fn write_cost(s: &mut String, m: &Measurements) {
+    let r0 = &m.runs[0];
     let _ = writeln!(s, "## (a) Cost of the impact per particle-step\n");
     let _ = writeln!(
         s,
@@ -636,14 +714,24 @@ pub fn report(a: &EffectsArgs, m: &Measurements, command: &str) -> String {
          `x default` is the CPU time per particle-step relative to the default (ratios of wall \
          times move with the load of the other jobs on a shared machine).\n"
     );
-    let names: Vec<&str> = r0.bytes.iter().map(|b| b.name.as_str()).collect();
-    let _ = writeln!(
+    let names = markdown::join(r0.bytes.iter().map(|b| &b.name), " / ");
+    markdown::table_head(
         s,
-        "| combination | state bytes/particle ({}) | total bytes/particle ({}) | steps | particle-steps | step wall / particle-step [µs] | material phase / particle-step [µs] | CPU / particle-step [µs] | material CPU / particle-step [µs] | x default (CPU) | retried updates |",
-        names.join(" / "),
-        names.join(" / ")
+        &[
+            "combination".to_string(),
+            format!("state bytes/particle ({names})"),
+            format!("total bytes/particle ({names})"),
+            "steps".into(),
+            "particle-steps".into(),
+            "step wall / particle-step [µs]".into(),
+            "material phase / particle-step [µs]".into(),
+            "CPU / particle-step [µs]".into(),
+            "material CPU / particle-step [µs]".into(),
+            "x default (CPU)".into(),
+            "retried updates".into(),
+        ],
+        "",
     );
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|");
     let ref_cost = r0.summary.cpu_s / r0.particle_steps();
     for r in &m.runs {
         let ps = r.particle_steps();
@@ -651,16 +739,8 @@ pub fn report(a: &EffectsArgs, m: &Measurements, command: &str) -> String {
             s,
             "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {:.2} | {} |",
             COMBOS[r.combo].label,
-            r.bytes
-                .iter()
-                .map(|b| b.state.to_string())
-                .collect::<Vec<_>>()
-                .join(" / "),
-            r.bytes
-                .iter()
-                .map(|b| b.total().to_string())
-                .collect::<Vec<_>>()
-                .join(" / "),
+            markdown::join(r.bytes.iter().map(|b| b.state), " / "),
+            markdown::join(r.bytes.iter().map(MaterialBytes::total), " / "),
             r.summary.steps,
             r.summary.particle_steps,
             us(r.step_wall() / ps),
@@ -672,8 +752,18 @@ pub fn report(a: &EffectsArgs, m: &Measurements, command: &str) -> String {
         );
     }
     let _ = writeln!(s);
+}
 
-    // (b)
+/// Least and largest of `v` (∞ and 0 for none).
+fn range(v: &[f64]) -> (f64, f64) {
+    (
+        v.iter().cloned().fold(f64::INFINITY, f64::min),
+        v.iter().cloned().fold(0.0, f64::max),
+    )
+}
+
+/// (b): the single-point timings with the shortcuts on.
+fn write_point_table(s: &mut String, a: &EffectsArgs, m: &Measurements) {
     let _ = writeln!(s, "## (b) Single-point update\n");
     let _ = writeln!(
         s,
@@ -689,21 +779,29 @@ pub fn report(a: &EffectsArgs, m: &Measurements, command: &str) -> String {
          combination. The last columns show what the switches change on this path.\n",
         a.point_updates, a.point_repeats
     );
-    let _ = writeln!(
+    markdown::table_head(
         s,
-        "| combination | material | state bytes | median wall per update [µs] | wall range [µs] | median CPU per update [µs] | x default (CPU) | updates | of which grew damage | damage at the end | failed | peak −σ11 [Pa] |"
+        &[
+            "combination",
+            "material",
+            "state bytes",
+            "median wall per update [µs]",
+            "wall range [µs]",
+            "median CPU per update [µs]",
+            "x default (CPU)",
+            "updates",
+            "of which grew damage",
+            "damage at the end",
+            "failed",
+            "peak −σ11 [Pa]",
+        ],
+        "",
     );
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|---|---|");
-    let point_ref = |name: &str| {
-        m.points
-            .iter()
-            .find(|p| p.combo == 0 && p.shortcuts && p.material == name)
-            .map(PointTiming::cpu_median)
-            .unwrap_or(f64::NAN)
-    };
     for p in m.points.iter().filter(|p| p.shortcuts) {
-        let lo = p.per_update_s.iter().cloned().fold(f64::INFINITY, f64::min);
-        let hi = p.per_update_s.iter().cloned().fold(0.0, f64::max);
+        let (lo, hi) = range(&p.per_update_s);
+        let reference = m
+            .default_point(&p.material, true)
+            .map_or(f64::NAN, PointTiming::cpu_median);
         let _ = writeln!(
             s,
             "| {} | {} | {} | {} | {}–{} | {} | {:.2} | {} | {} | {:.4} | {} | {:.4e} |",
@@ -714,19 +812,36 @@ pub fn report(a: &EffectsArgs, m: &Measurements, command: &str) -> String {
             us(lo),
             us(hi),
             us(p.cpu_median()),
-            p.cpu_median() / point_ref(&p.material),
+            p.cpu_median() / reference,
             p.updates,
             p.growing,
             p.final_damage,
-            if p.failed { "yes" } else { "no" },
+            yes_no(p.failed),
             p.peak_stress_pa
         );
     }
     let _ = writeln!(s);
+}
 
-    // (c)
+fn yes_no(b: bool) -> &'static str {
+    if b {
+        "yes"
+    } else {
+        "no"
+    }
+}
+
+fn on_off(b: bool) -> &'static str {
+    if b {
+        "on"
+    } else {
+        "off"
+    }
+}
+
+/// (c), first table: energy error, contact dissipation, damage and failed particles.
+fn write_switch_changes(s: &mut String, m: &Measurements) {
     let _ = writeln!(s, "## (c) What each switch changes in the impact\n");
-    let have_impact = m.runs.iter().any(|r| r.impact.is_some());
     let _ = writeln!(
         s,
         "At the end of each run: `energy_error` (relative change of the total energy with \
@@ -736,11 +851,18 @@ pub fn report(a: &EffectsArgs, m: &Measurements, command: &str) -> String {
          loss) relative to the initial total, the largest damage, the failed \
          and eroded particles.\n"
     );
-    let _ = writeln!(
+    markdown::table_head(
         s,
-        "| combination | energy error | contact dissipated / E0 | max damage | failed particles | eroded |"
+        &[
+            "combination",
+            "energy error",
+            "contact dissipated / E0",
+            "max damage",
+            "failed particles",
+            "eroded",
+        ],
+        "",
     );
-    let _ = writeln!(s, "|---|---|---|---|---|---|");
     for r in &m.runs {
         let v = &r.summary;
         let _ = writeln!(
@@ -755,77 +877,101 @@ pub fn report(a: &EffectsArgs, m: &Measurements, command: &str) -> String {
         );
     }
     let _ = writeln!(s);
-    if have_impact {
-        let _ = writeln!(
-            s,
-            "The run's impact measurements (`crater_depth_m`, `crater_diameter_m`, \
-             `failed_zone_depth_basalt_m`, `failed_zone_depth_glass_m`, \
-             `damage_front_basalt_m`, `damage_front_glass_m` and the particle counts under \
-             `impact` in the summary; definitions in `host/core/src/impact/mod.rs`). The crater is the \
-             open hole left in the target (current positions); the failed zone is the failed \
-             target material connected to the impact site (initial positions, outside the band \
-             along the glass–basalt interface), so it is empty without failure; a damage front \
-             is the farthest initial distance from the impact point of a target particle of \
-             that material with D at or above the threshold.{}\n",
-            match m.target_depth_m {
-                Some(d) => format!(
-                    " The target's far face lies {:.2} mm below the impact point; a depth \
-                     marked * reaches it (within a particle spacing): the hole or the failed \
-                     zone has gone through the target and its depth cannot show what a switch \
-                     does, so compare the damage fronts and the damaged counts.",
-                    d * 1e3
-                ),
-                None => String::new(),
-            }
-        );
-        let _ = writeln!(
-            s,
-            "| combination | crater depth [mm] | crater diameter [mm] | failed-zone depth basalt [mm] | failed-zone depth glass [mm] | damage front basalt [mm] | damage front glass [mm] | damaged basalt particles | damaged glass particles | failed target particles |"
-        );
-        let _ = writeln!(s, "|---|---|---|---|---|---|---|---|---|---|");
-        for r in &m.runs {
-            let v = r.impact_values();
-            let imp = |k: fn(&ImpactDetails) -> usize| match &r.impact {
-                Some(i) => k(&i.impact).to_string(),
-                None => "—".into(),
-            };
-            let spacing = r
-                .impact
-                .as_ref()
-                .map_or(0.0, |i| i.impact.particle_spacing_m);
-            // a depth that reaches the far face, marked *
-            let depth = |k: usize| {
-                let through = match (m.target_depth_m, v[k]) {
-                    (Some(d), Some(c)) => c > 0.0 && c >= d - spacing,
-                    _ => false,
-                };
-                format!("{}{}", opt_m(v[k]), if through { " *" } else { "" })
-            };
-            let _ = writeln!(
-                s,
-                "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
-                COMBOS[r.combo].label,
-                depth(0),
-                opt_m(v[1]),
-                depth(2),
-                depth(3),
-                opt_m(v[4]),
-                opt_m(v[5]),
-                imp(|i| i.damaged_basalt_particles),
-                imp(|i| i.damaged_glass_particles),
-                imp(|i| i.failed_target_particles),
-            );
-        }
-    } else {
+}
+
+/// (c), second table: the impact measurements of each run (or why there are none).
+fn write_impact_measurements(s: &mut String, m: &Measurements) {
+    if !m.runs.iter().any(|r| r.impact.is_some()) {
         let _ = writeln!(
             s,
             "The runs' summaries have no crater or damage-front keys (no `[impact]` table in \
              this scene), so the crater and damage fronts are not reported."
         );
+        let _ = writeln!(s);
+        return;
+    }
+    let _ = writeln!(
+        s,
+        "The run's impact measurements (`crater_depth_m`, `crater_diameter_m`, \
+         `failed_zone_depth_basalt_m`, `failed_zone_depth_glass_m`, \
+         `damage_front_basalt_m`, `damage_front_glass_m` and the particle counts under \
+         `impact` in the summary; definitions in `host/core/src/impact/mod.rs`). The crater is the \
+         open hole left in the target (current positions); the failed zone is the failed \
+         target material connected to the impact site (initial positions, outside the band \
+         along the glass–basalt interface), so it is empty without failure; a damage front \
+         is the farthest initial distance from the impact point of a target particle of \
+         that material with D at or above the threshold.{}\n",
+        match m.target_depth_m {
+            Some(d) => format!(
+                " The target's far face lies {:.2} mm below the impact point; a depth \
+                 marked * reaches it (within a particle spacing): the hole or the failed \
+                 zone has gone through the target and its depth cannot show what a switch \
+                 does, so compare the damage fronts and the damaged counts.",
+                d * 1e3
+            ),
+            None => String::new(),
+        }
+    );
+    markdown::table_head(
+        s,
+        &[
+            "combination",
+            "crater depth [mm]",
+            "crater diameter [mm]",
+            "failed-zone depth basalt [mm]",
+            "failed-zone depth glass [mm]",
+            "damage front basalt [mm]",
+            "damage front glass [mm]",
+            "damaged basalt particles",
+            "damaged glass particles",
+            "failed target particles",
+        ],
+        "",
+    );
+    for r in &m.runs {
+        write_impact_row(s, r, m.target_depth_m);
     }
     let _ = writeln!(s);
+}
 
-    // (d)
+/// One run's row of the impact table; a depth that reaches the far face at `target_depth`
+/// is marked *.
+fn write_impact_row(s: &mut String, r: &SceneRun, target_depth: Option<f64>) {
+    let v = r.impact_values();
+    let imp = |k: fn(&ImpactDetails) -> usize| match &r.impact {
+        Some(i) => k(&i.impact).to_string(),
+        None => "—".into(),
+    };
+    let spacing = r
+        .impact
+        .as_ref()
+        .map_or(0.0, |i| i.impact.particle_spacing_m);
+    let depth = |k: usize| {
+        let through = match (target_depth, v[k]) {
+            (Some(d), Some(c)) => c > 0.0 && c >= d - spacing,
+            _ => false,
+        };
+        format!("{}{}", opt_m(v[k]), if through { " *" } else { "" })
+    };
+    let _ = writeln!(
+        s,
+        "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+        COMBOS[r.combo].label,
+        depth(0),
+        opt_m(v[1]),
+        depth(2),
+        depth(3),
+        opt_m(v[4]),
+        opt_m(v[5]),
+        imp(|i| i.damaged_basalt_particles),
+        imp(|i| i.damaged_glass_particles),
+        imp(|i| i.failed_target_particles),
+    );
+}
+
+/// (d), scene runs: the material phase of every run with the shortcuts on and off, and
+/// what the difference amounts to.
+fn write_shortcut_runs(s: &mut String, m: &Measurements) {
     let _ = writeln!(s, "## (d) What the exact shortcuts save\n");
     let _ = writeln!(
         s,
@@ -840,18 +986,27 @@ pub fn report(a: &EffectsArgs, m: &Measurements, command: &str) -> String {
         1 + m.shortcut_runs.iter().filter(|r| r.shortcuts).count(),
         m.shortcut_runs.iter().filter(|r| !r.shortcuts).count()
     );
+    let r0 = &m.runs[0];
     let all: Vec<&SceneRun> = std::iter::once(r0).chain(&m.shortcut_runs).collect();
-    let _ = writeln!(
+    markdown::table_head(
         s,
-        "| run | shortcuts | material phase wall [s] | material phase CPU [s] | material CPU / particle-step [µs] | retries (thread-s) | CPU of the run [s] |"
+        &[
+            "run",
+            "shortcuts",
+            "material phase wall [s]",
+            "material phase CPU [s]",
+            "material CPU / particle-step [µs]",
+            "retries (thread-s)",
+            "CPU of the run [s]",
+        ],
+        "",
     );
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|");
     for (i, r) in all.iter().enumerate() {
         let _ = writeln!(
             s,
             "| {} | {} | {:.2} | {:.2} | {} | {:.2} | {:.2} |",
             i + 1,
-            if r.shortcuts { "on" } else { "off" },
+            on_off(r.shortcuts),
             r.material_wall(),
             r.material_cpu(),
             us(r.material_cpu() / r.particle_steps()),
@@ -859,25 +1014,32 @@ pub fn report(a: &EffectsArgs, m: &Measurements, command: &str) -> String {
             r.summary.cpu_s,
         );
     }
-    let pick = |on: bool, f: fn(&SceneRun) -> f64| -> Vec<f64> {
-        all.iter()
-            .filter(|r| r.shortcuts == on)
-            .map(|r| f(r))
-            .collect()
-    };
+    let _ = writeln!(s);
+    write_shortcut_verdict(s, &all, all.iter().all(|r| r.history == r0.history));
+}
+
+/// The material-phase times of `runs` with the shortcuts `on` (or off).
+fn pick(runs: &[&SceneRun], on: bool, f: fn(&SceneRun) -> f64) -> Vec<f64> {
+    runs.iter()
+        .filter(|r| r.shortcuts == on)
+        .map(|r| f(r))
+        .collect()
+}
+
+/// The paragraph on the shortcut runs: means and ranges of the material phase with and
+/// without, whether the two kinds are separated, and whether the histories agree.
+fn write_shortcut_verdict(s: &mut String, all: &[&SceneRun], identical: bool) {
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
     let lo = |v: &[f64]| v.iter().cloned().fold(f64::INFINITY, f64::min);
     let hi = |v: &[f64]| v.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
     let (cpu_on, cpu_off) = (
-        pick(true, SceneRun::material_cpu),
-        pick(false, SceneRun::material_cpu),
+        pick(all, true, SceneRun::material_cpu),
+        pick(all, false, SceneRun::material_cpu),
     );
     let (wall_on, wall_off) = (
-        pick(true, SceneRun::material_wall),
-        pick(false, SceneRun::material_wall),
+        pick(all, true, SceneRun::material_wall),
+        pick(all, false, SceneRun::material_wall),
     );
-    let identical = all.iter().all(|r| r.history == r0.history);
-    let _ = writeln!(s);
     let (con, coff) = (mean(&cpu_on), mean(&cpu_off));
     // separated only when the gap between the kinds exceeds the spread within each kind
     let spread = ((hi(&cpu_on) - lo(&cpu_on)) / lo(&cpu_on))
@@ -916,23 +1078,31 @@ pub fn report(a: &EffectsArgs, m: &Measurements, command: &str) -> String {
         hi(&wall_on),
         lo(&wall_off),
         hi(&wall_off),
-        if identical { "yes" } else { "no" }
+        yes_no(identical)
     );
+}
+
+/// (d), single point: medians with the shortcuts on and off.
+fn write_shortcut_points(s: &mut String, m: &Measurements) {
     let _ = writeln!(
         s,
         "Single point, the path of (b), shortcuts on and off (medians over the same repeats):\n"
     );
-    let _ = writeln!(
+    markdown::table_head(
         s,
-        "| material | median wall per update, on [µs] | off [µs] | off/on | median CPU per update, on [µs] | off [µs] | off/on |"
+        &[
+            "material",
+            "median wall per update, on [µs]",
+            "off [µs]",
+            "off/on",
+            "median CPU per update, on [µs]",
+            "off [µs]",
+            "off/on",
+        ],
+        "",
     );
-    let _ = writeln!(s, "|---|---|---|---|---|---|---|");
     for p in m.points.iter().filter(|p| p.combo == 0 && p.shortcuts) {
-        if let Some(q) = m
-            .points
-            .iter()
-            .find(|q| q.combo == 0 && !q.shortcuts && q.material == p.material)
-        {
+        if let Some(q) = m.default_point(&p.material, false) {
             let _ = writeln!(
                 s,
                 "| {} | {} | {} | {:.3} | {} | {} | {:.3} |",
@@ -947,6 +1117,10 @@ pub fn report(a: &EffectsArgs, m: &Measurements, command: &str) -> String {
         }
     }
     let _ = writeln!(s);
+}
+
+/// How the host's arrays and outputs follow the switches.
+fn write_host_notes(s: &mut String) {
     let _ = writeln!(s, "## How the host follows the switches\n");
     let _ = writeln!(
         s,
@@ -960,7 +1134,6 @@ pub fn report(a: &EffectsArgs, m: &Measurements, command: &str) -> String {
            when a material has damage, viscosity only when it is on.\n\
          - Shock heating from the viscous work is skipped for materials without temperature."
     );
-    s
 }
 
 /// JSON of the measurements.

@@ -24,6 +24,63 @@ pub mod impact_report;
 pub mod properties;
 pub mod study;
 
+/// Markdown pieces the reports share.
+pub(crate) mod markdown {
+    use std::fmt::Write as _;
+
+    /// Writes a table's header row and its rule: one title per column, `align` one letter
+    /// per column (`l` left, `r` right, `c` centred; empty: every column left).
+    pub fn table_head<S: AsRef<str>>(out: &mut String, cols: &[S], align: &str) {
+        let _ = write!(out, "|");
+        for c in cols {
+            let _ = write!(out, " {} |", c.as_ref());
+        }
+        let _ = write!(out, "\n|");
+        for k in 0..cols.len() {
+            let rule = match align.as_bytes().get(k) {
+                Some(b'r') => "---:",
+                Some(b'c') => ":---:",
+                _ => "---",
+            };
+            let _ = write!(out, "{rule}|");
+        }
+        let _ = writeln!(out);
+    }
+
+    /// `items` as text joined by `sep`.
+    pub fn join<T: std::fmt::Display>(items: impl IntoIterator<Item = T>, sep: &str) -> String {
+        items
+            .into_iter()
+            .map(|x| x.to_string())
+            .collect::<Vec<_>>()
+            .join(sep)
+    }
+
+    /// `items` joined by `, `, or `empty` when there are none.
+    pub fn list_or<T: std::fmt::Display>(items: &[T], empty: &str) -> String {
+        if items.is_empty() {
+            empty.to_string()
+        } else {
+            join(items, ", ")
+        }
+    }
+
+    #[cfg(test)]
+    mod tests {
+        #[test]
+        fn table_head_writes_titles_and_rule() {
+            let mut s = String::new();
+            super::table_head(&mut s, &["a", "b", "c"], "lrc");
+            assert_eq!(s, "| a | b | c |\n|---|---:|:---:|\n");
+            let mut s = String::new();
+            super::table_head(&mut s, &["x", "y"], "");
+            assert_eq!(s, "| x | y |\n|---|---|\n");
+            assert_eq!(super::list_or::<&str>(&[], "none"), "none");
+            assert_eq!(super::list_or(&["p", "q"], "none"), "p, q");
+        }
+    }
+}
+
 /// `brittle report ...`
 #[derive(Args, Debug)]
 pub struct ReportArgs {
