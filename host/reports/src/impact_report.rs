@@ -320,48 +320,76 @@ fn run_case(o: &ImpactReport, case: usize, cell: f64, scheme: usize) -> Result<O
     })
 }
 
-/// Runs (or reads) the impacts and writes `impact.md` and its figures; returns the path.
-pub fn impact_report(o: &ImpactReport) -> Result<PathBuf, String> {
-    if o.cells.is_empty() {
-        return Err("--cells: give at least one cell size".into());
+/// An error naming `option` unless every cell size is > 0 and finite.
+fn check_cells(option: &str, cells: &[f64]) -> Result<(), String> {
+    match cells.iter().find(|h| !(**h > 0.0 && h.is_finite())) {
+        Some(h) => Err(format!("{option}: a cell size must be > 0, got {h}")),
+        None => Ok(()),
     }
-    for &h in &o.cells {
-        if !(h > 0.0 && h.is_finite()) {
-            return Err(format!("--cells: a cell size must be > 0, got {h}"));
-        }
-    }
-    for &h in &o.scheme_cells {
-        if !(h > 0.0 && h.is_finite()) {
-            return Err(format!("--scheme-cells: a cell size must be > 0, got {h}"));
-        }
-    }
-    std::fs::create_dir_all(&o.out)
-        .map_err(|e| format!("cannot create --out {}: {e}", o.out.display()))?;
-    let mut cells = o.cells.clone();
+}
+
+/// `cells` without repeats, coarse to fine.
+fn coarse_to_fine(cells: &[f64]) -> Vec<f64> {
+    let mut cells = cells.to_vec();
     cells.sort_by(|a, b| b.total_cmp(a));
     cells.dedup();
-    let start = Instant::now();
-    let mut done: Vec<Outcome> = Vec::new();
-    let mut skipped: Vec<Skipped> = Vec::new();
-    // the scenes' own scheme at every resolution, coarse to fine (the 2.2 km/s impact first:
-    // it is the one the paper's Fig. 3 shows), then the other schemes at `scheme_cells`
-    let mut plan: Vec<(f64, usize, usize)> = Vec::new();
-    for &cell in &cells {
+    cells
+}
+
+/// The runs in order, as (cell size, case, scheme): the scenes' own scheme at every
+/// resolution, coarse to fine (the 2.2 km/s impact first: it is the one the paper's Fig. 3
+/// shows), then the other schemes at `scheme_cells`.
+fn plan(o: &ImpactReport) -> Vec<(f64, usize, usize)> {
+    let mut plan = Vec::new();
+    for cell in coarse_to_fine(&o.cells) {
         for case in [1, 0] {
             plan.push((cell, case, 0));
         }
     }
-    let mut scheme_cells = o.scheme_cells.clone();
-    scheme_cells.sort_by(|a, b| b.total_cmp(a));
-    scheme_cells.dedup();
-    for &cell in &scheme_cells {
+    for cell in coarse_to_fine(&o.scheme_cells) {
         for case in [1, 0] {
             for scheme in 1..SCHEMES.len() {
                 plan.push((cell, case, scheme));
             }
         }
     }
-    for (cell, case, scheme) in plan {
+    plan
+}
+
+/// Estimated wall time \[s\] of a run: the same speed's own-scheme run at this cell size,
+/// else the previous own-scheme run, scaled as (h_prev/h)^4 (particles ∝ h^-3, steps ∝ h^-1)
+/// and by the scheme's relative cost; None before the first run of the speed.
+fn estimate_wall(done: &[Outcome], case: usize, cell: f64, scheme: usize) -> Option<f64> {
+    let same = done
+        .iter()
+        .find(|r| r.case == case && r.scheme == 0 && r.cell == cell);
+    let prev = done.iter().rev().find(|r| r.case == case && r.scheme == 0);
+    same.or(prev)
+        .map(|p| p.summary.wall_s * (p.cell / cell).powi(4) * SCHEMES[scheme].cost)
+}
+
+/// Wall time \[s\] of the runs read back: counted as time spent, so that a --reuse report
+/// takes the same decisions as the run that produced the outputs.
+fn reused_wall(done: &[Outcome]) -> f64 {
+    done.iter()
+        .filter(|r| r.reused)
+        .map(|r| r.summary.wall_s)
+        .sum()
+}
+
+/// Runs (or reads) the impacts and writes `impact.md` and its figures; returns the path.
+pub fn impact_report(o: &ImpactReport) -> Result<PathBuf, String> {
+    if o.cells.is_empty() {
+        return Err("--cells: give at least one cell size".into());
+    }
+    check_cells("--cells", &o.cells)?;
+    check_cells("--scheme-cells", &o.scheme_cells)?;
+    std::fs::create_dir_all(&o.out)
+        .map_err(|e| format!("cannot create --out {}: {e}", o.out.display()))?;
+    let start = Instant::now();
+    let mut done: Vec<Outcome> = Vec::new();
+    let mut skipped: Vec<Skipped> = Vec::new();
+    for (cell, case, scheme) in plan(o) {
         let c = &CASES[case];
         let label = format!(
             "{} at h = {} mm{}",
@@ -384,23 +412,8 @@ pub fn impact_report(o: &ImpactReport) -> Result<PathBuf, String> {
                 Err(e) => eprintln!("{e}; running it again"),
             }
         }
-        // estimate: the same speed's own-scheme run at this cell size, else the previous
-        // own-scheme run scaled as (h_prev/h)^4 (particles ∝ h^-3, steps ∝ h^-1)
-        let same = done
-            .iter()
-            .find(|r| r.case == case && r.scheme == 0 && r.cell == cell);
-        let prev = done.iter().rev().find(|r| r.case == case && r.scheme == 0);
-        let estimate = same
-            .or(prev)
-            .map(|p| p.summary.wall_s * (p.cell / cell).powi(4) * SCHEMES[scheme].cost);
-        // time spent: this invocation plus the wall time of the runs read back, so that a
-        // --reuse report takes the same decisions as the run that produced the outputs
-        let reused: f64 = done
-            .iter()
-            .filter(|r| r.reused)
-            .map(|r| r.summary.wall_s)
-            .sum();
-        let elapsed = start.elapsed().as_secs_f64() + reused;
+        let estimate = estimate_wall(&done, case, cell, scheme);
+        let elapsed = start.elapsed().as_secs_f64() + reused_wall(&done);
         if let Some(e) = estimate {
             if elapsed + e > o.budget_s {
                 eprintln!(
@@ -431,12 +444,7 @@ pub fn impact_report(o: &ImpactReport) -> Result<PathBuf, String> {
         );
         done.push(r);
     }
-    let reused: f64 = done
-        .iter()
-        .filter(|r| r.reused)
-        .map(|r| r.summary.wall_s)
-        .sum();
-    let total = start.elapsed().as_secs_f64() + reused;
+    let total = start.elapsed().as_secs_f64() + reused_wall(&done);
     let (main, variants): (Vec<Outcome>, Vec<Outcome>) =
         done.into_iter().partition(|r| r.scheme == 0);
     write_report(o, &main, &variants, &skipped, total)
@@ -523,8 +531,40 @@ fn write_report(
     skipped: &[Skipped],
     total_s: f64,
 ) -> Result<PathBuf, String> {
+    // figures from the finest run of each speed
+    let fin: Vec<&Outcome> = (0..CASES.len()).filter_map(|c| finest(done, c)).collect();
+    if fin.is_empty() {
+        return Err("no run finished: nothing to report".into());
+    }
+    let d_fail = preset_failure_damage();
+    write_figures(o, done, &fin, &d_fail)?;
     let mut md = String::new();
     let w = &mut md;
+    write_intro(w, o);
+    write_damage_section(w, &d_fail);
+    write_fronts_section(w, &fin);
+    write_crater_section(w, &fin);
+    write_failed_zone_section(w, &fin);
+    write_convergence_table(w, done);
+    write_run_costs(w, o, done, total_s);
+    write_resolution_changes(w, done);
+    write_skipped(w, skipped);
+    write_paper_resolution(w, &fin);
+    write_scheme_table(w, done, variants);
+    let _ = writeln!(
+        w,
+        "## History files\n\n`impact.csv` of each run (in `{}`): {}; one row every 0.5 µs and \
+         at the end.",
+        o.runs.display(),
+        HISTORY_HEADER.split(',').collect::<Vec<_>>().join(", ")
+    );
+    let path = o.out.join("impact.md");
+    std::fs::write(&path, md).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    Ok(path)
+}
+
+/// Title, how the report was made, the experiments and the definitions.
+fn write_intro(w: &mut String, o: &ImpactReport) {
     let cells: Vec<String> = o.cells.iter().map(|h| format!("{h}")).collect();
     let _ = writeln!(
         w,
@@ -542,7 +582,6 @@ fn write_report(
         o.scenes.display(),
         o.runs.display()
     );
-    let threads = done.first().map(|r| r.summary.threads).unwrap_or(0);
     let _ = writeln!(
         w,
         "Tonge & Ramesh, sections 3–4: a Pyrex sphere 6.5 mm in diameter hits a 100 mm cube made of \
@@ -566,21 +605,42 @@ fn write_report(
          `interface_failed_length_m`, `damage_front_basalt_m`, `damage_front_glass_m`.\n"
     );
     let _ = writeln!(w, "## Definitions\n\n{DEFINITIONS}");
+}
 
-    // figures from the finest run of each speed
-    let fin: Vec<&Outcome> = (0..CASES.len()).filter_map(|c| finest(done, c)).collect();
-    if fin.is_empty() {
-        return Err("no run finished: nothing to report".into());
-    }
-    // colour scale: the largest damage at failure D_fail of the two presets
-    let d_fail: Vec<f64> = ["basalt", "pyrex"]
+/// The largest damage at failure D_fail of the two presets (basalt, Pyrex).
+fn preset_failure_damage() -> Vec<f64> {
+    ["basalt", "pyrex"]
         .iter()
         .filter_map(|n| tonge_ramesh::Params::preset(n))
         .filter_map(|p| tonge_ramesh::Material::new(p).ok())
         .map(|m| m.failure_damage())
-        .collect();
+        .collect()
+}
+
+/// Upper end of the damage colour scale: the largest of `d_fail` (0.3 when none is > 0).
+fn damage_colour_scale(d_fail: &[f64]) -> f64 {
     let scale = d_fail.iter().copied().fold(0.0, f64::max);
-    let scale = if scale > 0.0 { scale } else { 0.3 };
+    if scale > 0.0 {
+        scale
+    } else {
+        0.3
+    }
+}
+
+/// Farthest point of the cube from the impact point \[m\].
+fn cube_reach() -> f64 {
+    ((50e-3f64).powi(2) * 2.0 + (100e-3f64).powi(2)).sqrt()
+}
+
+/// The three figures: damage on the symmetry plane and damage fronts of the finest runs
+/// `fin`, and the convergence of every run in `done`.
+fn write_figures(
+    o: &ImpactReport,
+    done: &[Outcome],
+    fin: &[&Outcome],
+    d_fail: &[f64],
+) -> Result<(), String> {
+    let scale = damage_colour_scale(d_fail);
     let panels: Vec<PlanePanel> = fin
         .iter()
         .map(|r| PlanePanel {
@@ -608,54 +668,52 @@ fn write_report(
             )
         })
         .collect();
-    let max_d = ((50e-3f64).powi(2) * 2.0 + (100e-3f64).powi(2)).sqrt();
     figures::fronts(
         &o.out.join("impact-fronts.png"),
         &runs,
         &fin[0].waves(),
-        max_d,
+        cube_reach(),
     )?;
+    crate::figures::convergence(
+        &o.out.join("impact-convergence.png"),
+        &convergence_lines(done),
+    )
+}
+
+/// The lines of the convergence figure: per speed, crater depth and diameter (with the
+/// paper's simulated values) and the failed-zone depth in basalt and glass, against h.
+fn convergence_lines(done: &[Outcome]) -> Vec<ConvergenceLine> {
+    type Value = fn(&ImpactRecord) -> f64;
     let mut lines = Vec::new();
     for (case, c) in CASES.iter().enumerate() {
         let pts: Vec<&Outcome> = done.iter().filter(|r| r.case == case).collect();
         if pts.is_empty() {
             continue;
         }
-        lines.push(ConvergenceLine {
-            label: format!("{} crater depth", c.label),
-            points: pts
-                .iter()
-                .map(|r| (r.cell, r.last().crater.depth))
-                .collect(),
-            paper: Some(c.paper_sim.0),
-        });
-        lines.push(ConvergenceLine {
-            label: format!("{} crater diameter", c.label),
-            points: pts
-                .iter()
-                .map(|r| (r.cell, r.last().crater.diameter))
-                .collect(),
-            paper: Some(c.paper_sim.1),
-        });
-        lines.push(ConvergenceLine {
-            label: format!("{} failed-zone depth, basalt", c.label),
-            points: pts
-                .iter()
-                .map(|r| (r.cell, r.last().zone.depth_basalt))
-                .collect(),
-            paper: None,
-        });
-        lines.push(ConvergenceLine {
-            label: format!("{} failed-zone depth, glass", c.label),
-            points: pts
-                .iter()
-                .map(|r| (r.cell, r.last().zone.depth_glass))
-                .collect(),
-            paper: None,
-        });
+        let quantities: [(&str, Value, Option<f64>); 4] = [
+            ("crater depth", |l| l.crater.depth, Some(c.paper_sim.0)),
+            (
+                "crater diameter",
+                |l| l.crater.diameter,
+                Some(c.paper_sim.1),
+            ),
+            ("failed-zone depth, basalt", |l| l.zone.depth_basalt, None),
+            ("failed-zone depth, glass", |l| l.zone.depth_glass, None),
+        ];
+        for (what, value, paper) in quantities {
+            lines.push(ConvergenceLine {
+                label: format!("{} {what}", c.label),
+                points: pts.iter().map(|r| (r.cell, value(&r.last()))).collect(),
+                paper,
+            });
+        }
     }
-    crate::figures::convergence(&o.out.join("impact-convergence.png"), &lines)?;
+    lines
+}
 
+/// The damage figure's section.
+fn write_damage_section(w: &mut String, d_fail: &[f64]) {
+    let scale = damage_colour_scale(d_fail);
     let _ = writeln!(w, "## Final damage on the symmetry plane (cf. Fig. 2)\n");
     let _ = writeln!(
         w,
@@ -671,6 +729,11 @@ fn write_report(
             .collect::<Vec<_>>()
             .join(", ")
     );
+}
+
+/// The fronts figure's section, with when each front runs ahead of the wave lines.
+fn write_fronts_section(w: &mut String, fin: &[&Outcome]) {
+    let max_d = cube_reach();
     let _ = writeln!(w, "## Damage fronts against time (cf. Fig. 3)\n");
     let _ = writeln!(
         w,
@@ -682,39 +745,8 @@ fn write_report(
          and is not reproduced here.\n",
         max_d * 1e3
     );
-    for r in &fin {
-        let c = &CASES[r.case];
-        let l = r.last();
-        let waves = r.waves();
-        let speed = |label: &str| waves.iter().find(|w| w.label == label).cloned();
-        let _ = write!(
-            w,
-            "- {} (h = {} mm): at the end the front is {} mm in the basalt and {} mm in the glass",
-            c.label,
-            r.cell * 1e3,
-            mm(l.front_basalt),
-            mm(l.front_glass)
-        );
-        if let (Some(b), Some(g)) = (speed("basalt"), speed("glass")) {
-            let sb = ahead_until(r, |x| x.front_basalt, b.s);
-            let sg = ahead_until(r, |x| x.front_glass, g.s);
-            let pb = ahead_until(r, |x| x.front_basalt, b.p);
-            let pg = ahead_until(r, |x| x.front_glass, g.p);
-            let t = |x: Option<f64>| match x {
-                Some(t) => format!("until {:.1} µs", t * 1e6),
-                None => "never".into(),
-            };
-            let _ = write!(
-                w,
-                "; the basalt front is ahead of the basalt S-wave {} and of its P-wave {}; \
-                 the glass front is ahead of the glass S-wave {} and of its P-wave {}",
-                t(sb),
-                t(pb),
-                t(sg),
-                t(pg)
-            );
-        }
-        let _ = writeln!(w, ".");
+    for r in fin {
+        write_front_bullet(w, r);
     }
     let _ = writeln!(
         w,
@@ -741,14 +773,54 @@ fn write_report(
              c_L (t − t0) + R_p + h from the first contact t0.\n"
         );
     }
+}
 
+/// One run's bullet of the fronts section: the final fronts and until when each runs ahead
+/// of the S- and P-wave lines.
+fn write_front_bullet(w: &mut String, r: &Outcome) {
+    let c = &CASES[r.case];
+    let l = r.last();
+    let waves = r.waves();
+    let speed = |label: &str| waves.iter().find(|w| w.label == label).cloned();
+    let _ = write!(
+        w,
+        "- {} (h = {} mm): at the end the front is {} mm in the basalt and {} mm in the glass",
+        c.label,
+        r.cell * 1e3,
+        mm(l.front_basalt),
+        mm(l.front_glass)
+    );
+    if let (Some(b), Some(g)) = (speed("basalt"), speed("glass")) {
+        let sb = ahead_until(r, |x| x.front_basalt, b.s);
+        let sg = ahead_until(r, |x| x.front_glass, g.s);
+        let pb = ahead_until(r, |x| x.front_basalt, b.p);
+        let pg = ahead_until(r, |x| x.front_glass, g.p);
+        let t = |x: Option<f64>| match x {
+            Some(t) => format!("until {:.1} µs", t * 1e6),
+            None => "never".into(),
+        };
+        let _ = write!(
+            w,
+            "; the basalt front is ahead of the basalt S-wave {} and of its P-wave {}; \
+                 the glass front is ahead of the glass S-wave {} and of its P-wave {}",
+            t(sb),
+            t(pb),
+            t(sg),
+            t(pg)
+        );
+    }
+    let _ = writeln!(w, ".");
+}
+
+/// The crater of the finest runs against the paper's simulated and experimental values.
+fn write_crater_section(w: &mut String, fin: &[&Outcome]) {
     let _ = writeln!(w, "## Crater against the paper\n");
     let _ = writeln!(
         w,
         "| impact | end (after impact) | run: h | crater depth | crater diameter | rim diameter | paper simulation (1 mm): depth | diameter | experiment: depth | diameter |\n\
          |---|---|---|---|---|---|---|---|---|---|"
     );
-    for r in &fin {
+    for r in fin {
         let c = &CASES[r.case];
         let l = r.last();
         let _ = writeln!(
@@ -773,14 +845,17 @@ fn write_report(
          does not say how it measured its simulated craters. The failed material around it, most \
          of which MPM keeps in place unless it is pushed away, is the failed zone below.\n"
     );
+}
 
+/// The failed zone of the finest runs.
+fn write_failed_zone_section(w: &mut String, fin: &[&Outcome]) {
     let _ = writeln!(w, "## Failed zone\n");
     let _ = writeln!(
         w,
         "| impact | run: h | depth, basalt | depth, glass | radius, basalt | radius, glass | along the interface | failed-zone particles |\n\
          |---|---|---|---|---|---|---|---|"
     );
-    for r in &fin {
+    for r in fin {
         let z = r.last().zone;
         let _ = writeln!(
             w,
@@ -803,7 +878,17 @@ fn write_report(
          inside that band. The paper (§4) describes a damaged region near the impact site \
          extending along the glass–basalt interface.\n"
     );
+}
 
+/// The runs of `done` by speed, coarse to fine.
+fn by_case_and_cell(done: &[Outcome]) -> Vec<&Outcome> {
+    let mut rows: Vec<&Outcome> = done.iter().collect();
+    rows.sort_by(|a, b| a.case.cmp(&b.case).then(b.cell.total_cmp(&a.cell)));
+    rows
+}
+
+/// The convergence section: the figure and the table of every run.
+fn write_convergence_table(w: &mut String, done: &[Outcome]) {
     let _ = writeln!(w, "## Convergence\n");
     let _ = writeln!(
         w,
@@ -817,9 +902,7 @@ fn write_report(
         "| impact | h [mm] | per cell | particles | steps | wall [s] | CPU [s] | crater depth [mm] | crater diameter [mm] | rim diameter [mm] | failed zone basalt [mm] | failed zone glass [mm] | front basalt [mm] | front glass [mm] | energy error | contact loss / E0 | projectile mass / sphere |\n\
          |---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
     );
-    let mut rows: Vec<&Outcome> = done.iter().collect();
-    rows.sort_by(|a, b| a.case.cmp(&b.case).then(b.cell.total_cmp(&a.cell)));
-    for r in &rows {
+    for r in by_case_and_cell(done) {
         let l = r.last();
         let e0 = r.summary.energy_j.initial_total;
         let contact = r.summary.energy_j.contact_dissipated;
@@ -846,6 +929,13 @@ fn write_report(
                 / r.impact.impact.projectile_exact_mass_kg.unwrap_or(f64::NAN)
         );
     }
+}
+
+/// The runs' cost: total time against the budget, reused runs, thread use, and any negative
+/// viscous work.
+fn write_run_costs(w: &mut String, o: &ImpactReport, done: &[Outcome], total_s: f64) {
+    let threads = done.first().map(|r| r.summary.threads).unwrap_or(0);
+    let rows = by_case_and_cell(done);
     let _ = writeln!(
         w,
         "\nWall and CPU time of the time loop on {threads} threads (all runs of this report: {:.0} s \
@@ -902,6 +992,10 @@ fn write_report(
             negative_viscous.join(", ")
         );
     }
+}
+
+/// How much the measurements change between the two finest cell sizes of each speed.
+fn write_resolution_changes(w: &mut String, done: &[Outcome]) {
     for case in 0..CASES.len() {
         let mut pts: Vec<&Outcome> = done.iter().filter(|r| r.case == case).collect();
         pts.sort_by(|a, b| b.cell.total_cmp(&a.cell));
@@ -932,6 +1026,10 @@ fn write_report(
         }
     }
     let _ = writeln!(w);
+}
+
+/// The runs skipped for the budget.
+fn write_skipped(w: &mut String, skipped: &[Skipped]) {
     if !skipped.is_empty() {
         let _ = writeln!(w, "### Resolutions that did not fit\n");
         for s in skipped {
@@ -948,6 +1046,10 @@ fn write_report(
         }
         let _ = writeln!(w);
     }
+}
+
+/// What the paper's 1 mm resolution would cost, when it was not run.
+fn write_paper_resolution(w: &mut String, fin: &[&Outcome]) {
     // the paper's 1 mm resolution
     if let Some(r) = fin.iter().copied().max_by(|a, b| a.case.cmp(&b.case)) {
         if r.cell > 1e-3 * (1.0 + 1e-9) {
@@ -965,17 +1067,6 @@ fn write_report(
             );
         }
     }
-    write_scheme_table(w, done, variants);
-    let _ = writeln!(
-        w,
-        "## History files\n\n`impact.csv` of each run (in `{}`): {}; one row every 0.5 µs and \
-         at the end.",
-        o.runs.display(),
-        HISTORY_HEADER.split(',').collect::<Vec<_>>().join(", ")
-    );
-    let path = o.out.join("impact.md");
-    std::fs::write(&path, md).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-    Ok(path)
 }
 
 /// The scheme comparison: every run of `variants` beside the own-scheme run of the same speed
