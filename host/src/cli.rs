@@ -151,6 +151,15 @@ fn load_scene(a: &RunArgs) -> Result<Scene, String> {
     }
 }
 
+/// `items` joined by `, `, or `empty` when there are none.
+fn list_or(items: &[&str], empty: &str) -> String {
+    if items.is_empty() {
+        empty.to_string()
+    } else {
+        items.join(", ")
+    }
+}
+
 /// The `--explain` text for a scene. The bytes per particle are those the run allocates: the
 /// host arrays the scene needs (measured on the seeded particles), the material's state and,
 /// with damage, the retry copy.
@@ -179,11 +188,7 @@ pub fn explain(scene: &Scene) -> Result<String, String> {
     let _ = writeln!(
         s,
         "host arrays: {host} bytes per particle (optional arrays allocated: {})",
-        if optional.is_empty() {
-            "none".to_string()
-        } else {
-            optional.join(", ")
-        }
+        list_or(&optional, "none")
     );
     for (mi, (m, mat)) in scene.materials.iter().zip(&materials).enumerate() {
         let count = particles
@@ -203,15 +208,7 @@ pub fn explain(scene: &Scene) -> Result<String, String> {
             .filter(|b| scene.materials[b.material].name == m.name)
             .map(|b| b.name.as_str())
             .collect();
-        let _ = writeln!(
-            s,
-            "  bodies: {}",
-            if used.is_empty() {
-                "(none)".to_string()
-            } else {
-                used.join(", ")
-            }
-        );
+        let _ = writeln!(s, "  bodies: {}", list_or(&used, "(none)"));
         let _ = writeln!(s, "  particles: {count}");
         let lay = mat.layout();
         let _ = writeln!(s, "  state: {} slots", lay.len());

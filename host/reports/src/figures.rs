@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use brittle_core::impact::figures::RUN_COLOURS;
+use brittle_core::impact::figures::{legend_and_present, titled_chart, RUN_COLOURS};
 use plotters::prelude::*;
 
 fn err(x: impl std::fmt::Display) -> String {
@@ -39,16 +39,13 @@ pub fn convergence(path: &Path, lines: &[ConvergenceLine]) -> Result<(), String>
     }
     let root = BitMapBackend::new(path, (800, 520)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(
-            "crater and failed zone against cell size",
-            ("sans-serif", 20),
-        )
-        .margin(12)
-        .x_label_area_size(45)
-        .y_label_area_size(60)
-        .build_cartesian_2d(0.0..mm(hmax) * 1.1, 0.0..mm(vmax) * 1.15)
-        .map_err(err)?;
+    let mut chart = titled_chart(
+        &root,
+        "crater and failed zone against cell size",
+        0.0..mm(hmax) * 1.1,
+        0.0..mm(vmax) * 1.15,
+    )
+    .map_err(err)?;
     chart
         .configure_mesh()
         .x_desc("cell size h [mm]")
@@ -79,15 +76,7 @@ pub fn convergence(path: &Path, lines: &[ConvergenceLine]) -> Result<(), String>
                 .map_err(err)?;
         }
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperLeft)
-        .draw()
-        .map_err(err)?;
-    root.present().map_err(err)?;
-    Ok(())
+    legend_and_present(&mut chart, &root, SeriesLabelPosition::UpperLeft).map_err(err)
 }
 
 #[cfg(test)]

@@ -10,6 +10,7 @@ use std::fmt::Write as _;
 use std::path::Path as FsPath;
 use std::time::Instant;
 
+use brittle_core::impact::figures::legend_and_present;
 use brittle_core::impact::{ImpactSummary, MeasuredRun};
 use plotters::prelude::*;
 use tonge_ramesh::driver::{run_point, DriverOptions, Path, PointResult};
@@ -61,14 +62,30 @@ const SPEC22: &str = "§22.7: explicit, tol_D=1e-4";
 /// A run longer than this \[s\] is not repeated (its median is of one run).
 const REPEAT_BELOW_S: f64 = 5.0;
 
-fn settings(quick: bool) -> Vec<Setting> {
-    let mut v = Vec::new();
-    let s = |family: &str, label: String, sets: Vec<(&'static str, f64)>, step: f64| Setting {
+/// A setting of `family` at the driver's default strain increment.
+fn setting(family: &str, label: String, sets: Vec<(&'static str, f64)>) -> Setting {
+    Setting {
         family: family.into(),
         label,
         sets,
-        strain_increment: step,
-    };
+        strain_increment: default_step(),
+    }
+}
+
+/// The settings of one property `key`: one per (value, label).
+fn key_settings(
+    family: &str,
+    key: &'static str,
+    values: impl IntoIterator<Item = (f64, String)>,
+) -> Vec<Setting> {
+    values
+        .into_iter()
+        .map(|(x, label)| setting(family, label, vec![(key, x)]))
+        .collect()
+}
+
+fn settings(quick: bool) -> Vec<Setting> {
+    let mut v = Vec::new();
     let bins: &[usize] = if quick {
         &[1, 2, 5, 10, 20, 40]
     } else {
@@ -79,11 +96,11 @@ fn settings(quick: bool) -> Vec<Setting> {
             continue;
         }
         for &n in bins {
-            v.push(s(
+            let sets = vec![("num_bins", n as f64), ("bin_rule", rule)];
+            v.push(setting(
                 &format!("bins ({name})"),
                 format!("{name} bins={n}"),
-                vec![("num_bins", n as f64), ("bin_rule", rule)],
-                default_step(),
+                sets,
             ));
         }
     }
@@ -92,44 +109,27 @@ fn settings(quick: bool) -> Vec<Setting> {
     } else {
         &[1e-2, 1e-3, 1e-4, 1e-5]
     };
-    for &t in tols {
-        v.push(s(
-            "damage tolerance",
-            format!("tol_D={t:.0e}"),
-            vec![("damage_tolerance", t)],
-            default_step(),
-        ));
-    }
-    for (i, name) in [(0.0, "explicit"), (1.0, "equilibrium-limited")] {
-        v.push(s(
-            "integrator",
-            format!("integrator {name}"),
-            vec![("integrator", i)],
-            default_step(),
-        ));
-    }
+    let tols = tols.iter().map(|&t| (t, format!("tol_D={t:.0e}")));
+    v.extend(key_settings("damage tolerance", "damage_tolerance", tols));
+    let integrators = [(0.0, "explicit"), (1.0, "equilibrium-limited")];
+    let integrators = integrators.map(|(i, name)| (i, format!("integrator {name}")));
+    v.extend(key_settings("integrator", "integrator", integrators));
     // MODEL_SPEC §22.5–22.7 as printed: explicit Euler at tol_D = 1e-4.
-    v.push(s(
-        "integrator",
-        SPEC22.into(),
-        vec![("integrator", 0.0), ("damage_tolerance", 1e-4)],
-        default_step(),
-    ));
-    for (m, name) in [(2.0, "on"), (1.0, "off")] {
-        v.push(s(
-            "interaction",
-            format!("interaction {name}"),
-            vec![("damage_model", m)],
-            default_step(),
-        ));
-    }
+    let spec22 = vec![("integrator", 0.0), ("damage_tolerance", 1e-4)];
+    v.push(setting("integrator", SPEC22.into(), spec22));
+    let interaction =
+        [(2.0, "on"), (1.0, "off")].map(|(m, name)| (m, format!("interaction {name}")));
+    v.extend(key_settings("interaction", "damage_model", interaction));
     let steps: &[f64] = if quick {
         &[1e-5, 4e-6, 2e-6]
     } else {
         &[2e-5, 1e-5, 4e-6, 2e-6, 1e-6]
     };
     for &h in steps {
-        v.push(s("driver step", format!("de={h:.0e}"), vec![], h));
+        v.push(Setting {
+            strain_increment: h,
+            ..setting("driver step", format!("de={h:.0e}"), vec![])
+        });
     }
     v
 }
@@ -611,15 +611,7 @@ fn plot_error_cost(path: &FsPath, title: &str, s: &[&Sample]) -> Result<(), Stri
     chart
         .draw_series(fp.iter().map(|&p| Cross::new(p, 7, BLACK.stroke_width(2))))
         .map_err(|x| e(&x))?;
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperRight)
-        .draw()
-        .map_err(|x| e(&x))?;
-    root.present().map_err(|x| e(&x))?;
-    Ok(())
+    legend_and_present(&mut chart, &root, SeriesLabelPosition::UpperRight).map_err(|x| e(&x))
 }
 
 /// The label of the impact run with MODEL_SPEC §22.7's settings.

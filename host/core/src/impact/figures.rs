@@ -2,8 +2,11 @@
 //! end time (like the paper's Fig. 2), the damage-front position against time with the P- and
 //! S-wave lines (like its Fig. 3).
 
+use std::ops::Range;
 use std::path::Path;
 
+use plotters::coord::types::RangedCoordf64;
+use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use crate::impact::{ImpactRecord, ImpactTracker, PlanePoint, WaveSpeeds};
@@ -194,16 +197,13 @@ pub fn fronts(
     let y_max = mm(max_distance.max(1e-3)) * 1.05;
     let root = BitMapBackend::new(path, (900, 600)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
-    let mut chart = ChartBuilder::on(&root)
-        .caption(
-            "damage front (D >= threshold) and wave positions from the impact point",
-            ("sans-serif", 20),
-        )
-        .margin(12)
-        .x_label_area_size(45)
-        .y_label_area_size(60)
-        .build_cartesian_2d(0.0..us(t_end), 0.0..y_max)
-        .map_err(err)?;
+    let mut chart = titled_chart(
+        &root,
+        "damage front (D >= threshold) and wave positions from the impact point",
+        0.0..us(t_end),
+        0.0..y_max,
+    )
+    .map_err(err)?;
     chart
         .configure_mesh()
         .x_desc("time after impact [us]")
@@ -257,13 +257,40 @@ pub fn fronts(
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 8, y)], style));
         }
     }
+    legend_and_present(&mut chart, &root, SeriesLabelPosition::LowerRight).map_err(err)
+}
+
+/// A chart with f64 axes.
+pub type LineChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// A chart on `root` over `x` × `y` with the layout of the line figures: a 20-point
+/// `title`, a margin of 12 and label areas of 45 (x) and 60 (y) pixels.
+pub fn titled_chart<'a, DB: DrawingBackend>(
+    root: &'a DrawingArea<DB, Shift>,
+    title: &str,
+    x: Range<f64>,
+    y: Range<f64>,
+) -> Result<LineChart<'a, DB>, DrawingAreaErrorKind<DB::ErrorType>> {
+    ChartBuilder::on(root)
+        .caption(title, ("sans-serif", 20))
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(60)
+        .build_cartesian_2d(x, y)
+}
+
+/// Draws the legend of `chart` (white box, black border) at `position` and writes `root`
+/// out: the last step of every figure with a legend.
+pub fn legend_and_present<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    root: &DrawingArea<DB, Shift>,
+    position: SeriesLabelPosition,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     chart
         .configure_series_labels()
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
-        .position(SeriesLabelPosition::LowerRight)
-        .draw()
-        .map_err(err)?;
-    root.present().map_err(err)?;
-    Ok(())
+        .position(position)
+        .draw()?;
+    root.present()
 }
