@@ -31,31 +31,9 @@ use brittle_core::run::RunOptions;
 /// Arguments of `brittle report impact`.
 #[derive(Args, Debug)]
 pub struct ImpactArgs {
-    /// Folder for impact.md and the PNG figures.
-    #[arg(long, default_value = "docs")]
-    pub out: PathBuf,
-    /// Folder holding impact-1.0kms.toml and impact-2.2kms.toml.
-    #[arg(long, default_value = "scenes")]
-    pub scenes: PathBuf,
-    /// Folder for the runs' outputs (one sub-folder per speed and resolution).
-    #[arg(long, default_value = "out/impact-report")]
-    pub runs: PathBuf,
-    /// Cell sizes \[m\], comma separated, run coarse to fine.
-    #[arg(long, value_delimiter = ',', default_value = "0.005,0.0025,0.002")]
-    pub cells: Vec<f64>,
-    /// Particles per cell (1, 8, 27 or 64).
-    #[arg(long, default_value_t = 8)]
-    pub ppc: u32,
-    /// Cell sizes \[m\] at which the other step schemes (update-stress-last, and MUSL with an
-    /// XPIC(2) blend) are run beside the scenes' own MUSL, comma separated; empty for none.
-    #[arg(long, value_delimiter = ',', default_value = "0.005,0.0025")]
-    pub scheme_cells: Vec<f64>,
-    /// Wall-time budget for the runs \[s\].
-    #[arg(long, default_value_t = 1500.0)]
-    pub budget: f64,
-    /// Read the outputs of earlier runs where they exist instead of running again.
-    #[arg(long)]
-    pub reuse: bool,
+    /// What to run and where to write.
+    #[command(flatten)]
+    pub report: ImpactReport,
     /// Worker threads [default: all cores].
     #[arg(long)]
     pub threads: Option<usize>,
@@ -104,39 +82,38 @@ pub const CASES: [Case; 2] = [
 /// Entry point of `brittle report impact`.
 pub fn cmd_impact(o: ImpactArgs) -> Result<(), String> {
     brittle_core::run::set_threads(o.threads)?;
-    let opts = ImpactReport {
-        out: o.out,
-        scenes: o.scenes,
-        runs: o.runs,
-        cells: o.cells,
-        scheme_cells: o.scheme_cells,
-        ppc: o.ppc,
-        budget_s: o.budget,
-        reuse: o.reuse,
-    };
-    let md = impact_report(&opts)?;
+    let md = impact_report(&o.report)?;
     println!("wrote {}", md.display());
     Ok(())
 }
 
-/// Options of the impact report.
-#[derive(Clone, Debug)]
+/// Options of the impact report (the arguments of `brittle report impact` but the threads).
+#[derive(Args, Clone, Debug)]
 pub struct ImpactReport {
-    /// Folder for impact.md and the figures.
+    /// Folder for impact.md and the PNG figures.
+    #[arg(long, default_value = "docs")]
     pub out: PathBuf,
-    /// Folder of the scene files.
+    /// Folder holding impact-1.0kms.toml and impact-2.2kms.toml.
+    #[arg(long, default_value = "scenes")]
     pub scenes: PathBuf,
-    /// Folder for the runs' outputs.
+    /// Folder for the runs' outputs (one sub-folder per speed and resolution).
+    #[arg(long, default_value = "out/impact-report")]
     pub runs: PathBuf,
-    /// Cell sizes \[m\].
+    /// Cell sizes \[m\], comma separated, run coarse to fine.
+    #[arg(long, value_delimiter = ',', default_value = "0.005,0.0025,0.002")]
     pub cells: Vec<f64>,
-    /// Cell sizes \[m\] of the scheme comparison.
-    pub scheme_cells: Vec<f64>,
-    /// Particles per cell.
+    /// Particles per cell (1, 8, 27 or 64).
+    #[arg(long, default_value_t = 8)]
     pub ppc: u32,
-    /// Wall-time budget \[s\].
+    /// Cell sizes \[m\] at which the other step schemes (update-stress-last, and MUSL with an
+    /// XPIC(2) blend) are run beside the scenes' own MUSL, comma separated; empty for none.
+    #[arg(long, value_delimiter = ',', default_value = "0.005,0.0025")]
+    pub scheme_cells: Vec<f64>,
+    /// Wall-time budget for the runs \[s\].
+    #[arg(long = "budget", value_name = "BUDGET", default_value_t = 1500.0)]
     pub budget_s: f64,
-    /// Read earlier outputs where present.
+    /// Read the outputs of earlier runs where they exist instead of running again.
+    #[arg(long)]
     pub reuse: bool,
 }
 
