@@ -70,6 +70,15 @@ fn walk(m: &Material, legs: &[(f64, f64, usize)], rate: f64) -> Walk {
     }
 }
 
+/// The presets with the defaults, isothermal, and (basalt) unable to fail.
+const CASES: &[(&str, &[(&str, f64)])] = &[
+    ("basalt", &[]),
+    ("basalt", &[("heating", 0.0)]),
+    ("basalt", &[("failure", 0.0)]),
+    ("pyrex", &[]),
+    ("pyrex", &[("heating", 0.0)]),
+];
+
 /// Compression with lateral expansion to failure, opening in tension, recompression.
 const PATH: [(f64, f64, usize); 3] = [
     (-0.02, 0.008, 4000),
@@ -81,13 +90,7 @@ const PATH: [(f64, f64, usize); 3] = [
 /// (0.2 % of the work), with heating on and off, with and without failure, for both presets.
 #[test]
 fn work_is_stored_or_dissipated_along_a_damaging_path() {
-    for (name, sets) in [
-        ("basalt", &[][..]),
-        ("basalt", &[("heating", 0.0)][..]),
-        ("basalt", &[("failure", 0.0)][..]),
-        ("pyrex", &[][..]),
-        ("pyrex", &[("heating", 0.0)][..]),
-    ] {
+    for &(name, sets) in CASES {
         let m = material(name, sets);
         let r = walk(&m, &PATH, 1e4 / 4.0);
         assert!(
@@ -113,12 +116,7 @@ fn work_is_stored_or_dissipated_along_a_damaging_path() {
 /// for a material that cannot fail (the κ2 floor).
 #[test]
 fn dissipation_at_fixed_deformation_is_the_drop_of_stored_energy() {
-    for (name, sets) in [
-        ("basalt", &[][..]),
-        ("basalt", &[("failure", 0.0)][..]),
-        ("basalt", &[("heating", 0.0)][..]),
-        ("pyrex", &[][..]),
-    ] {
+    for &(name, sets) in CASES {
         let m = material(name, sets);
         let rho0 = m.params().density();
         for hold in [1e-6, 1e-5, 1e-4] {

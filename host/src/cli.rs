@@ -170,11 +170,11 @@ pub fn explain(scene: &Scene) -> Result<String, String> {
     let _ = writeln!(
         s,
         "grid: {} x {} x {} cells of {} m, {} particles per cell",
-        scene.ncell[0],
-        scene.ncell[1],
-        scene.ncell[2],
-        scene.cell_size,
-        scene.per_axis.pow(3)
+        scene.solver.ncell[0],
+        scene.solver.ncell[1],
+        scene.solver.ncell[2],
+        scene.solver.cell_size,
+        scene.solver.per_axis.pow(3)
     );
     let mut materials = Vec::new();
     for m in &scene.materials {
@@ -290,11 +290,11 @@ fn cmd_run(a: RunArgs) -> Result<(), String> {
         "{}: {} particles, {} x {} x {} cells, {} threads, end time {:.3e} s",
         sim.scene.source,
         sim.particles.len(),
-        sim.scene.ncell[0],
-        sim.scene.ncell[1],
-        sim.scene.ncell[2],
+        sim.scene.solver.ncell[0],
+        sim.scene.solver.ncell[1],
+        sim.scene.solver.ncell[2],
         threads,
-        sim.scene.end_time
+        sim.scene.solver.end_time
     );
     let opts = RunOptions {
         out_dir,
@@ -313,10 +313,10 @@ fn cmd_run(a: RunArgs) -> Result<(), String> {
         finite(s.energy_error),
         finite(s.momentum_error)
     );
-    if sim.balance.eroded > 0 {
+    if sim.balance.flows.eroded > 0 {
         println!(
             "warning: {} particles were eroded after failed material updates",
-            sim.balance.eroded
+            sim.balance.flows.eroded
         );
     }
     let files = &r.run.files;

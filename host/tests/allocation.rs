@@ -55,10 +55,10 @@ fn optional_arrays_follow_the_scene() {
         assert!(sim.steps > 0);
         assert!(sim.balance.total().is_finite());
         if sim.particles.q.is_empty() {
-            assert_eq!(sim.balance.viscous, 0.0);
+            assert_eq!(sim.balance.flows.viscous, 0.0);
         } else {
             assert!(
-                sim.balance.viscous > 0.0,
+                sim.balance.flows.viscous > 0.0,
                 "the impact compresses: q does work"
             );
         }

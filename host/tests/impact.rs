@@ -99,7 +99,7 @@ fn coarse_2_2_kms_impact_holds_the_invariants() {
     all_finite(&sim).unwrap();
 
     let g = &tracker.spec.geometry;
-    let h = sim.scene.cell_size;
+    let h = sim.scene.solver.cell_size;
     let r_p = g.projectile_radius;
     let recs = &tracker.records;
     assert!(recs.len() > 10, "{} measurements", recs.len());

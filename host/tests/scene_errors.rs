@@ -152,8 +152,8 @@ fn set_overrides_apply() {
         ],
     )
     .unwrap();
-    assert_eq!(s.cell_size, 0.002);
-    assert_eq!(s.ncell, [5, 5, 5]);
+    assert_eq!(s.solver.cell_size, 0.002);
+    assert_eq!(s.solver.ncell, [5, 5, 5]);
     let p = &s.materials[0].spec.params;
     assert_eq!(p.flaw_density(), 1e13);
     assert_eq!(p.damage_model(), tonge_ramesh::DamageModel::Off);

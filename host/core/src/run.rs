@@ -147,11 +147,11 @@ pub fn run_observed(
             let now = Instant::now();
             let rate = (sim.particle_steps - last_ps) as f64 / (now - last_t).as_secs_f64();
             (last_ps, last_t, last_draw) = (sim.particle_steps, now, now);
-            bar.set_position((1000.0 * sim.time / sim.scene.end_time) as u64);
+            bar.set_position((1000.0 * sim.time / sim.scene.solver.end_time) as u64);
             bar.set_message(format!(
                 "t {:.3}/{:.3} us  step {}  dt {:.2} ns  {:.3} M particle-steps/s",
                 sim.time * 1e6,
-                sim.scene.end_time * 1e6,
+                sim.scene.solver.end_time * 1e6,
                 sim.steps,
                 sim.last_dt * 1e9,
                 rate * 1e-6

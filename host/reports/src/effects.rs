@@ -364,8 +364,8 @@ fn load_scene(a: &EffectsArgs, extra: &[String]) -> Result<Scene, String> {
         None => scene::load_default(&sets)?,
     };
     match (a.end, &a.scene) {
-        (Some(t), _) => s.end_time = t,
-        (None, None) => s.end_time = DEFAULT_END,
+        (Some(t), _) => s.solver.end_time = t,
+        (None, None) => s.solver.end_time = DEFAULT_END,
         (None, Some(_)) => {}
     }
     s.vtu = false;

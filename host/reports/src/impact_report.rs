@@ -1136,10 +1136,10 @@ mod tests {
             let s = brittle_core::input::scene::load_file(&dir.join(c.file), &[]).unwrap();
             let g = s.impact.as_ref().unwrap().geometry.clone();
             assert!(
-                (s.end_time - g.t_impact - c.end_after_impact).abs() < 1e-12,
+                (s.solver.end_time - g.t_impact - c.end_after_impact).abs() < 1e-12,
                 "{}: end {} impact {}",
                 c.file,
-                s.end_time,
+                s.solver.end_time,
                 g.t_impact
             );
             // the sphere of the paper: 6.5 mm in diameter

@@ -122,9 +122,9 @@ impl Lattice {
     /// The lattice of a scene.
     pub fn of(scene: &Scene) -> Lattice {
         Lattice {
-            origin: scene.origin,
-            cell: scene.cell_size,
-            spacing: scene.cell_size / scene.per_axis as f64,
+            origin: scene.solver.origin,
+            cell: scene.solver.cell_size,
+            spacing: scene.solver.cell_size / scene.solver.per_axis as f64,
         }
     }
 
@@ -662,13 +662,15 @@ impl ImpactTracker {
         }
         // The plane of the damage figure: a symmetric face through the impact point, else
         // the plane through the axis normal to the first other axis.
-        let h = scene.cell_size;
-        let corner = [0, 1, 2].map(|d| scene.origin[d] + h * scene.ncell[d] as f64);
+        let h = scene.solver.cell_size;
+        let corner = [0, 1, 2].map(|d| scene.solver.origin[d] + h * scene.solver.ncell[d] as f64);
         let mut plane = None;
         let mut halves = 1.0;
         for d in (0..3).filter(|&d| d != g.axis) {
-            for (side, at) in [(0, scene.origin[d]), (1, corner[d])] {
-                if scene.faces[d][side] == Face::Symmetric && (g.point[d] - at).abs() <= 1e-9 * h {
+            for (side, at) in [(0, scene.solver.origin[d]), (1, corner[d])] {
+                if scene.solver.faces[d][side] == Face::Symmetric
+                    && (g.point[d] - at).abs() <= 1e-9 * h
+                {
                     halves *= 0.5;
                     plane.get_or_insert((d, at, true));
                 }
@@ -977,7 +979,9 @@ impl ImpactTracker {
             }
         }
         let scene = &sim.scene;
-        let top = [0, 1, 2].map(|d| scene.origin[d] + scene.cell_size * scene.ncell[d] as f64);
+        let top = [0, 1, 2].map(|d| {
+            scene.solver.origin[d] + scene.solver.cell_size * scene.solver.ncell[d] as f64
+        });
         let hp = self.lattice.spacing;
         let names = ["x", "y", "z"];
         let mut out = Vec::new();
@@ -987,8 +991,12 @@ impl ImpactTracker {
                 if d == g.axis && (at - g.top).abs() <= hp {
                     continue;
                 }
-                let grid_face = if side == 0 { scene.origin[d] } else { top[d] };
-                if scene.faces[d][side] == Face::Symmetric && (at - grid_face).abs() <= hp {
+                let grid_face = if side == 0 {
+                    scene.solver.origin[d]
+                } else {
+                    top[d]
+                };
+                if scene.solver.faces[d][side] == Face::Symmetric && (at - grid_face).abs() <= hp {
                     continue;
                 }
                 let hit = (0..self.x0.len()).any(|i| {

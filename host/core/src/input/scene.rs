@@ -356,19 +356,6 @@ pub(crate) fn material_names(materials: &[SceneMaterial]) -> String {
     names.join(", ")
 }
 
-impl std::ops::Deref for Scene {
-    type Target = SolverConfig;
-    fn deref(&self) -> &SolverConfig {
-        &self.solver
-    }
-}
-
-impl std::ops::DerefMut for Scene {
-    fn deref_mut(&mut self) -> &mut SolverConfig {
-        &mut self.solver
-    }
-}
-
 impl Scene {
     /// The values the solver needs (grid, step, contact, policies, names).
     pub fn solver_config(&self) -> SolverConfig {

@@ -13,9 +13,13 @@ const IDENTITY: [f64; 9] = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
 /// The optional arrays are allocated only when the scene needs them ([`Needs::of`]).
 /// Returns the particles and warnings (bodies with no particles).
 pub fn seed(scene: &Scene, materials: &[Material]) -> Result<(Particles, Vec<String>), String> {
-    let n = scene.per_axis;
-    let hp = scene.cell_size / n as f64;
-    let dims = [scene.ncell[0] * n, scene.ncell[1] * n, scene.ncell[2] * n];
+    let n = scene.solver.per_axis;
+    let hp = scene.solver.cell_size / n as f64;
+    let dims = [
+        scene.solver.ncell[0] * n,
+        scene.solver.ncell[1] * n,
+        scene.solver.ncell[2] * n,
+    ];
     let total = dims[0] * dims[1] * dims[2];
     let mut claimed = vec![0u64; total.div_ceil(64)];
     let mut lists: Vec<Vec<[f64; 3]>> = Vec::with_capacity(scene.bodies.len());
@@ -24,8 +28,10 @@ pub fn seed(scene: &Scene, materials: &[Material]) -> Result<(Particles, Vec<Str
         let (lo, hi) = body.geometry.bounds();
         let mut range = [(0usize, 0usize); 3];
         for d in 0..3 {
-            let a = ((lo[d] - scene.origin[d]) / hp - 0.5).floor().max(0.0);
-            let b = ((hi[d] - scene.origin[d]) / hp + 0.5)
+            let a = ((lo[d] - scene.solver.origin[d]) / hp - 0.5)
+                .floor()
+                .max(0.0);
+            let b = ((hi[d] - scene.solver.origin[d]) / hp + 0.5)
                 .ceil()
                 .min(dims[d] as f64);
             range[d] = (a as usize, (b.max(a)) as usize);
@@ -35,9 +41,9 @@ pub fn seed(scene: &Scene, materials: &[Material]) -> Result<(Particles, Vec<Str
             for gy in range[1].0..range[1].1 {
                 for gx in range[0].0..range[0].1 {
                     let p = [
-                        scene.origin[0] + hp * (gx as f64 + 0.5),
-                        scene.origin[1] + hp * (gy as f64 + 0.5),
-                        scene.origin[2] + hp * (gz as f64 + 0.5),
+                        scene.solver.origin[0] + hp * (gx as f64 + 0.5),
+                        scene.solver.origin[1] + hp * (gy as f64 + 0.5),
+                        scene.solver.origin[2] + hp * (gz as f64 + 0.5),
                     ];
                     if !body.geometry.contains(p) {
                         continue;

@@ -305,10 +305,3 @@ impl Balance {
         }
     }
 }
-
-impl std::ops::Deref for Balance {
-    type Target = Flows;
-    fn deref(&self) -> &Flows {
-        &self.flows
-    }
-}
