@@ -99,6 +99,11 @@ fn work_is_stored_or_dissipated_along_a_damaging_path() {
             r.damage
         );
         assert!(r.dissipated > 0.0, "{name} {sets:?}: damage dissipates");
+        assert_eq!(
+            r.failed,
+            m.params().effects().failure,
+            "{name} {sets:?}: the path fails exactly when failure is on"
+        );
         assert!(
             r.residual().abs() <= 2e-3 * r.work,
             "{name} {sets:?}: work {:.6e}, ΔW {:.6e}, dissipated {:.6e}, residual {:.3e} J/m^3",
