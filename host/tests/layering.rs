@@ -1,5 +1,6 @@
 //! The host's layers (see `host/README.md`): the solver (`brittle-core/src/solver`) imports
-//! only the library, itself and general-purpose crates; scene input and run outputs never
+//! only the library, itself and general-purpose crates (serde's derives included: a type the
+//! outputs serialise may live in the solver, no data format may); scene input and run outputs never
 //! import the impact measurements; the reports sit in their own crate, which `brittle-core`
 //! does not depend on (a crate boundary: Cargo forbids the cycle).
 
@@ -50,7 +51,7 @@ fn solver_imports_neither_input_outputs_measurements_nor_plots() {
             "crate::impact",
             "brittle_reports",
             "plotters",
-            "serde",
+            "serde_json",
             "toml",
             "indicatif",
             "std::fs",
