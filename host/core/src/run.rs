@@ -76,34 +76,119 @@ pub fn run_observed(
     opts: &RunOptions,
     observers: &mut [&mut dyn RunObserver],
 ) -> Result<RunResult, String> {
-    let dir = &opts.out_dir;
-    std::fs::create_dir_all(dir)
-        .map_err(|e| format!("cannot create --out {}: {e}", dir.display()))?;
-    let io = |what: &str, e: std::io::Error| format!("writing {what} in {}: {e}", dir.display());
-    let files = OutputFiles {
-        dir: dir.clone(),
-        pvd: sim.scene.vtu.then(|| dir.join("particles.pvd")),
-        history: dir.join("history.csv"),
-        summary: dir.join("summary.json"),
-    };
-    let mut history = History::create(&files.history).map_err(|e| io("history.csv", e))?;
-    let mut series = Series::default();
-    let frame = |sim: &mut Simulation, series: &mut Series| -> Result<(), String> {
-        let Some(pvd) = &files.pvd else { return Ok(()) };
-        let t = Instant::now();
-        let name = format!("particles_{:05}.vtu", series.frames.len());
-        write_vtu(&dir.join(&name), sim, sim.scene.vtu_base64).map_err(|e| io(&name, e))?;
-        series.frames.push((sim.time, name));
-        series.write(pvd).map_err(|e| io("particles.pvd", e))?;
-        sim.timings.output += t.elapsed().as_secs_f64();
-        Ok(())
-    };
-    frame(sim, &mut series)?;
-    history.row(sim).map_err(|e| io("history.csv", e))?;
+    let mut out = RunWriter::create(&opts.out_dir, sim)?;
+    out.frame(sim)?;
+    out.history_row(sim)?;
     for o in observers.iter_mut() {
         o.on_start(sim);
     }
-    let bar = if opts.progress {
+    let bar = progress_bar(opts.progress);
+    let start = Instant::now();
+    let cpu0 = crate::output::process_cpu_seconds();
+    let last_frame_step = time_loop(sim, &mut out, observers, &bar, start)?;
+    bar.finish_and_clear();
+    out.finish(sim, observers, last_frame_step)?;
+    let wall = start.elapsed().as_secs_f64();
+    let cpu = crate::output::process_cpu_seconds() - cpu0;
+    report_warnings(sim, observers);
+    let summary = summary(sim, wall, cpu, opts.threads, &out.files);
+    let mut observed = Vec::new();
+    for o in observers.iter_mut() {
+        observed.push(o.write(sim, &opts.out_dir)?);
+    }
+    let result = RunResult {
+        summary,
+        observed,
+        files: out.files,
+    };
+    write_summary(&result, opts)?;
+    Ok(result)
+}
+
+/// The files a run writes as it goes: history rows, VTU frames and their PVD series.
+struct RunWriter {
+    files: OutputFiles,
+    history: History,
+    series: Series,
+}
+
+impl RunWriter {
+    /// Creates the output folder `dir` and the history file.
+    fn create(dir: &Path, sim: &Simulation) -> Result<RunWriter, String> {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| format!("cannot create --out {}: {e}", dir.display()))?;
+        let files = OutputFiles {
+            dir: dir.to_path_buf(),
+            pvd: sim.scene.vtu.then(|| dir.join("particles.pvd")),
+            history: dir.join("history.csv"),
+            summary: dir.join("summary.json"),
+        };
+        let history =
+            History::create(&files.history).map_err(|e| io_error(dir, "history.csv", e))?;
+        Ok(RunWriter {
+            files,
+            history,
+            series: Series::default(),
+        })
+    }
+
+    /// The message of an error writing `what` in the output folder.
+    fn io(&self, what: &str, e: std::io::Error) -> String {
+        io_error(&self.files.dir, what, e)
+    }
+
+    /// Writes a VTU frame and rewrites the PVD series (nothing without VTU output).
+    fn frame(&mut self, sim: &mut Simulation) -> Result<(), String> {
+        let Some(pvd) = &self.files.pvd else {
+            return Ok(());
+        };
+        let t = Instant::now();
+        let name = format!("particles_{:05}.vtu", self.series.frames.len());
+        write_vtu(&self.files.dir.join(&name), sim, sim.scene.vtu_base64)
+            .map_err(|e| self.io(&name, e))?;
+        self.series.frames.push((sim.time, name));
+        self.series
+            .write(pvd)
+            .map_err(|e| self.io("particles.pvd", e))?;
+        sim.timings.output += t.elapsed().as_secs_f64();
+        Ok(())
+    }
+
+    /// Writes a history row.
+    fn history_row(&mut self, sim: &Simulation) -> Result<(), String> {
+        let r = self.history.row(sim);
+        r.map_err(|e| self.io("history.csv", e))
+    }
+
+    /// The last frame and history row where the loop did not write them; flushes the history.
+    fn finish(
+        &mut self,
+        sim: &mut Simulation,
+        observers: &mut [&mut dyn RunObserver],
+        last_frame_step: u64,
+    ) -> Result<(), String> {
+        if last_frame_step != sim.steps {
+            self.frame(sim)?;
+            for o in observers.iter_mut() {
+                o.on_output(sim);
+            }
+        }
+        if !sim.steps.is_multiple_of(sim.scene.history_every) {
+            self.history_row(sim)?;
+        }
+        let r = self.history.flush();
+        r.map_err(|e| self.io("history.csv", e))
+    }
+}
+
+/// The message of an error writing `what` in the output folder `dir`.
+fn io_error(dir: &Path, what: &str, e: std::io::Error) -> String {
+    format!("writing {what} in {}: {e}", dir.display())
+}
+
+/// The progress bar (hidden unless `show`), 1000 positions over the run.
+fn progress_bar(show: bool) -> ProgressBar {
+    let bar = if show {
         ProgressBar::with_draw_target(Some(1000), ProgressDrawTarget::stderr_with_hz(4))
     } else {
         ProgressBar::hidden()
@@ -112,29 +197,33 @@ pub fn run_observed(
         ProgressStyle::with_template("{bar:30} {percent:>3}% {msg} [{elapsed_precise}, eta {eta}]")
             .expect("valid template"),
     );
-    let start = Instant::now();
-    let cpu0 = crate::output::process_cpu_seconds();
-    let mut last_draw = Instant::now();
-    let (mut last_ps, mut last_t) = (0u64, start);
+    bar
+}
+
+/// Steps `sim` to its end time with history rows, frames and observer calls; returns the
+/// step of the last frame written.
+fn time_loop(
+    sim: &mut Simulation,
+    out: &mut RunWriter,
+    observers: &mut [&mut dyn RunObserver],
+    bar: &ProgressBar,
+    start: Instant,
+) -> Result<u64, String> {
+    let mut progress = Progress::new(start);
     let every = sim.scene.output_every;
     let mut next_frame = every;
     let mut last_frame_step = 0;
     while !sim.done() {
         sim.step()?;
-        if !sim.balance.total().is_finite() {
-            return Err(format!(
-                "non-finite energy at step {} (t = {:.6e} s): the run is unstable; reduce time.cfl or grid.cell_size",
-                sim.steps, sim.time
-            ));
-        }
+        check_energy(sim)?;
         if sim.steps.is_multiple_of(sim.scene.history_every) {
-            history.row(sim).map_err(|e| io("history.csv", e))?;
+            out.history_row(sim)?;
         }
         for o in observers.iter_mut() {
             o.on_step(sim);
         }
         if every > 0.0 && sim.time >= next_frame * (1.0 - 1e-9) {
-            frame(sim, &mut series)?;
+            out.frame(sim)?;
             for o in observers.iter_mut() {
                 o.on_output(sim);
             }
@@ -143,34 +232,61 @@ pub fn run_observed(
                 next_frame += every;
             }
         }
-        if last_draw.elapsed() > Duration::from_millis(250) {
-            let now = Instant::now();
-            let rate = (sim.particle_steps - last_ps) as f64 / (now - last_t).as_secs_f64();
-            (last_ps, last_t, last_draw) = (sim.particle_steps, now, now);
-            bar.set_position((1000.0 * sim.time / sim.scene.solver.end_time) as u64);
-            bar.set_message(format!(
-                "t {:.3}/{:.3} us  step {}  dt {:.2} ns  {:.3} M particle-steps/s",
-                sim.time * 1e6,
-                sim.scene.solver.end_time * 1e6,
-                sim.steps,
-                sim.last_dt * 1e9,
-                rate * 1e-6
-            ));
+        progress.update(sim, bar);
+    }
+    Ok(last_frame_step)
+}
+
+/// Stops an unstable run: the energy balance must stay finite.
+fn check_energy(sim: &Simulation) -> Result<(), String> {
+    if !sim.balance.total().is_finite() {
+        return Err(format!(
+            "non-finite energy at step {} (t = {:.6e} s): the run is unstable; reduce time.cfl or grid.cell_size",
+            sim.steps, sim.time
+        ));
+    }
+    Ok(())
+}
+
+/// The progress bar's state: when it was last drawn and the particle-step count then.
+struct Progress {
+    last_draw: Instant,
+    last_ps: u64,
+    last_t: Instant,
+}
+
+impl Progress {
+    /// A progress state for a loop that started at `start`.
+    fn new(start: Instant) -> Progress {
+        Progress {
+            last_draw: Instant::now(),
+            last_ps: 0,
+            last_t: start,
         }
     }
-    bar.finish_and_clear();
-    if last_frame_step != sim.steps {
-        frame(sim, &mut series)?;
-        for o in observers.iter_mut() {
-            o.on_output(sim);
+
+    /// Redraws `bar` (time, step, dt and rate) at most every 250 ms.
+    fn update(&mut self, sim: &Simulation, bar: &ProgressBar) {
+        if self.last_draw.elapsed() <= Duration::from_millis(250) {
+            return;
         }
+        let now = Instant::now();
+        let rate = (sim.particle_steps - self.last_ps) as f64 / (now - self.last_t).as_secs_f64();
+        (self.last_ps, self.last_t, self.last_draw) = (sim.particle_steps, now, now);
+        bar.set_position((1000.0 * sim.time / sim.scene.solver.end_time) as u64);
+        bar.set_message(format!(
+            "t {:.3}/{:.3} us  step {}  dt {:.2} ns  {:.3} M particle-steps/s",
+            sim.time * 1e6,
+            sim.scene.solver.end_time * 1e6,
+            sim.steps,
+            sim.last_dt * 1e9,
+            rate * 1e-6
+        ));
     }
-    if !sim.steps.is_multiple_of(sim.scene.history_every) {
-        history.row(sim).map_err(|e| io("history.csv", e))?;
-    }
-    history.flush().map_err(|e| io("history.csv", e))?;
-    let wall = start.elapsed().as_secs_f64();
-    let cpu = crate::output::process_cpu_seconds() - cpu0;
+}
+
+/// The observers' final measurements and the end-of-run warnings, printed and kept in `sim`.
+fn report_warnings(sim: &mut Simulation, observers: &mut [&mut dyn RunObserver]) {
     let mut observed = Vec::new();
     for o in observers.iter_mut() {
         observed.extend(o.finish(sim));
@@ -179,23 +295,18 @@ pub fn run_observed(
         eprintln!("{w}");
         sim.warnings.push(w);
     }
-    let summary = summary(sim, wall, cpu, opts.threads, &files);
-    let mut observed = Vec::new();
-    for o in observers.iter_mut() {
-        observed.push(o.write(sim, dir)?);
-    }
-    let result = RunResult {
-        summary,
-        observed,
-        files,
-    };
+}
+
+/// Writes `summary.json` and the `--json` copy.
+fn write_summary(result: &RunResult, opts: &RunOptions) -> Result<(), String> {
     let text = serde_json::to_string_pretty(&result.json()).expect("serialisable summary");
-    std::fs::write(&result.files.summary, &text).map_err(|e| io("summary.json", e))?;
+    std::fs::write(&result.files.summary, &text)
+        .map_err(|e| io_error(&opts.out_dir, "summary.json", e))?;
     if let Some(j) = &opts.json {
         std::fs::write(j, &text)
             .map_err(|e| format!("cannot write --json {}: {e}", j.display()))?;
     }
-    Ok(result)
+    Ok(())
 }
 
 /// Largest |energy_error| a run ends with before it warns.

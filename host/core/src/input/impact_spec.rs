@@ -105,112 +105,14 @@ impl ImpactSpec {
         materials: &[SceneMaterial],
     ) -> Result<Option<ImpactSpec>, String> {
         let Some(t) = table else { return Ok(None) };
-        let mut projectile = "projectile".to_string();
-        let (mut basalt, mut glass) = (None, None);
-        let mut threshold = DEFAULT_DAMAGE_THRESHOLD;
-        let mut every = DEFAULT_EVERY;
-        for (k, v) in t {
-            match k.as_str() {
-                "projectile" => projectile = string(v, k)?,
-                "basalt" => basalt = Some(string(v, k)?),
-                "glass" => glass = Some(string(v, k)?),
-                "damage_threshold" => threshold = number(v, k)?,
-                "every" => every = number(v, k)?,
-                _ => {
-                    return Err(format!(
-                        "impact.{k}: unknown key; expected projectile, basalt, glass, damage_threshold or every"
-                    ))
-                }
-            }
-        }
-        if !(threshold > 0.0 && threshold.is_finite()) {
-            return Err(format!(
-                "impact.damage_threshold must be > 0, got {threshold}"
-            ));
-        }
-        if !(every > 0.0 && every.is_finite()) {
-            return Err(format!("impact.every must be > 0, got {every}"));
-        }
-        let names = || {
-            bodies
-                .iter()
-                .map(|b| b.name.as_str())
-                .collect::<Vec<_>>()
-                .join(", ")
-        };
-        let pi = bodies
-            .iter()
-            .position(|b| b.name == projectile)
-            .ok_or_else(|| {
-                format!(
-                    "impact.projectile = \"{projectile}\": no body of that name (have: {})",
-                    names()
-                )
-            })?;
-        let pb = &bodies[pi];
-        let targets: Vec<&Body> = bodies.iter().filter(|b| b.field != pb.field).collect();
-        if targets.is_empty() {
-            return Err(format!(
-                "impact.projectile = \"{projectile}\": every body shares its velocity field, so there is no target"
-            ));
-        }
-        let v = pb.velocity;
-        let moving: Vec<usize> = (0..3).filter(|&d| v[d] != 0.0).collect();
-        if moving.len() != 1 {
-            return Err(format!(
-                "impact.projectile = \"{projectile}\": its velocity {v:?} m/s must be non-zero along exactly one coordinate axis"
-            ));
-        }
-        let axis = moving[0];
-        let sign = v[axis].signum();
-        let speed = v[axis].abs();
-        let (plo, phi) = pb.geometry.bounds();
-        let centre = [0, 1, 2].map(|d| 0.5 * (plo[d] + phi[d]));
-        let half = 0.5 * (phi[axis] - plo[axis]);
-        let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
-        for b in &targets {
-            let (a, c) = b.geometry.bounds();
-            for d in 0..3 {
-                lo[d] = lo[d].min(a[d]);
-                hi[d] = hi[d].max(c[d]);
-            }
-        }
-        let top = if sign < 0.0 { hi[axis] } else { lo[axis] };
-        let mut point = centre;
-        point[axis] = top;
-        for d in (0..3).filter(|&d| d != axis) {
-            if point[d] < lo[d] || point[d] > hi[d] {
-                return Err(format!(
-                    "impact.projectile = \"{projectile}\": the impact axis through {centre:?} m misses the target (extent {:?} .. {:?} m)",
-                    lo, hi
-                ));
-            }
-        }
-        let gap = sign * (top - centre[axis]) - half;
-        if gap < 0.0 {
-            return Err(format!(
-                "impact.projectile = \"{projectile}\": it starts {:.3e} m inside the target's top face ({} = {top} m)",
-                -gap,
-                ["x", "y", "z"][axis]
-            ));
-        }
-        let material = |key: &str, name: &Option<String>| -> Result<Option<usize>, String> {
-            let Some(n) = name else { return Ok(None) };
-            let mi = materials.iter().position(|m| &m.name == n).ok_or_else(|| {
-                format!(
-                    "impact.{key} = \"{n}\": no [materials.{n}] table (have: {})",
-                    crate::input::scene::material_names(materials)
-                )
-            })?;
-            if !targets.iter().any(|b| b.material == mi) {
-                return Err(format!(
-                    "impact.{key} = \"{n}\": no target body is made of it"
-                ));
-            }
-            Ok(Some(mi))
-        };
-        let basalt = material("basalt", &basalt)?;
-        let glass = material("glass", &glass)?;
+        let keys = ImpactKeys::read(t)?;
+        keys.check_numbers()?;
+        let projectile = &keys.projectile;
+        let pi = projectile_index(projectile, bodies)?;
+        let targets = target_bodies(projectile, bodies, &bodies[pi])?;
+        let geometry = impact_geometry(projectile, &bodies[pi], &targets)?;
+        let basalt = target_material("basalt", &keys.basalt, materials, &targets)?;
+        let glass = target_material("glass", &keys.glass, materials, &targets)?;
         if basalt.is_none() && glass.is_none() {
             return Err(
                 "impact: name the target materials with basalt = \"...\" and/or glass = \"...\""
@@ -221,17 +123,186 @@ impl ImpactSpec {
             projectile: pi,
             basalt,
             glass,
-            damage_threshold: threshold,
-            every,
-            geometry: ImpactGeometry {
-                axis,
-                sign,
-                point,
-                top,
-                t_impact: gap / speed,
-                speed,
-                projectile_radius: half,
-            },
+            damage_threshold: keys.threshold,
+            every: keys.every,
+            geometry,
         }))
     }
+}
+
+/// The keys of the `[impact]` table, defaults filled in, not yet checked against the scene.
+struct ImpactKeys {
+    projectile: String,
+    basalt: Option<String>,
+    glass: Option<String>,
+    threshold: f64,
+    every: f64,
+}
+
+impl ImpactKeys {
+    /// Reads the keys of `t`, rejecting unknown ones and values of the wrong type.
+    fn read(t: &toml::Table) -> Result<ImpactKeys, String> {
+        let mut keys = ImpactKeys {
+            projectile: "projectile".to_string(),
+            basalt: None,
+            glass: None,
+            threshold: DEFAULT_DAMAGE_THRESHOLD,
+            every: DEFAULT_EVERY,
+        };
+        for (k, v) in t {
+            match k.as_str() {
+                "projectile" => keys.projectile = string(v, k)?,
+                "basalt" => keys.basalt = Some(string(v, k)?),
+                "glass" => keys.glass = Some(string(v, k)?),
+                "damage_threshold" => keys.threshold = number(v, k)?,
+                "every" => keys.every = number(v, k)?,
+                _ => {
+                    return Err(format!(
+                        "impact.{k}: unknown key; expected projectile, basalt, glass, damage_threshold or every"
+                    ))
+                }
+            }
+        }
+        Ok(keys)
+    }
+
+    /// Checks that the damage threshold and the interval are finite and > 0.
+    fn check_numbers(&self) -> Result<(), String> {
+        let threshold = self.threshold;
+        if !(threshold > 0.0 && threshold.is_finite()) {
+            return Err(format!(
+                "impact.damage_threshold must be > 0, got {threshold}"
+            ));
+        }
+        let every = self.every;
+        if !(every > 0.0 && every.is_finite()) {
+            return Err(format!("impact.every must be > 0, got {every}"));
+        }
+        Ok(())
+    }
+}
+
+/// The index of the body named `projectile`.
+fn projectile_index(projectile: &str, bodies: &[Body]) -> Result<usize, String> {
+    let names = || {
+        bodies
+            .iter()
+            .map(|b| b.name.as_str())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    bodies
+        .iter()
+        .position(|b| b.name == projectile)
+        .ok_or_else(|| {
+            format!(
+                "impact.projectile = \"{projectile}\": no body of that name (have: {})",
+                names()
+            )
+        })
+}
+
+/// The target bodies: those not on the projectile `pb`'s velocity field (at least one).
+fn target_bodies<'a>(
+    projectile: &str,
+    bodies: &'a [Body],
+    pb: &Body,
+) -> Result<Vec<&'a Body>, String> {
+    let targets: Vec<&Body> = bodies.iter().filter(|b| b.field != pb.field).collect();
+    if targets.is_empty() {
+        return Err(format!(
+            "impact.projectile = \"{projectile}\": every body shares its velocity field, so there is no target"
+        ));
+    }
+    Ok(targets)
+}
+
+/// The axis, direction and speed of the projectile's velocity `v` (along one axis only).
+fn impact_axis(projectile: &str, v: [f64; 3]) -> Result<(usize, f64, f64), String> {
+    let moving: Vec<usize> = (0..3).filter(|&d| v[d] != 0.0).collect();
+    if moving.len() != 1 {
+        return Err(format!(
+            "impact.projectile = \"{projectile}\": its velocity {v:?} m/s must be non-zero along exactly one coordinate axis"
+        ));
+    }
+    let axis = moving[0];
+    Ok((axis, v[axis].signum(), v[axis].abs()))
+}
+
+/// The bounding box (lower, upper corner) of the target bodies.
+fn target_extent(targets: &[&Body]) -> ([f64; 3], [f64; 3]) {
+    let (mut lo, mut hi) = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+    for b in targets {
+        let (a, c) = b.geometry.bounds();
+        for d in 0..3 {
+            lo[d] = lo[d].min(a[d]);
+            hi[d] = hi[d].max(c[d]);
+        }
+    }
+    (lo, hi)
+}
+
+/// The impact geometry of projectile `pb` on `targets`: its axis must hit the targets'
+/// top face, and it must start outside it.
+fn impact_geometry(
+    projectile: &str,
+    pb: &Body,
+    targets: &[&Body],
+) -> Result<ImpactGeometry, String> {
+    let (axis, sign, speed) = impact_axis(projectile, pb.velocity)?;
+    let (plo, phi) = pb.geometry.bounds();
+    let centre = [0, 1, 2].map(|d| 0.5 * (plo[d] + phi[d]));
+    let half = 0.5 * (phi[axis] - plo[axis]);
+    let (lo, hi) = target_extent(targets);
+    let top = if sign < 0.0 { hi[axis] } else { lo[axis] };
+    let mut point = centre;
+    point[axis] = top;
+    for d in (0..3).filter(|&d| d != axis) {
+        if point[d] < lo[d] || point[d] > hi[d] {
+            return Err(format!(
+                "impact.projectile = \"{projectile}\": the impact axis through {centre:?} m misses the target (extent {:?} .. {:?} m)",
+                lo, hi
+            ));
+        }
+    }
+    let gap = sign * (top - centre[axis]) - half;
+    if gap < 0.0 {
+        return Err(format!(
+            "impact.projectile = \"{projectile}\": it starts {:.3e} m inside the target's top face ({} = {top} m)",
+            -gap,
+            ["x", "y", "z"][axis]
+        ));
+    }
+    Ok(ImpactGeometry {
+        axis,
+        sign,
+        point,
+        top,
+        t_impact: gap / speed,
+        speed,
+        projectile_radius: half,
+    })
+}
+
+/// The index of the material `name` given for `key` (None when not given); a target body
+/// must be made of it.
+fn target_material(
+    key: &str,
+    name: &Option<String>,
+    materials: &[SceneMaterial],
+    targets: &[&Body],
+) -> Result<Option<usize>, String> {
+    let Some(n) = name else { return Ok(None) };
+    let mi = materials.iter().position(|m| &m.name == n).ok_or_else(|| {
+        format!(
+            "impact.{key} = \"{n}\": no [materials.{n}] table (have: {})",
+            crate::input::scene::material_names(materials)
+        )
+    })?;
+    if !targets.iter().any(|b| b.material == mi) {
+        return Err(format!(
+            "impact.{key} = \"{n}\": no target body is made of it"
+        ));
+    }
+    Ok(Some(mi))
 }

@@ -490,270 +490,24 @@ fn face(v: &Option<String>, key: &str) -> Result<Face, String> {
     }
 }
 
+/// Checks a parsed scene and builds it: every error is prefixed with `source`.
 fn validate(raw: RawScene, source: &str, base_dir: &Path) -> Result<Scene, String> {
     let e = |m: String| format!("{source}: {m}");
-    // grid
-    let g = &raw.grid;
-    finite_vec(&g.min, "grid.min").map_err(e)?;
-    finite_vec(&g.max, "grid.max").map_err(e)?;
-    if !(g.cell_size > 0.0 && g.cell_size.is_finite()) {
-        return Err(e(format!(
-            "grid.cell_size must be > 0, got {}",
-            g.cell_size
-        )));
-    }
-    let mut ncell = [0usize; 3];
-    for d in 0..3 {
-        let len = g.max[d] - g.min[d];
-        if !(len > 0.0) {
-            return Err(e(format!(
-                "grid.max[{d}] = {} must be > grid.min[{d}] = {}",
-                g.max[d], g.min[d]
-            )));
-        }
-        ncell[d] = ((len / g.cell_size) - 1e-9).ceil().max(1.0) as usize;
-    }
-    let nodes: f64 = ncell.iter().map(|&n| (n + 3) as f64).product();
-    if nodes > 4.0e8 {
-        return Err(e(format!(
-            "grid.cell_size = {}: {} x {} x {} cells is too many (more than 4e8 nodes)",
-            g.cell_size, ncell[0], ncell[1], ncell[2]
-        )));
-    }
-    let per_axis = match g.ppc {
-        1 => 1,
-        8 => 2,
-        27 => 3,
-        64 => 4,
-        n => {
-            return Err(e(format!(
-                "grid.ppc = {n}: particles per cell must be 1, 8, 27 or 64"
-            )))
-        }
-    };
-    let shape = match g.shape.as_str() {
-        "ugimp" => ShapeKind::Ugimp,
-        "cpgimp" => ShapeKind::Cpgimp,
-        s => {
-            return Err(e(format!(
-                "grid.shape = \"{s}\": expected \"ugimp\" or \"cpgimp\""
-            )))
-        }
-    };
-    let b = &raw.boundary;
-    let faces = [
-        [
-            face(&b.x_min, "x_min").map_err(e)?,
-            face(&b.x_max, "x_max").map_err(e)?,
-        ],
-        [
-            face(&b.y_min, "y_min").map_err(e)?,
-            face(&b.y_max, "y_max").map_err(e)?,
-        ],
-        [
-            face(&b.z_min, "z_min").map_err(e)?,
-            face(&b.z_max, "z_max").map_err(e)?,
-        ],
-    ];
-    // time
-    let t = &raw.time;
-    if !(t.end > 0.0 && t.end.is_finite()) {
-        return Err(e(format!("time.end must be > 0, got {}", t.end)));
-    }
-    if !(t.cfl > 0.0 && t.cfl <= 1.0) {
-        return Err(e(format!("time.cfl must be in (0, 1], got {}", t.cfl)));
-    }
-    if let Some(n) = t.max_steps {
-        if n < 1 {
-            return Err(e(format!("time.max_steps must be >= 1, got {n}")));
-        }
-    }
-    // output
-    let o = &raw.output;
-    if !(o.every >= 0.0 && o.every.is_finite()) {
-        return Err(e(format!("output.every must be >= 0, got {}", o.every)));
-    }
-    let vtu_base64 = match o.format.as_str() {
-        "base64" | "binary" => true,
-        "ascii" => false,
-        s => {
-            return Err(e(format!(
-                "output.format = \"{s}\": expected \"base64\" or \"ascii\""
-            )))
-        }
-    };
-    if o.history_every < 1 {
-        return Err(e(format!(
-            "output.history_every must be >= 1, got {}",
-            o.history_every
-        )));
-    }
-    // viscosity
-    let v = &raw.viscosity;
-    for (k, x) in [("linear", v.linear), ("quadratic", v.quadratic)] {
-        if !(x >= 0.0 && x.is_finite()) {
-            return Err(e(format!("viscosity.{k} must be >= 0, got {x}")));
-        }
-    }
-    let viscosity = v.enabled.then_some((v.linear, v.quadratic));
-    // contact
-    let c = &raw.contact;
-    if !(c.friction >= 0.0 && c.friction.is_finite()) {
-        return Err(e(format!(
-            "contact.friction must be >= 0, got {}",
-            c.friction
-        )));
-    }
-    let friction = match c.kind.as_str() {
-        "friction" => c.friction,
-        "no-slip" => f64::INFINITY,
-        s => {
-            return Err(e(format!(
-                "contact.kind = \"{s}\": expected \"friction\" or \"no-slip\""
-            )))
-        }
-    };
-    for (k, x, lo, hi) in [
-        ("penalty", c.penalty, 1e-3, 1e3),
-        ("guard_depth", c.guard_depth, 0.0, 1.0),
-        ("max_omega_dt", c.max_omega_dt, 1e-3, 2.0),
-    ] {
-        if !(x >= lo && x <= hi) {
-            return Err(e(format!("contact.{k} must be in [{lo}, {hi}], got {x}")));
-        }
-    }
-    let contact = ContactLaw {
-        friction,
-        penalty: c.penalty,
-        guard_depth: c.guard_depth,
-        max_omega_dt: c.max_omega_dt,
-    };
-    // solver
-    let s = &raw.solver;
-    if !(0.0..=1.0).contains(&s.pic_fraction) {
-        return Err(e(format!(
-            "solver.pic_fraction must be in [0, 1], got {}",
-            s.pic_fraction
-        )));
-    }
-    let scheme = match s.scheme.as_deref() {
-        None | Some("usl") => Scheme::Usl,
-        Some("musl") => Scheme::Musl,
-        Some(x) => {
-            return Err(e(format!(
-                "solver.scheme = \"{x}\": expected \"usl\" or \"musl\""
-            )))
-        }
-    };
-    let on_material_error = match s.on_material_error.as_deref() {
-        None | Some("erode") => ErrorPolicy::Erode,
-        Some("abort") => ErrorPolicy::Abort,
-        Some(x) => {
-            return Err(e(format!(
-                "solver.on_material_error = \"{x}\": expected \"erode\" or \"abort\""
-            )))
-        }
-    };
-    let chunk = match s.chunk {
-        None => None,
-        Some(n) if (16..=1 << 24).contains(&n) => Some(n as usize),
-        Some(n) => {
-            return Err(e(format!(
-                "solver.chunk must be in [16, 16777216], got {n}"
-            )))
-        }
-    };
-    let mut warnings = Vec::new();
-    if s.xpic && s.pic_fraction == 0.0 {
-        warnings.push(
-            "warning: solver.xpic = true has no effect with solver.pic_fraction = 0".to_string(),
-        );
-    }
-    // materials
-    if raw.materials.is_empty() {
-        return Err(e(
-            "materials: at least one [materials.NAME] table is needed".into(),
-        ));
-    }
-    let mut materials = Vec::new();
-    for (name, table) in &raw.materials {
-        let path = format!("materials.{name}");
-        let spec = matspec::from_table(table, &path, base_dir, true).map_err(e)?;
-        warnings.extend(spec.unused_warnings(&path));
-        materials.push(SceneMaterial {
-            name: name.clone(),
-            spec,
-        });
-    }
-    // bodies
-    if raw.bodies.is_empty() {
-        return Err(e("bodies: at least one [[bodies]] entry is needed".into()));
-    }
-    let mut bodies = Vec::new();
-    let mut fields: Vec<String> = Vec::new();
-    for (i, rb) in raw.bodies.iter().enumerate() {
-        let key = |k: &str| format!("bodies[{i}].{k}");
-        let name = rb.name.clone().unwrap_or_else(|| format!("body{i}"));
-        let material = materials
-            .iter()
-            .position(|m| m.name == rb.material)
-            .ok_or_else(|| {
-                e(format!(
-                    "{} = \"{}\": no [materials.{}] table (have: {})",
-                    key("material"),
-                    rb.material,
-                    rb.material,
-                    material_names(&materials)
-                ))
-            })?;
-        finite_vec(&rb.velocity, &key("velocity")).map_err(e)?;
-        let geometry = body_geometry(rb, &key).map_err(e)?;
-        let fname = rb.field.clone().unwrap_or_else(|| name.clone());
-        let field = match fields.iter().position(|f| *f == fname) {
-            Some(f) => f,
-            None => {
-                fields.push(fname);
-                fields.len() - 1
-            }
-        };
-        bodies.push(Body {
-            name,
-            material,
-            field,
-            geometry,
-            velocity: rb.velocity,
-        });
-    }
+    let settings = check_settings(&raw).map_err(e)?;
+    let mut warnings = solver_warnings(&raw.solver);
+    let materials = read_materials(&raw.materials, base_dir, &mut warnings).map_err(e)?;
+    let (bodies, fields) = read_bodies(&raw.bodies, &materials).map_err(e)?;
     let impact =
         crate::input::impact_spec::ImpactSpec::from_table(raw.impact.as_ref(), &bodies, &materials)
             .map_err(e)?;
-    let solver = SolverConfig {
-        origin: g.min,
-        ncell,
-        cell_size: g.cell_size,
-        per_axis,
-        shape,
-        faces,
-        end_time: t.end,
-        cfl: t.cfl,
-        max_steps: t.max_steps.map(|n| n as u64),
-        viscosity,
-        contact,
-        scheme,
-        pic_fraction: s.pic_fraction,
-        xpic: s.xpic,
-        on_material_error,
-        chunk,
-        fields: fields.len(),
-        body_names: bodies.iter().map(|b| b.name.clone()).collect(),
-        material_names: materials.iter().map(|m| m.name.clone()).collect(),
-    };
+    let solver = solver_config(&raw, &settings, &fields, &bodies, &materials);
+    let o = &raw.output;
     Ok(Scene {
         source: source.to_string(),
         solver,
         output_every: o.every,
         vtu: o.vtu,
-        vtu_base64,
+        vtu_base64: settings.vtu_base64,
         history_every: o.history_every as u64,
         materials,
         fields,
@@ -763,119 +517,497 @@ fn validate(raw: RawScene, source: &str, base_dir: &Path) -> Result<Scene, Strin
     })
 }
 
+/// The checked values of a scene's grid, boundary, time, output, viscosity, contact and
+/// solver tables that are not copied as they are.
+struct Settings {
+    ncell: [usize; 3],
+    per_axis: usize,
+    shape: ShapeKind,
+    faces: [[Face; 2]; 3],
+    vtu_base64: bool,
+    viscosity: Option<(f64, f64)>,
+    contact: ContactLaw,
+    scheme: Scheme,
+    on_material_error: ErrorPolicy,
+    chunk: Option<usize>,
+}
+
+/// Checks the tables before `materials`, in the order their errors are reported.
+fn check_settings(raw: &RawScene) -> Result<Settings, String> {
+    let ncell = grid_cells(&raw.grid)?;
+    let per_axis = ppc_per_axis(raw.grid.ppc)?;
+    let shape = shape_kind(&raw.grid.shape)?;
+    let faces = boundary_faces(&raw.boundary)?;
+    check_time(&raw.time)?;
+    let vtu_base64 = check_output(&raw.output)?;
+    let viscosity = check_viscosity(&raw.viscosity)?;
+    let contact = contact_law(&raw.contact)?;
+    let (scheme, on_material_error, chunk) = check_solver(&raw.solver)?;
+    Ok(Settings {
+        ncell,
+        per_axis,
+        shape,
+        faces,
+        vtu_base64,
+        viscosity,
+        contact,
+        scheme,
+        on_material_error,
+        chunk,
+    })
+}
+
+/// The grid's cell counts per axis (extents rounded up to whole cells), checked for size.
+fn grid_cells(g: &RawGrid) -> Result<[usize; 3], String> {
+    finite_vec(&g.min, "grid.min")?;
+    finite_vec(&g.max, "grid.max")?;
+    if !(g.cell_size > 0.0 && g.cell_size.is_finite()) {
+        return Err(format!("grid.cell_size must be > 0, got {}", g.cell_size));
+    }
+    let mut ncell = [0usize; 3];
+    for d in 0..3 {
+        let len = g.max[d] - g.min[d];
+        if !(len > 0.0) {
+            return Err(format!(
+                "grid.max[{d}] = {} must be > grid.min[{d}] = {}",
+                g.max[d], g.min[d]
+            ));
+        }
+        ncell[d] = ((len / g.cell_size) - 1e-9).ceil().max(1.0) as usize;
+    }
+    let nodes: f64 = ncell.iter().map(|&n| (n + 3) as f64).product();
+    if nodes > 4.0e8 {
+        return Err(format!(
+            "grid.cell_size = {}: {} x {} x {} cells is too many (more than 4e8 nodes)",
+            g.cell_size, ncell[0], ncell[1], ncell[2]
+        ));
+    }
+    Ok(ncell)
+}
+
+/// Particles per cell axis of `grid.ppc` (1, 8, 27 or 64 per cell).
+fn ppc_per_axis(ppc: i64) -> Result<usize, String> {
+    match ppc {
+        1 => Ok(1),
+        8 => Ok(2),
+        27 => Ok(3),
+        64 => Ok(4),
+        n => Err(format!(
+            "grid.ppc = {n}: particles per cell must be 1, 8, 27 or 64"
+        )),
+    }
+}
+
+/// The shape function named by `grid.shape`.
+fn shape_kind(shape: &str) -> Result<ShapeKind, String> {
+    match shape {
+        "ugimp" => Ok(ShapeKind::Ugimp),
+        "cpgimp" => Ok(ShapeKind::Cpgimp),
+        s => Err(format!(
+            "grid.shape = \"{s}\": expected \"ugimp\" or \"cpgimp\""
+        )),
+    }
+}
+
+/// The six boundary faces, [min, max] per axis, checked in x, y, z order.
+fn boundary_faces(b: &RawBoundary) -> Result<[[Face; 2]; 3], String> {
+    Ok([
+        [face(&b.x_min, "x_min")?, face(&b.x_max, "x_max")?],
+        [face(&b.y_min, "y_min")?, face(&b.y_max, "y_max")?],
+        [face(&b.z_min, "z_min")?, face(&b.z_max, "z_max")?],
+    ])
+}
+
+/// Checks the `[time]` table: end time, CFL number and step limit.
+fn check_time(t: &RawTime) -> Result<(), String> {
+    if !(t.end > 0.0 && t.end.is_finite()) {
+        return Err(format!("time.end must be > 0, got {}", t.end));
+    }
+    if !(t.cfl > 0.0 && t.cfl <= 1.0) {
+        return Err(format!("time.cfl must be in (0, 1], got {}", t.cfl));
+    }
+    if let Some(n) = t.max_steps {
+        if n < 1 {
+            return Err(format!("time.max_steps must be >= 1, got {n}"));
+        }
+    }
+    Ok(())
+}
+
+/// Checks the `[output]` table; returns whether VTU frames are base64 (else ASCII).
+fn check_output(o: &RawOutput) -> Result<bool, String> {
+    if !(o.every >= 0.0 && o.every.is_finite()) {
+        return Err(format!("output.every must be >= 0, got {}", o.every));
+    }
+    let vtu_base64 = match o.format.as_str() {
+        "base64" | "binary" => true,
+        "ascii" => false,
+        s => {
+            return Err(format!(
+                "output.format = \"{s}\": expected \"base64\" or \"ascii\""
+            ))
+        }
+    };
+    if o.history_every < 1 {
+        return Err(format!(
+            "output.history_every must be >= 1, got {}",
+            o.history_every
+        ));
+    }
+    Ok(vtu_base64)
+}
+
+/// The artificial viscosity coefficients (linear, quadratic), None when it is disabled.
+fn check_viscosity(v: &RawViscosity) -> Result<Option<(f64, f64)>, String> {
+    for (k, x) in [("linear", v.linear), ("quadratic", v.quadratic)] {
+        if !(x >= 0.0 && x.is_finite()) {
+            return Err(format!("viscosity.{k} must be >= 0, got {x}"));
+        }
+    }
+    Ok(v.enabled.then_some((v.linear, v.quadratic)))
+}
+
+/// The contact law of the `[contact]` table (no-slip: infinite friction).
+fn contact_law(c: &RawContact) -> Result<ContactLaw, String> {
+    if !(c.friction >= 0.0 && c.friction.is_finite()) {
+        return Err(format!("contact.friction must be >= 0, got {}", c.friction));
+    }
+    let friction = match c.kind.as_str() {
+        "friction" => c.friction,
+        "no-slip" => f64::INFINITY,
+        s => {
+            return Err(format!(
+                "contact.kind = \"{s}\": expected \"friction\" or \"no-slip\""
+            ))
+        }
+    };
+    for (k, x, lo, hi) in [
+        ("penalty", c.penalty, 1e-3, 1e3),
+        ("guard_depth", c.guard_depth, 0.0, 1.0),
+        ("max_omega_dt", c.max_omega_dt, 1e-3, 2.0),
+    ] {
+        if !(x >= lo && x <= hi) {
+            return Err(format!("contact.{k} must be in [{lo}, {hi}], got {x}"));
+        }
+    }
+    Ok(ContactLaw {
+        friction,
+        penalty: c.penalty,
+        guard_depth: c.guard_depth,
+        max_omega_dt: c.max_omega_dt,
+    })
+}
+
+/// Checks the `[solver]` table; returns the scheme, the material error policy and the chunk.
+fn check_solver(s: &RawSolver) -> Result<(Scheme, ErrorPolicy, Option<usize>), String> {
+    if !(0.0..=1.0).contains(&s.pic_fraction) {
+        return Err(format!(
+            "solver.pic_fraction must be in [0, 1], got {}",
+            s.pic_fraction
+        ));
+    }
+    let scheme = match s.scheme.as_deref() {
+        None | Some("usl") => Scheme::Usl,
+        Some("musl") => Scheme::Musl,
+        Some(x) => {
+            return Err(format!(
+                "solver.scheme = \"{x}\": expected \"usl\" or \"musl\""
+            ))
+        }
+    };
+    let on_material_error = match s.on_material_error.as_deref() {
+        None | Some("erode") => ErrorPolicy::Erode,
+        Some("abort") => ErrorPolicy::Abort,
+        Some(x) => {
+            return Err(format!(
+                "solver.on_material_error = \"{x}\": expected \"erode\" or \"abort\""
+            ))
+        }
+    };
+    let chunk = match s.chunk {
+        None => None,
+        Some(n) if (16..=1 << 24).contains(&n) => Some(n as usize),
+        Some(n) => return Err(format!("solver.chunk must be in [16, 16777216], got {n}")),
+    };
+    Ok((scheme, on_material_error, chunk))
+}
+
+/// The warnings of solver settings that have no effect.
+fn solver_warnings(s: &RawSolver) -> Vec<String> {
+    let mut warnings = Vec::new();
+    if s.xpic && s.pic_fraction == 0.0 {
+        warnings.push(
+            "warning: solver.xpic = true has no effect with solver.pic_fraction = 0".to_string(),
+        );
+    }
+    warnings
+}
+
+/// Reads the `[materials.NAME]` tables (at least one), adding their unused-key warnings.
+fn read_materials(
+    tables: &BTreeMap<String, toml::Table>,
+    base_dir: &Path,
+    warnings: &mut Vec<String>,
+) -> Result<Vec<SceneMaterial>, String> {
+    if tables.is_empty() {
+        return Err("materials: at least one [materials.NAME] table is needed".into());
+    }
+    let mut materials = Vec::new();
+    for (name, table) in tables {
+        let path = format!("materials.{name}");
+        let spec = matspec::from_table(table, &path, base_dir, true)?;
+        warnings.extend(spec.unused_warnings(&path));
+        materials.push(SceneMaterial {
+            name: name.clone(),
+            spec,
+        });
+    }
+    Ok(materials)
+}
+
+/// Reads the `[[bodies]]` entries (at least one); returns the bodies and the field names.
+fn read_bodies(
+    raw: &[RawBody],
+    materials: &[SceneMaterial],
+) -> Result<(Vec<Body>, Vec<String>), String> {
+    if raw.is_empty() {
+        return Err("bodies: at least one [[bodies]] entry is needed".into());
+    }
+    let mut bodies = Vec::new();
+    let mut fields: Vec<String> = Vec::new();
+    for (i, rb) in raw.iter().enumerate() {
+        bodies.push(read_body(i, rb, materials, &mut fields)?);
+    }
+    Ok((bodies, fields))
+}
+
+/// Reads body `i`, adding its velocity field to `fields` when it is a new one.
+fn read_body(
+    i: usize,
+    rb: &RawBody,
+    materials: &[SceneMaterial],
+    fields: &mut Vec<String>,
+) -> Result<Body, String> {
+    let key = |k: &str| format!("bodies[{i}].{k}");
+    let name = rb.name.clone().unwrap_or_else(|| format!("body{i}"));
+    let material = materials
+        .iter()
+        .position(|m| m.name == rb.material)
+        .ok_or_else(|| {
+            format!(
+                "{} = \"{}\": no [materials.{}] table (have: {})",
+                key("material"),
+                rb.material,
+                rb.material,
+                material_names(materials)
+            )
+        })?;
+    finite_vec(&rb.velocity, &key("velocity"))?;
+    let geometry = body_geometry(rb, &key)?;
+    let fname = rb.field.clone().unwrap_or_else(|| name.clone());
+    let field = field_index(fields, fname);
+    Ok(Body {
+        name,
+        material,
+        field,
+        geometry,
+        velocity: rb.velocity,
+    })
+}
+
+/// The index of the velocity field `name`, appended to `fields` when not there yet.
+fn field_index(fields: &mut Vec<String>, name: String) -> usize {
+    match fields.iter().position(|f| *f == name) {
+        Some(f) => f,
+        None => {
+            fields.push(name);
+            fields.len() - 1
+        }
+    }
+}
+
+/// The solver's configuration from the raw tables, the checked settings and the names.
+fn solver_config(
+    raw: &RawScene,
+    settings: &Settings,
+    fields: &[String],
+    bodies: &[Body],
+    materials: &[SceneMaterial],
+) -> SolverConfig {
+    let (g, t, s) = (&raw.grid, &raw.time, &raw.solver);
+    SolverConfig {
+        origin: g.min,
+        ncell: settings.ncell,
+        cell_size: g.cell_size,
+        per_axis: settings.per_axis,
+        shape: settings.shape,
+        faces: settings.faces,
+        end_time: t.end,
+        cfl: t.cfl,
+        max_steps: t.max_steps.map(|n| n as u64),
+        viscosity: settings.viscosity,
+        contact: settings.contact,
+        scheme: settings.scheme,
+        pic_fraction: s.pic_fraction,
+        xpic: s.xpic,
+        on_material_error: settings.on_material_error,
+        chunk: settings.chunk,
+        fields: fields.len(),
+        body_names: bodies.iter().map(|b| b.name.clone()).collect(),
+        material_names: materials.iter().map(|m| m.name.clone()).collect(),
+    }
+}
+
+/// The geometry of body `rb` by its shape; `key` names its keys in messages.
 fn body_geometry(rb: &RawBody, key: &dyn Fn(&str) -> String) -> Result<Geometry, String> {
-    // The optional keys a shape may leave out, in the order their misuse is reported.
-    let optional = [
-        ("radius", rb.radius.is_some()),
-        ("min", rb.min.is_some()),
-        ("max", rb.max.is_some()),
-        ("size", rb.size.is_some()),
-        ("keep", rb.keep.is_some()),
-    ];
-    let only = |used: &[&str]| -> Result<(), String> {
+    let keys = BodyKeys { rb, key };
+    match rb.shape.as_str() {
+        "box" => box_geometry(&keys),
+        "half-box" => half_box_geometry(&keys),
+        "sphere" => sphere_geometry(&keys),
+        s => Err(format!(
+            "{} = \"{s}\": expected \"box\", \"half-box\" or \"sphere\"",
+            key("shape")
+        )),
+    }
+}
+
+/// A point \[m\].
+type Point = [f64; 3];
+
+/// A body's geometry keys with the names they have in messages.
+struct BodyKeys<'a> {
+    rb: &'a RawBody,
+    key: &'a dyn Fn(&str) -> String,
+}
+
+impl BodyKeys<'_> {
+    /// The message name of key `k`, e.g. `bodies[0].radius`.
+    fn key(&self, k: &str) -> String {
+        (self.key)(k)
+    }
+
+    /// Rejects the first optional key present that the shape does not use.
+    fn only(&self, used: &[&str]) -> Result<(), String> {
+        let rb = self.rb;
+        // The optional keys a shape may leave out, in the order their misuse is reported.
+        let optional = [
+            ("radius", rb.radius.is_some()),
+            ("min", rb.min.is_some()),
+            ("max", rb.max.is_some()),
+            ("size", rb.size.is_some()),
+            ("keep", rb.keep.is_some()),
+        ];
         match optional
             .iter()
             .find(|(n, present)| *present && !used.contains(n))
         {
             Some((n, _)) => Err(format!(
                 "{} is not used by shape = \"{}\"",
-                key(n),
+                self.key(n),
                 rb.shape
             )),
             None => Ok(()),
         }
-    };
-    let need = |v: Option<[f64; 3]>, n: &str| -> Result<[f64; 3], String> {
-        let v = v.ok_or_else(|| format!("{} is required by shape = \"{}\"", key(n), rb.shape))?;
-        finite_vec(&v, &key(n))?;
+    }
+
+    /// The value of the required vector key `n`, checked finite.
+    fn need(&self, v: Option<Point>, n: &str) -> Result<Point, String> {
+        let v = v.ok_or_else(|| {
+            format!(
+                "{} is required by shape = \"{}\"",
+                self.key(n),
+                self.rb.shape
+            )
+        })?;
+        finite_vec(&v, &self.key(n))?;
         Ok(v)
-    };
-    type Point = [f64; 3];
-    // The centre and corners of the box of `center` and `size` (every size > 0).
-    let centred = || -> Result<(Point, Point, Point), String> {
-        let c = need(rb.center, "center")?;
-        let size = need(rb.size, "size")?;
+    }
+
+    /// The centre and corners of the box of `center` and `size` (every size > 0).
+    fn centred(&self) -> Result<(Point, Point, Point), String> {
+        let c = self.need(self.rb.center, "center")?;
+        let size = self.need(self.rb.size, "size")?;
         if !size.iter().all(|&s| s > 0.0) {
             return Err(format!(
                 "{} must be > 0 on every axis, got {size:?}",
-                key("size")
+                self.key("size")
             ));
         }
         let min = std::array::from_fn(|d| c[d] - size[d] / 2.0);
         let max = std::array::from_fn(|d| c[d] + size[d] / 2.0);
         Ok((c, min, max))
-    };
-    match rb.shape.as_str() {
-        "box" => {
-            only(&["min", "max", "size"])?;
-            let (min, max) = match (rb.min, rb.max, rb.center, rb.size) {
-                (Some(_), Some(_), None, None) => (need(rb.min, "min")?, need(rb.max, "max")?),
-                (None, None, Some(_), Some(_)) => {
-                    let (_, min, max) = centred()?;
-                    (min, max)
-                }
-                _ => {
-                    return Err(format!(
-                        "{}: a box needs either `min` and `max` or `center` and `size`",
-                        key("shape")
-                    ))
-                }
-            };
-            for d in 0..3 {
-                if !(max[d] > min[d]) {
-                    return Err(format!(
-                        "{}[{d}] = {} must be > {}[{d}] = {}",
-                        key("max"),
-                        max[d],
-                        key("min"),
-                        min[d]
-                    ));
-                }
-            }
-            Ok(Geometry::Box { min, max })
-        }
-        "half-box" => {
-            only(&["size", "keep"])?;
-            let (c, mut min, mut max) = centred()?;
-            let keep = rb.keep.as_deref().ok_or_else(|| {
-                format!("{} is required by shape = \"half-box\" (\"+x\", \"-x\", \"+y\", \"-y\", \"+z\" or \"-z\")", key("keep"))
-            })?;
-            // A sign and an axis letter: "+x" keeps the half of larger x.
-            let (axis, plus) = match keep.as_bytes() {
-                &[sign @ (b'+' | b'-'), axis @ b'x'..=b'z'] => {
-                    ((axis - b'x') as usize, sign == b'+')
-                }
-                _ => {
-                    return Err(format!(
-                    "{} = \"{keep}\": expected \"+x\", \"-x\", \"+y\", \"-y\", \"+z\" or \"-z\"",
-                    key("keep")
-                ))
-                }
-            };
-            if plus {
-                min[axis] = c[axis];
-            } else {
-                max[axis] = c[axis];
-            }
-            Ok(Geometry::Box { min, max })
-        }
-        "sphere" => {
-            only(&["radius"])?;
-            let c = need(rb.center, "center")?;
-            let r = rb
-                .radius
-                .ok_or_else(|| format!("{} is required by shape = \"sphere\"", key("radius")))?;
-            if !(r > 0.0 && r.is_finite()) {
-                return Err(format!("{} must be > 0, got {r}", key("radius")));
-            }
-            Ok(Geometry::Sphere {
-                center: c,
-                radius: r,
-            })
-        }
-        s => Err(format!(
-            "{} = \"{s}\": expected \"box\", \"half-box\" or \"sphere\"",
-            key("shape")
-        )),
     }
+}
+
+/// A box of `min` and `max` or of `center` and `size`.
+fn box_geometry(b: &BodyKeys) -> Result<Geometry, String> {
+    b.only(&["min", "max", "size"])?;
+    let rb = b.rb;
+    let (min, max) = match (rb.min, rb.max, rb.center, rb.size) {
+        (Some(_), Some(_), None, None) => (b.need(rb.min, "min")?, b.need(rb.max, "max")?),
+        (None, None, Some(_), Some(_)) => {
+            let (_, min, max) = b.centred()?;
+            (min, max)
+        }
+        _ => {
+            return Err(format!(
+                "{}: a box needs either `min` and `max` or `center` and `size`",
+                b.key("shape")
+            ))
+        }
+    };
+    for d in 0..3 {
+        if !(max[d] > min[d]) {
+            return Err(format!(
+                "{}[{d}] = {} must be > {}[{d}] = {}",
+                b.key("max"),
+                max[d],
+                b.key("min"),
+                min[d]
+            ));
+        }
+    }
+    Ok(Geometry::Box { min, max })
+}
+
+/// The half of the box of `center` and `size` that `keep` names.
+fn half_box_geometry(b: &BodyKeys) -> Result<Geometry, String> {
+    b.only(&["size", "keep"])?;
+    let (c, mut min, mut max) = b.centred()?;
+    let keep = b.rb.keep.as_deref().ok_or_else(|| {
+        format!("{} is required by shape = \"half-box\" (\"+x\", \"-x\", \"+y\", \"-y\", \"+z\" or \"-z\")", b.key("keep"))
+    })?;
+    // A sign and an axis letter: "+x" keeps the half of larger x.
+    let (axis, plus) = match keep.as_bytes() {
+        &[sign @ (b'+' | b'-'), axis @ b'x'..=b'z'] => ((axis - b'x') as usize, sign == b'+'),
+        _ => {
+            return Err(format!(
+                "{} = \"{keep}\": expected \"+x\", \"-x\", \"+y\", \"-y\", \"+z\" or \"-z\"",
+                b.key("keep")
+            ))
+        }
+    };
+    if plus {
+        min[axis] = c[axis];
+    } else {
+        max[axis] = c[axis];
+    }
+    Ok(Geometry::Box { min, max })
+}
+
+/// A sphere of `center` and `radius`.
+fn sphere_geometry(b: &BodyKeys) -> Result<Geometry, String> {
+    b.only(&["radius"])?;
+    let c = b.need(b.rb.center, "center")?;
+    let r =
+        b.rb.radius
+            .ok_or_else(|| format!("{} is required by shape = \"sphere\"", b.key("radius")))?;
+    if !(r > 0.0 && r.is_finite()) {
+        return Err(format!("{} must be > 0, got {r}", b.key("radius")));
+    }
+    Ok(Geometry::Sphere {
+        center: c,
+        radius: r,
+    })
 }
