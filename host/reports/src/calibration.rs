@@ -8,7 +8,7 @@
 use std::fmt::Write as _;
 use std::time::Instant;
 
-use tonge_ramesh::driver::{calibrate, run_point, DriverOptions, Path, PointResult};
+use tonge_ramesh::driver::{calibrate, run_point, Calibration, DriverOptions, Path, PointResult};
 use tonge_ramesh::{Material, Params};
 
 const RULES: [(f64, &str); 3] = [
@@ -38,23 +38,41 @@ fn strength(p: &Params, rate: f64) -> (PointResult, f64) {
     (r, t.elapsed().as_secs_f64())
 }
 
-/// Writes `calibration.md` into `out` (`quick`: without the slowest rate); returns its path.
-pub fn write(out: &std::path::Path, quick: bool) -> Result<std::path::PathBuf, String> {
-    let rates: Vec<f64> = if quick {
+/// The strain rates of the report \[1/s\] (`quick`: without the slowest, 1e-2 1/s).
+fn rates(quick: bool) -> Vec<f64> {
+    if quick {
         vec![1.0, 1e2, 1e3, 1e4, 1e5]
     } else {
         vec![1e-2, 1.0, 1e2, 1e3, 1e4, 1e5]
-    };
-    let started = Instant::now();
-    // Every (preset, rule, rate) run, in parallel over the available cores.
-    let rates_ref = &rates;
+    }
+}
+
+/// Every (preset, rule, rate) run of the strength tables and its result.
+struct Runs {
+    /// (preset, index into [`RULES`], rate), in the order they were listed.
+    jobs: Vec<(&'static str, usize, f64)>,
+    /// The result of each job: the driver's result and its wall time \[s\].
+    results: Vec<Option<(PointResult, f64)>>,
+}
+
+impl Runs {
+    /// The result of preset `name` with rule `rule` at `rate`.
+    fn get(&self, name: &str, rule: usize, rate: f64) -> (PointResult, f64) {
+        let i = self
+            .jobs
+            .iter()
+            .position(|&(n, r, x)| n == name && r == rule && x == rate)
+            .unwrap();
+        self.results[i].clone().unwrap()
+    }
+}
+
+/// Runs every (preset, rule, rate) on `threads` threads, each taking the next job.
+fn run_all(rates: &[f64], threads: usize) -> Runs {
     let jobs: Vec<(&str, usize, f64)> = ["basalt", "pyrex"]
         .iter()
-        .flat_map(|&n| {
-            (0..RULES.len()).flat_map(move |r| rates_ref.iter().map(move |&x| (n, r, x)))
-        })
+        .flat_map(|&n| (0..RULES.len()).flat_map(move |r| rates.iter().map(move |&x| (n, r, x))))
         .collect();
-    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
     let next = std::sync::atomic::AtomicUsize::new(0);
     let results = std::sync::Mutex::new(vec![None; jobs.len()]);
     std::thread::scope(|s| {
@@ -70,15 +88,79 @@ pub fn write(out: &std::path::Path, quick: bool) -> Result<std::path::PathBuf, S
         }
     });
     let results = results.into_inner().unwrap();
-    let get = |name: &str, rule: usize, rate: f64| {
-        let i = jobs
-            .iter()
-            .position(|&(n, r, x)| n == name && r == rule && x == rate)
-            .unwrap();
-        results[i].clone().unwrap()
-    };
+    Runs { jobs, results }
+}
 
+/// One preset calibrated at 1 1/s.
+struct Calibrated {
+    /// Preset name.
+    name: &'static str,
+    /// The paper's quasi-static strength \[Pa\].
+    target: f64,
+    /// The preset's Table 1 flaw density \[1/m³\].
+    table1_density: f64,
+    /// The preset's strength at 1 1/s with its Table 1 density \[Pa\].
+    base: f64,
+    /// What `calibrate` found.
+    c: Calibration,
+}
+
+/// Calibrates the flaw density of both presets to the paper's strengths at 1 1/s.
+fn calibrate_presets(runs: &Runs) -> Vec<Calibrated> {
+    let mut cal = Vec::new();
+    for (name, target) in [("basalt", 450e6), ("pyrex", 1e9)] {
+        let p = params(name, 1.0);
+        let c = calibrate(
+            &p,
+            target,
+            &DriverOptions {
+                rate: 1.0,
+                ..Default::default()
+            },
+        )
+        .unwrap_or_else(|e| panic!("calibration of {name} failed: {e}"));
+        let (base, _) = runs.get(name, 0, 1.0);
+        cal.push(Calibrated {
+            name,
+            target,
+            table1_density: p.flaw_density(),
+            base: base.peak_stress_pa,
+            c,
+        });
+    }
+    cal
+}
+
+/// Writes `calibration.md` into `out` (`quick`: without the slowest rate); returns its path.
+pub fn write(out: &std::path::Path, quick: bool) -> Result<std::path::PathBuf, String> {
+    let rates = rates(quick);
+    let started = Instant::now();
+    // Every (preset, rule, rate) run, in parallel over the available cores.
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let runs = run_all(&rates, threads);
     let mut md = String::new();
+    write_intro(&mut md, quick);
+    for name in ["basalt", "pyrex"] {
+        write_strength_table(&mut md, name, &rates, &runs);
+    }
+    // Calibration at 1 1/s, the quasi-static reference of the report.
+    let cal = calibrate_presets(&runs);
+    write_calibration_table(&mut md, &cal);
+    write_how_close(&mut md, &runs, &cal);
+    writeln!(
+        md,
+        "\nWall time of this report: {:.0} s on {threads} threads.",
+        started.elapsed().as_secs_f64()
+    )
+    .unwrap();
+    std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    let path = out.join("calibration.md");
+    std::fs::write(&path, md).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    Ok(path)
+}
+
+/// The title, the generating command and how each strength is measured.
+fn write_intro(md: &mut String, quick: bool) {
     writeln!(
         md,
         "# Calibration: uniaxial-stress strength against strain rate\n"
@@ -103,36 +185,40 @@ pub fn write(out: &std::path::Path, quick: bool) -> Result<std::path::PathBuf, S
         DriverOptions::default().strain_increment
     )
     .unwrap();
-    for name in ["basalt", "pyrex"] {
-        writeln!(md, "## {name}\n").unwrap();
-        write!(md, "| binning rule |").unwrap();
-        for r in &rates {
-            write!(md, " {r:.0e} 1/s |").unwrap();
-        }
-        writeln!(md).unwrap();
-        write!(md, "|---|").unwrap();
-        for _ in &rates {
-            write!(md, "---:|").unwrap();
-        }
-        writeln!(md).unwrap();
-        for (k, rule) in RULES.iter().enumerate() {
-            write!(md, "| {} |", rule.1).unwrap();
-            for &r in &rates {
-                let (res, _) = get(name, k, r);
-                write!(md, " {:.0} MPa |", res.peak_stress_pa / 1e6).unwrap();
-            }
-            writeln!(md).unwrap();
-        }
-        writeln!(md).unwrap();
-        write!(md, "Damage at the peak (default rule):").unwrap();
-        for &r in &rates {
-            let (res, _) = get(name, 0, r);
-            write!(md, " {:.0e} 1/s: {:.3};", r, res.damage_at_peak).unwrap();
-        }
-        writeln!(md, "\n").unwrap();
-    }
+}
 
-    // Calibration at 1 1/s, the quasi-static reference of the report.
+/// The strength of preset `name` per binning rule and rate, and its damage at the peak.
+fn write_strength_table(md: &mut String, name: &str, rates: &[f64], runs: &Runs) {
+    writeln!(md, "## {name}\n").unwrap();
+    write!(md, "| binning rule |").unwrap();
+    for r in rates {
+        write!(md, " {r:.0e} 1/s |").unwrap();
+    }
+    writeln!(md).unwrap();
+    write!(md, "|---|").unwrap();
+    for _ in rates {
+        write!(md, "---:|").unwrap();
+    }
+    writeln!(md).unwrap();
+    for (k, rule) in RULES.iter().enumerate() {
+        write!(md, "| {} |", rule.1).unwrap();
+        for &r in rates {
+            let (res, _) = runs.get(name, k, r);
+            write!(md, " {:.0} MPa |", res.peak_stress_pa / 1e6).unwrap();
+        }
+        writeln!(md).unwrap();
+    }
+    writeln!(md).unwrap();
+    write!(md, "Damage at the peak (default rule):").unwrap();
+    for &r in rates {
+        let (res, _) = runs.get(name, 0, r);
+        write!(md, " {:.0e} 1/s: {:.3};", r, res.damage_at_peak).unwrap();
+    }
+    writeln!(md, "\n").unwrap();
+}
+
+/// The flaw-density section: how `calibrate` works and its table of both presets.
+fn write_calibration_table(md: &mut String, cal: &[Calibrated]) {
     writeln!(
         md,
         "## Flaw density for the paper's quasi-static strengths\n"
@@ -147,40 +233,32 @@ pub fn write(out: &std::path::Path, quick: bool) -> Result<std::path::PathBuf, S
     .unwrap();
     writeln!(md, "| preset | target | Table 1 density | strength with it | calibrated density | strength reached | driver runs |").unwrap();
     writeln!(md, "|---|---:|---:|---:|---:|---:|---:|").unwrap();
-    let mut cal = Vec::new();
-    for (name, target) in [("basalt", 450e6), ("pyrex", 1e9)] {
-        let p = params(name, 1.0);
-        let c = calibrate(
-            &p,
-            target,
-            &DriverOptions {
-                rate: 1.0,
-                ..Default::default()
-            },
-        )
-        .unwrap_or_else(|e| panic!("calibration of {name} failed: {e}"));
-        let (base, _) = get(name, 0, 1.0);
+    for x in cal {
+        let (name, target, c) = (x.name, x.target, &x.c);
         writeln!(
             md,
             "| {name} | {:.0} MPa | {:.2e} 1/m³ | {:.0} MPa | {:.3e} 1/m³ | {:.1} MPa | {} |",
             target / 1e6,
-            p.flaw_density(),
-            base.peak_stress_pa / 1e6,
+            x.table1_density,
+            x.base / 1e6,
             c.flaw_density,
             c.strength_pa / 1e6,
             c.iterations
         )
         .unwrap();
-        cal.push((name, target, base.peak_stress_pa, c));
     }
     writeln!(md).unwrap();
+}
 
-    // How close, and why.
-    let ratio =
-        |name: &str| get(name, 0, 1e4).0.peak_stress_pa / get(name, 0, 1.0).0.peak_stress_pa;
+/// How close the Table 1 defaults come to the paper, the rate sensitivity, and why.
+fn write_how_close(md: &mut String, runs: &Runs, cal: &[Calibrated]) {
+    let ratio = |name: &str| {
+        runs.get(name, 0, 1e4).0.peak_stress_pa / runs.get(name, 0, 1.0).0.peak_stress_pa
+    };
     let (rb, rp) = (ratio("basalt"), ratio("pyrex"));
     writeln!(md, "## How close the defaults come, and why\n").unwrap();
-    for (name, target, base, c) in &cal {
+    for x in cal {
+        let (name, target, base, c) = (x.name, x.target, x.base, &x.c);
         writeln!(
             md,
             "- **{name}**: Table 1 gives {:.0} MPa at 1 1/s against the paper's {:.0} MPa \
@@ -192,6 +270,13 @@ pub fn write(out: &std::path::Path, quick: bool) -> Result<std::path::PathBuf, S
         )
         .unwrap();
     }
+    write_rate_sensitivity(md, rb, rp);
+    write_why_differ(md);
+}
+
+/// The rate-sensitivity item: strength ratios from 1 to 1e4 1/s of basalt (`rb`) and Pyrex
+/// (`rp`).
+fn write_rate_sensitivity(md: &mut String, rb: f64, rp: f64) {
     writeln!(
         md,
         "- **Rate sensitivity**: from 1 to 1e4 1/s the strength grows ×{rb:.2} for basalt and \
@@ -205,6 +290,10 @@ pub fn write(out: &std::path::Path, quick: bool) -> Result<std::path::PathBuf, S
         }
     )
     .unwrap();
+}
+
+/// The item on why the numbers differ from the paper's.
+fn write_why_differ(md: &mut String) {
     writeln!(
         md,
         "- **Why the numbers differ from the paper's**: the paper does not state its number of \
@@ -218,14 +307,4 @@ pub fn write(out: &std::path::Path, quick: bool) -> Result<std::path::PathBuf, S
          section 3.2 fit did for its discretisation."
     )
     .unwrap();
-    writeln!(
-        md,
-        "\nWall time of this report: {:.0} s on {threads} threads.",
-        started.elapsed().as_secs_f64()
-    )
-    .unwrap();
-    std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
-    let path = out.join("calibration.md");
-    std::fs::write(&path, md).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-    Ok(path)
 }

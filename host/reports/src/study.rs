@@ -192,9 +192,35 @@ fn damage_error(r: &PointResult, reference: &PointResult) -> f64 {
         / scale
 }
 
-/// Runs the single-point study and writes `accuracy.md` and its plots into `out`.
-pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
-    std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+/// What the study runs: the rates, presets, settings and the converged reference.
+struct Plan {
+    /// Axial strain rates \[1/s\].
+    rates: Vec<f64>,
+    /// Presets, each run at every rate.
+    presets: [&'static str; 2],
+    /// Property overrides of the converged reference.
+    reference_sets: Vec<(&'static str, f64)>,
+    /// The reference's driver step at quasi-static rates.
+    quasi_static_step: f64,
+    /// Runs per setting (the median is kept).
+    repeats: usize,
+    /// The settings under test.
+    settings: Vec<Setting>,
+}
+
+impl Plan {
+    /// The reference's driver step at `rate`.
+    fn reference_step(&self, rate: f64) -> f64 {
+        if rate < 10.0 {
+            self.quasi_static_step
+        } else {
+            5e-7
+        }
+    }
+}
+
+/// The plan of the study (`quick`: fewer rates and settings, a cheaper reference).
+fn plan(quick: bool) -> Plan {
     // --quick leaves out the quasi-static rate, whose explicit damage integration is the
     // costliest (every increment is limited by the crack-relaxation time).
     let rates: Vec<f64> = if quick {
@@ -202,7 +228,6 @@ pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
     } else {
         vec![1.0, 1e3, 1e4]
     };
-    let presets: [&'static str; 2] = ["basalt", "pyrex"];
     // Converged reference: many bins, tight tolerances, small driver steps, and the plain
     // explicit integrator (as the sub-steps shrink, the equilibrium limit stops acting, so
     // both integrators converge to the same solution; the reference does not depend on the
@@ -225,82 +250,180 @@ pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
             ("integrator", 0.0),
         ]
     };
-    // Finer than the finest driver-step setting (1e-6). At 1 1/s the reference peak still
-    // moves by 1 % (basalt) between strain steps of 5e-6 and 1e-6; at 2.5e-7 both presets
-    // are within 0.06 % of the extrapolated limit. At 1e3 and 1e4 1/s, 5e-6 and 1e-6
-    // agree to 1e-5.
-    let quasi_static_step = 2.5e-7;
-    let reference_step = |rate: f64| {
-        if rate < 10.0 {
-            quasi_static_step
-        } else {
-            5e-7
-        }
-    };
-    let repeats = if quick { 1 } else { 3 };
-    let all = settings(quick);
-    let mut jobs: Vec<(&'static str, f64, Option<usize>)> = Vec::new();
-    for &p in &presets {
-        for &r in &rates {
-            jobs.push((p, r, None));
-            for i in 0..all.len() {
-                jobs.push((p, r, Some(i)));
-            }
-        }
+    Plan {
+        rates,
+        presets: ["basalt", "pyrex"],
+        reference_sets,
+        // Finer than the finest driver-step setting (1e-6). At 1 1/s the reference peak still
+        // moves by 1 % (basalt) between strain steps of 5e-6 and 1e-6; at 2.5e-7 both presets
+        // are within 0.06 % of the extrapolated limit. At 1e3 and 1e4 1/s, 5e-6 and 1e-6
+        // agree to 1e-5.
+        quasi_static_step: 2.5e-7,
+        repeats: if quick { 1 } else { 3 },
+        settings: settings(quick),
     }
-    let started = Instant::now();
-    let results: Vec<Result<(PointResult, f64), String>> = {
-        use rayon::prelude::*;
-        jobs.par_iter()
-            .map(|&(p, r, i)| {
-                let (sets, step) = match i {
-                    None => (reference_sets.clone(), reference_step(r)),
-                    Some(i) => (all[i].sets.clone(), all[i].strain_increment),
-                };
-                let mut best: Option<(PointResult, f64)> = None;
-                let mut times = Vec::new();
-                for _ in 0..repeats {
-                    let (res, t) = run(p, r, &sets, step)?;
-                    times.push(t);
-                    best = Some((res, 0.0));
-                    if t > REPEAT_BELOW_S {
-                        break;
-                    }
-                }
-                times.sort_by(f64::total_cmp);
-                let (res, _) = best.unwrap();
-                Ok((res, times[times.len() / 2]))
-            })
-            .collect()
-    };
-    let mut samples = Vec::new();
-    let mut references = Vec::new();
-    for (k, &(p, r, i)) in jobs.iter().enumerate() {
-        let (res, wall) = results[k]
-            .clone()
-            .map_err(|e| format!("{p} at {r:e} 1/s: {e}"))?;
-        match i {
-            None => references.push((p, r, res, wall)),
-            Some(i) => {
-                let (_, _, reference, _) = references
-                    .iter()
-                    .find(|(rp, rr, _, _)| *rp == p && *rr == r)
-                    .expect("reference precedes its settings");
-                samples.push(Sample {
-                    setting: all[i].clone(),
-                    preset: p,
-                    rate: r,
-                    peak_error: (res.peak_stress_pa - reference.peak_stress_pa).abs()
-                        / reference.peak_stress_pa,
-                    damage_error: damage_error(&res, reference),
-                    wall_s: wall,
-                    per_update_s: wall / res.updates.max(1) as f64,
-                    peak_pa: res.peak_stress_pa,
+}
+
+/// One run of the study: a preset at a rate, with a setting (its index) or the reference.
+#[derive(Clone, Copy)]
+struct Job {
+    /// Preset name.
+    preset: &'static str,
+    /// Axial strain rate \[1/s\].
+    rate: f64,
+    /// Index of the setting in [`Plan::settings`]; `None` for the reference.
+    setting: Option<usize>,
+}
+
+/// Every run of the plan: per (preset, rate), the reference first, then each setting.
+fn jobs(plan: &Plan) -> Vec<Job> {
+    let mut jobs = Vec::new();
+    for &preset in &plan.presets {
+        for &rate in &plan.rates {
+            jobs.push(Job {
+                preset,
+                rate,
+                setting: None,
+            });
+            for i in 0..plan.settings.len() {
+                jobs.push(Job {
+                    preset,
+                    rate,
+                    setting: Some(i),
                 });
             }
         }
     }
+    jobs
+}
+
+/// Runs one job `plan.repeats` times (once if a run is slow): its result and median wall time.
+fn run_job(plan: &Plan, job: Job) -> Result<(PointResult, f64), String> {
+    let (sets, step) = match job.setting {
+        None => (plan.reference_sets.clone(), plan.reference_step(job.rate)),
+        Some(i) => (
+            plan.settings[i].sets.clone(),
+            plan.settings[i].strain_increment,
+        ),
+    };
+    let mut best: Option<(PointResult, f64)> = None;
+    let mut times = Vec::new();
+    for _ in 0..plan.repeats {
+        let (res, t) = run(job.preset, job.rate, &sets, step)?;
+        times.push(t);
+        best = Some((res, 0.0));
+        if t > REPEAT_BELOW_S {
+            break;
+        }
+    }
+    times.sort_by(f64::total_cmp);
+    let (res, _) = best.unwrap();
+    Ok((res, times[times.len() / 2]))
+}
+
+/// Runs every job in parallel; the results are in the order of `jobs`.
+fn run_jobs(plan: &Plan, jobs: &[Job]) -> Vec<Result<(PointResult, f64), String>> {
+    use rayon::prelude::*;
+    jobs.par_iter().map(|&job| run_job(plan, job)).collect()
+}
+
+/// The converged reference run of one (preset, rate).
+struct Reference {
+    /// Preset name.
+    preset: &'static str,
+    /// Axial strain rate \[1/s\].
+    rate: f64,
+    /// The run.
+    result: PointResult,
+    /// Its median wall time \[s\].
+    wall_s: f64,
+}
+
+/// The sample of setting `setting` from its run `res` against the `reference` run.
+fn sample(
+    setting: &Setting,
+    job: Job,
+    res: &PointResult,
+    wall: f64,
+    reference: &PointResult,
+) -> Sample {
+    Sample {
+        setting: setting.clone(),
+        preset: job.preset,
+        rate: job.rate,
+        peak_error: (res.peak_stress_pa - reference.peak_stress_pa).abs()
+            / reference.peak_stress_pa,
+        damage_error: damage_error(res, reference),
+        wall_s: wall,
+        per_update_s: wall / res.updates.max(1) as f64,
+        peak_pa: res.peak_stress_pa,
+    }
+}
+
+/// Splits the results into the references and the samples compared with them; the first
+/// failed run (in job order) is the error.
+fn reduce(
+    plan: &Plan,
+    jobs: &[Job],
+    results: Vec<Result<(PointResult, f64), String>>,
+) -> Result<(Vec<Reference>, Vec<Sample>), String> {
+    let mut samples = Vec::new();
+    let mut references: Vec<Reference> = Vec::new();
+    for (&job, result) in jobs.iter().zip(results) {
+        let (p, r) = (job.preset, job.rate);
+        let (res, wall) = result.map_err(|e| format!("{p} at {r:e} 1/s: {e}"))?;
+        match job.setting {
+            None => references.push(Reference {
+                preset: p,
+                rate: r,
+                result: res,
+                wall_s: wall,
+            }),
+            Some(i) => {
+                let reference = references
+                    .iter()
+                    .find(|x| x.preset == p && x.rate == r)
+                    .expect("reference precedes its settings");
+                let s = sample(&plan.settings[i], job, &res, wall, &reference.result);
+                samples.push(s);
+            }
+        }
+    }
+    Ok((references, samples))
+}
+
+/// Runs the single-point study and writes `accuracy.md` and its plots into `out`.
+pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
+    std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    let plan = plan(quick);
+    let jobs = jobs(&plan);
+    let started = Instant::now();
+    let results = run_jobs(&plan, &jobs);
+    let (references, samples) = reduce(&plan, &jobs, results)?;
     let mut md = String::new();
+    write_title(&mut md, quick, out);
+    write_method(&mut md, &plan);
+    write_references(&mut md, &references);
+    write_cases(&mut md, &plan, &samples, out)?;
+    write_recommendation(&mut md, &plan, &samples);
+    write_defaults(&mut md, &plan, &samples);
+    benchmark_section(&mut md);
+    let (points, rounds) = if quick { (20_000, 5) } else { (100_000, 21) };
+    crate::batch_timing::section(&mut md, &crate::batch_timing::measure(points, rounds)?);
+    write_impact(&mut md, quick)?;
+    writeln!(
+        md,
+        "\nStudy wall time: {:.0} s.",
+        started.elapsed().as_secs_f64()
+    )
+    .unwrap();
+    std::fs::write(out.join("accuracy.md"), md)
+        .map_err(|e| format!("cannot write accuracy.md: {e}"))?;
+    Ok(samples)
+}
+
+/// The title of `accuracy.md` and the command that generated it.
+fn write_title(md: &mut String, quick: bool, out: &FsPath) {
     let cmd = if quick {
         "brittle study --quick"
     } else {
@@ -312,6 +435,11 @@ pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
         out.display()
     )
     .unwrap();
+}
+
+/// The method paragraph of the single-point part: what is varied, the reference, the cost.
+fn write_method(md: &mut String, plan: &Plan) {
+    let (repeats, quasi_static_step) = (plan.repeats, plan.quasi_static_step);
     writeln!(
         md,
         "## Single material point\n\nEach setting changes one choice from the library default \
@@ -329,15 +457,16 @@ pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
          and the wall time per material update (Newton iterations of the driver included). \
          The row `{SPEC22}` is MODEL_SPEC §22.5–22.7 as printed.\n",
         default_step(),
-        reference_sets
+        plan.reference_sets
             .iter()
             .map(|(k, v)| format!("{k} = {v}"))
             .collect::<Vec<_>>()
             .join(", "),
-        reference_step(1e3),
-        if rates
+        plan.reference_step(1e3),
+        if plan
+            .rates
             .iter()
-            .any(|&r| reference_step(r) != reference_step(1e3))
+            .any(|&r| plan.reference_step(r) != plan.reference_step(1e3))
         {
             format!(", {quasi_static_step:.1e} at 1 1/s")
         } else {
@@ -347,6 +476,10 @@ pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
         if repeats > 1 { "s" } else { "" },
     )
     .unwrap();
+}
+
+/// The table of the reference runs.
+fn write_references(md: &mut String, references: &[Reference]) {
     writeln!(md, "References:\n").unwrap();
     writeln!(
         md,
@@ -354,7 +487,8 @@ pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
     )
     .unwrap();
     writeln!(md, "|---|---:|---:|---:|---:|").unwrap();
-    for (p, r, res, wall) in &references {
+    for x in references {
+        let (p, r, res, wall) = (x.preset, x.rate, &x.result, x.wall_s);
         writeln!(
             md,
             "| {p} | {r:.0e} | {:.1} MPa | {:.4} | {wall:.2} |",
@@ -364,42 +498,95 @@ pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
         .unwrap();
     }
     writeln!(md).unwrap();
-    for &p in &presets {
-        for &r in &rates {
-            let file = format!("accuracy-{p}-{r:.0e}.png");
-            let sel: Vec<&Sample> = samples
-                .iter()
-                .filter(|s| s.preset == p && s.rate == r)
-                .collect();
-            plot_error_cost(
-                &out.join(&file),
-                &format!("{p}, {r:.0e} 1/s: peak-strength error vs cost"),
-                &sel,
-            )?;
-            writeln!(md, "### {p} at {r:.0e} 1/s\n\n![{p} {r:.0e}]({file})\n").unwrap();
-            writeln!(
-                md,
-                "| setting | peak error | damage error | wall s | µs/update | Pareto |"
-            )
-            .unwrap();
-            writeln!(md, "|---|---:|---:|---:|---:|:---:|").unwrap();
-            let front = pareto(&sel);
-            for (k, s) in sel.iter().enumerate() {
-                writeln!(
-                    md,
-                    "| {} | {:.2e} | {:.2e} | {:.3} | {:.2} | {} |",
-                    s.setting.label,
-                    s.peak_error,
-                    s.damage_error,
-                    s.wall_s,
-                    s.per_update_s * 1e6,
-                    if front.contains(&k) { "●" } else { "" }
-                )
-                .unwrap();
-            }
-            writeln!(md).unwrap();
+}
+
+/// The samples of one (preset, rate), in the order they were run.
+fn case_samples<'a>(samples: &'a [Sample], p: &str, r: f64) -> Vec<&'a Sample> {
+    samples
+        .iter()
+        .filter(|s| s.preset == p && s.rate == r)
+        .collect()
+}
+
+/// One plot and one table per (preset, rate).
+fn write_cases(
+    md: &mut String,
+    plan: &Plan,
+    samples: &[Sample],
+    out: &FsPath,
+) -> Result<(), String> {
+    for &p in &plan.presets {
+        for &r in &plan.rates {
+            write_case(md, p, r, &case_samples(samples, p, r), out)?;
         }
     }
+    Ok(())
+}
+
+/// The error-against-cost plot of preset `p` at rate `r` and its table of settings.
+fn write_case(
+    md: &mut String,
+    p: &str,
+    r: f64,
+    sel: &[&Sample],
+    out: &FsPath,
+) -> Result<(), String> {
+    let file = format!("accuracy-{p}-{r:.0e}.png");
+    plot_error_cost(
+        &out.join(&file),
+        &format!("{p}, {r:.0e} 1/s: peak-strength error vs cost"),
+        sel,
+    )?;
+    writeln!(md, "### {p} at {r:.0e} 1/s\n\n![{p} {r:.0e}]({file})\n").unwrap();
+    writeln!(
+        md,
+        "| setting | peak error | damage error | wall s | µs/update | Pareto |"
+    )
+    .unwrap();
+    writeln!(md, "|---|---:|---:|---:|---:|:---:|").unwrap();
+    let front = pareto(sel);
+    for (k, s) in sel.iter().enumerate() {
+        writeln!(
+            md,
+            "| {} | {:.2e} | {:.2e} | {:.3} | {:.2} | {} |",
+            s.setting.label,
+            s.peak_error,
+            s.damage_error,
+            s.wall_s,
+            s.per_update_s * 1e6,
+            if front.contains(&k) { "●" } else { "" }
+        )
+        .unwrap();
+    }
+    writeln!(md).unwrap();
+    Ok(())
+}
+
+/// The cheapest setting of preset `p` whose peak error stays within `target` at every rate:
+/// its label, worst error and cost (largest wall time over the rates).
+fn cheapest_within(
+    plan: &Plan,
+    samples: &[Sample],
+    p: &str,
+    target: f64,
+) -> Option<(String, f64, f64)> {
+    let mut best: Option<(String, f64, f64)> = None;
+    for st in &plan.settings {
+        let sel: Vec<&Sample> = samples
+            .iter()
+            .filter(|s| s.preset == p && s.setting.label == st.label)
+            .collect();
+        let worst = sel.iter().map(|s| s.peak_error).fold(0.0, f64::max);
+        let cost = sel.iter().map(|s| s.wall_s).fold(0.0, f64::max);
+        if worst <= target && best.as_ref().is_none_or(|b| cost < b.2) {
+            best = Some((st.label.clone(), worst, cost));
+        }
+    }
+    best
+}
+
+/// The recommendation table: the cheapest setting per preset for 1 %, 5 % and 10 % error.
+fn write_recommendation(md: &mut String, plan: &Plan, samples: &[Sample]) {
     writeln!(md, "## Recommendation\n\nThe cheapest single setting whose peak-strength error stays within the target at every rate of a preset (cost: the largest wall time over the rates):\n").unwrap();
     writeln!(
         md,
@@ -407,21 +594,9 @@ pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
     )
     .unwrap();
     writeln!(md, "|---|---:|---|---:|---:|").unwrap();
-    for &p in &presets {
+    for &p in &plan.presets {
         for target in [0.01, 0.05, 0.10] {
-            let mut best: Option<(String, f64, f64)> = None;
-            for st in &all {
-                let sel: Vec<&Sample> = samples
-                    .iter()
-                    .filter(|s| s.preset == p && s.setting.label == st.label)
-                    .collect();
-                let worst = sel.iter().map(|s| s.peak_error).fold(0.0, f64::max);
-                let cost = sel.iter().map(|s| s.wall_s).fold(0.0, f64::max);
-                if worst <= target && best.as_ref().is_none_or(|b| cost < b.2) {
-                    best = Some((st.label.clone(), worst, cost));
-                }
-            }
-            match best {
+            match cheapest_within(plan, samples, p, target) {
                 Some((l, e, c)) => writeln!(
                     md,
                     "| {p} | {:.0} % | {l} | {e:.2e} | {c:.3} |",
@@ -437,8 +612,57 @@ pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
             }
         }
     }
-    // The library default (the `log bins=20` row) against MODEL_SPEC §22.7 and the explicit
-    // integrator at the default tolerance, over every (preset, rate) case.
+}
+
+/// One setting over every (preset, rate) case of the study.
+struct SettingSummary {
+    /// Its worst peak-strength error.
+    worst: f64,
+    /// The case of the worst error (`preset rate 1/s`).
+    at: String,
+    /// Total wall time over the cases \[s\].
+    total: f64,
+    /// Wall time of its slowest run \[s\].
+    slowest: f64,
+    /// In how many cases it is on the Pareto front.
+    on_front: usize,
+    /// How many cases it ran in.
+    cases: usize,
+}
+
+/// The summary of the setting labelled `label` over every (preset, rate) case.
+fn summarize(plan: &Plan, samples: &[Sample], label: &str) -> SettingSummary {
+    let (mut worst, mut at, mut total, mut slowest) = (0.0f64, String::new(), 0.0, 0.0f64);
+    let (mut on_front, mut cases) = (0, 0);
+    for &p in &plan.presets {
+        for &r in &plan.rates {
+            let sel = case_samples(samples, p, r);
+            let front = pareto(&sel);
+            if let Some(k) = sel.iter().position(|s| s.setting.label == label) {
+                if sel[k].peak_error >= worst {
+                    worst = sel[k].peak_error;
+                    at = format!("{p} {r:.0e} 1/s");
+                }
+                total += sel[k].wall_s;
+                slowest = slowest.max(sel[k].wall_s);
+                cases += 1;
+                on_front += usize::from(front.contains(&k));
+            }
+        }
+    }
+    SettingSummary {
+        worst,
+        at,
+        total,
+        slowest,
+        on_front,
+        cases,
+    }
+}
+
+/// The defaults section: the library default against MODEL_SPEC §22.7 and the explicit
+/// integrator at the default tolerance, over every (preset, rate) case.
+fn write_defaults(md: &mut String, plan: &Plan, samples: &[Sample]) {
     writeln!(
         md,
         "\n## Defaults\n\nThe library's defaults are 20 exact-mass logarithmic bins, the \
@@ -449,30 +673,6 @@ pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
          |---|---:|---|---:|---:|---:|"
     )
     .unwrap();
-    let summary = |label: &str| {
-        let (mut worst, mut at, mut total, mut slowest) = (0.0f64, String::new(), 0.0, 0.0f64);
-        let (mut on_front, mut cases) = (0, 0);
-        for &p in &presets {
-            for &r in &rates {
-                let sel: Vec<&Sample> = samples
-                    .iter()
-                    .filter(|s| s.preset == p && s.rate == r)
-                    .collect();
-                let front = pareto(&sel);
-                if let Some(k) = sel.iter().position(|s| s.setting.label == label) {
-                    if sel[k].peak_error >= worst {
-                        worst = sel[k].peak_error;
-                        at = format!("{p} {r:.0e} 1/s");
-                    }
-                    total += sel[k].wall_s;
-                    slowest = slowest.max(sel[k].wall_s);
-                    cases += 1;
-                    on_front += usize::from(front.contains(&k));
-                }
-            }
-        }
-        (worst, at, total, slowest, on_front, cases)
-    };
     let rows = [
         ("library default", "log bins=20"),
         ("MODEL_SPEC §22.7", SPEC22),
@@ -480,7 +680,9 @@ pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
     ];
     let mut measured = Vec::new();
     for (name, label) in rows {
-        let (worst, at, total, slowest, on_front, cases) = summary(label);
+        let s = summarize(plan, samples, label);
+        let (worst, at, total, slowest) = (s.worst, s.at, s.total, s.slowest);
+        let (on_front, cases) = (s.on_front, s.cases);
         writeln!(
             md,
             "| {name} (`{label}`) | {:.2} % | {at} | {total:.3} | {slowest:.3} | {on_front} of {cases} |",
@@ -489,7 +691,13 @@ pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
         .unwrap();
         measured.push((worst, total));
     }
-    let ((d_err, d_cost), (s_err, s_cost), (e_err, _)) = (measured[0], measured[1], measured[2]);
+    write_defaults_verdict(md, measured[0], measured[1], measured[2].0);
+}
+
+/// The paragraph under the defaults table: (worst error, total wall time) of the default
+/// and of §22.7, and the worst error of the explicit integrator at the default tolerance.
+fn write_defaults_verdict(md: &mut String, default: (f64, f64), spec22: (f64, f64), e_err: f64) {
+    let ((d_err, d_cost), (s_err, s_cost)) = (default, spec22);
     writeln!(
         md,
         "\nThe default's worst peak-strength error is {:.2} % against {:.2} % for §22.7, for \
@@ -512,11 +720,12 @@ pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
         e_err * 100.0
     )
     .unwrap();
-    benchmark_section(&mut md);
-    let (points, rounds) = if quick { (20_000, 5) } else { (100_000, 21) };
-    crate::batch_timing::section(&mut md, &crate::batch_timing::measure(points, rounds)?);
+}
+
+/// The impact section, or the line saying `--quick` left it out.
+fn write_impact(md: &mut String, quick: bool) -> Result<(), String> {
     if !quick {
-        impact_section(&mut md)?;
+        impact_section(md)?;
     } else {
         writeln!(
             md,
@@ -524,15 +733,7 @@ pub fn run_study(quick: bool, out: &FsPath) -> Result<Vec<Sample>, String> {
         )
         .unwrap();
     }
-    writeln!(
-        md,
-        "\nStudy wall time: {:.0} s.",
-        started.elapsed().as_secs_f64()
-    )
-    .unwrap();
-    std::fs::write(out.join("accuracy.md"), md)
-        .map_err(|e| format!("cannot write accuracy.md: {e}"))?;
-    Ok(samples)
+    Ok(())
 }
 
 /// Indices of the samples on the Pareto front (no other sample is both cheaper and more
@@ -782,10 +983,101 @@ fn per_element(id: &str) -> Option<f64> {
     criterion_result(id).map(|(t, n)| t / n)
 }
 
+/// The per-update benchmarks of the performance table: criterion id, row label and target
+/// time per update \[s\] where there is one.
+const UPDATE_BENCHMARKS: [(&str, &str, Option<f64>); 14] = [
+    (
+        "update_damaging_path/interaction/20",
+        "damaging path, 20 bins, interaction (mean per update)",
+        Some(0.5e-6),
+    ),
+    (
+        "update_damaging_path/spec22_interaction/20",
+        "damaging path, 20 bins, interaction, MODEL_SPEC §22.7 (explicit, tol_D = 1e-4)",
+        None,
+    ),
+    (
+        "update_damaging_path/no_interaction/20",
+        "damaging path, 20 bins, no interaction",
+        None,
+    ),
+    (
+        "update_damaging_path/interaction/5",
+        "damaging path, 5 bins, interaction",
+        None,
+    ),
+    (
+        "update_damaging_path/interaction/40",
+        "damaging path, 40 bins, interaction",
+        None,
+    ),
+    (
+        "update_damaging/interaction/20",
+        "near-peak increment, 20 bins, interaction",
+        Some(0.5e-6),
+    ),
+    (
+        "update_damaging/interaction/80",
+        "near-peak increment, 80 bins, interaction",
+        None,
+    ),
+    (
+        "update_elastic/full_model_20_bins",
+        "elastic increment, full model",
+        None,
+    ),
+    ("update_elastic/damage_off", "damage off", Some(0.1e-6)),
+    (
+        "update_elastic/damage_off_heating_off",
+        "damage and heating off",
+        None,
+    ),
+    ("update_elastic/heating_off", "heating off", None),
+    ("abi_overhead/rust_update", "Rust call (damage off)", None),
+    (
+        "abi_overhead/c_update_no_info",
+        "C ABI call (damage off)",
+        None,
+    ),
+    (
+        "abi_overhead/c_update_with_info",
+        "C ABI call with TrStepInfo",
+        None,
+    ),
+];
+
+/// `yes` or `no`: whether a target is met.
+fn met(ok: bool) -> &'static str {
+    if ok {
+        "yes"
+    } else {
+        "no"
+    }
+}
+
 /// The library's and the host's performance targets against the criterion medians of
 /// `cargo bench --bench update` and `cargo bench -p brittle --bench step` (run before the
 /// study; the section says which are missing).
 fn benchmark_section(md: &mut String) {
+    write_benchmark_intro(md);
+    let mut missing = Vec::new();
+    write_update_rows(md, &mut missing);
+    write_batch_rows(md, &mut missing);
+    write_host_step(md, &mut missing);
+    missing.dedup();
+    if !missing.is_empty() {
+        writeln!(
+            md,
+            "\n(No criterion results for: {}. Run the benchmarks first.)",
+            missing.join(", ")
+        )
+        .unwrap();
+    }
+    write_where_the_time_goes(md);
+}
+
+/// The heading of the performance section and what its benchmarks measure.
+fn write_benchmark_intro(md: &mut String) {
     writeln!(
         md,
         "\n## Performance (criterion)\n\nMedians from `cargo bench --bench update` \
@@ -797,71 +1089,13 @@ fn benchmark_section(md: &mut String) {
          point is the single increment of that path at D ≈ 0.03, where growth is fastest.\n"
     )
     .unwrap();
-    let rows: [(&str, &str, Option<f64>); 14] = [
-        (
-            "update_damaging_path/interaction/20",
-            "damaging path, 20 bins, interaction (mean per update)",
-            Some(0.5e-6),
-        ),
-        (
-            "update_damaging_path/spec22_interaction/20",
-            "damaging path, 20 bins, interaction, MODEL_SPEC §22.7 (explicit, tol_D = 1e-4)",
-            None,
-        ),
-        (
-            "update_damaging_path/no_interaction/20",
-            "damaging path, 20 bins, no interaction",
-            None,
-        ),
-        (
-            "update_damaging_path/interaction/5",
-            "damaging path, 5 bins, interaction",
-            None,
-        ),
-        (
-            "update_damaging_path/interaction/40",
-            "damaging path, 40 bins, interaction",
-            None,
-        ),
-        (
-            "update_damaging/interaction/20",
-            "near-peak increment, 20 bins, interaction",
-            Some(0.5e-6),
-        ),
-        (
-            "update_damaging/interaction/80",
-            "near-peak increment, 80 bins, interaction",
-            None,
-        ),
-        (
-            "update_elastic/full_model_20_bins",
-            "elastic increment, full model",
-            None,
-        ),
-        ("update_elastic/damage_off", "damage off", Some(0.1e-6)),
-        (
-            "update_elastic/damage_off_heating_off",
-            "damage and heating off",
-            None,
-        ),
-        ("update_elastic/heating_off", "heating off", None),
-        ("abi_overhead/rust_update", "Rust call (damage off)", None),
-        (
-            "abi_overhead/c_update_no_info",
-            "C ABI call (damage off)",
-            None,
-        ),
-        (
-            "abi_overhead/c_update_with_info",
-            "C ABI call with TrStepInfo",
-            None,
-        ),
-    ];
+}
+
+/// The table head and one row per update benchmark; the ids without results go to `missing`.
+fn write_update_rows(md: &mut String, missing: &mut Vec<&'static str>) {
     writeln!(md, "| benchmark | median | target | met |").unwrap();
     writeln!(md, "|---|---:|---:|:---:|").unwrap();
-    let mut missing = Vec::new();
-    let met = |ok: bool| if ok { "yes" } else { "no" };
-    for (id, label, target) in rows {
+    for (id, label, target) in UPDATE_BENCHMARKS {
         let Some(t) = per_element(id) else {
             missing.push(id);
             continue;
@@ -872,6 +1106,11 @@ fn benchmark_section(md: &mut String) {
         };
         writeln!(md, "| {label} | {:.3} µs | {tg} | {ok} |", t * 1e6).unwrap();
     }
+}
+
+/// The rows of the batch against single calls (Rust and C ABI) and the note on their drift;
+/// the groups without results go to `missing`.
+fn write_batch_rows(md: &mut String, missing: &mut Vec<&'static str>) {
     // The batch against single calls over the same 100,000 points (same run, same arrays):
     // point-major against single calls on point-major arrays, component-major against
     // single calls by a caller that gathers from component-major arrays itself.
@@ -921,67 +1160,66 @@ fn benchmark_section(md: &mut String) {
          measurement that decides the batch target."
     )
     .unwrap();
-    // Host steps: particle-steps per second per core, and the full model against elastic.
+}
+
+/// The host-step table: particle-steps per second per core, and the full model against
+/// elastic; `host_step` goes to `missing` without results.
+fn write_host_step(md: &mut String, missing: &mut Vec<&'static str>) {
     let host = |id: &str| per_element(&format!("host_step/{id}"));
-    if let (Some(e1), Some(e2), Some(f1), Some(f2)) = (
+    let (Some(e1), Some(e2), Some(f1), Some(f2)) = (
         host("elastic_1_threads"),
         host("elastic_2_threads"),
         host("full_model_1_threads"),
         host("full_model_2_threads"),
+    ) else {
+        missing.push("host_step");
+        return;
+    };
+    writeln!(
+        md,
+        "\nHost step (host/benches/step.rs: the default scene at 1.5 mm cells, about 256,000 \
+         particles, timed from 1.5 µs):\n\n\
+         | model | particle-steps/s, 1 thread | 2 threads | scaling | cost vs elastic |\n\
+         |---|---:|---:|---:|---:|"
+    )
+    .unwrap();
+    for (label, a, b) in [("elastic", e1, e2), ("full model", f1, f2)] {
+        writeln!(
+            md,
+            "| {label} | {:.2e} | {:.2e} | {:.2}× | {:.2}× |",
+            1.0 / a,
+            1.0 / b,
+            a / b,
+            a / e1
+        )
+        .unwrap();
+    }
+    if let (Some(t1), Some(t2)) = (
+        host("full_model_spec22_1_threads"),
+        host("full_model_spec22_2_threads"),
     ) {
         writeln!(
             md,
-            "\nHost step (host/benches/step.rs: the default scene at 1.5 mm cells, about 256,000 \
-             particles, timed from 1.5 µs):\n\n\
-             | model | particle-steps/s, 1 thread | 2 threads | scaling | cost vs elastic |\n\
-             |---|---:|---:|---:|---:|"
-        )
-        .unwrap();
-        for (label, a, b) in [("elastic", e1, e2), ("full model", f1, f2)] {
-            writeln!(
-                md,
-                "| {label} | {:.2e} | {:.2e} | {:.2}× | {:.2}× |",
-                1.0 / a,
-                1.0 / b,
-                a / b,
-                a / e1
-            )
-            .unwrap();
-        }
-        if let (Some(t1), Some(t2)) = (
-            host("full_model_spec22_1_threads"),
-            host("full_model_spec22_2_threads"),
-        ) {
-            writeln!(
-                md,
-                "| full model, MODEL_SPEC §22.7 (explicit, tol_D = 1e-4) | {:.2e} | {:.2e} | {:.2}× | {:.2}× |",
-                1.0 / t1,
-                1.0 / t2,
-                t1 / t2,
-                t1 / e1
-            )
-            .unwrap();
-        }
-        writeln!(
-            md,
-            "\nTargets: elastic at least 1.4e6 particle-steps/s per core: {}; \
-             full model at most about twice the elastic cost: {} with the library defaults.",
-            met(1.0 / e1 >= 1.4e6),
-            met(f1 / e1 <= 2.0)
-        )
-        .unwrap();
-    } else {
-        missing.push("host_step");
-    }
-    missing.dedup();
-    if !missing.is_empty() {
-        writeln!(
-            md,
-            "\n(No criterion results for: {}. Run the benchmarks first.)",
-            missing.join(", ")
+            "| full model, MODEL_SPEC §22.7 (explicit, tol_D = 1e-4) | {:.2e} | {:.2e} | {:.2}× | {:.2}× |",
+            1.0 / t1,
+            1.0 / t2,
+            t1 / t2,
+            t1 / e1
         )
         .unwrap();
     }
+    writeln!(
+        md,
+        "\nTargets: elastic at least 1.4e6 particle-steps/s per core: {}; \
+         full model at most about twice the elastic cost: {} with the library defaults.",
+        met(1.0 / e1 >= 1.4e6),
+        met(f1 / e1 <= 2.0)
+    )
+    .unwrap();
+}
+
+/// Where the update's time goes, from profiling.
+fn write_where_the_time_goes(md: &mut String) {
     writeln!(
         md,
         "\nWhere the time goes (`valgrind --tool=callgrind` on `cargo run --release --example \
