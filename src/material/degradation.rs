@@ -1,6 +1,7 @@
 //! Degradation of the moduli by damage (paper eqs. 4–6, with the κ2 floor of hazard H-21
-//! when failure is off), the failed point's bulk factor (paper eq. 9), and the dissipation
-//! per unit damage that follows from them (MODEL_SPEC §22.5 step 5.6, §23.2).
+//! when failure is off), the failed point's bulk factor (paper eq. 9), and the drops of the
+//! factors over a damage increment, which give its dissipation (MODEL_SPEC §22.5 step 5.6,
+//! §23.2).
 #![forbid(unsafe_code)]
 
 use super::Material;
@@ -93,6 +94,26 @@ impl Degradation {
         } else {
             self.pressure_factor(d, p0)
         }
+    }
+
+    /// The drops (κ_p(d0) − κ_p(d1), κ_G(d0) − κ_G(d1)) of the pressure and shear factors
+    /// of an unfailed point at undamaged pressure `p0` over d0 ≤ d1 (paper eqs. 4–6 with
+    /// their floors), each as slope × the part of [d0, d1] below the D where the factor's
+    /// floor takes over: the same numbers as the difference of the factors, without its
+    /// cancellation when d1 − d0 is round-off small.
+    #[inline]
+    pub fn factor_drops(&self, d0: f64, d1: f64, p0: f64) -> (f64, f64) {
+        let drop = |slope: f64, floor: Option<f64>| {
+            let d_floor = floor.map_or(f64::INFINITY, |k| (1.0 - k) / slope);
+            slope * (d1.min(d_floor) - d0.min(d_floor)).max(0.0)
+        };
+        let failure_floor = (!self.failure).then_some(self.kappa2);
+        let bulk_floor = if p0 > 0.0 {
+            Some(self.kappa1) // κ1 > κ2: the compressive floor is the higher one
+        } else {
+            failure_floor
+        };
+        (drop(self.a_p, bulk_floor), drop(self.a_g, failure_floor))
     }
 
     /// True when a point at damage `d` fails: failure on and min(κ*, κ_G) < κ2 (spec 9.2,

@@ -364,7 +364,8 @@ impl Material {
 
     /// Dissipation of a damage increment d0 → d1 at one state (§22.5 steps 5.6 and 6,
     /// §23.2): the integral of the bracket [a_p χ_p ρ0 E + ½ a_G G0 (tr b̄ − 3)] over D,
-    /// which is the drop W(d0) − W(d1) of the stored energy at that state. Taken exactly,
+    /// which is the drop W(d0) − W(d1) of the stored energy at that state (written through
+    /// the drops of the factors, free of cancellation). Taken exactly,
     /// not as the bracket at d0 times ΔD: the bracket jumps where the κ1 floor of eq. 6
     /// takes over (χ_p → 0) and where the κ2 floor of a material that cannot fail does, and a
     /// large increment across either would book energy that W never held. With failure on,
@@ -379,6 +380,8 @@ impl Material {
         if d1 <= d0 {
             return 0.0;
         }
-        self.stored_energy(eos, tr_bbar, d0, false) - self.stored_energy(eos, tr_bbar, d1, false)
+        // W = κ_p ρ0 E + ½ κ_G G0 (tr b̄ − 3) (§23.2), linear in each factor
+        let (dk_p, dk_g) = self.degradation.factor_drops(d0, d1, eos.pressure);
+        dk_p * self.rho0 * eos.energy + 0.5 * dk_g * self.g0 * (tr_bbar - 3.0)
     }
 }
