@@ -22,6 +22,9 @@ pub struct Degradation {
     pub kappa2: f64,
     /// Failure switched on (`failure = 1`); when off, κ* and κ_G are floored at κ2.
     pub failure: bool,
+    /// The damages where the floors take over: κ* = κ1 (compression, eq. 6), and κ* = κ2,
+    /// κ_G = κ2 when failure is off (∞ when it is on), for [`Degradation::factor_drops`].
+    floors: [f64; 3],
 }
 
 impl Degradation {
@@ -29,12 +32,22 @@ impl Degradation {
     /// the failure switch.
     pub fn new(params: &Params) -> Degradation {
         let (a_p, a_g) = params.degradation_slopes();
+        let (kappa1, kappa2) = (params.kappa1(), params.kappa2());
+        let failure = params.effects().failure;
+        let no_fail_floor = |slope: f64| {
+            if failure {
+                f64::INFINITY
+            } else {
+                (1.0 - kappa2) / slope
+            }
+        };
         Degradation {
             a_p,
             a_g,
-            kappa1: params.kappa1(),
-            kappa2: params.kappa2(),
-            failure: params.effects().failure,
+            kappa1,
+            kappa2,
+            failure,
+            floors: [(1.0 - kappa1) / a_p, no_fail_floor(a_p), no_fail_floor(a_g)],
         }
     }
 
@@ -103,17 +116,15 @@ impl Degradation {
     /// cancellation when d1 − d0 is round-off small.
     #[inline]
     pub fn factor_drops(&self, d0: f64, d1: f64, p0: f64) -> (f64, f64) {
-        let drop = |slope: f64, floor: Option<f64>| {
-            let d_floor = floor.map_or(f64::INFINITY, |k| (1.0 - k) / slope);
-            slope * (d1.min(d_floor) - d0.min(d_floor)).max(0.0)
-        };
-        let failure_floor = (!self.failure).then_some(self.kappa2);
-        let bulk_floor = if p0 > 0.0 {
-            Some(self.kappa1) // κ1 > κ2: the compressive floor is the higher one
+        let drop = |slope: f64, d_floor: f64| slope * (d1.min(d_floor) - d0.min(d_floor)).max(0.0);
+        // κ1 > κ2: in compression the κ1 floor is the one that takes over
+        let [bulk_compression, bulk_tension, shear] = self.floors;
+        let bulk = if p0 > 0.0 {
+            bulk_compression
         } else {
-            failure_floor
+            bulk_tension
         };
-        (drop(self.a_p, bulk_floor), drop(self.a_g, failure_floor))
+        (drop(self.a_p, bulk), drop(self.a_g, shear))
     }
 
     /// True when a point at damage `d` fails: failure on and min(κ*, κ_G) < κ2 (spec 9.2,
