@@ -36,31 +36,52 @@ fn started(text: &str) -> brittle_core::input::Simulation {
     sim
 }
 
-/// Energy lost over one period with the whole velocity update taken from the grid (β = 1).
-fn loss_over_one_period(xpic: bool) -> f64 {
+/// Over one period with the whole velocity update taken from the grid (β = 1): the energy the
+/// particles lost (kinetic + stored) and what the balance's velocity-filter book holds, both
+/// relative to the initial total, and the balance's energy error.
+fn loss_over_one_period(xpic: bool) -> (f64, f64, f64) {
     let solver = format!("[solver]\npic_fraction = 1.0\nxpic = {xpic}\n");
     let mut sim = started(&scene_with(&solver));
     let p = sim.materials[0].params().clone();
     let period = 2.0 * L / common::c_l(p.density(), p.bulk_sound_speed(), p.shear_modulus());
     let e0 = sim.balance.total();
     common::advance(&mut sim, period);
-    (e0 - sim.balance.total()) / e0
+    let b = &sim.balance;
+    let filter = b.flows.velocity_filter;
+    (
+        (e0 - (b.total() - filter)) / e0,
+        filter / e0,
+        b.energy_error(),
+    )
 }
 
 /// PIC (β = 1) damps the resolved first mode through its grid projection; XPIC(2) removes
 /// the damping of resolved modes to second order (Hammerquist & Nairn 2017): it must lose
 /// less than a fifth of PIC's energy over a period, and PIC must visibly damp (> 0.1 %).
+/// The velocity-filter book holds what the filter took: with it the balance closes to a
+/// twentieth of PIC's loss.
 #[test]
 fn xpic_damps_the_resolved_mode_much_less_than_pic() {
-    let pic = loss_over_one_period(false);
-    let xpic = loss_over_one_period(true);
+    let (pic, pic_book, pic_error) = loss_over_one_period(false);
+    let (xpic, xpic_book, xpic_error) = loss_over_one_period(true);
     eprintln!(
-        "bar energy loss over one period: PIC {:.4} %, XPIC(2) {:.4} %",
+        "bar energy loss over one period: PIC {:.4} % (booked {:.4} %, error {:+.2e}), \
+         XPIC(2) {:.4} % (booked {:.4} %, error {:+.2e})",
         100.0 * pic,
-        100.0 * xpic
+        100.0 * pic_book,
+        pic_error,
+        100.0 * xpic,
+        100.0 * xpic_book,
+        xpic_error
     );
     assert!(pic > 1e-3, "PIC loss {pic}");
     assert!(xpic.abs() < 0.2 * pic, "XPIC loss {xpic} vs PIC {pic}");
+    for (error, loss) in [(pic_error, pic), (xpic_error, xpic)] {
+        assert!(
+            error.abs() < 0.05 * pic,
+            "with the filter booked the balance closes: error {error:e}, loss {loss:e}"
+        );
+    }
 }
 
 #[test]

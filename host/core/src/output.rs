@@ -271,7 +271,7 @@ pub struct History {
 }
 
 /// Columns of the history CSV.
-pub const HISTORY_COLUMNS: &str = "time_s,step,dt_s,kinetic_j,internal_j,dissipated_j,viscous_j,viscous_lag_j,degradation_switch_j,heat_j,contact_potential_j,friction_j,contact_guard_j,contact_numerical_j,outflow_j,total_j,energy_error,momentum_x,momentum_y,momentum_z,momentum_error,active,failed,max_damage,eroded,left_grid";
+pub const HISTORY_COLUMNS: &str = "time_s,step,dt_s,kinetic_j,internal_j,dissipated_j,viscous_j,viscous_lag_j,degradation_switch_j,heat_j,contact_potential_j,friction_j,contact_guard_j,contact_numerical_j,velocity_filter_j,outflow_j,total_j,energy_error,momentum_x,momentum_y,momentum_z,momentum_error,active,failed,max_damage,eroded,left_grid";
 
 impl History {
     /// Creates the file and writes the header.
@@ -298,7 +298,7 @@ pub fn write_history_row(w: &mut impl Write, sim: &Simulation) -> io::Result<()>
     let p = b.total_momentum();
     writeln!(
         w,
-        "{:e},{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{},{},{:e},{},{}",
+        "{:e},{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{},{},{:e},{},{}",
         sim.time,
         sim.steps,
         sim.last_dt,
@@ -313,6 +313,7 @@ pub fn write_history_row(w: &mut impl Write, sim: &Simulation) -> io::Result<()>
         b.friction,
         b.contact_guard,
         b.contact_numerical(),
+        b.flows.velocity_filter,
         b.flows.outflow_energy,
         b.total(),
         b.energy_error(),
@@ -375,6 +376,9 @@ pub struct EnergySummary {
     pub contact_numerical: f64,
     /// friction + contact_guard + contact_numerical.
     pub contact_dissipated: f64,
+    /// Kinetic energy the PIC/XPIC part of the velocity update took (0 for pure FLIP).
+    #[serde(default)]
+    pub velocity_filter: f64,
     /// Total of the balance.
     pub total: f64,
     /// Total at the start.
@@ -560,6 +564,7 @@ pub fn summary(
             contact_guard: b.contact_guard,
             contact_numerical: b.contact_numerical(),
             contact_dissipated: b.contact_dissipated(),
+            velocity_filter: b.flows.velocity_filter,
             total: b.total(),
             initial_total: b.initial_total,
         },

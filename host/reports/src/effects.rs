@@ -847,7 +847,7 @@ fn write_switch_changes(s: &mut String, m: &Measurements) {
         "At the end of each run: `energy_error` (relative change of the total energy with \
          every sink booked: kinetic + internal + contact potential + contact numerical loss + \
          dissipated + viscous + viscous lag + degradation switch − heat + friction + contact \
-         guard + outflow), the contact's booked dissipation (friction, guard and its numerical \
+         guard + velocity filter + outflow), the contact's booked dissipation (friction, guard and its numerical \
          loss) relative to the initial total, the largest damage, the failed \
          and eroded particles.\n"
     );

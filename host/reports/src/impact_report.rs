@@ -795,7 +795,7 @@ fn write_crater_section(w: &mut String, fin: &[&Outcome]) {
     let _ = writeln!(
         w,
         "| impact | end (after impact) | run: h | crater depth | crater diameter | rim diameter | paper simulation (1 mm): depth | diameter | experiment: depth | diameter |\n\
-         |---|---|---|---|---|---|---|---|---|---|"
+         |---|---|---|---|---|---|---|---|---|---|---|"
     );
     for r in fin {
         let c = &CASES[r.case];
@@ -919,7 +919,7 @@ fn write_run_costs(w: &mut String, o: &ImpactReport, done: &[Outcome], total_s: 
          wall in total, budget {:.0} s). The energy error is the relative change of the total \
          energy with every sink booked (kinetic + stored + contact potential + contact \
          numerical loss + dissipated + viscous + viscous lag + degradation switch − heat + \
-         friction + contact guard + outflow); the contact loss is the part the contact itself \
+         friction + contact guard + velocity filter + outflow); the contact loss is the part the contact itself \
          books (friction, the deep-penetration guard, and its numerical loss: the work its \
          normal forces took from the particles minus their potential). The projectile's \
          particle mass differs from the sphere's because its 6.5 mm \
@@ -1062,7 +1062,9 @@ fn write_scheme_table(w: &mut String, done: &[Outcome], variants: &[Outcome]) {
          grid velocities) and MUSL with an XPIC(2) blend of 10 % (`solver.xpic = true`, \
          `solver.pic_fraction = 0.1`, Hammerquist & Nairn 2017). The energy error is the \
          relative change of the total energy with every sink booked; what it shows is the \
-         scheme's own loss or gain.\n"
+         scheme's own loss or gain. The velocity filter is the kinetic energy that the blend's \
+         PIC part took from the particles (booked, so not part of the energy error), against \
+         the initial total.\n"
     );
     if variants.is_empty() {
         let _ = writeln!(
@@ -1073,7 +1075,7 @@ fn write_scheme_table(w: &mut String, done: &[Outcome], variants: &[Outcome]) {
     }
     let _ = writeln!(
         w,
-        "| impact | h [mm] | scheme | energy error | crater depth [mm] | crater diameter [mm] | failed zone depth basalt / glass [mm] | front basalt / glass [mm] | steps | wall [s] |\n\
+        "| impact | h [mm] | scheme | energy error | velocity filter / E0 | crater depth [mm] | crater diameter [mm] | failed zone depth basalt / glass [mm] | front basalt / glass [mm] | steps | wall [s] |\n\
          |---|---|---|---|---|---|---|---|---|---|"
     );
     let mut rows: Vec<&Outcome> = variants
@@ -1094,11 +1096,12 @@ fn write_scheme_table(w: &mut String, done: &[Outcome], variants: &[Outcome]) {
         let l = r.last();
         let _ = writeln!(
             w,
-            "| {} | {} | {} | {:+.4} | {} | {} | {} / {} | {} / {} | {} | {:.0} |",
+            "| {} | {} | {} | {:+.4} | {:.4} | {} | {} | {} / {} | {} / {} | {} | {:.0} |",
             CASES[r.case].label,
             r.cell * 1e3,
             SCHEMES[r.scheme].label,
             r.summary.energy_error,
+            r.summary.energy_j.velocity_filter / r.summary.energy_j.initial_total,
             mm(l.crater.depth),
             mm(l.crater.diameter),
             mm(l.zone.depth_basalt),

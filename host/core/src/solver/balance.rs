@@ -33,11 +33,15 @@
 //!   displacements, −Σ F_f · Δx per step;
 //! - contact guard, cumulative kinetic energy removed by the deep-penetration guard, booked
 //!   from the particles' velocity changes;
+//! - velocity filter: the kinetic energy the PIC (or XPIC) fraction β of the velocity update
+//!   takes from the particles, Σ ½ m (|v_FLIP|² − |v|²) with v = (1 − β) v_FLIP + β v_PIC,
+//!   booked per particle as it happens (the filter damps the particle velocities that the
+//!   grid does not represent; 0 with pure FLIP);
 //! - outflow: energy carried by particles that left the grid or were eroded.
 //!
 //! The total is kinetic + internal + contact potential + contact numerical loss + dissipated +
-//! viscous + viscous lag + degradation switch − heat + friction + contact guard + outflow, and `energy_error` is its relative change from the
-//! start, against the initial total (or the largest kinetic energy seen when that is zero):
+//! viscous + viscous lag + degradation switch − heat + friction + contact guard + velocity
+//! filter + outflow, and `energy_error` is its relative change from the start, against the initial total (or the largest kinetic energy seen when that is zero):
 //! what no sink books is the scheme's own numerical error.
 //!
 //! Momentum: Σ m v of the active particles plus outflow. Components normal to a fixed or
@@ -78,6 +82,9 @@ pub struct Flows {
     pub unreliable: usize,
     /// Wall time spent re-running points in sub-increments (summed over threads) \[s\].
     pub retry_s: f64,
+    /// Kinetic energy the PIC or XPIC part of the velocity update took from the particles,
+    /// Σ ½ m (|v_FLIP|² − |v|²) \[J\] (0 for pure FLIP).
+    pub velocity_filter: f64,
 }
 
 impl Flows {
@@ -99,6 +106,7 @@ impl Flows {
         self.evaluations += o.evaluations;
         self.unreliable += o.unreliable;
         self.retry_s += o.retry_s;
+        self.velocity_filter += o.velocity_filter;
     }
 }
 
@@ -154,8 +162,7 @@ impl Partial {
     }
 }
 
-/// Cumulative balances of a run. Its [`Flows`], the run's so far, read as its own fields
-/// through `Deref` (`balance.viscous`).
+/// Cumulative balances of a run; its [`Flows`] are the run's so far (`balance.flows.viscous`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Balance {
     /// Kinetic energy now \[J\].
@@ -255,7 +262,8 @@ impl Balance {
     }
 
     /// kinetic + internal + contact potential + contact numerical loss + dissipated + viscous
-    /// + viscous lag + degradation switch − heat + friction + contact guard + outflow \[J\].
+    /// + viscous lag + degradation switch − heat + friction + contact guard + velocity filter
+    /// + outflow \[J\].
     pub fn total(&self) -> f64 {
         self.kinetic
             + self.internal
@@ -267,6 +275,7 @@ impl Balance {
             - self.flows.heat
             + self.friction
             + self.contact_guard
+            + self.flows.velocity_filter
             + self.flows.outflow_energy
     }
 

@@ -71,7 +71,9 @@ pub fn grid_to_particles(
         .into_par_iter()
         .zip(chunks.par_iter_mut())
         .for_each(|(mut v, c)| {
-            if pass != Pass::Velocity {
+            // the step's sums start with its first G2P pass (USL's only one, MUSL's velocity
+            // pass); MUSL's deformation pass adds to what its velocity pass booked
+            if pass != Pass::Deformation {
                 c.partial = Partial::default();
             }
             let out = &mut c.partial;
@@ -184,8 +186,14 @@ fn g2p_chunk<const MODE: u8>(
                 }
             }
             let vel = &mut p.v[i];
+            let flip = [0, 1, 2].map(|d| vel[d] + dv[d]);
             for d in 0..3 {
-                vel[d] = (1.0 - beta) * (vel[d] + dv[d]) + beta * pic[d];
+                vel[d] = (1.0 - beta) * flip[d] + beta * pic[d];
+            }
+            if beta > 0.0 {
+                // the kinetic energy the PIC/XPIC part takes from this particle
+                let k = |u: &[f64; 3]| u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+                out.flows.velocity_filter += 0.5 * p.mass[i] * (k(&flip) - k(vel));
             }
             if MODE == VELOCITY {
                 // MUSL keeps the displacement for its deformation pass
