@@ -795,7 +795,7 @@ fn write_crater_section(w: &mut String, fin: &[&Outcome]) {
     let _ = writeln!(
         w,
         "| impact | end (after impact) | run: h | crater depth | crater diameter | rim diameter | paper simulation (1 mm): depth | diameter | experiment: depth | diameter |\n\
-         |---|---|---|---|---|---|---|---|---|---|---|"
+         |---|---|---|---|---|---|---|---|---|---|"
     );
     for r in fin {
         let c = &CASES[r.case];
@@ -1076,7 +1076,7 @@ fn write_scheme_table(w: &mut String, done: &[Outcome], variants: &[Outcome]) {
     let _ = writeln!(
         w,
         "| impact | h [mm] | scheme | energy error | velocity filter / E0 | crater depth [mm] | crater diameter [mm] | failed zone depth basalt / glass [mm] | front basalt / glass [mm] | steps | wall [s] |\n\
-         |---|---|---|---|---|---|---|---|---|---|"
+         |---|---|---|---|---|---|---|---|---|---|---|"
     );
     let mut rows: Vec<&Outcome> = variants
         .iter()
