@@ -94,7 +94,7 @@ impl BinColumns {
     }
 }
 
-/// What one rate evaluation saw (used for the dissipation bracket of §22.5 step 5.6).
+/// What one rate evaluation saw (its state gives the dissipation of §22.5 step 5.6).
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Eval {
     pub(super) kin: Kinematics,

@@ -347,7 +347,8 @@ impl Material {
         (self.damage_of(l), Some(self.d_fail))
     }
 
-    /// Dissipation of the critical regime: the bracket at F_{n+1} times ΔD (§22.5 step 6).
+    /// Dissipation of the critical regime: the integral of the bracket over its ΔD with F
+    /// frozen at F_{n+1} (§22.5 step 6), by `damage_release`.
     pub(super) fn critical_dissipation(
         &self,
         f1: &Mat3,
@@ -365,10 +366,10 @@ impl Material {
     /// Dissipation of a damage increment d0 → d1 at one state (§22.5 steps 5.6 and 6,
     /// §23.2): the integral of the bracket [a_p χ_p ρ0 E + ½ a_G G0 (tr b̄ − 3)] over D,
     /// which is the drop W(d0) − W(d1) of the stored energy at that state (written through
-    /// the drops of the factors, free of cancellation). Taken exactly,
-    /// not as the bracket at d0 times ΔD: the bracket jumps where the κ1 floor of eq. 6
-    /// takes over (χ_p → 0) and where the κ2 floor of a material that cannot fail does, and a
-    /// large increment across either would book energy that W never held. With failure on,
+    /// the drops of the factors, free of cancellation). Taken exactly, not as the bracket at
+    /// d0 times ΔD: the bracket jumps where the κ1 floor of eq. 6 takes over (χ_p → 0) and
+    /// where the κ2 floor of a material that cannot fail does, and a large increment across
+    /// either would book energy that W never held. With failure on,
     /// the integral stops at D_fail, where the failure's own release (step 8) takes over.
     #[inline]
     pub(super) fn damage_release(&self, eos: &EosPoint, tr_bbar: f64, d0: f64, d1: f64) -> f64 {

@@ -321,9 +321,8 @@ pub struct SceneMaterial {
     pub spec: MaterialSpec,
 }
 
-/// A validated scene: the solver's configuration of the run ([`SolverConfig`], whose fields
-/// read as the scene's own through `Deref`: `scene.cell_size`) and what only the scene layer
-/// uses (source, output, materials, bodies, measurements).
+/// A validated scene: the solver's configuration of the run ([`SolverConfig`], in
+/// `scene.solver`: `scene.solver.cell_size`) and what only the scene layer uses (source, output, materials, bodies, measurements).
 #[derive(Clone, Debug)]
 pub struct Scene {
     /// Source (file path or "built-in default").
