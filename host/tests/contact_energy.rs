@@ -129,3 +129,35 @@ fn coulomb_friction_is_booked_and_bounded_by_mu() {
         o.worst_momentum
     );
 }
+
+/// A pair never closes unseen: at 1000 m/s from a quarter-cell gap (the CFL step would carry
+/// the sphere about 45 µm, a tenth of a particle's contact radius, into the block in one
+/// step), the step in which the first pairs close already runs under the contact's limit
+/// ω_max Δt ≤ `max_omega_dt`, because a pair within a cell of touching and closing in engages
+/// the limit one pass before it touches. The potential then found is at most what the closing
+/// speed can build in one such step, ½ k (v Δt)² per pair.
+#[test]
+fn the_contact_time_step_limit_engages_before_the_first_pair_closes() {
+    let mut sim = common::sim(&scene([0.0, 0.0, -1000.0], 0.0));
+    let limit = brittle_core::solver::contact::ContactLaw::default().max_omega_dt;
+    let omega = sim.contact.as_ref().expect("two fields").omega_max;
+    while sim.contact_sums.pairs == 0 {
+        assert!(sim.steps < 10_000, "no contact after {} steps", sim.steps);
+        sim.step().expect("step");
+    }
+    assert!(
+        sim.last_dt * omega <= limit * (1.0 + 1e-9),
+        "first contact in a step with omega dt = {:.3} > {limit}",
+        sim.last_dt * omega
+    );
+    // k = (r_p + r_q) M with r = 0.25 mm (1 mm cells, 8 per cell), M = rho c_L^2 of Pyrex
+    let m = &sim.materials[0];
+    let k = 0.5e-3 * m.params().density() * m.reference_wave_speed().powi(2);
+    let reach = 1000.0 * sim.last_dt;
+    let bound = sim.contact_sums.pairs as f64 * 0.5 * k * reach * reach;
+    assert!(
+        sim.contact_sums.potential <= bound,
+        "potential {:.3e} J at first contact > {bound:.3e} J",
+        sim.contact_sums.potential
+    );
+}

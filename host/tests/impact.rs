@@ -13,13 +13,13 @@
 //!   contact patch the waves leave from and one cell h of slack for the stencil;
 //! - the fronts never recede (damage is irreversible, paper eq. (10): Ḋ ≥ 0, and the fronts are
 //!   measured on initial positions);
-//! - the energy balance, with every sink booked, stays within ±25 % over the run and ends
-//!   within ±15 %. This is a regression bound, not the physics target: at 5 mm cells the
+//! - the energy balance, with every sink booked, ends within ±3 % (the target for the paper's
+//!   scenes at every resolution) and stays within ±6 % over the run: at 5 mm cells the
 //!   projectile is about three particles across, so during the first 2 µs the pair contact
-//!   holds up to about 70 % of E0 as potential in a handful of particle pairs, and the
-//!   explicit integration of their release leaves about −12 % (measured: between −23 % and
-//!   +10 %, final −12 %). Scenes that resolve the projectile close the balance to a few per
-//!   cent (the default scene at 2 mm cells: −1.2 %);
+//!   holds most of E0 as potential in a handful of particle pairs, and the contact's
+//!   first-order loss (host/README.md, measured: −2.7 % at the default ω_max Δt = 0.08) and
+//!   the lag of the springs swing the balance while they are loaded (measured: between −4.2 %
+//!   and +1.6 %);
 //! - momentum is conserved to 1e-8 of the initial momentum (the transfers and the pair
 //!   forces conserve it exactly; 1e-8 bounds the round-off of some 10^3 steps).
 
@@ -32,8 +32,8 @@ use brittle_core::input::Simulation;
 const CELL: f64 = 0.005;
 
 /// Bounds on |energy_error| over the run and at its end (see the module docs).
-const ENERGY_TOLERANCE: f64 = 0.25;
-const FINAL_ENERGY_TOLERANCE: f64 = 0.15;
+const ENERGY_TOLERANCE: f64 = 0.06;
+const FINAL_ENERGY_TOLERANCE: f64 = 0.03;
 
 fn scene_path() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../scenes/impact-2.2kms.toml")

@@ -28,7 +28,7 @@
 //! friction = 0.0                 # Coulomb coefficient mu
 //! penalty = 1.0                  # beta of the stiffness k = beta (r_p + r_q) M_pq
 //! guard_depth = 0.5              # overlap / (r_p + r_q) past which an approaching pair is stopped
-//! max_omega_dt = 0.25            # time step limit omega_max dt of the contact springs
+//! max_omega_dt = 0.08            # time step limit omega_max dt of the contact springs
 //!
 //! [materials.glass]
 //! preset = "pyrex"

@@ -40,10 +40,16 @@
 //! originals meet the images of the first).
 //!
 //! Time step: a pair is a spring of frequency ω = √(k/m_red); explicit integration is stable
-//! for ωΔt < 2, and Δt ≤ `contact.max_omega_dt`/ω_max (default 0.25) keeps the contact
+//! for ωΔt < 2, and Δt ≤ `contact.max_omega_dt`/ω_max (default 0.08) keeps the contact
 //! resolved. ω_max is computed once from the bodies' smallest particles. The limit applies
-//! while some pair is in contact or within one cell of touching; bodies apart take their
-//! own (CFL) step.
+//! while some pair is in contact, or within one cell of touching and closing in (the
+//! candidates are gathered in a band of the contact reach plus one cell, so the limit engages
+//! a pass before a pair touches); bodies apart, or resting or separating within a cell, take
+//! their own (CFL) step. The contact's energy error is first order in ω_max Δt: the contact
+//! impulse reaches the particles through the grid, and the FLIP velocity increments they
+//! receive carry less kinetic energy than the nodal increments (the projection defect
+//! ½ Σ_i m_i |Δv_i|² − ½ Σ_p m_p |Δv_p|² ≥ 0 per step), so the loss over an impact scales
+//! with Δt; the default is chosen from the measured loss (host/README.md).
 //!
 //! Energy: the work the normal forces take from the particles is booked on their actual
 //! displacements with the trapezoidal rule over each step's two end forces (the kinetic
@@ -79,7 +85,7 @@ impl Default for ContactLaw {
             friction: 0.0,
             penalty: 1.0,
             guard_depth: 0.5,
-            max_omega_dt: 0.25,
+            max_omega_dt: 0.08,
         }
     }
 }
@@ -360,8 +366,10 @@ impl PairContact {
     /// Gathers the candidates (and their mirror images) sorted by cell.
     fn collect(&mut self, grid: &Grid, p: &Particles) {
         self.entries.clear();
-        let reach = self.reach;
-        // bounding boxes of the active particles of each field, dilated by the reach
+        // the reach plus one cell: pairs within a cell of touching are seen too, so that the
+        // time-step limit applies before a pair closes (`ContactSums::engaged`)
+        let reach = self.reach + grid.h;
+        // bounding boxes of the active particles of each field, dilated by that band
         let nf = p.blocks.iter().map(|b| b.field + 1).max().unwrap_or(0);
         let mut boxes = vec![([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]); nf];
         for b in &p.blocks {
@@ -513,7 +521,12 @@ fn pair(p: &Entry, q: &Entry, law: &ContactLaw, dt: f64, h: f64, o: &mut Own) {
     let d = [q.x[0] - p.x[0], q.x[1] - p.x[1], q.x[2] - p.x[2]];
     let sum_r = p.r + q.r;
     let dist2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-    o.near |= dist2 < (sum_r + h) * (sum_r + h);
+    // within a cell of touching and closing in (d · (v_q − v_p) < 0): the pair may close
+    // in the coming step, so the contact's time-step limit applies before it does
+    if !o.near && dist2 < (sum_r + h) * (sum_r + h) {
+        let closing = (0..3).map(|a| d[a] * (q.v[a] - p.v[a])).sum::<f64>();
+        o.near = closing < 0.0 || dist2 < sum_r * sum_r;
+    }
     if !(dist2 < sum_r * sum_r) || dist2 == 0.0 {
         return;
     }
