@@ -193,6 +193,12 @@ properties! {
         "1: plane-strain compliance in the self-consistent solve, 0: plane stress (spec 7.4)";
     INTEGRATOR integrator: "-", 1.0, 1.0, 0.0, true, 1.0, Integer, Damage,
         "damage integration: 0 adaptive explicit Euler (spec 22.5 as printed), 1 (the default, chosen by the accuracy study) the same with each wing stopped at its K_I = K_IC equilibrium inside a sub-step";
+    VOIGT_ORDER voigt_order: "-", 0.0, 0.0, 0.0, true, 1.0, Integer, Always,
+        "UMAT boundary only: shear order of STRAN, DSTRAN, STRESS and DDSDDE in umat_, 0 = 11, 22, 33, 12, 13, 23 (Abaqus), 1 = 11, 22, 33, 12, 23, 13; the model itself is independent of it";
+    ABORT_ON_ERROR abort_on_error: "-", 0.0, 0.0, 0.0, true, 1.0, Flag, Always,
+        "UMAT boundary only: on an error umat_/vumat_ 0 = return (stress and state untouched, PNEWDT lowered, status slot set), 1 = print the message and stop the process (the Abaqus XIT convention)";
+    TANGENT tangent: "-", 0.0, 0.0, 0.0, true, 1.0, Integer, Always,
+        "UMAT boundary only: DDSDDE of umat_, 0 = isotropic elastic tangent of the current (frozen) state, 1 = algorithmic tangent of the whole increment (central differences of the update in the six strain directions from the start-of-increment state, about 13 updates)";
 }
 
 /// Which equation of state gives the undamaged pressure.
@@ -550,6 +556,21 @@ impl Params {
     /// Plane strain (true) or plane stress in the self-consistent solve.
     pub fn plane_strain(&self) -> bool {
         self.values[idx::PLANE_STRAIN] != 0.0
+    }
+    /// UMAT boundary: shear order of `umat_`'s tensors, 0 = 12, 13, 23 (Abaqus), 1 = 12, 23,
+    /// 13. Not read by the model.
+    pub fn voigt_order(&self) -> u32 {
+        self.values[idx::VOIGT_ORDER] as u32
+    }
+    /// UMAT boundary: stop the process on an error of `umat_`/`vumat_` (the Abaqus XIT
+    /// convention) instead of returning. Not read by the model.
+    pub fn abort_on_error(&self) -> bool {
+        self.values[idx::ABORT_ON_ERROR] != 0.0
+    }
+    /// UMAT boundary: `umat_`'s DDSDDE, 0 = elastic tangent of the current state, 1 =
+    /// algorithmic tangent of the increment. Not read by the model.
+    pub fn tangent(&self) -> u32 {
+        self.values[idx::TANGENT] as u32
     }
 
     /// Names of the properties that the chosen switches make irrelevant (setting them

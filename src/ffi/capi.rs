@@ -19,11 +19,11 @@ use super::pointers::{c_str, check_ptr, overlaps, slice, slice_mut, StridedView}
 use super::prop_strings::{property_str, Field};
 use super::status::{code_of, error_info, fail_pnewdt, status_of, step_info};
 use crate::batch::{update_batch, BatchArrays, BatchReport, Strided, StridedMut, Strides};
-use crate::material::{Material, StepInfo, UpdateError, UpdateErrorKind};
+use crate::material::{Material, StepInfo, StrainMeasure, UpdateError, UpdateErrorKind};
 use crate::params::{idx, property_index, ParamError, Params};
 
 /// Version of this ABI; bumped on any incompatible change of a signature, struct or code.
-pub const TR_ABI_VERSION: u32 = 1;
+pub const TR_ABI_VERSION: u32 = 2;
 
 /// Size of `TrStepInfo.message` in bytes, NUL included.
 pub const TR_MESSAGE_LEN: usize = 256;
@@ -558,6 +558,54 @@ pub unsafe extern "C" fn tr_material_update(
     state_len: usize,
     info: *mut TrStepInfo,
 ) -> c_int {
+    // SAFETY: forwarded contract, no tangent.
+    unsafe { update_one(m, dt, [f0, f1], stress, state, state_len, None, info) }
+}
+
+/// `tr_material_update` that also writes the algorithmic tangent of the increment, for
+/// hosts that solve equilibrium by Newton's method: `tangent` (36 doubles, row-major)
+/// receives `tangent[6*i + j]` = d sigma_i / d eps_j in Pa, Voigt 11, 22, 33, 12, 13, 23,
+/// with engineering shear strains, where the strain perturbation d eps (symmetric) enters the
+/// end-of-increment deformation gradient as `(I + d eps) f1` (a strain increment of the
+/// current configuration, Abaqus's DDSDDE convention). It is the derivative of the whole
+/// update, damage growth included, with the start-of-increment state held fixed: central
+/// differences in the six strain directions (step 1e-8), so the call costs about 13 updates.
+/// The matrix is not symmetrised (damage growth makes it unsymmetric). Written only on
+/// success, with the stress and state; `tangent` must not overlap them.
+///
+/// # Safety
+/// As `tr_material_update`; `tangent` NULL or valid for 36 writes.
+#[no_mangle]
+pub unsafe extern "C" fn tr_material_update_tangent(
+    m: *const TrMaterial,
+    dt: f64,
+    f0: *const f64,
+    f1: *const f64,
+    stress: *mut f64,
+    state: *mut f64,
+    state_len: usize,
+    tangent: *mut f64,
+    info: *mut TrStepInfo,
+) -> c_int {
+    // SAFETY: forwarded contract.
+    unsafe { update_one(m, dt, [f0, f1], stress, state, state_len, Some(tangent), info) }
+}
+
+/// The body of `tr_material_update` and, with a tangent, `tr_material_update_tangent`.
+///
+/// # Safety
+/// As `tr_material_update_tangent`.
+#[allow(clippy::too_many_arguments)]
+unsafe fn update_one(
+    m: *const TrMaterial,
+    dt: f64,
+    [f0, f1]: [*const f64; 2],
+    stress: *mut f64,
+    state: *mut f64,
+    state_len: usize,
+    tangent: Option<*mut f64>,
+    info: *mut TrStepInfo,
+) -> c_int {
     let r = guarded(|| {
         // SAFETY: NULL or a live handle (contract above).
         let m = unsafe { material(m) }?;
@@ -565,6 +613,9 @@ pub unsafe extern "C" fn tr_material_update(
         check_ptr(f1, 9, "f1", false)?;
         check_ptr(stress, 6, "stress", false)?;
         check_ptr(state, state_len, "state", true)?;
+        if let Some(t) = tangent {
+            check_ptr(t, 36, "tangent", false)?;
+        }
         let ns = m.material.state_len();
         check_len("state", ns, "state_len", state_len)?;
         if !dt.is_finite() {
@@ -575,6 +626,14 @@ pub unsafe extern "C" fn tr_material_update(
         }
         if overlaps(stress, 6, state, state_len) {
             return Err(fail(TR_ERR_INVALID_ARGUMENT, "stress and state overlap"));
+        }
+        if let Some(t) = tangent {
+            if overlaps(t, 36, stress, 6) || overlaps(t, 36, state, state_len) {
+                return Err(fail(
+                    TR_ERR_INVALID_ARGUMENT,
+                    "tangent overlaps stress or state",
+                ));
+            }
         }
         let mut a = [0.0; 9];
         let mut b = [0.0; 9];
@@ -587,10 +646,27 @@ pub unsafe extern "C" fn tr_material_update(
         // SAFETY: checked; valid for `state_len` reads and writes, disjoint from `stress`.
         let state = unsafe { slice_mut(state, state_len) };
         let mut sig = [0.0; 6];
-        let res = m.material.update(dt, &a, &b, &mut sig, state);
+        let mut d = [0.0; 36];
+        let res = match tangent {
+            None => m.material.update(dt, &a, &b, &mut sig, state),
+            Some(_) => m.material.update_with_tangent(
+                dt,
+                &a,
+                &b,
+                &mut sig,
+                state,
+                StrainMeasure::Spatial,
+                &mut d,
+            ),
+        };
         if res.is_ok() {
             // SAFETY: checked non-NULL and aligned, valid for 6 writes, disjoint from `state`.
             unsafe { slice_mut(stress, 6) }.copy_from_slice(&sig);
+            if let Some(t) = tangent {
+                // SAFETY: checked non-NULL and aligned, valid for 36 writes, disjoint from
+                // `stress` and `state`.
+                unsafe { slice_mut(t, 36) }.copy_from_slice(&d);
+            }
         }
         Ok(res)
     });

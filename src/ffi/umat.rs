@@ -1,19 +1,33 @@
 //! Abaqus-compatible entry points: `umat_` (Abaqus/Standard) and `vumat_` (Abaqus/Explicit),
 //! thin adapters over [`Material::update`] and [`update_batch`] with the Fortran calling
 //! convention (every argument by reference, column-major arrays, a hidden CHARACTER length
-//! after the last argument, never read).
+//! after the last argument, never read, so a caller that passes no length is fine).
 //!
 //! Conventions shared by both (see `docs/c-api.md`):
 //! - `PROPS` is the native property array ([`crate::PROPERTIES`] in order), `NPROPS` checked.
-//! - `STATEV` holds exactly the library's state (`NSTATV` = `tr_material_state_len`). A state
-//!   that is all zeros is taken as "not yet initialised" and replaced by the initial state
-//!   first (unambiguous: an initialised state has a positive temperature when heating is on,
-//!   and is all zeros anyway when it is off), so hosts that start STATEV at 0 need no SDVINI.
-//! - The kinematics come from the deformation gradients only; the stress is Cauchy, in the
-//!   frame of the deformation gradients given.
-//! - On any error the stress and state are left as they came in, a message naming element,
-//!   point and cause goes to stderr, and (for `umat_`) PNEWDT is lowered to at most 0.5 so the
-//!   host never accepts the increment.
+//!   Three properties are read only here, at the boundary: `voigt_order`, `abort_on_error`
+//!   and `tangent` (`umat_` only).
+//! - `STATEV` is the library's state followed by one slot, `umat_status`, so `NSTATV` =
+//!   `tr_material_state_len + 1` = [`tr_umat_nstatv`]. The status slot is appended here
+//!   rather than made part of the library state: it describes the call, not the material
+//!   point (the `tr_*` functions return the same code), and hosts of the batch keep a state
+//!   without it. After every call whose `PROPS`, `NSTATV` and `STATEV` are right it holds the
+//!   `TrStatus` code of that increment as a double: 0 (`TR_OK`), 1 (`TR_UNRELIABLE`: usable,
+//!   retry with a smaller step) or the negative error code; a caller that reads neither
+//!   PNEWDT nor stderr still sees an error there. A state whose library part is all zeros is
+//!   taken as "not yet initialised" and replaced by the initial state first (unambiguous: an
+//!   initialised state has a positive temperature when heating is on, and is all zeros
+//!   anyway when it is off), so hosts that start STATEV at 0 need no SDVINI.
+//! - `umat_` takes the kinematics from DFGRD0 and DFGRD1 when both are given, else from STRAN
+//!   and DSTRAN (small-strain kinematics, see [`umat_`]); the stress is Cauchy, in the frame
+//!   of the deformation gradients given.
+//! - On any error the stress and the library's part of STATEV are left as they came in, the
+//!   status slot receives the error code, a message naming element, point and cause goes to
+//!   stderr (at most [`MAX_MESSAGES`] per process, then one line saying that further
+//!   messages are suppressed), and (for `umat_`) PNEWDT is lowered to at most 0.5 so the
+//!   host never accepts the increment. With `abort_on_error = 1` the message is printed and
+//!   the process stops with exit status 1 (the Abaqus XIT convention), for hosts that check
+//!   neither PNEWDT nor the state.
 //! - The material built from `PROPS` is cached per thread (a few entries keyed by the exact
 //!   bits of `PROPS`): building one computes the flaw bins and the EOS energy table, which
 //!   costs far more than an update. The cache only saves work: a [`Material`] is immutable
@@ -23,13 +37,16 @@ use std::cell::RefCell;
 use std::ffi::{c_char, c_int};
 use std::io::Write;
 use std::rc::Rc;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use super::boundary::{fail, guarded_with, Fail};
-use super::capi::TrStatus::{TR_ERR_INVALID_ARGUMENT, TR_ERR_INVALID_PARAMETER};
+use super::capi::TrMaterial;
+use super::capi::TrStatus::{self, TR_ERR_INVALID_ARGUMENT, TR_ERR_INVALID_PARAMETER, TR_OK};
 use super::pointers::{array as arr, array_mut as arr_mut, count, opt, req, write_opt};
+use super::status::{code_of, status_of};
 use crate::batch::{update_batch, BatchArrays, Strided, StridedMut, Strides};
-use crate::material::{Material, StepInfo, UpdateError};
-use crate::params::{ParamError, Params};
+use crate::material::{Material, StepInfo, StrainMeasure, UpdateError};
+use crate::params::{idx, ParamError, Params};
 use crate::tensor::{Mat3, Voigt};
 
 /// Materials kept per thread by the `PROPS` cache.
@@ -68,6 +85,25 @@ pub fn cached_material(props: &[f64]) -> Result<Rc<Material>, ParamError> {
     Ok(m)
 }
 
+/// Slots `STATEV` holds after the library's state: the status slot `umat_status`.
+const STATUS_SLOTS: usize = 1;
+
+/// `NSTATV` of `umat_` and `nstatev` of `vumat_` for a material: its state length plus the
+/// status slot `umat_status`, which is the last slot (`STATEV(NSTATV)` in Fortran) and holds
+/// the `TrStatus` code of the last increment as a double (0 `TR_OK`, 1 `TR_UNRELIABLE`, < 0
+/// the error). Returns 0 for a NULL handle.
+///
+/// # Safety
+/// `m` must be NULL or a live handle from `tr_material_new`.
+#[no_mangle]
+pub unsafe extern "C" fn tr_umat_nstatv(m: *const TrMaterial) -> usize {
+    // SAFETY: NULL or a live handle (contract above).
+    match unsafe { m.as_ref() } {
+        Some(m) => m.material().state_len() + STATUS_SLOTS,
+        None => 0,
+    }
+}
+
 /// The failure of invalid `PROPS`.
 fn invalid_props(e: ParamError) -> Fail {
     fail(
@@ -87,8 +123,8 @@ fn guarded<T>(body: impl FnOnce() -> Result<T, Fail>) -> Result<T, Fail> {
 }
 
 /// The material of the `nprops` values at `props` (from this thread's cache) and its state
-/// length, which the state-length argument `nstatv` must equal; `names` spells the three
-/// arguments as the entry point does.
+/// length `ns`; the state-length argument `nstatv` must equal `ns + 1` (the status slot);
+/// `names` spells the three arguments as the entry point does.
 ///
 /// # Safety
 /// `nprops`, `nstatv` NULL or valid for one read; `props` NULL or valid for `*nprops` reads.
@@ -106,12 +142,31 @@ unsafe fn material_of(
     let ns = m.state_len();
     // SAFETY: forwarded contract.
     let nstatv = count(unsafe { req(nstatv, n_state) }?, n_state)?;
-    if nstatv != ns {
+    if nstatv != ns + STATUS_SLOTS {
         return Err(unsupported(format!(
-            "{n_state} must be {ns} for these {props_name} (the library's state length), got {nstatv}"
+            "{n_state} must be {} for these {props_name} (the library's state length {ns} + \
+             the umat_status slot), got {nstatv}",
+            ns + STATUS_SLOTS
         )));
     }
     Ok((m, ns))
+}
+
+/// Whether `PROPS` asks to stop the process on an error (`abort_on_error = 1`), read from
+/// the raw array so that it holds even when other properties are invalid.
+///
+/// # Safety
+/// `nprops` NULL or valid for one read; `props` NULL or valid for `*nprops` reads.
+unsafe fn abort_requested(nprops: *const c_int, props: *const f64) -> bool {
+    // SAFETY: forwarded contract.
+    let n = unsafe { opt(nprops) }.and_then(|n| usize::try_from(n).ok());
+    match n {
+        // SAFETY: forwarded contract: valid for n > ABORT_ON_ERROR reads.
+        Some(n) if n > idx::ABORT_ON_ERROR && !props.is_null() && props.is_aligned() => {
+            unsafe { props.add(idx::ABORT_ON_ERROR).read() == 1.0 }
+        }
+        _ => false,
+    }
 }
 
 /// Fortran column-major 3x3 (`a(i,j)` at `i + 3j`) to row-major (`f[3i+j]`).
@@ -125,6 +180,41 @@ fn row_major(col: &[f64]) -> Mat3 {
     f
 }
 
+/// Library Voigt index (11, 22, 33, 12, 13, 23) of the caller's component `c` for
+/// `voigt_order` 0 (11, 22, 33, 12, 13, 23) and 1 (11, 22, 33, 12, 23, 13).
+const CALLER_ORDER: [[usize; 6]; 2] = [[0, 1, 2, 3, 4, 5], [0, 1, 2, 3, 5, 4]];
+
+/// The caller's `ntens` strain components (order `perm`, engineering shears) in library
+/// Voigt order, the components an element does not carry zero.
+fn library_voigt(caller: &[f64], perm: &[usize; 6]) -> Voigt {
+    let mut v = [0.0; 6];
+    for (c, &x) in caller.iter().enumerate() {
+        v[perm[c]] = x;
+    }
+    v
+}
+
+/// Small-strain kinematics for a caller without deformation gradients: F = I + ε, with ε
+/// the strain of library Voigt order `e` (engineering shears, so ε_ij = γ_ij / 2 off the
+/// diagonal) and no rotation. F is then the symmetric stretch U = I + ε: ε is read as the
+/// Biot strain, exact for any path whose principal axes do not rotate (uniaxial, biaxial,
+/// hydrostatic); for a small-strain code the neglected rotation and the difference between
+/// its linear strain and the Biot strain are of second order in the displacement gradient.
+fn small_strain_f(e: &Voigt) -> Mat3 {
+    let (g12, g13, g23) = (0.5 * e[3], 0.5 * e[4], 0.5 * e[5]);
+    [
+        1.0 + e[0],
+        g12,
+        g13,
+        g12,
+        1.0 + e[1],
+        g23,
+        g13,
+        g23,
+        1.0 + e[2],
+    ]
+}
+
 /// Writes the initial state into `x` when it is all zeros ("not yet initialised").
 fn init_if_zero(m: &Material, x: &mut [f64]) -> Result<(), Fail> {
     if x.iter().all(|&v| v == 0.0) {
@@ -133,15 +223,83 @@ fn init_if_zero(m: &Material, x: &mut [f64]) -> Result<(), Fail> {
     Ok(())
 }
 
-fn report(entry: &str, noel: Option<c_int>, npt: Option<c_int>, message: &str) {
+/// Messages `umat_` and `vumat_` write to stderr per process; after them one line says that
+/// further messages are suppressed (the status slot and PNEWDT still report every error).
+pub const MAX_MESSAGES: usize = 100;
+
+/// A per-process budget of messages: the only mutable global of the boundary.
+struct MessageBudget {
+    written: AtomicUsize,
+    max: usize,
+}
+
+/// What to do with one message under the budget.
+#[derive(Debug, PartialEq, Eq)]
+enum Admit {
+    Write,
+    /// The first message over the budget: write the suppression notice instead.
+    Notice,
+    Drop,
+}
+
+impl MessageBudget {
+    const fn new(max: usize) -> MessageBudget {
+        MessageBudget {
+            written: AtomicUsize::new(0),
+            max,
+        }
+    }
+
+    /// Takes one message from the budget (saturating: the counter never wraps).
+    fn admit(&self) -> Admit {
+        let max = self.max;
+        match self
+            .written
+            .fetch_update(Ordering::Relaxed, Ordering::Relaxed, |n| {
+                (n <= max).then_some(n + 1)
+            }) {
+            Ok(n) if n < max => Admit::Write,
+            Ok(_) => Admit::Notice,
+            Err(_) => Admit::Drop,
+        }
+    }
+}
+
+static MESSAGES: MessageBudget = MessageBudget::new(MAX_MESSAGES);
+
+/// The stderr line of an error of `entry` at element `noel`, point `npt` (when known).
+fn message_line(entry: &str, noel: Option<c_int>, npt: Option<c_int>, message: &str) -> String {
     let at = match (noel, npt) {
         (Some(e), Some(p)) => format!(" (element {e}, point {p})"),
         _ => String::new(),
     };
-    let _ = writeln!(std::io::stderr(), "tonge_ramesh {entry}{at}: {message}");
+    format!("tonge_ramesh {entry}{at}: {message}")
 }
 
-/// Relative size of the finite-difference perturbations of the tangent.
+/// Reports an error on stderr within the message budget; with `abort` (`abort_on_error =
+/// 1`) prints it whatever the budget and stops the process (exit status 1, the XIT
+/// convention).
+fn report(entry: &str, noel: Option<c_int>, npt: Option<c_int>, message: &str, abort: bool) {
+    let line = message_line(entry, noel, npt, message);
+    let mut err = std::io::stderr().lock();
+    if abort {
+        let _ = writeln!(err, "{line}\ntonge_ramesh {entry}: abort_on_error = 1: stopping");
+        let _ = err.flush();
+        drop(err);
+        std::process::exit(1);
+    }
+    let _ = match MESSAGES.admit() {
+        Admit::Write => writeln!(err, "{line}"),
+        Admit::Notice => writeln!(
+            err,
+            "tonge_ramesh: {MAX_MESSAGES} messages written; further messages are suppressed \
+             (the umat_status slot and PNEWDT still report every error)"
+        ),
+        Admit::Drop => Ok(()),
+    };
+}
+
+/// Relative size of the finite-difference perturbations of the frozen-state tangent.
 const FD_STRAIN: f64 = 1e-6;
 
 /// Floor of the tangent moduli, as a fraction of the undamaged ones, so that a failed point
@@ -187,13 +345,14 @@ fn tangent_moduli(m: &Material, f1: &Mat3, x: &[f64]) -> (f64, f64) {
     (bulk.max(MODULUS_FLOOR * k0), shear.max(MODULUS_FLOOR * g0))
 }
 
-/// Isotropic stiffness with bulk modulus `k` and shear modulus `g`, column-major
-/// `ntens x ntens` (engineering shear strains), written into `ddsdde`.
-fn isotropic_stiffness(ddsdde: &mut [f64], ntens: usize, ndi: usize, k: f64, g: f64) {
+/// Isotropic stiffness with bulk modulus `k` and shear modulus `g`, row-major 6x6 in library
+/// Voigt order (engineering shear strains).
+fn isotropic_stiffness(k: f64, g: f64) -> [f64; 36] {
     let lambda = k - 2.0 * g / 3.0;
-    for j in 0..ntens {
-        for i in 0..ntens {
-            ddsdde[i + ntens * j] = match (i < ndi, j < ndi) {
+    let mut d = [0.0; 36];
+    for i in 0..6 {
+        for j in 0..6 {
+            d[6 * i + j] = match (i < 3, j < 3) {
                 (true, true) if i == j => lambda + 2.0 * g,
                 (true, true) => lambda,
                 (false, false) if i == j => g,
@@ -201,23 +360,118 @@ fn isotropic_stiffness(ddsdde: &mut [f64], ntens: usize, ndi: usize, k: f64, g: 
             };
         }
     }
+    d
+}
+
+/// One checked `umat_` increment: the element, the material, and the caller's arrays as
+/// slices (nothing written yet).
+struct UmatCall<'a> {
+    ntens: usize,
+    perm: &'a [usize; 6],
+    m: Rc<Material>,
+    dt: f64,
+    /// F_n, F_{n+1} (row-major) and how a strain perturbation enters F_{n+1}.
+    f0: Mat3,
+    f1: Mat3,
+    measure: StrainMeasure,
+    /// The library's state, then the status slot.
+    statev: &'a mut [f64],
+    stress: &'a mut [f64],
+    ddsdde: &'a mut [f64],
+}
+
+impl UmatCall<'_> {
+    /// The increment: the update (with the algorithmic tangent when `tangent = 1`, else the
+    /// frozen-state elastic one), committed to the caller's stress, state and DDSDDE only
+    /// when it succeeded.
+    fn run(&mut self) -> Result<StepInfo, Fail> {
+        let (m, ns, ntens) = (&*self.m, self.m.state_len(), self.ntens);
+        let mut x = self.statev[..ns].to_vec();
+        init_if_zero(m, &mut x)?;
+        let mut sig = [0.0; 6];
+        let (info, d) = if m.params().tangent() == 1 {
+            let mut d = [0.0; 36];
+            let info = m.update_with_tangent(
+                self.dt,
+                &self.f0,
+                &self.f1,
+                &mut sig,
+                &mut x,
+                self.measure,
+                &mut d,
+            )?;
+            // The floor of the elastic tangent's moduli, added: a failed point (a pressure
+            // only, paper eq. 9) has a rank-one tangent that must not make the host's matrix
+            // singular; 1e-6 of the undamaged stiffness changes nothing else.
+            let (k0, g0) = (m.params().bulk_modulus(), m.params().shear_modulus());
+            let floor = isotropic_stiffness(MODULUS_FLOOR * k0, MODULUS_FLOOR * g0);
+            for (v, f) in d.iter_mut().zip(floor) {
+                *v += f;
+            }
+            (info, d)
+        } else {
+            let info = m.update(self.dt, &self.f0, &self.f1, &mut sig, &mut x)?;
+            let (k, g) = tangent_moduli(m, &self.f1, &x);
+            (info, isotropic_stiffness(k, g))
+        };
+        // Commit: nothing above wrote the caller's arrays. DDSDDE is column-major in the
+        // caller's order: DDSDDE(a, b) = dσ_a/dε_b at [a + ntens b].
+        let p = self.perm;
+        for a in 0..ntens {
+            self.stress[a] = sig[p[a]];
+            for b in 0..ntens {
+                self.ddsdde[a + ntens * b] = d[6 * p[a] + p[b]];
+            }
+        }
+        self.statev[..ns].copy_from_slice(&x);
+        Ok(info)
+    }
+
+    /// Writes the status of this increment into the status slot.
+    fn set_status(&mut self, code: TrStatus) {
+        let ns = self.m.state_len();
+        self.statev[ns] = f64::from(code as c_int);
+    }
 }
 
 /// Abaqus/Standard UMAT (Fortran name `UMAT`): advances one integration point.
 ///
 /// Supported elements: `NDI` = 3 with `NSHR` = 3 (3-D, `NTENS` = 6) or `NSHR` = 1 (plane strain
-/// and axisymmetric, `NTENS` = 4); stress and strain order 11, 22, 33, 12(, 13, 23). Required:
-/// STRESS, STATEV, DDSDDE, DTIME, NTENS, NSTATV, PROPS, NPROPS, DFGRD0, DFGRD1; every other
-/// pointer may be NULL (NDI defaults to 3, NSHR to NTENS - NDI).
+/// and axisymmetric, `NTENS` = 4). Component order of STRESS, STRAN, DSTRAN and DDSDDE: 11,
+/// 22, 33, 12, 13, 23 with the property `voigt_order` = 0 (Abaqus), 11, 22, 33, 12, 23, 13
+/// with `voigt_order` = 1 (11, 22, 33, 12 with one shear); strains with engineering shears.
+/// Required: STRESS, STATEV, DDSDDE, DTIME, NTENS, NSTATV, PROPS, NPROPS, and either DFGRD0
+/// and DFGRD1 or STRAN and DSTRAN; every other pointer may be NULL (NDI defaults to 3, NSHR to
+/// NTENS - NDI). `NSTATV` = `tr_umat_nstatv` = the library's state length + 1: the last slot,
+/// `umat_status`, receives the `TrStatus` code of the increment (0, 1, or < 0 on an error).
 ///
-/// Outputs on success: STRESS (Cauchy, Pa); STATEV (the library's state); DDSDDE (isotropic,
-/// bulk modulus = the current tangent, shear modulus = the current damaged one, both by finite
-/// differences with the state frozen); SSE = stored energy W/rho0 [J/kg]; SPD accumulates the
-/// dissipated energy / rho0; RPL, DDSDDT, DRPLDE, DRPLDT = 0; TEMP = the material's temperature
-/// at the end of the increment when heating is on (the temperature lives in STATEV; TEMP and
-/// DTEMP are not read); PNEWDT lowered to the step-cut factor when the increment asks for a
-/// cut (an incoming PNEWDT that is not positive, as CalculiX's -1, counts as unset). STRAN, DSTRAN, TIME, PREDEF, DPRED, CMNAME, COORDS, DROT, CELENT, LAYER, KSPT, JSTEP,
-/// KINC and SCD are not used.
+/// Kinematics: from DFGRD0 and DFGRD1 when both are given. When either is NULL (small-strain
+/// codes), F_n = I + ε(STRAN) and F_{n+1} = I + ε(STRAN + DSTRAN), with the tensor shears
+/// ε_ij = γ_ij / 2 and no rotation: the strain is taken as the Biot strain U - I, exact for
+/// paths whose principal axes do not rotate, and for a small-strain code with rotations
+/// correct to first order in the displacement gradient (use it while strains and rotations
+/// are small, |ε| ≪ 1; the model's brittle peak lies below 1 % strain).
+///
+/// Outputs on success: STRESS (Cauchy, Pa); STATEV (the library's state and the status);
+/// DDSDDE (dΔσ/dΔε, engineering shear strains, column-major NTENS x NTENS in the caller's
+/// order): with `tangent` = 0 the isotropic elastic tangent of the current state (bulk
+/// modulus = the current tangent, shear modulus = the current damaged one, both by finite
+/// differences with the state frozen); with `tangent` = 1 the algorithmic tangent of the
+/// whole increment, by central differences of the update from the start-of-increment state
+/// in the six strain directions (perturbing STRAN + DSTRAN on the small-strain path, (I +
+/// δε) DFGRD1 otherwise; unsymmetric once damage grows; about 13 updates per call); SSE =
+/// stored energy W/rho0 [J/kg]; SPD accumulates the dissipated energy / rho0; RPL, DDSDDT,
+/// DRPLDE, DRPLDT = 0; TEMP = the material's temperature at the end of the increment when
+/// heating is on and TEMP is given (the temperature lives in STATEV; TEMP and DTEMP are not
+/// read, a NULL TEMP is fine); PNEWDT lowered to the step-cut factor when the increment asks
+/// for a cut (an incoming PNEWDT that is not positive, as CalculiX's -1, counts as unset).
+/// TIME, PREDEF, DPRED, CMNAME (and its hidden length), COORDS, DROT, CELENT, LAYER, KSPT,
+/// JSTEP, KINC and SCD are not used.
+///
+/// On an error: STRESS, DDSDDE and the library's part of STATEV are untouched, the status
+/// slot holds the error code (when PROPS, NSTATV and STATEV are right), PNEWDT (when given)
+/// is lowered to at most 0.5, and the message goes to stderr (rate-limited); with
+/// `abort_on_error` = 1 the process stops with exit status 1 after printing it.
 ///
 /// # Safety
 /// Every non-NULL pointer must be valid for the Abaqus-documented extent (arrays sized by
@@ -265,9 +519,7 @@ pub unsafe extern "C" fn umat_(
     kinc: *const c_int,
     cmname_len: usize,
 ) {
-    let _ = (
-        scd, stran, dstran, time, dtemp, predef, dpred, cmname, coords, drot, celent,
-    );
+    let _ = (scd, time, dtemp, predef, dpred, cmname, coords, drot, celent);
     let _ = (layer, kspt, jstep, kinc, cmname_len);
     let r = guarded(|| {
         // SAFETY: every pointer is NULL or valid for its documented extent (contract above).
@@ -285,21 +537,43 @@ pub unsafe extern "C" fn umat_(
                 )));
             }
             let (m, ns) = material_of(["NPROPS", "PROPS", "NSTATV"], nprops, props, nstatv)?;
-            let dt = req(dtime, "DTIME")?;
-            let f0 = row_major(arr(dfgrd0, 9, "DFGRD0")?);
-            let f1 = row_major(arr(dfgrd1, 9, "DFGRD1")?);
-            let statev = arr_mut(statev, ns, "STATEV")?;
-            let stress = arr_mut(stress, ntens, "STRESS")?;
-            let ddsdde = arr_mut(ddsdde, ntens * ntens, "DDSDDE")?;
-            let mut x = statev.to_vec();
-            init_if_zero(&m, &mut x)?;
-            let mut sig = [0.0; 6];
-            let info = m.update(dt, &f0, &f1, &mut sig, &mut x)?;
-            let (k, g) = tangent_moduli(&m, &f1, &x);
-            // Commit: nothing above wrote the caller's arrays.
-            stress.copy_from_slice(&sig[..ntens]);
-            statev.copy_from_slice(&x);
-            isotropic_stiffness(ddsdde, ntens, ndi, k, g);
+            let statev = arr_mut(statev, ns + STATUS_SLOTS, "STATEV")?;
+            let perm = &CALLER_ORDER[m.params().voigt_order() as usize];
+            // From here on every failure is also written into the status slot.
+            let mut call = UmatCall {
+                ntens,
+                perm,
+                m: Rc::clone(&m),
+                dt: 0.0,
+                f0: [0.0; 9],
+                f1: [0.0; 9],
+                measure: StrainMeasure::Spatial,
+                statev,
+                stress: &mut [],
+                ddsdde: &mut [],
+            };
+            let prepared = (|| -> Result<(), Fail> {
+                call.dt = req(dtime, "DTIME")?;
+                if dfgrd0.is_null() || dfgrd1.is_null() {
+                    let e0 = library_voigt(arr(stran, ntens, "STRAN (no DFGRD0/DFGRD1)")?, perm);
+                    let de = library_voigt(arr(dstran, ntens, "DSTRAN (no DFGRD0/DFGRD1)")?, perm);
+                    let e1: Voigt = std::array::from_fn(|k| e0[k] + de[k]);
+                    (call.f0, call.f1) = (small_strain_f(&e0), small_strain_f(&e1));
+                    call.measure = StrainMeasure::Additive;
+                } else {
+                    call.f0 = row_major(arr(dfgrd0, 9, "DFGRD0")?);
+                    call.f1 = row_major(arr(dfgrd1, 9, "DFGRD1")?);
+                }
+                call.stress = arr_mut(stress, ntens, "STRESS")?;
+                call.ddsdde = arr_mut(ddsdde, ntens * ntens, "DDSDDE")?;
+                Ok(())
+            })();
+            let outcome = prepared.and_then(|()| call.run());
+            call.set_status(match &outcome {
+                Ok(info) => status_of(info),
+                Err(f) => f.code,
+            });
+            let info = outcome?;
             let rho0 = m.params().density();
             write_opt(sse, info.stored_energy);
             if let Some(v) = opt(spd) {
@@ -312,7 +586,7 @@ pub unsafe extern "C" fn umat_(
                 }
             }
             if let (Some(i), false) = (m.layout().temperature, temp.is_null()) {
-                temp.write_unaligned(x[i]);
+                temp.write_unaligned(call.statev[i]);
             }
             Ok(info)
         }
@@ -323,7 +597,9 @@ pub unsafe extern "C" fn umat_(
         Ok(info) if info.pnewdt < 1.0 => Some(info.pnewdt),
         Ok(_) => None,
         Err(f) => {
-            report("umat_", noel, npt, &f.message);
+            // SAFETY: as `material_of` (contract above).
+            let abort = unsafe { abort_requested(nprops, props) };
+            report("umat_", noel, npt, &f.message, abort);
             Some(0.5)
         }
     };
@@ -410,6 +686,9 @@ impl Block<'_> {
                     xn[k + nb * c] = *v;
                 }
             }
+            if anneal {
+                xn[k + nb * ns] = f64::from(TR_OK as c_int);
+            }
         }
         for k in 0..nb {
             let eo = self.eeo.map_or(0.0, |e| e[k]);
@@ -445,8 +724,9 @@ impl Block<'_> {
     }
 
     /// Updates every point through the core's batch, `VUMAT_CHUNK` points at a time; writes
-    /// the stress and energies of the updated points. Returns the number of points not
-    /// updated and the first failure.
+    /// the stress and energies of the updated points and every point's status slot (a
+    /// point that was not updated is replayed on copies for its error code). Returns the
+    /// number of points not updated and the first failure.
     fn update(
         mut self,
         m: &Material,
@@ -471,12 +751,22 @@ impl Block<'_> {
                 state: StridedMut::new(&mut self.xn[start..], Strides::component_major(nb)),
             };
             let r = update_batch(m, dt, n, arrays, Some(&mut infos[..n]))?;
+            let ns = m.state_len();
             for (p, info) in infos[..n].iter().enumerate() {
                 let k = start + p;
                 if info.pnewdt.is_nan() {
                     failed += 1;
+                    let mut x: Vec<f64> = (0..ns).map(|c| self.xn[k + nb * c]).collect();
+                    let (f0, f1) = (&a[9 * p..9 * p + 9], &b[9 * p..9 * p + 9]);
+                    let (f0, f1): (Mat3, Mat3) = (f0.try_into().unwrap_or([0.0; 9]), f1.try_into().unwrap_or([0.0; 9]));
+                    let code = match m.update(dt, &f0, &f1, &mut [0.0; 6], &mut x) {
+                        Err(e) => code_of(e.kind),
+                        Ok(_) => TrStatus::TR_ERR_INTEGRATION,
+                    };
+                    self.xn[k + nb * ns] = f64::from(code as c_int);
                     continue;
                 }
+                self.xn[k + nb * ns] = f64::from(status_of(info) as c_int);
                 for (c, &v) in VUMAT_STRESS[..ncomp].iter().enumerate() {
                     self.sn[k + nb * c] = sig[6 * p + v];
                 }
@@ -510,9 +800,9 @@ impl Block<'_> {
 ///
 /// Required: nblock, ndir, nshr, nstatev, nprops, dt, props, defgradOld, defgradNew,
 /// stressOld, stateOld, stressNew, stateNew; everything else may be NULL. `stateNew` receives
-/// the library's state (`nstatev` = `tr_material_state_len`; an all-zero `stateOld` point is
-/// initialised first); with `lanneal` = 1 every point is reset to zero stress and the initial
-/// state. `enerInternNew` = stored + dissipated energy per unit mass and `enerInelasNew` =
+/// the library's state (an all-zero `stateOld` point is initialised first) followed by the status slot `umat_status` (`nstatev` =
+/// `tr_umat_nstatv`; component `nstatev - 1` of each point receives its `TrStatus` code);
+/// with `lanneal` = 1 every point is reset to zero stress and the initial state. `enerInternNew` = stored + dissipated energy per unit mass and `enerInelasNew` =
 /// `enerInelasOld` + dissipated energy per unit mass, when given. A point that cannot be
 /// updated keeps its old stress, state and energies, and the block's first error goes to
 /// stderr.
@@ -595,9 +885,9 @@ pub unsafe extern "C" fn vumat_(
             let fo = arr(defgrad_old, nb * nf, "defgradOld")?;
             let fnew = arr(defgrad_new, nb * nf, "defgradNew")?;
             let so = arr(stress_old, nb * ncomp, "stressOld")?;
-            let xo = arr(state_old, nb * ns, "stateOld")?;
+            let xo = arr(state_old, nb * (ns + STATUS_SLOTS), "stateOld")?;
             let sn = arr_mut(stress_new, nb * ncomp, "stressNew")?;
-            let xn = arr_mut(state_new, nb * ns, "stateNew")?;
+            let xn = arr_mut(state_new, nb * (ns + STATUS_SLOTS), "stateNew")?;
             let energies = |p: *const f64| -> Result<Option<&[f64]>, Fail> {
                 if p.is_null() {
                     Ok(None)
@@ -635,6 +925,8 @@ pub unsafe extern "C" fn vumat_(
             block.update(&m, dt)
         }
     });
+    // SAFETY: as `material_of` (contract above).
+    let abort = unsafe { abort_requested(nprops, props) };
     match r {
         Ok((_, None)) => {}
         Ok((failed, Some((k, e)))) => report(
@@ -648,8 +940,9 @@ pub unsafe extern "C" fn vumat_(
                 unsafe { opt(nblock) }.unwrap_or(0),
                 e.message
             ),
+            abort,
         ),
-        Err(f) => report("vumat_", None, None, &f.message),
+        Err(f) => report("vumat_", None, None, &f.message, abort),
     }
 }
 

@@ -17,6 +17,7 @@ mod elastic;
 mod growth;
 mod integration;
 mod report;
+mod tangent;
 mod thermal;
 mod update;
 
@@ -26,6 +27,7 @@ pub use degradation::Degradation;
 use growth::{BinColumns, BinConst};
 use report::err;
 pub use report::{Reliability, StepInfo, UpdateError, UpdateErrorKind};
+pub use tangent::{StrainMeasure, TANGENT_STEP};
 pub use thermal::THETA_FLOOR;
 
 use crate::eos::Eos;
