@@ -6,8 +6,9 @@
 !
 ! PROPS is the library's native property array (here the basalt preset, fetched through the
 ! C ABI with ISO_C_BINDING; an input deck would list the same numbers under *USER MATERIAL),
-! NSTATV is the library's state length, and STATEV starts at zero as in Abaqus: the first
-! call initialises it. One integration point is driven in uniaxial strain,
+! NSTATV is the library's state length + 1 (the last slot, umat_status, receives the status
+! of each increment: 0 ok, 1 unreliable, < 0 an error), and STATEV starts at zero as in
+! Abaqus: the first call initialises it. One integration point is driven in uniaxial strain,
 ! DFGRD1 = diag(1 - e, 1, 1), first by one increment of 0.1 %, then by a ramp to 1 %.
 program umat_driver
   use, intrinsic :: iso_c_binding
@@ -68,7 +69,8 @@ program umat_driver
     print '(a)', trim(msg)
     stop 1
   end if
-  nstatv = int(tr_material_state_len(handle))
+  ! The library's state, then the umat_status slot (tr_umat_nstatv in C).
+  nstatv = int(tr_material_state_len(handle)) + 1
   call tr_material_free(handle)
   allocate (statev(nstatv))
 

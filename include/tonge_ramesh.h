@@ -20,12 +20,18 @@
 /**
  * Version of this ABI; bumped on any incompatible change of a signature, struct or code.
  */
-#define TR_ABI_VERSION 1
+#define TR_ABI_VERSION 2
 
 /**
  * Size of `TrStepInfo.message` in bytes, NUL included.
  */
 #define TR_MESSAGE_LEN 256
+
+/**
+ * Messages `umat_` and `vumat_` write to stderr per process; after them one line says that
+ * further messages are suppressed (the status slot and PNEWDT still report every error).
+ */
+#define TR_UMAT_MAX_MESSAGES 100
 
 /**
  * Status codes returned by every `int` function of the ABI. Non-negative: the call did its
@@ -384,6 +390,31 @@ int tr_material_update(const struct TrMaterial *m,
                        struct TrStepInfo *info);
 
 /**
+ * `tr_material_update` that also writes the algorithmic tangent of the increment, for
+ * hosts that solve equilibrium by Newton's method: `tangent` (36 doubles, row-major)
+ * receives `tangent[6*i + j]` = d sigma_i / d eps_j in Pa, Voigt 11, 22, 33, 12, 13, 23,
+ * with engineering shear strains, where the strain perturbation d eps (symmetric) enters the
+ * end-of-increment deformation gradient as `(I + d eps) f1` (a strain increment of the
+ * current configuration, Abaqus's DDSDDE convention). It is the derivative of the whole
+ * update, damage growth included, with the start-of-increment state held fixed: central
+ * differences in the six strain directions (step 1e-8), so the call costs about 13 updates.
+ * The matrix is not symmetrised (damage growth makes it unsymmetric). Written only on
+ * success, with the stress and state; `tangent` must not overlap them.
+ *
+ * # Safety
+ * As `tr_material_update`; `tangent` NULL or valid for 36 writes.
+ */
+int tr_material_update_tangent(const struct TrMaterial *m,
+                               double dt,
+                               const double *f0,
+                               const double *f1,
+                               double *stress,
+                               double *state,
+                               size_t state_len,
+                               double *tangent,
+                               struct TrStepInfo *info);
+
+/**
  * Advances `n` points over one increment `dt` (a thin adapter over the core's strided
  * batch, the same function the bundled host calls). `f0`, `f1`: 9 row-major components per
  * point; `stress`: 6 (Voigt 11, 22, 33, 12, 13, 23); `state`: `tr_material_state_len(m)`.
@@ -432,21 +463,55 @@ int tr_material_update_batch(const struct TrMaterial *m,
 int tr_debug_panic(char *msg, size_t msg_len);
 
 /**
+ * `NSTATV` of `umat_` and `nstatev` of `vumat_` for a material: its state length plus the
+ * status slot `umat_status`, which is the last slot (`STATEV(NSTATV)` in Fortran) and holds
+ * the `TrStatus` code of the last increment as a double (0 `TR_OK`, 1 `TR_UNRELIABLE`, < 0
+ * the error). Returns 0 for a NULL handle.
+ *
+ * # Safety
+ * `m` must be NULL or a live handle from `tr_material_new`.
+ */
+size_t tr_umat_nstatv(const struct TrMaterial *m);
+
+/**
  * Abaqus/Standard UMAT (Fortran name `UMAT`): advances one integration point.
  *
  * Supported elements: `NDI` = 3 with `NSHR` = 3 (3-D, `NTENS` = 6) or `NSHR` = 1 (plane strain
- * and axisymmetric, `NTENS` = 4); stress and strain order 11, 22, 33, 12(, 13, 23). Required:
- * STRESS, STATEV, DDSDDE, DTIME, NTENS, NSTATV, PROPS, NPROPS, DFGRD0, DFGRD1; every other
- * pointer may be NULL (NDI defaults to 3, NSHR to NTENS - NDI).
+ * and axisymmetric, `NTENS` = 4). Component order of STRESS, STRAN, DSTRAN and DDSDDE: 11,
+ * 22, 33, 12, 13, 23 with the property `voigt_order` = 0 (Abaqus), 11, 22, 33, 12, 23, 13
+ * with `voigt_order` = 1 (11, 22, 33, 12 with one shear); strains with engineering shears.
+ * Required: STRESS, STATEV, DDSDDE, DTIME, NTENS, NSTATV, PROPS, NPROPS, and either DFGRD0
+ * and DFGRD1 or STRAN and DSTRAN; every other pointer may be NULL (NDI defaults to 3, NSHR to
+ * NTENS - NDI). `NSTATV` = `tr_umat_nstatv` = the library's state length + 1: the last slot,
+ * `umat_status`, receives the `TrStatus` code of the increment (0, 1, or < 0 on an error).
  *
- * Outputs on success: STRESS (Cauchy, Pa); STATEV (the library's state); DDSDDE (isotropic,
- * bulk modulus = the current tangent, shear modulus = the current damaged one, both by finite
- * differences with the state frozen); SSE = stored energy W/rho0 [J/kg]; SPD accumulates the
- * dissipated energy / rho0; RPL, DDSDDT, DRPLDE, DRPLDT = 0; TEMP = the material's temperature
- * at the end of the increment when heating is on (the temperature lives in STATEV; TEMP and
- * DTEMP are not read); PNEWDT lowered to the step-cut factor when the increment asks for a
- * cut (an incoming PNEWDT that is not positive, as CalculiX's -1, counts as unset). STRAN, DSTRAN, TIME, PREDEF, DPRED, CMNAME, COORDS, DROT, CELENT, LAYER, KSPT, JSTEP,
- * KINC and SCD are not used.
+ * Kinematics: from DFGRD0 and DFGRD1 when both are given. When either is NULL (small-strain
+ * codes), F_n = I + ε(STRAN) and F_{n+1} = I + ε(STRAN + DSTRAN), with the tensor shears
+ * ε_ij = γ_ij / 2 and no rotation: the strain is taken as the Biot strain U - I, exact for
+ * paths whose principal axes do not rotate, and for a small-strain code with rotations
+ * correct to first order in the displacement gradient (use it while strains and rotations
+ * are small, |ε| ≪ 1; the model's brittle peak lies below 1 % strain).
+ *
+ * Outputs on success: STRESS (Cauchy, Pa); STATEV (the library's state and the status);
+ * DDSDDE (dΔσ/dΔε, engineering shear strains, column-major NTENS x NTENS in the caller's
+ * order): with `tangent` = 0 the isotropic elastic tangent of the current state (bulk
+ * modulus = the current tangent, shear modulus = the current damaged one, both by finite
+ * differences with the state frozen); with `tangent` = 1 the algorithmic tangent of the
+ * whole increment, by central differences of the update from the start-of-increment state
+ * in the six strain directions (perturbing STRAN + DSTRAN on the small-strain path, (I +
+ * δε) DFGRD1 otherwise; unsymmetric once damage grows; about 13 updates per call); SSE =
+ * stored energy W/rho0 [J/kg]; SPD accumulates the dissipated energy / rho0; RPL, DDSDDT,
+ * DRPLDE, DRPLDT = 0; TEMP = the material's temperature at the end of the increment when
+ * heating is on and TEMP is given (the temperature lives in STATEV; TEMP and DTEMP are not
+ * read, a NULL TEMP is fine); PNEWDT lowered to the step-cut factor when the increment asks
+ * for a cut (an incoming PNEWDT that is not positive, as CalculiX's -1, counts as unset).
+ * TIME, PREDEF, DPRED, CMNAME (and its hidden length), COORDS, DROT, CELENT, LAYER, KSPT,
+ * JSTEP, KINC and SCD are not used.
+ *
+ * On an error: STRESS, DDSDDE and the library's part of STATEV are untouched, the status
+ * slot holds the error code (when PROPS, NSTATV and STATEV are right), PNEWDT (when given)
+ * is lowered to at most 0.5, and the message goes to stderr (rate-limited); with
+ * `abort_on_error` = 1 the process stops with exit status 1 after printing it.
  *
  * # Safety
  * Every non-NULL pointer must be valid for the Abaqus-documented extent (arrays sized by
@@ -506,9 +571,9 @@ void umat_(double *stress,
  *
  * Required: nblock, ndir, nshr, nstatev, nprops, dt, props, defgradOld, defgradNew,
  * stressOld, stateOld, stressNew, stateNew; everything else may be NULL. `stateNew` receives
- * the library's state (`nstatev` = `tr_material_state_len`; an all-zero `stateOld` point is
- * initialised first); with `lanneal` = 1 every point is reset to zero stress and the initial
- * state. `enerInternNew` = stored + dissipated energy per unit mass and `enerInelasNew` =
+ * the library's state (an all-zero `stateOld` point is initialised first) followed by the status slot `umat_status` (`nstatev` =
+ * `tr_umat_nstatv`; component `nstatev - 1` of each point receives its `TrStatus` code);
+ * with `lanneal` = 1 every point is reset to zero stress and the initial state. `enerInternNew` = stored + dissipated energy per unit mass and `enerInelasNew` =
  * `enerInelasOld` + dissipated energy per unit mass, when given. A point that cannot be
  * updated keeps its old stress, state and energies, and the block's first error goes to
  * stderr.

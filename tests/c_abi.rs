@@ -426,6 +426,23 @@ fn c_harness_passes_and_reproduces_the_rust_driver() {
     assert_eq!(nums.len(), 2, "summary `{last}`");
     assert!(nums[0] > 100 && nums[1] == 0, "C harness: {last}");
 
+    // The harness makes more umat_/vumat_ errors than the message budget: exactly the budget
+    // reaches stderr, then one line says that further messages are suppressed.
+    let err = String::from_utf8_lossy(&out.stderr);
+    let messages = err
+        .lines()
+        .filter(|l| l.starts_with("tonge_ramesh umat_") || l.starts_with("tonge_ramesh vumat_"))
+        .count();
+    let notices: Vec<&str> = err
+        .lines()
+        .filter(|l| l.contains("further messages are suppressed"))
+        .collect();
+    assert_eq!(
+        (messages, notices.len()),
+        (tonge_ramesh::umat::TR_UMAT_MAX_MESSAGES, 1),
+        "stderr of the harness:\n{err}"
+    );
+
     // The C driver and the same algorithm in Rust over the Rust API: the ABI adds nothing.
     let c_peak = value(&text, "uniaxial_peak_pa");
     let m = Material::new(Params::preset("basalt").unwrap()).unwrap();

@@ -23,7 +23,7 @@
 //!   of the deformation gradients given.
 //! - On any error the stress and the library's part of STATEV are left as they came in, the
 //!   status slot receives the error code, a message naming element, point and cause goes to
-//!   stderr (at most [`MAX_MESSAGES`] per process, then one line saying that further
+//!   stderr (at most [`TR_UMAT_MAX_MESSAGES`] per process, then one line saying that further
 //!   messages are suppressed), and (for `umat_`) PNEWDT is lowered to at most 0.5 so the
 //!   host never accepts the increment. With `abort_on_error = 1` the message is printed and
 //!   the process stops with exit status 1 (the Abaqus XIT convention), for hosts that check
@@ -225,7 +225,7 @@ fn init_if_zero(m: &Material, x: &mut [f64]) -> Result<(), Fail> {
 
 /// Messages `umat_` and `vumat_` write to stderr per process; after them one line says that
 /// further messages are suppressed (the status slot and PNEWDT still report every error).
-pub const MAX_MESSAGES: usize = 100;
+pub const TR_UMAT_MAX_MESSAGES: usize = 100;
 
 /// A per-process budget of messages: the only mutable global of the boundary.
 struct MessageBudget {
@@ -265,7 +265,7 @@ impl MessageBudget {
     }
 }
 
-static MESSAGES: MessageBudget = MessageBudget::new(MAX_MESSAGES);
+static MESSAGES: MessageBudget = MessageBudget::new(TR_UMAT_MAX_MESSAGES);
 
 /// The stderr line of an error of `entry` at element `noel`, point `npt` (when known).
 fn message_line(entry: &str, noel: Option<c_int>, npt: Option<c_int>, message: &str) -> String {
@@ -292,7 +292,7 @@ fn report(entry: &str, noel: Option<c_int>, npt: Option<c_int>, message: &str, a
         Admit::Write => writeln!(err, "{line}"),
         Admit::Notice => writeln!(
             err,
-            "tonge_ramesh: {MAX_MESSAGES} messages written; further messages are suppressed \
+            "tonge_ramesh: {TR_UMAT_MAX_MESSAGES} messages written; further messages are suppressed \
              (the umat_status slot and PNEWDT still report every error)"
         ),
         Admit::Drop => Ok(()),

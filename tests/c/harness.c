@@ -8,6 +8,9 @@
  * points) and physics derived from the properties (moduli, wave speeds, signs), never
  * numbers copied from the library's own output.
  */
+/* fork, waitpid, dup2 and fileno for the abort_on_error check. */
+#define _POSIX_C_SOURCE 200809L
+
 #include "tonge_ramesh.h"
 
 #include <math.h>
@@ -16,6 +19,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 static int passed = 0;
 static int failed = 0;
@@ -775,7 +780,7 @@ static void test_umat(void) {
     TrMaterial *m = make("basalt", NULL, 0);
     double props[NPROPS_MAX];
     int nprops = (int)tr_props_len(), ns = (int)tr_material_state_len(m);
-    int ndi = 3, nshr = 3, ntens = 6, nstatv = ns, noel = 1, npt = 1;
+    int ndi = 3, nshr = 3, ntens = 6, nstatv = (int)tr_umat_nstatv(m), noel = 1, npt = 1;
     double stress[6] = {0}, statev[NSTATE_MAX], ddsdde[36], f0[9], f1[9], f1_row[9];
     double dtime = 1e-6, pnewdt = 1e30, sse = 0, spd = 0, temp = 0;
     double ref_s[6], ref_x[NSTATE_MAX];
@@ -801,8 +806,10 @@ static void test_umat(void) {
     CHECK(tr_material_update(m, dtime, IDENT, f1_row, ref_s, ref_x, (size_t)ns, NULL) == TR_OK,
           "reference update");
     CHECK(memcmp(stress, ref_s, sizeof ref_s) == 0, "umat_ stress equals tr_material_update");
+    CHECK(nstatv == ns + 1 && tr_umat_nstatv(NULL) == 0, "NSTATV = state length + 1");
     CHECK(memcmp(statev, ref_x, (size_t)ns * sizeof(double)) == 0,
           "umat_ STATEV equals the library state (zero STATEV initialised)");
+    CHECK(statev[ns] == TR_OK, "umat_status slot %g", statev[ns]);
     CHECK(pnewdt == 1e30, "no cut requested: PNEWDT untouched (%g)", pnewdt);
     CHECK(temp == ref_x[slot(m, "temperature")], "TEMP written with the temperature");
     CHECK(sse > 0 && spd == 0, "SSE %g SPD %g", sse, spd);
@@ -845,34 +852,49 @@ static void test_umat(void) {
     /* Bad calls: stress and STATEV unchanged, PNEWDT lowered. */
     {
         double keep_s[6], keep_x[NSTATE_MAX], bad_props[NPROPS_MAX], g[9];
-        int wrong = ns + 1, short_props = nprops - 1, ndi2 = 2, nshr2 = 1, ntens3 = 3;
+        int wrong = ns, short_props = nprops - 1, ndi2 = 2, nshr2 = 1, ntens3 = 3;
         memcpy(keep_s, stress, sizeof keep_s);
         memcpy(keep_x, statev, sizeof keep_x);
-#define UMAT_BAD(what, PROPS, NPROPS, NSTATV, NDI, NSHR, NTENS, DF1)                       \
+/* WANT: the code the umat_status slot receives, or 99 when the call cannot locate it
+   (PROPS, NSTATV or the element are wrong) and it must stay as it was. */
+#define UMAT_BAD(what, PROPS, NPROPS, NSTATV, NDI, NSHR, NTENS, DF1, WANT)                 \
     do {                                                                                   \
         pnewdt = 1.0;                                                                      \
+        statev[ns] = 42.0;                                                                 \
         umat_(stress, statev, ddsdde, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, \
               NULL, &dtime, NULL, NULL, NULL, NULL, NULL, NDI, NSHR, NTENS, NSTATV, PROPS, \
               NPROPS, NULL, NULL, &pnewdt, NULL, f0, DF1, &noel, &npt, NULL, NULL, NULL,   \
               NULL, 0);                                                                    \
         CHECK(pnewdt <= 0.5, "%s: PNEWDT %g", what, pnewdt);                               \
         CHECK(memcmp(stress, keep_s, sizeof keep_s) == 0, "%s: stress untouched", what);   \
-        CHECK(memcmp(statev, keep_x, sizeof keep_x) == 0, "%s: STATEV untouched", what);   \
+        CHECK(memcmp(statev, keep_x, (size_t)ns * sizeof(double)) == 0,                    \
+              "%s: STATEV untouched", what);                                               \
+        CHECK(statev[ns] == ((WANT) == 99 ? 42.0 : (double)(WANT)), "%s: umat_status %g",  \
+              what, statev[ns]);                                                           \
     } while (0)
-        UMAT_BAD("wrong NSTATV", props, &nprops, &wrong, &ndi, &nshr, &ntens, f1);
-        UMAT_BAD("wrong NPROPS", props, &short_props, &nstatv, &ndi, &nshr, &ntens, f1);
-        UMAT_BAD("NULL PROPS", NULL, &nprops, &nstatv, &ndi, &nshr, &ntens, f1);
-        UMAT_BAD("plane stress", props, &nprops, &nstatv, &ndi2, &nshr2, &ntens3, f1);
-        UMAT_BAD("NULL DFGRD1", props, &nprops, &nstatv, &ndi, &nshr, &ntens, NULL);
+        /* NSTATV = the library's state length (no status slot) is refused. */
+        UMAT_BAD("NSTATV without the status slot", props, &nprops, &wrong, &ndi, &nshr, &ntens,
+                 f1, 99);
+        UMAT_BAD("wrong NPROPS", props, &short_props, &nstatv, &ndi, &nshr, &ntens, f1, 99);
+        UMAT_BAD("NULL PROPS", NULL, &nprops, &nstatv, &ndi, &nshr, &ntens, f1, 99);
+        UMAT_BAD("plane stress", props, &nprops, &nstatv, &ndi2, &nshr2, &ntens3, f1, 99);
+        /* No DFGRD1 and no STRAN/DSTRAN either. */
+        UMAT_BAD("NULL DFGRD1 and STRAN", props, &nprops, &nstatv, &ndi, &nshr, &ntens, NULL,
+                 TR_ERR_NULL_POINTER);
         memcpy(bad_props, props, sizeof bad_props);
         bad_props[prop("kappa1")] = 2.0;
-        UMAT_BAD("invalid PROPS", bad_props, &nprops, &nstatv, &ndi, &nshr, &ntens, f1);
+        UMAT_BAD("invalid PROPS", bad_props, &nprops, &nstatv, &ndi, &nshr, &ntens, f1, 99);
         bad_props[prop("kappa1")] = NAN;
-        UMAT_BAD("NaN in PROPS", bad_props, &nprops, &nstatv, &ndi, &nshr, &ntens, f1);
+        UMAT_BAD("NaN in PROPS", bad_props, &nprops, &nstatv, &ndi, &nshr, &ntens, f1, 99);
+        memcpy(bad_props, props, sizeof bad_props);
+        bad_props[prop("voigt_order")] = 2.0;
+        UMAT_BAD("voigt_order 2", bad_props, &nprops, &nstatv, &ndi, &nshr, &ntens, f1, 99);
         diag(g, -1, 1, 1);
-        UMAT_BAD("det F1 < 0", props, &nprops, &nstatv, &ndi, &nshr, &ntens, g);
+        UMAT_BAD("det F1 < 0", props, &nprops, &nstatv, &ndi, &nshr, &ntens, g,
+                 TR_ERR_NON_PHYSICAL);
         g[0] = NAN;
-        UMAT_BAD("NaN in DFGRD1", props, &nprops, &nstatv, &ndi, &nshr, &ntens, g);
+        UMAT_BAD("NaN in DFGRD1", props, &nprops, &nstatv, &ndi, &nshr, &ntens, g,
+                 TR_ERR_NON_FINITE);
 #undef UMAT_BAD
     }
     /* A cut-back request reaches PNEWDT. */
@@ -886,6 +908,7 @@ static void test_umat(void) {
               NULL, NULL, NULL, NULL, NULL, &ndi, &nshr, &ntens, &nstatv, cp, &nprops, NULL,
               NULL, &pnewdt, NULL, f0, f, NULL, NULL, NULL, NULL, NULL, NULL, 0);
         CHECK(pnewdt < 1.0 && s2[0] < 0, "unreliable step lowers PNEWDT: %g", pnewdt);
+        CHECK(x2[ns] == TR_UNRELIABLE, "unreliable step: umat_status %g", x2[ns]);
         /* CalculiX passes PNEWDT = -1 ("not set"): the request must still get through. */
         memset(x2, 0, sizeof x2);
         pnewdt = -1.0;
@@ -901,9 +924,9 @@ static void test_vumat(void) {
     enum { NBLK = 3 };
     TrMaterial *m = make("pyrex", NULL, 0);
     double props[NPROPS_MAX];
-    int nblock = NBLK, ndir = 3, nshr = 3, nstatev = (int)tr_material_state_len(m);
+    int nblock = NBLK, ndir = 3, nshr = 3, nstatev = (int)tr_umat_nstatv(m);
     int nfieldv = 0, nprops = (int)tr_props_len(), lanneal = 0;
-    size_t ns = (size_t)nstatev, k, c;
+    size_t ns = tr_material_state_len(m), k, c;
     double dt = 1e-6, fo[NBLK * 9], fn[NBLK * 9], so[NBLK * 6] = {0}, xo[NBLK * NSTATE_MAX];
     double sn[NBLK * 6], xn[NBLK * NSTATE_MAX], eio[NBLK] = {0}, eeo[NBLK] = {0};
     double ein[NBLK], een[NBLK], rows[NBLK][9];
@@ -937,6 +960,7 @@ static void test_vumat(void) {
         same = 1;
         for (c = 0; c < ns; c++) same &= xn[k + NBLK * c] == rx[c];
         CHECK(same, "vumat_ state of point %zu", k);
+        CHECK(xn[k + NBLK * ns] == TR_OK, "vumat_ umat_status of point %zu", k);
         CHECK(ein[k] > 0 && een[k] >= 0 && ein[k] >= een[k], "vumat_ energies %g %g", ein[k], een[k]);
     }
     /* A bad point keeps its old stress and state; the others are updated. */
@@ -951,6 +975,10 @@ static void test_vumat(void) {
         for (c = 0; c < 6; c++) CHECK(sn2[1 + NBLK * c] == 7.0, "bad point keeps stressOld");
         for (c = 0; c < ns; c++) CHECK(xn2[1 + NBLK * c] == xn[1 + NBLK * c], "bad point keeps stateOld");
         CHECK(sn2[0] != 7.0 && sn2[2] != 7.0, "good points updated");
+        CHECK(xn2[1 + NBLK * ns] == TR_ERR_NON_FINITE && xn2[NBLK * ns] == TR_OK &&
+                  xn2[2 + NBLK * ns] == TR_OK,
+              "vumat_ umat_status: %g for the bad point, %g %g for the others",
+              xn2[1 + NBLK * ns], xn2[NBLK * ns], xn2[2 + NBLK * ns]);
     }
     /* Annealing resets stress and state. */
     {
@@ -965,7 +993,8 @@ static void test_vumat(void) {
               "annealing");
         lanneal = 0;
     }
-    /* Wrong nstatev: stateNew and stressNew are not written. */
+    /* Wrong nstatev (the library's state length, no status slot): stateNew and stressNew
+     * are not written. */
     {
         double sn4[NBLK * 6], xn4[NBLK * NSTATE_MAX];
         int wrong = nstatev - 1;
@@ -975,6 +1004,331 @@ static void test_vumat(void) {
                NULL, NULL, NULL, fn, NULL, sn4, xn4, NULL, NULL, 0);
         CHECK(sn4[0] == 9.0 && sn4[NBLK * 6 - 1] == 9.0, "wrong nstatev writes nothing");
     }
+    tr_material_free(m);
+}
+
+/* ------------------------------------------------------------------------------------- */
+/* The UMAT boundary of issue 16: a small-strain FE code (STRAN and DSTRAN only, NULL
+ * DFGRD0, DFGRD1, PNEWDT, TEMP, DROT and CELENT, a one-character CMNAME), both Voigt orders,
+ * the umat_status slot, the algorithmic tangent, abort_on_error and the message budget. */
+
+/* Props of a preset with the boundary properties set. */
+static void umat_props(const char *base, double *props, double voigt_order, double tangent) {
+    preset(base, props);
+    props[prop("voigt_order")] = voigt_order;
+    props[prop("tangent")] = tangent;
+}
+
+/* umat_ as a small-strain code calls it: only STRAN and DSTRAN give the kinematics. */
+static void umat_strain(double *s, double *x, double *d, const double *stran,
+                        const double *dstran, double dtime, int ntens, int nstatv,
+                        const double *props) {
+    int ndi = 3, nshr = ntens - 3, nprops = (int)tr_props_len();
+    char cmname = 'M';
+    umat_(s, x, d, NULL, NULL, NULL, NULL, NULL, NULL, NULL, stran, dstran, NULL, &dtime, NULL,
+          NULL, NULL, NULL, &cmname, &ndi, &nshr, &ntens, &nstatv, props, &nprops, NULL, NULL,
+          NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, 1);
+}
+
+/* umat_ with deformation gradients (column-major) and no strains. */
+static void umat_dfgrd(double *s, double *x, double *d, const double *f0, const double *f1,
+                       double dtime, int nstatv, const double *props) {
+    int ndi = 3, nshr = 3, ntens = 6, nprops = (int)tr_props_len();
+    umat_(s, x, d, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, NULL, &dtime, NULL,
+          NULL, NULL, NULL, NULL, &ndi, &nshr, &ntens, &nstatv, props, &nprops, NULL, NULL,
+          NULL, NULL, f0, f1, NULL, NULL, NULL, NULL, NULL, NULL, 0);
+}
+
+/* F = I + eps of a strain in order 11 22 33 12 13 23 with engineering shears, row-major
+ * (symmetric, so also column-major). */
+static void small_strain_f(double *f, const double *e) {
+    f[0] = 1 + e[0];
+    f[4] = 1 + e[1];
+    f[8] = 1 + e[2];
+    f[1] = f[3] = 0.5 * e[3];
+    f[2] = f[6] = 0.5 * e[4];
+    f[5] = f[7] = 0.5 * e[5];
+}
+
+static double max_abs_diff(const double *a, const double *b, size_t n, double *scale) {
+    double d = 0, s = 0;
+    size_t i;
+    for (i = 0; i < n; i++) {
+        if (fabs(a[i] - b[i]) > d) d = fabs(a[i] - b[i]);
+        if (fabs(b[i]) > s) s = fabs(b[i]);
+    }
+    *scale = s;
+    return d;
+}
+
+static void test_umat_strain_path(void) {
+    TrMaterial *m = make("basalt", NULL, 0);
+    int ns = (int)tr_material_state_len(m), nstatv = (int)tr_umat_nstatv(m);
+    double props[NPROPS_MAX], s1[6], s2[6], x1[NSTATE_MAX], x2[NSTATE_MAX], d1[36], d2[36];
+    double f0[9], f1[9], e1[6], rs[6], rx[NSTATE_MAX], scale, diff;
+    /* A 3-D strain with every shear, well inside the small-strain range. */
+    const double stran[6] = {-1e-3, 2.5e-4, 2.4e-4, 2e-4, -1e-4, 6e-5};
+    const double dstran[6] = {-2e-5, 5e-6, 5e-6, 1e-6, 0, -1e-6};
+    double rho = basalt("density"), c0 = basalt("bulk_sound_speed"), g0 = basalt("shear_modulus");
+    double k0 = rho * c0 * c0, lambda = k0 - 2 * g0 / 3;
+    int i;
+
+    umat_props("basalt", props, 0, 0);
+    for (i = 0; i < 6; i++) e1[i] = stran[i] + dstran[i];
+    memset(x1, 0, sizeof x1);
+    memset(x2, 0, sizeof x2);
+    umat_strain(s1, x1, d1, stran, dstran, 2e-5, 6, nstatv, props);
+    CHECK(x1[ns] == TR_OK, "strain-only umat_: status %g", x1[ns]);
+    /* The DFGRD path with the deformation gradients F = I + eps the strain-only path builds:
+       the same stress, state and DDSDDE. */
+    memcpy(f0, IDENT, sizeof f0);
+    memcpy(f1, IDENT, sizeof f1);
+    small_strain_f(f0, stran);
+    small_strain_f(f1, e1);
+    umat_dfgrd(s2, x2, d2, f0, f1, 2e-5, nstatv, props);
+    diff = max_abs_diff(s1, s2, 6, &scale);
+    CHECK(diff <= 1e-6 * scale, "strain-only vs DFGRD path: stress differs by %g of %g", diff,
+          scale);
+    diff = max_abs_diff(x1, x2, (size_t)ns, &scale);
+    CHECK(diff <= 1e-6 * scale, "strain-only vs DFGRD path: state differs by %g", diff);
+    diff = max_abs_diff(d1, d2, 36, &scale);
+    CHECK(diff <= 1e-6 * scale, "strain-only vs DFGRD path: DDSDDE differs by %g", diff);
+    tr_material_state_init(m, rx, (size_t)ns);
+    tr_material_update(m, 2e-5, f0, f1, rs, rx, (size_t)ns, NULL);
+    CHECK(memcmp(rs, s1, sizeof rs) == 0, "strain-only umat_ = tr_material_update(I + eps)");
+
+    /* Small strain, no damage: Hooke's law, sigma = lambda tr(eps) I + 2 G eps (engineering
+       shear: sigma_12 = G gamma_12), to the first order in the strain. */
+    {
+        const double z[6] = {0}, e[6] = {-1e-4, 3e-5, 2e-5, 4e-5, -2e-5, 1e-5};
+        double tr = e[0] + e[1] + e[2], want[6];
+        memset(x1, 0, sizeof x1);
+        umat_strain(s1, x1, d1, z, e, 1e-4, 6, nstatv, props);
+        for (i = 0; i < 3; i++) want[i] = lambda * tr + 2 * g0 * e[i];
+        for (i = 3; i < 6; i++) want[i] = g0 * e[i];
+        diff = max_abs_diff(s1, want, 6, &scale);
+        CHECK(diff <= 0.01 * scale, "Hooke's law on the strain-only path: %g of %g", diff, scale);
+        CHECK(x1[slot(m, "damage")] == 0, "no damage at 1e-4 strain");
+    }
+    /* Plane strain (NTENS = 4, 11 22 33 12) with the algorithmic tangent: the 3-D call with
+       eps13 = eps23 = 0, its stress and the 4 x 4 block of its DDSDDE. */
+    {
+        const double e4[4] = {-1e-3, 2e-4, 0, 1e-4}, de4[4] = {-2e-5, 5e-6, 0, 1e-6};
+        const double e6[6] = {-1e-3, 2e-4, 0, 1e-4, 0, 0}, de6[6] = {-2e-5, 5e-6, 0, 1e-6, 0, 0};
+        double s4[4], d4[16], p1[NPROPS_MAX];
+        int a, b, same = 1;
+        umat_props("basalt", p1, 0, 1);
+        memset(x1, 0, sizeof x1);
+        memset(x2, 0, sizeof x2);
+        umat_strain(s4, x1, d4, e4, de4, 2e-5, 4, nstatv, p1);
+        umat_strain(s2, x2, d2, e6, de6, 2e-5, 6, nstatv, p1);
+        for (a = 0; a < 4; a++) {
+            same &= s4[a] == s2[a];
+            for (b = 0; b < 4; b++) same &= d4[a + 4 * b] == d2[a + 6 * b];
+        }
+        CHECK(same && x1[ns] == TR_OK, "plane strain = 3-D with eps13 = eps23 = 0 (status %g)",
+              x1[ns]);
+    }
+    /* A NaN strain: an error in the status slot, stress and state untouched, no PNEWDT. */
+    {
+        double bad[6], keep[NSTATE_MAX], ks[6];
+        memcpy(bad, dstran, sizeof bad);
+        bad[2] = NAN;
+        memset(x1, 0, sizeof x1);
+        umat_strain(s1, x1, d1, stran, dstran, 2e-5, 6, nstatv, props);
+        memcpy(keep, x1, sizeof keep);
+        memcpy(ks, s1, sizeof ks);
+        umat_strain(s1, x1, d1, stran, bad, 2e-5, 6, nstatv, props);
+        CHECK(x1[ns] == TR_ERR_NON_FINITE, "NaN DSTRAN: umat_status %g", x1[ns]);
+        CHECK(memcmp(x1, keep, (size_t)ns * sizeof(double)) == 0 && memcmp(s1, ks, sizeof ks) == 0,
+              "NaN DSTRAN: stress and state untouched");
+        /* The next good call clears the status. */
+        umat_strain(s1, x1, d1, stran, dstran, 2e-5, 6, nstatv, props);
+        CHECK(x1[ns] == TR_OK, "status cleared by a good call: %g", x1[ns]);
+    }
+    tr_material_free(m);
+}
+
+static void test_umat_voigt_order(void) {
+    TrMaterial *m = make("basalt", NULL, 0);
+    int nstatv = (int)tr_umat_nstatv(m), a, b, same_s = 1, same_d = 1;
+    double p0[NPROPS_MAX], p1[NPROPS_MAX], s0[6], s1[6], x0[NSTATE_MAX], x1[NSTATE_MAX];
+    double d0[36], d1[36];
+    /* A damaging increment with every shear (13 and 23 different), so that both the stress
+       and the algorithmic DDSDDE tell 13 from 23. */
+    const double e[6] = {0, 0, 0, 0, 0, 0};
+    const double de[6] = {-4e-3, 1e-3, 9e-4, 4e-4, -3e-4, 1e-4};
+    /* The same strain in order 11 22 33 12 23 13. */
+    const double e_1[6] = {0, 0, 0, 0, 0, 0};
+    const double de_1[6] = {-4e-3, 1e-3, 9e-4, 4e-4, 1e-4, -3e-4};
+    const int perm[6] = {0, 1, 2, 3, 5, 4};
+    umat_props("basalt", p0, 0, 1);
+    umat_props("basalt", p1, 1, 1);
+    memset(x0, 0, sizeof x0);
+    memset(x1, 0, sizeof x1);
+    umat_strain(s0, x0, d0, e, de, 4e-3, 6, nstatv, p0);
+    umat_strain(s1, x1, d1, e_1, de_1, 4e-3, 6, nstatv, p1);
+    CHECK(x0[slot(m, "damage")] > 0, "the Voigt-order increment grows damage");
+    CHECK(fabs(s0[4] - s0[5]) > 1e-3 * fabs(s0[4]), "sigma13 %g and sigma23 %g differ", s0[4],
+          s0[5]);
+    for (a = 0; a < 6; a++) {
+        same_s &= s1[a] == s0[perm[a]];
+        for (b = 0; b < 6; b++) same_d &= d1[a + 6 * b] == d0[perm[a] + 6 * perm[b]];
+    }
+    CHECK(same_s, "voigt_order = 1: STRESS in order 11 22 33 12 23 13");
+    CHECK(same_d, "voigt_order = 1: DDSDDE in order 11 22 33 12 23 13");
+    CHECK(memcmp(x0, x1, sizeof x0) == 0, "voigt_order changes nothing in the state");
+    tr_material_free(m);
+}
+
+static void test_umat_tangent(void) {
+    TrMaterial *m = make("basalt", NULL, 0);
+    int ns = (int)tr_material_state_len(m), nstatv = (int)tr_umat_nstatv(m), i, j;
+    double p1[NPROPS_MAX], p0[NPROPS_MAX], s[6], x[NSTATE_MAX], d[36], d0[36];
+    double rho = basalt("density"), c0 = basalt("bulk_sound_speed"), g0 = basalt("shear_modulus");
+    double k0 = rho * c0 * c0;
+    const double z[6] = {0};
+    const double de[6] = {-4e-3, 1e-3, 9e-4, 4e-4, -3e-4, 1e-4};
+    umat_props("basalt", p1, 0, 1);
+    umat_props("basalt", p0, 0, 0);
+
+    /* At rest, undamaged: the isotropic stiffness of K0 = rho0 C0^2 (the isentrope's modulus
+       at rest, spec 23.1) and G0, engineering shear. */
+    memset(x, 0, sizeof x);
+    umat_strain(s, x, d, z, z, 1e-6, 6, nstatv, p1);
+    for (i = 0; i < 6; i++)
+        for (j = 0; j < 6; j++) {
+            double want = i < 3 && j < 3 ? (i == j ? k0 + 4 * g0 / 3 : k0 - 2 * g0 / 3)
+                                         : (i == j ? g0 : 0);
+            CHECK(fabs(d[i + 6 * j] - want) <= 1e-4 * k0, "tangent = 1 at rest (%d, %d): %g vs %g",
+                  i, j, d[i + 6 * j], want);
+        }
+
+    /* A damaging increment: DDSDDE is the derivative of the increment's stress in each
+       strain direction, so a secant of two umat_ calls from the same start state (step 1e-6,
+       100 times the tangent's own) agrees with its column. */
+    memset(x, 0, sizeof x);
+    umat_strain(s, x, d, z, de, 4e-3, 6, nstatv, p1);
+    CHECK(x[ns] == TR_OK && x[slot(m, "damage")] > 0, "damaging increment (status %g)", x[ns]);
+    for (j = 0; j < 6; j++) {
+        double dp[6], dm[6], sp[6], sm[6], xp[NSTATE_MAX], xm[NSTATE_MAX], dd[36], h = 1e-6;
+        double worst = 0, col = 0;
+        memcpy(dp, de, sizeof dp);
+        memcpy(dm, de, sizeof dm);
+        dp[j] += h;
+        dm[j] -= h;
+        memset(xp, 0, sizeof xp);
+        memset(xm, 0, sizeof xm);
+        umat_strain(sp, xp, dd, z, dp, 4e-3, 6, nstatv, p1);
+        umat_strain(sm, xm, dd, z, dm, 4e-3, 6, nstatv, p1);
+        for (i = 0; i < 6; i++) {
+            double secant = (sp[i] - sm[i]) / (2 * h);
+            if (fabs(secant - d[i + 6 * j]) > worst) worst = fabs(secant - d[i + 6 * j]);
+            if (fabs(d[i + 6 * j]) > col) col = fabs(d[i + 6 * j]);
+        }
+        CHECK(worst <= 0.02 * col, "DDSDDE column %d against a secant: %g of %g", j, worst, col);
+    }
+    /* The elastic tangent of the frozen state (tangent = 0) is isotropic; the algorithmic
+       one of a damaging increment is not: damage growth couples the normal stresses to the
+       shear strains. */
+    memset(x, 0, sizeof x);
+    umat_strain(s, x, d0, z, de, 4e-3, 6, nstatv, p0);
+    CHECK(d0[0 + 6 * 3] == 0 && fabs(d[0 + 6 * 3]) > 1e-4 * d[0],
+          "tangent 1 couples sigma11 to gamma12 (%g), tangent 0 does not (%g)", d[18], d0[18]);
+
+    /* tr_material_update_tangent: the tangent of the DFGRD path, row-major, with the stress
+       of tr_material_update. */
+    {
+        double f1[9], t[36], sr[6], xr[NSTATE_MAX], su[6], xu[NSTATE_MAX], du[36], keep[NSTATE_MAX];
+        double st[6], xt[NSTATE_MAX];
+        int same = 1, rc;
+        TrStepInfo info;
+        memcpy(f1, IDENT, sizeof f1);
+        small_strain_f(f1, de);
+        tr_material_state_init(m, xt, (size_t)ns);
+        rc = tr_material_update_tangent(m, 4e-3, IDENT, f1, st, xt, (size_t)ns, t, &info);
+        CHECK(rc == TR_OK && info.status == TR_OK, "tr_material_update_tangent: %d", rc);
+        tr_material_state_init(m, xr, (size_t)ns);
+        tr_material_update(m, 4e-3, IDENT, f1, sr, xr, (size_t)ns, NULL);
+        CHECK(memcmp(sr, st, sizeof sr) == 0 && memcmp(xr, xt, (size_t)ns * sizeof(double)) == 0,
+              "tr_material_update_tangent updates as tr_material_update");
+        memset(xu, 0, sizeof xu);
+        umat_dfgrd(su, xu, du, IDENT, f1, 4e-3, nstatv, p1);
+        for (i = 0; i < 6; i++)
+            for (j = 0; j < 6; j++) {
+                /* umat_ adds the modulus floor (1e-6 of the undamaged isotropic stiffness). */
+                double floor = i < 3 && j < 3 ? (i == j ? k0 + 4 * g0 / 3 : k0 - 2 * g0 / 3)
+                                              : (i == j ? g0 : 0);
+                same &= fabs(du[i + 6 * j] - (t[6 * i + j] + 1e-6 * floor)) <= 1e-9 * k0;
+            }
+        CHECK(same, "umat_ DDSDDE (DFGRD path, tangent = 1) = tr_material_update_tangent");
+        /* Errors: nothing written. */
+        tr_material_state_init(m, xt, (size_t)ns);
+        memcpy(keep, xt, sizeof keep);
+        memset(st, 0, sizeof st);
+        rc = tr_material_update_tangent(m, 4e-3, IDENT, f1, st, xt, (size_t)ns, NULL, &info);
+        CHECK(rc == TR_ERR_NULL_POINTER && info.status == TR_ERR_NULL_POINTER &&
+                  strstr(info.message, "tangent") != NULL,
+              "NULL tangent: %d %s", rc, info.message);
+        rc = tr_material_update_tangent(m, 4e-3, IDENT, f1, st, xt, (size_t)ns, xt, &info);
+        CHECK(rc == TR_ERR_INVALID_ARGUMENT, "tangent overlapping the state: %d", rc);
+        CHECK(memcmp(keep, xt, (size_t)ns * sizeof(double)) == 0 && st[0] == 0,
+              "failed tangent calls write nothing");
+    }
+    tr_material_free(m);
+}
+
+/* abort_on_error = 1: the message, then the process stops with status 1 (the XIT
+   convention). Run in a child process, its stderr in a temporary file. */
+static void test_umat_abort(void) {
+    TrMaterial *m = make("basalt", NULL, 0);
+    int nstatv = (int)tr_umat_nstatv(m), status = 0;
+    double props[NPROPS_MAX];
+    FILE *err = tmpfile();
+    pid_t pid;
+    umat_props("basalt", props, 0, 0);
+    props[prop("abort_on_error")] = 1;
+    CHECK(err != NULL, "tmpfile");
+    if (!err) return;
+    fflush(stdout);
+    pid = fork();
+    if (pid == 0) {
+        double s[6], x[NSTATE_MAX] = {0}, d[36], bad[6] = {NAN, 0, 0, 0, 0, 0};
+        const double z[6] = {0};
+        dup2(fileno(err), 2);
+        umat_strain(s, x, d, z, bad, 1e-6, 6, nstatv, props);
+        _exit(0); /* not reached when umat_ stops the process */
+    }
+    CHECK(pid > 0 && waitpid(pid, &status, 0) == pid, "fork and wait");
+    CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 1,
+          "abort_on_error = 1 stops the process with status 1 (status %d)", status);
+    {
+        char text[1024] = {0};
+        size_t n;
+        rewind(err);
+        n = fread(text, 1, sizeof text - 1, err);
+        text[n] = '\0';
+        CHECK(strstr(text, "umat_") != NULL && strstr(text, "finite") != NULL &&
+                  strstr(text, "abort_on_error") != NULL,
+              "abort message: `%s`", text);
+    }
+    fclose(err);
+    tr_material_free(m);
+}
+
+/* More errors than the per-process message budget: tests/c_abi.rs counts the lines on
+   stderr (at most TR's budget, then one line saying further messages are suppressed). */
+static void test_message_budget(void) {
+    TrMaterial *m = make("basalt", NULL, 0);
+    int nstatv = (int)tr_umat_nstatv(m), ns = (int)tr_material_state_len(m), k, all = 1;
+    double props[NPROPS_MAX], s[6], x[NSTATE_MAX] = {0}, d[36], bad[6] = {0, NAN, 0, 0, 0, 0};
+    const double z[6] = {0};
+    umat_props("basalt", props, 0, 0);
+    for (k = 0; k < 150; k++) {
+        umat_strain(s, x, d, z, bad, 1e-6, 6, nstatv, props);
+        all &= x[ns] == TR_ERR_NON_FINITE;
+    }
+    CHECK(all, "every suppressed error still reaches the status slot");
     tr_material_free(m);
 }
 
@@ -1226,6 +1580,11 @@ int main(void) {
     test_large_batch();
     test_umat();
     test_vumat();
+    test_umat_strain_path();
+    test_umat_voigt_order();
+    test_umat_tangent();
+    test_umat_abort();
+    test_message_budget();
     test_uniaxial_stress();
     test_threads();
     printf("%d passed, %d failed\n", passed, failed);
