@@ -37,7 +37,11 @@ fn newton_on_the_algorithmic_tangent_converges_through_the_peak() {
         first.stress,
         first.strain
     );
-    assert!(peak.stress > 1e8 && peak.stress < 2e9, "peak {:e} Pa", peak.stress);
+    assert!(
+        peak.stress > 1e8 && peak.stress < 2e9,
+        "peak {:e} Pa",
+        peak.stress
+    );
     assert_eq!(r.stran[0], -incs.last().unwrap().strain);
     for (k, inc) in incs.iter().enumerate() {
         assert!(inc.status >= 0.0, "increment {k}: status {}", inc.status);

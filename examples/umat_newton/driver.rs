@@ -277,4 +277,3 @@ pub fn run(props: &[f64], nstatv: usize, o: &NewtonOptions) -> Run {
         statev,
     }
 }
-

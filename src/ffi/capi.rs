@@ -588,7 +588,18 @@ pub unsafe extern "C" fn tr_material_update_tangent(
     info: *mut TrStepInfo,
 ) -> c_int {
     // SAFETY: forwarded contract.
-    unsafe { update_one(m, dt, [f0, f1], stress, state, state_len, Some(tangent), info) }
+    unsafe {
+        update_one(
+            m,
+            dt,
+            [f0, f1],
+            stress,
+            state,
+            state_len,
+            Some(tangent),
+            info,
+        )
+    }
 }
 
 /// The body of `tr_material_update` and, with a tangent, `tr_material_update_tangent`.

@@ -162,9 +162,9 @@ unsafe fn abort_requested(nprops: *const c_int, props: *const f64) -> bool {
     let n = unsafe { opt(nprops) }.and_then(|n| usize::try_from(n).ok());
     match n {
         // SAFETY: forwarded contract: valid for n > ABORT_ON_ERROR reads.
-        Some(n) if n > idx::ABORT_ON_ERROR && !props.is_null() && props.is_aligned() => {
-            unsafe { props.add(idx::ABORT_ON_ERROR).read() == 1.0 }
-        }
+        Some(n) if n > idx::ABORT_ON_ERROR && !props.is_null() && props.is_aligned() => unsafe {
+            props.add(idx::ABORT_ON_ERROR).read() == 1.0
+        },
         _ => false,
     }
 }
@@ -283,7 +283,10 @@ fn report(entry: &str, noel: Option<c_int>, npt: Option<c_int>, message: &str, a
     let line = message_line(entry, noel, npt, message);
     let mut err = std::io::stderr().lock();
     if abort {
-        let _ = writeln!(err, "{line}\ntonge_ramesh {entry}: abort_on_error = 1: stopping");
+        let _ = writeln!(
+            err,
+            "{line}\ntonge_ramesh {entry}: abort_on_error = 1: stopping"
+        );
         let _ = err.flush();
         drop(err);
         std::process::exit(1);
@@ -519,7 +522,9 @@ pub unsafe extern "C" fn umat_(
     kinc: *const c_int,
     cmname_len: usize,
 ) {
-    let _ = (scd, time, dtemp, predef, dpred, cmname, coords, drot, celent);
+    let _ = (
+        scd, time, dtemp, predef, dpred, cmname, coords, drot, celent,
+    );
     let _ = (layer, kspt, jstep, kinc, cmname_len);
     let r = guarded(|| {
         // SAFETY: every pointer is NULL or valid for its documented extent (contract above).
@@ -758,7 +763,10 @@ impl Block<'_> {
                     failed += 1;
                     let mut x: Vec<f64> = (0..ns).map(|c| self.xn[k + nb * c]).collect();
                     let (f0, f1) = (&a[9 * p..9 * p + 9], &b[9 * p..9 * p + 9]);
-                    let (f0, f1): (Mat3, Mat3) = (f0.try_into().unwrap_or([0.0; 9]), f1.try_into().unwrap_or([0.0; 9]));
+                    let (f0, f1): (Mat3, Mat3) = (
+                        f0.try_into().unwrap_or([0.0; 9]),
+                        f1.try_into().unwrap_or([0.0; 9]),
+                    );
                     let code = match m.update(dt, &f0, &f1, &mut [0.0; 6], &mut x) {
                         Err(e) => code_of(e.kind),
                         Ok(_) => TrStatus::TR_ERR_INTEGRATION,
@@ -800,12 +808,15 @@ impl Block<'_> {
 ///
 /// Required: nblock, ndir, nshr, nstatev, nprops, dt, props, defgradOld, defgradNew,
 /// stressOld, stateOld, stressNew, stateNew; everything else may be NULL. `stateNew` receives
-/// the library's state (an all-zero `stateOld` point is initialised first) followed by the status slot `umat_status` (`nstatev` =
-/// `tr_umat_nstatv`; component `nstatev - 1` of each point receives its `TrStatus` code);
-/// with `lanneal` = 1 every point is reset to zero stress and the initial state. `enerInternNew` = stored + dissipated energy per unit mass and `enerInelasNew` =
-/// `enerInelasOld` + dissipated energy per unit mass, when given. A point that cannot be
-/// updated keeps its old stress, state and energies, and the block's first error goes to
-/// stderr.
+/// the library's state (an all-zero `stateOld` point is initialised first) followed by the
+/// status slot `umat_status` (`nstatev` = `tr_umat_nstatv`; component `nstatev - 1` of each
+/// point receives its `TrStatus` code); with `lanneal` = 1 every point is reset to zero
+/// stress and the initial state. `enerInternNew` = stored + dissipated energy per unit mass
+/// and `enerInelasNew` = `enerInelasOld` + dissipated energy per unit mass, when given. A
+/// point that cannot be updated keeps its old stress, state and energies (its status slot
+/// receives the error code), and the block's first error goes to stderr (rate-limited; with
+/// `abort_on_error` = 1 the process stops after printing it). `voigt_order` and `tangent`
+/// are not read: VUMAT's order is fixed and it returns no tangent.
 ///
 /// # Safety
 /// Every non-NULL pointer must be valid for the Abaqus-documented extent (`nblock` points of
@@ -975,6 +986,26 @@ mod tests {
         let (k, g) = tangent_moduli(&m, &IDENTITY, &x);
         assert!((k / p.bulk_modulus() - 1.0).abs() < 1e-4, "K = {k:e}");
         assert!((g / p.shear_modulus() - 1.0).abs() < 1e-4, "G = {g:e}");
+    }
+
+    #[test]
+    fn the_message_budget_writes_max_then_one_notice_then_nothing() {
+        let b = MessageBudget::new(3);
+        let got: Vec<Admit> = (0..6).map(|_| b.admit()).collect();
+        use Admit::*;
+        assert_eq!(got, [Write, Write, Write, Notice, Drop, Drop]);
+    }
+
+    #[test]
+    fn small_strain_kinematics_is_i_plus_the_tensor_strain() {
+        // Engineering shear gamma_12 = 2e-3 is the tensor strain 1e-3 on both sides.
+        let f = small_strain_f(&[1e-3, -2e-3, 3e-3, 2e-3, 4e-3, 6e-3]);
+        assert_eq!(f, [1.001, 1e-3, 2e-3, 1e-3, 0.998, 3e-3, 2e-3, 3e-3, 1.003]);
+        // Caller order 1 (12, 23, 13) to the library's (12, 13, 23).
+        let v = library_voigt(&[1.0, 2.0, 3.0, 4.0, 5.0, 6.0], &CALLER_ORDER[1]);
+        assert_eq!(v, [1.0, 2.0, 3.0, 4.0, 6.0, 5.0]);
+        let v = library_voigt(&[1.0, 2.0, 3.0, 4.0], &CALLER_ORDER[1]);
+        assert_eq!(v, [1.0, 2.0, 3.0, 4.0, 0.0, 0.0]);
     }
 
     #[test]

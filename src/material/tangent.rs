@@ -197,7 +197,15 @@ mod tests {
         let (mut sa, mut sb, mut t) = ([0.0; 6], [0.0; 6], [0.0; 36]);
         let ia = m.update(1e-6, &IDENTITY, &f1, &mut sa, &mut a).unwrap();
         let ib = m
-            .update_with_tangent(1e-6, &IDENTITY, &f1, &mut sb, &mut b, StrainMeasure::Spatial, &mut t)
+            .update_with_tangent(
+                1e-6,
+                &IDENTITY,
+                &f1,
+                &mut sb,
+                &mut b,
+                StrainMeasure::Spatial,
+                &mut t,
+            )
             .unwrap();
         assert_eq!((sa, &a, ia), (sb, &b, ib));
         assert!(t.iter().all(|v| v.is_finite()));

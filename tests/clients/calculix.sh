@@ -18,7 +18,12 @@
 #      (`brittle point`) on the same strain path;
 #   2. a 3x3x3 cube of C3D8 elements on the same path: homogeneous, and equal to deck 1;
 #   3. the stock ccx with its built-in *ELASTIC material against the external-material ccx
-#      with the library (damage off, linear EOS, no heating) on one small increment.
+#      with the library (damage off, linear EOS, no heating) on one small increment;
+#   4. deck 1 with the algorithmic tangent (tangent = 1) through the peak to EPAST: ccx's
+#      Newton converges past it (with the default elastic tangent of the current state it
+#      stops converging near 0.55 %), and the curve up to the peak is the driver's.
+# *DEPVAR is tr_umat_nstatv (the library's state and the umat_status slot) and
+# *USER MATERIAL's CONSTANTS tr_props_len, both written by tr_ccx_props.
 #
 # Prints one line per check and `N passed, N failed`; exits non-zero when a check fails.
 # Environment: TR_CALCULIX_CACHE (cache directory), CARGO_TARGET_DIR, TR_KEEP=1 keeps the
@@ -106,11 +111,12 @@ MAT="@ABAQUS_TONGERAMESH"
 # --- 5. Decks ---------------------------------------------------------------------------------
 L=0.01      # cube side [m]
 RATE=1.0    # axial strain rate [1/s]
-# Final axial (engineering) strain: well into damage (D ~ 7e-3), short of the peak. Near the
-# peak (0.57 % here) one increment's damage jumps with the lateral strain (MODEL_SPEC 23.5,
-# the adaptive sub-stepping of a run-away), no lateral strain balances the element, and
-# ccx's Newton cuts the increment to its minimum; single-point drivers step over the jump.
+# Final axial (engineering) strain of decks 1 and 2, with the default tangent (0, the
+# elastic tangent of the current state): well into damage (D ~ 7e-3), short of the peak,
+# where ccx's Newton on that tangent stops converging and cuts the increment to its minimum.
 EMAX=0.0055
+# Deck 4, with the algorithmic tangent (tangent = 1): past the peak (about 0.6 %).
+EPAST=0.008
 INC=2e-5    # time increment [s] = strain increment at 1/s, as the driver's default
 
 # mesh N: nodes and C3D8 elements of an N x N x N cube of side L, with node sets.
@@ -287,6 +293,33 @@ if run "$STOCK_CCX" stock && run "$EXT_CCX" library; then
     "stock $s_stock Pa, library $s_lib Pa, relative $rs"
   check "stock *ELASTIC and the library give the same lateral expansion" "$(le "$ru" 1e-3)" "relative $ru"
   check "library: lateral stress free in the elastic check" "$(le "$rl" 1e-6)" "relative $rl"
+fi
+
+# --- 7. The algorithmic tangent through the peak -----------------------------------------------
+CARDS_T="$("$WORK/tr_ccx_props" material "$MAT" basalt tangent=1)"
+DSLOT="$("$WORK/tr_ccx_props" slot damage basalt)"
+PERIOD_T="$(awk -v e="$EPAST" -v r="$RATE" 'BEGIN { printf "%.10g", e / r }')"
+deck 1 "$CARDS_T" "$MAT" "$EPAST" "$PERIOD_T" "$INC" "$INC" 5 >"$WORK/tangent.inp"
+"$BRITTLE" point --material basalt --path uniaxial-stress --rate "$RATE" \
+  --strain-increment "$INC" --max-strain "$(awk -v e="$EPAST" 'BEGIN { printf "%.10g", -log(1 - e) }')" \
+  --csv "$WORK/driver.csv" >"$WORK/driver.log"
+if run "$EXT_CCX" tangent; then
+  table tangent
+  # The peak of -s33, where it is reached, and the stress and strain at the end.
+  read -r peak at_peak last_stress last_strain <<<"$(awk -v L="$L" '
+    { c = -$3; e = -$2 / L; if (c > p) { p = c; ep = e }; last = c; el = e }
+    END { printf "%.6e %.6e %.6e %.6e", p, ep, last, el }' "$WORK/tangent.table")"
+  check "tangent = 1: ccx converges to the end of the path" \
+    "$(awk -v e="$last_strain" -v m="$EPAST" 'BEGIN { print (e >= 0.999 * m) ? 1 : 0 }')" \
+    "final axial strain $last_strain of $EPAST"
+  check "tangent = 1: the path goes past the peak" \
+    "$(awk -v p="$peak" -v l="$last_stress" -v ep="$at_peak" -v el="$last_strain" 'BEGIN { print (el > ep && l < 0.9 * p) ? 1 : 0 }')" \
+    "peak $peak Pa at axial strain $at_peak, $last_stress Pa at $last_strain"
+  awk -v ep="$at_peak" -v L="$L" '(-$2 / L) < ep' "$WORK/tangent.table" >"$WORK/rising.table"
+  compare rising
+  check "tangent = 1: the curve up to the peak matches the driver" "$(le "$(val rising damage_rel)" 2e-3)" \
+    "max relative difference $(val rising damage_rel)"
+  echo "calculix: tangent = 1: peak $peak Pa at axial strain $at_peak; at the end $last_stress Pa at $last_strain"
 fi
 
 echo "calculix: $passed passed, $failed failed"

@@ -3,6 +3,7 @@
  * library's C ABI, for tests/clients/calculix.sh.
  *
  *   tr_ccx_props material NAME PRESET [prop=value ...]   *MATERIAL, *USER MATERIAL, *DEPVAR
+ *                                                        (NSTATV = tr_umat_nstatv)
  *   tr_ccx_props elastic PRESET [prop=value ...]         "E, nu" of the undamaged material
  *   tr_ccx_props slot SLOT PRESET [prop=value ...]       1-based STATEV index of a state slot
  *
@@ -72,7 +73,8 @@ int main(int argc, char **argv) {
             printf("%s%s", shortest(props[i], buf, sizeof buf),
                    (i + 1) % 8 == 0 || i + 1 == n ? "\n" : ", ");
         }
-        printf("*DEPVAR\n%zu\n", tr_material_state_len(m));
+        /* The library's state and the umat_status slot. */
+        printf("*DEPVAR\n%zu\n", tr_umat_nstatv(m));
     } else if (argc >= 3 && strcmp(argv[1], "elastic") == 0) {
         double rho, c0, k, g;
         if (build(argv[2], argc - 3, argv + 3, props, &m)) return 1;
