@@ -571,12 +571,15 @@ void umat_(double *stress,
  *
  * Required: nblock, ndir, nshr, nstatev, nprops, dt, props, defgradOld, defgradNew,
  * stressOld, stateOld, stressNew, stateNew; everything else may be NULL. `stateNew` receives
- * the library's state (an all-zero `stateOld` point is initialised first) followed by the status slot `umat_status` (`nstatev` =
- * `tr_umat_nstatv`; component `nstatev - 1` of each point receives its `TrStatus` code);
- * with `lanneal` = 1 every point is reset to zero stress and the initial state. `enerInternNew` = stored + dissipated energy per unit mass and `enerInelasNew` =
- * `enerInelasOld` + dissipated energy per unit mass, when given. A point that cannot be
- * updated keeps its old stress, state and energies, and the block's first error goes to
- * stderr.
+ * the library's state (an all-zero `stateOld` point is initialised first) followed by the
+ * status slot `umat_status` (`nstatev` = `tr_umat_nstatv`; component `nstatev - 1` of each
+ * point receives its `TrStatus` code); with `lanneal` = 1 every point is reset to zero
+ * stress and the initial state. `enerInternNew` = stored + dissipated energy per unit mass
+ * and `enerInelasNew` = `enerInelasOld` + dissipated energy per unit mass, when given. A
+ * point that cannot be updated keeps its old stress, state and energies (its status slot
+ * receives the error code), and the block's first error goes to stderr (rate-limited; with
+ * `abort_on_error` = 1 the process stops after printing it). `voigt_order` and `tangent`
+ * are not read: VUMAT's order is fixed and it returns no tangent.
  *
  * # Safety
  * Every non-NULL pointer must be valid for the Abaqus-documented extent (`nblock` points of

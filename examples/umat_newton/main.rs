@@ -55,12 +55,13 @@ fn main() {
         for (k, inc) in r.increments.iter().enumerate() {
             if all || (lo..hi).contains(&k) || k + 1 == its.len() {
                 println!(
-                    "  increment {k:4}: strain {:.5e} stress {:.6e} Pa iterations {:3} {} residual {:.1e}",
+                    "  increment {k:4}: strain {:.5e} stress {:.6e} Pa iterations {:3} {} residual {:.1e} umat_status {}",
                     inc.strain,
                     inc.stress,
                     inc.iterations,
                     if inc.converged { "converged" } else { "NOT converged" },
-                    inc.residual
+                    inc.residual,
+                    inc.status
                 );
             }
         }

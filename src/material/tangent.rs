@@ -86,6 +86,7 @@ impl Material {
     /// nothing is written. A direction with one perturbed update not admissible (F1 at the
     /// edge of the EOS range) is differenced one-sided; with neither, its column is the
     /// undamaged isotropic one.
+    #[allow(clippy::too_many_arguments)]
     pub fn update_with_tangent(
         &self,
         dt: f64,
