@@ -104,19 +104,7 @@ fn coarse_2_2_kms_impact_holds_the_invariants() {
     let recs = &tracker.records;
     assert!(recs.len() > 10, "{} measurements", recs.len());
     for r in recs {
-        let z = &r.zone;
-        let v = [
-            r.crater.depth,
-            r.crater.diameter,
-            r.crater.rim_diameter,
-            z.depth_basalt,
-            z.depth_glass,
-            z.radius_basalt,
-            z.radius_glass,
-            z.interface_length,
-            r.front_basalt,
-            r.front_glass,
-        ];
+        let v = r.lengths();
         assert!(
             v.iter().all(|x| x.is_finite()),
             "non-finite measurement {r:?}"

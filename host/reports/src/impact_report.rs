@@ -880,7 +880,8 @@ fn write_convergence_table(w: &mut String, done: &[Outcome]) {
          |---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
     );
     for r in by_case_and_cell(done) {
-        let l = r.last();
+        let [crater, opening, rim, zone_basalt, zone_glass, _, _, _, front_basalt, front_glass] =
+            r.last().lengths().map(mm);
         let e0 = r.summary.energy_j.initial_total;
         let contact = r.summary.energy_j.contact_dissipated;
         let _ = writeln!(
@@ -893,13 +894,13 @@ fn write_convergence_table(w: &mut String, done: &[Outcome]) {
             r.summary.steps,
             r.summary.wall_s,
             r.summary.cpu_s,
-            mm(l.crater.depth),
-            mm(l.crater.diameter),
-            mm(l.crater.rim_diameter),
-            mm(l.zone.depth_basalt),
-            mm(l.zone.depth_glass),
-            mm(l.front_basalt),
-            mm(l.front_glass),
+            crater,
+            opening,
+            rim,
+            zone_basalt,
+            zone_glass,
+            front_basalt,
+            front_glass,
             r.summary.energy_error,
             contact / e0,
             r.impact.impact.projectile_mass_kg
@@ -1093,7 +1094,8 @@ fn write_scheme_table(w: &mut String, done: &[Outcome], variants: &[Outcome]) {
             .then(a.scheme.cmp(&b.scheme))
     });
     for r in rows {
-        let l = r.last();
+        let [crater, opening, _, zone_basalt, zone_glass, _, _, _, front_basalt, front_glass] =
+            r.last().lengths().map(mm);
         let _ = writeln!(
             w,
             "| {} | {} | {} | {:+.4} | {:.4} | {} | {} | {} / {} | {} / {} | {} | {:.0} |",
@@ -1102,12 +1104,12 @@ fn write_scheme_table(w: &mut String, done: &[Outcome], variants: &[Outcome]) {
             SCHEMES[r.scheme].label,
             r.summary.energy_error,
             r.summary.energy_j.velocity_filter / r.summary.energy_j.initial_total,
-            mm(l.crater.depth),
-            mm(l.crater.diameter),
-            mm(l.zone.depth_basalt),
-            mm(l.zone.depth_glass),
-            mm(l.front_basalt),
-            mm(l.front_glass),
+            crater,
+            opening,
+            zone_basalt,
+            zone_glass,
+            front_basalt,
+            front_glass,
             r.summary.steps,
             r.summary.wall_s
         );

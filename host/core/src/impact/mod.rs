@@ -539,6 +539,27 @@ pub struct ImpactRecord {
     pub failed_target: usize,
 }
 
+impl ImpactRecord {
+    /// The measured lengths \[m\], in the order of [`HISTORY_HEADER`]: crater depth, opening
+    /// and rim diameters; failed-zone depths (basalt, glass), radii (basalt, glass) and the
+    /// interface sheet; damage fronts (basalt, glass).
+    pub fn lengths(&self) -> [f64; 10] {
+        let (c, z) = (&self.crater, &self.zone);
+        [
+            c.depth,
+            c.diameter,
+            c.rim_diameter,
+            z.depth_basalt,
+            z.depth_glass,
+            z.radius_basalt,
+            z.radius_glass,
+            z.interface_length,
+            self.front_basalt,
+            self.front_glass,
+        ]
+    }
+}
+
 /// A target particle of the symmetry-plane layer at the end (for the damage figure).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PlanePoint {
@@ -841,23 +862,23 @@ impl ImpactTracker {
             };
             let (pb, sb) = wave("basalt");
             let (pg, sg) = wave("glass");
-            let z = &r.zone;
+            let [cd, cw, cr, zdb, zdg, zrb, zrg, zi, fb, fg] = r.lengths();
             writeln!(
                 w,
                 "{:e},{:e},{:e},{:e},{:e},{},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{:e},{},{},{}",
                 r.time,
                 r.time - t0,
-                r.crater.depth,
-                r.crater.diameter,
-                r.crater.rim_diameter,
-                z.particles,
-                z.depth_basalt,
-                z.depth_glass,
-                z.radius_basalt,
-                z.radius_glass,
-                z.interface_length,
-                r.front_basalt,
-                r.front_glass,
+                cd,
+                cw,
+                cr,
+                r.zone.particles,
+                zdb,
+                zdg,
+                zrb,
+                zrg,
+                zi,
+                fb,
+                fg,
                 pb,
                 sb,
                 pg,
