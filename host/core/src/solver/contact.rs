@@ -121,12 +121,17 @@ pub struct ContactSums {
 /// A candidate of the pair search: a particle or the mirror image of one.
 #[derive(Clone, Copy, Debug)]
 struct Entry {
+    /// Cell key of the search lattice ([`cell_key`]).
     key: u64,
+    /// Position \[m\] and velocity \[m/s\] (mirrored for an image).
     x: [f64; 3],
     v: [f64; 3],
+    /// Contact radius r = ½ V0^{1/3} \[m\] and mass \[kg\].
     r: f64,
     m: f64,
+    /// Reference P-wave modulus M of its material \[Pa\].
     modulus: f64,
+    /// Velocity field and particle index.
     field: u32,
     particle: u32,
     /// 0 for the particle itself, else 1 + the index of the mirroring face.
@@ -136,12 +141,17 @@ struct Entry {
 /// Result of one real candidate's pair loop.
 #[derive(Clone, Copy, Debug, Default)]
 struct Own {
+    /// Total pair force on the particle for the coming step \[N\], and its friction part.
     force: [f64; 3],
     friction_force: [f64; 3],
+    /// Velocity change of the deep-penetration guard \[m/s\].
     dv: [f64; 3],
+    /// Pair potential ½ k g², counted from this side \[J\].
     potential: f64,
+    /// Active pairs and guard firings, counted from this side.
     pairs: usize,
     firings: usize,
+    /// Largest overlap −g/(r_p + r_q).
     overlap: f64,
     /// A particle of another field is within one cell of touching.
     near: bool,
