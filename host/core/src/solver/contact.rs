@@ -42,10 +42,10 @@
 //! Time step: a pair is a spring of frequency ω = √(k/m_red); explicit integration is stable
 //! for ωΔt < 2, and Δt ≤ `contact.max_omega_dt`/ω_max (default 0.08) keeps the contact
 //! resolved. ω_max is computed once from the bodies' smallest particles. The limit applies
-//! while some pair is in contact, or within one cell of touching and closing in (the
-//! candidates are gathered in a band of the contact reach plus one cell, so the limit engages
-//! a pass before a pair touches); bodies apart, or resting or separating within a cell, take
-//! their own (CFL) step. The contact's energy error is first order in ω_max Δt: the contact
+//! while some pair is in contact, or closing in fast enough to touch within two free (CFL)
+//! steps (the candidates are gathered in a band of the contact reach plus one cell, so the
+//! limit engages a pass before a pair touches); bodies apart, resting, separating or closing
+//! slowly take their own (CFL) step. The contact's energy error is first order in ω_max Δt: the contact
 //! impulse reaches the particles through the grid, and the FLIP velocity increments they
 //! receive carry less kinetic energy than the nodal increments (the projection defect
 //! ½ Σ_i m_i |Δv_i|² − ½ Σ_p m_p |Δv_p|² ≥ 0 per step), so the loss over an impact scales
@@ -281,7 +281,13 @@ impl PairContact {
     /// Finds the overlapping pairs at the current positions, stores their forces for the next
     /// step of length `dt`, applies the guard's velocity changes to `particles`, and returns
     /// what it booked.
-    pub fn update(&mut self, grid: &Grid, particles: &mut Particles, dt: f64) -> ContactSums {
+    pub fn update(
+        &mut self,
+        grid: &Grid,
+        particles: &mut Particles,
+        dt: f64,
+        free_dt: f64,
+    ) -> ContactSums {
         // friction work of the step that just ended on the actual displacements: −Σ F_f · Δx
         let active = |p: u32| particles.status[p as usize] == Status::Active;
         let friction: f64 = self
@@ -310,7 +316,10 @@ impl PairContact {
                 .par_iter()
                 .with_min_len(256)
                 .filter(|e| e.image == 0)
-                .map(|e| (e.particle, pair_loop(entries, e, &law, dt, h, grid, dims)))
+                .map(|e| {
+                    let o = pair_loop(entries, e, &law, dt, 2.0 * free_dt, h, grid, dims);
+                    (e.particle, o)
+                })
                 .collect();
             for (p, o) in own {
                 sums.potential += o.potential;
@@ -492,11 +501,13 @@ fn cell_key(grid: &Grid, dims: [u64; 3], x: &[f64; 3]) -> u64 {
 }
 
 /// The pair loop of one real candidate `e` over the candidates of its 27 neighbour cells.
+#[allow(clippy::too_many_arguments)]
 fn pair_loop(
     entries: &[Entry],
     e: &Entry,
     law: &ContactLaw,
     dt: f64,
+    horizon: f64,
     h: f64,
     grid: &Grid,
     dims: [u64; 3],
@@ -517,7 +528,7 @@ fn pair_loop(
             let start = entries.partition_point(|q| q.key < lo);
             for q in entries[start..].iter().take_while(|q| q.key <= hi) {
                 if q.field != e.field {
-                    pair(e, q, law, dt, h, &mut o);
+                    pair(e, q, law, dt, horizon, &mut o);
                 }
             }
         }
@@ -525,17 +536,20 @@ fn pair_loop(
     o
 }
 
-/// The force of `q` on `p` (and the pair's energies, counted from p's side).
+/// The force of `q` on `p` (and the pair's energies, counted from p's side) for the coming
+/// step `dt`; `horizon` is the time within which a pair that would touch engages the
+/// contact's time-step limit (twice the free step).
 #[inline]
-fn pair(p: &Entry, q: &Entry, law: &ContactLaw, dt: f64, h: f64, o: &mut Own) {
+fn pair(p: &Entry, q: &Entry, law: &ContactLaw, dt: f64, horizon: f64, o: &mut Own) {
     let d = [q.x[0] - p.x[0], q.x[1] - p.x[1], q.x[2] - p.x[2]];
     let sum_r = p.r + q.r;
     let dist2 = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
-    // within a cell of touching and closing in (d · (v_q − v_p) < 0): the pair may close
-    // in the coming step, so the contact's time-step limit applies before it does
-    if !o.near && dist2 < (sum_r + h) * (sum_r + h) {
-        let closing = (0..3).map(|a| d[a] * (q.v[a] - p.v[a])).sum::<f64>();
-        o.near = closing < 0.0 || dist2 < sum_r * sum_r;
+    if !o.near {
+        // in contact, or closing in fast enough to touch within the horizon: gap < speed
+        // × horizon with the closing speed −d · (v_q − v_p)/|d|, both sides times |d|
+        let closing = -(0..3).map(|a| d[a] * (q.v[a] - p.v[a])).sum::<f64>();
+        let dist = dist2.sqrt();
+        o.near = dist < sum_r || (closing > 0.0 && (dist - sum_r) * dist < closing * horizon);
     }
     if !(dist2 < sum_r * sum_r) || dist2 == 0.0 {
         return;
@@ -640,6 +654,30 @@ mod tests {
         pair(&p, &q, &law, 1e-8, 1e-3, &mut o);
         assert_eq!(o.pairs, 0);
         assert_eq!(o.force, [0.0; 3]);
+    }
+
+    #[test]
+    fn a_pair_engages_the_limit_when_it_could_touch_within_the_horizon() {
+        let law = ContactLaw::default();
+        // gap 0.1 mm, closing at 100 m/s: touches after 1 µs
+        let p = entry([0.0; 3], [50.0, 0.0, 0.0], 0, 0);
+        let q = entry([1.1e-3, 0.0, 0.0], [-50.0, 0.0, 0.0], 1, 1);
+        let near = |p: &Entry, q: &Entry, horizon: f64| {
+            let mut o = Own::default();
+            pair(p, q, &law, 1e-8, horizon, &mut o);
+            o.near
+        };
+        assert!(near(&p, &q, 1.01e-6));
+        assert!(!near(&p, &q, 0.99e-6));
+        // the same pair separating never engages it
+        let (ps, qs) = (Entry { v: q.v, ..p }, Entry { v: p.v, ..q });
+        assert!(!near(&ps, &qs, 1.0));
+        // a pair in contact always does, at any speed
+        let touching = Entry {
+            x: [0.99e-3, 0.0, 0.0],
+            ..qs
+        };
+        assert!(near(&ps, &touching, 0.0));
     }
 
     #[test]

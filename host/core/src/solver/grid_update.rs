@@ -10,7 +10,10 @@ use crate::solver::grid::{apply_faces, fold_symmetric, Grid, Nodes, F, M, P};
 const SEGMENT: usize = 4096;
 
 /// Grid update of one step (explicit Euler on the nodal momentum). Nodes with mass at or
-/// below `mass_eps` get zero velocity (they carry no momentum a particle could receive).
+/// below `mass_eps` get zero velocity: what they hold is dropped, so the cutoff must sit far
+/// below any weight a particle really gives a node (the simulation uses 1e-24 of the smallest
+/// particle mass; 1e-12 leaked 1e-10 of an impact's momentum over 2000 steps, through the
+/// contact forces and momenta of stencil-edge nodes).
 pub fn grid_update(grid: &Grid, nodes: &mut Nodes, dt: f64, mass_eps: f64) {
     fold_symmetric(grid, nodes);
     nodes.rec.par_chunks_mut(SEGMENT).for_each(|recs| {

@@ -160,7 +160,8 @@ impl<S> Simulation<S> {
             guard_firings: 0,
             max_contact_overlap: 0.0,
             active: 0,
-            mass_eps: 1e-12 * min_mass,
+            // nodes lighter than this get no velocity (see `grid_update`)
+            mass_eps: 1e-24 * min_mass,
             g2p,
             max_reference_speed,
             warnings,
@@ -354,13 +355,19 @@ impl<S> Simulation<S> {
         p
     }
 
+    /// The next step: the free step, capped by the contact's limit while it is engaged.
     fn compute_dt(&self, p: &Partial, dt_last: f64) -> f64 {
+        let contact_dt = self.contact.as_ref().map_or(f64::INFINITY, |c| c.max_dt());
+        self.free_dt(p, dt_last).min(contact_dt)
+    }
+
+    /// The step without the contact's limit: CFL, step-cut requests, time left.
+    fn free_dt(&self, p: &Partial, dt_last: f64) -> f64 {
         let speed = if p.max_speed > 0.0 {
             p.max_speed
         } else {
             self.max_reference_speed
         };
-        let contact_dt = self.contact.as_ref().map_or(f64::INFINITY, |c| c.max_dt());
         next_dt(
             self.config.cfl,
             self.grid.h,
@@ -369,14 +376,14 @@ impl<S> Simulation<S> {
             dt_last,
             self.config.end_time - self.time,
         )
-        .min(contact_dt)
     }
 
     /// Pair contact at the current positions: forces for the next step (of length `self.dt`),
     /// the contact potential and the guard's loss in the balance.
     fn contact_pass(&mut self) {
+        let free_dt = self.free_dt(&self.last, self.last_dt);
         let Some(c) = &mut self.contact else { return };
-        let sums = c.update(&self.grid, &mut self.particles, self.dt);
+        let sums = c.update(&self.grid, &mut self.particles, self.dt, free_dt);
         // a pair that came within a cell of touching in this step: the limit from now on (the
         // friction impulses found for the longer step only shrink with the step)
         self.dt = self.dt.min(c.max_dt());
