@@ -1,4 +1,4 @@
-//! Command line: `brittle run`, `brittle point`, `brittle calibrate`.
+//! Command line: `brittle run`, `brittle point`, `brittle calibrate`, `brittle props`.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -35,6 +35,9 @@ enum Cmd {
     Point(PointArgs),
     /// Find the flaw density giving a target uniaxial compressive strength.
     Calibrate(CalibrateArgs),
+    /// Print a material's UMAT cards: *USER MATERIAL (PROPS) and *DEPVAR (STATEV) for
+    /// Abaqus or CalculiX, or the same as JSON.
+    Props(PropsArgs),
     /// Measure what accuracy costs in time and write accuracy.md with its plots.
     Study(brittle_reports::StudyArgs),
     /// Write a generated report: accuracy, effects, impact, calibration or properties.
@@ -124,6 +127,27 @@ struct CalibrateArgs {
     set: Vec<String>,
 }
 
+#[derive(Args, Debug)]
+#[command(group = clap::ArgGroup::new("source").required(true).args(["material", "file"]))]
+struct PropsArgs {
+    /// Preset name (basalt, pyrex) or a TOML parameter file.
+    #[arg(long)]
+    material: Option<String>,
+    /// A TOML parameter file (as `--material FILE.toml`).
+    #[arg(long)]
+    file: Option<PathBuf>,
+    /// Override a property, e.g. flaw_density=1e17; repeatable.
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    set: Vec<String>,
+    /// Output format: abaqus, calculix or json.
+    #[arg(long, default_value = "abaqus")]
+    format: String,
+    /// Material name of the *MATERIAL card [default: TONGE_RAMESH; @ABAQUS_TONGERAMESH for
+    /// calculix].
+    #[arg(long)]
+    name: Option<String>,
+}
+
 /// Entry point; returns the process exit code.
 pub fn main() -> i32 {
     let cli = Cli::parse();
@@ -131,6 +155,7 @@ pub fn main() -> i32 {
         Cmd::Run(a) => cmd_run(a),
         Cmd::Point(a) => cmd_point(a),
         Cmd::Calibrate(a) => cmd_calibrate(a),
+        Cmd::Props(a) => cmd_props(a),
         Cmd::Report(a) => brittle_reports::cmd_report(a),
         Cmd::Effects(a) => brittle_reports::effects::cmd_effects(a),
         Cmd::Study(a) => brittle_reports::cmd_study(a),
@@ -339,14 +364,39 @@ fn driver_material(
     material: &str,
     sets: &[String],
 ) -> Result<(matspec::MaterialSpec, Material), String> {
-    let mut spec = matspec::from_arg(material)?;
+    material_from(matspec::from_arg(material)?, material, sets)
+}
+
+/// A material spec with the `--set` overrides applied, its unused-property warnings printed
+/// and its material built; `what` names the source in messages.
+fn material_from(
+    mut spec: matspec::MaterialSpec,
+    what: &str,
+    sets: &[String],
+) -> Result<(matspec::MaterialSpec, Material), String> {
     matspec::apply_sets(&mut spec, sets)?;
     for w in spec.unused_warnings("--material") {
         eprintln!("{w}");
     }
     let m = Material::new(spec.params.clone())
-        .map_err(|e| format!("--material {material}: {}", e.message))?;
+        .map_err(|e| format!("--material {what}: {}", e.message))?;
     Ok((spec, m))
+}
+
+fn cmd_props(a: PropsArgs) -> Result<(), String> {
+    let format = crate::props::CardFormat::parse(&a.format)
+        .ok_or_else(|| format!("--format {}: expected abaqus, calculix or json", a.format))?;
+    let (spec, _) = match (&a.material, &a.file) {
+        (Some(m), _) => driver_material(m, &a.set)?,
+        (None, Some(f)) => material_from(matspec::load_file(f)?, &f.display().to_string(), &a.set)?,
+        (None, None) => return Err("give --material or --file".into()),
+    };
+    let (text, warnings) = crate::props::card(&spec.params, a.name.as_deref(), format)?;
+    for w in warnings {
+        eprintln!("{w}");
+    }
+    print!("{text}");
+    Ok(())
 }
 
 fn cmd_point(a: PointArgs) -> Result<(), String> {
