@@ -291,6 +291,18 @@ pub unsafe extern "C" fn umat_(
             let statev = arr_mut(statev, ns, "STATEV")?;
             let stress = arr_mut(stress, ntens, "STRESS")?;
             let ddsdde = arr_mut(ddsdde, ntens * ntens, "DDSDDE")?;
+            // The optional outputs are checked before anything is written (a misaligned one
+            // found after the commit left STRESS and STATEV written under an error).
+            let mut zeroed = Vec::new();
+            for (p, n, what) in [
+                (ddsddt, ntens, "DDSDDT"),
+                (drplde, ntens, "DRPLDE"),
+                (drpldt, 1, "DRPLDT"),
+            ] {
+                if !p.is_null() {
+                    zeroed.push(arr_mut(p, n, what)?);
+                }
+            }
             let mut x = statev.to_vec();
             init_if_zero(&m, &mut x)?;
             let mut sig = [0.0; 6];
@@ -306,10 +318,8 @@ pub unsafe extern "C" fn umat_(
                 spd.write_unaligned(v + info.dissipated_energy / rho0);
             }
             write_opt(rpl, 0.0);
-            for (p, n) in [(ddsddt, ntens), (drplde, ntens), (drpldt, 1)] {
-                if !p.is_null() {
-                    arr_mut(p, n, "DDSDDT/DRPLDE/DRPLDT")?.fill(0.0);
-                }
+            for a in zeroed {
+                a.fill(0.0);
             }
             if let (Some(i), false) = (m.layout().temperature, temp.is_null()) {
                 temp.write_unaligned(x[i]);
