@@ -153,3 +153,82 @@ fn regression_misaligned_ddsddt_left_outputs_written_under_an_error() {
     assert_eq!(ddsddt.bits(), vec![0.0f64.to_bits(); 6]);
     assert_eq!(c.pnewdt, 1e36);
 }
+
+/// Finding 2: `vumat_` over more than 64 points (its chunk) of a material with an empty state
+/// (damage and heating off) sliced the state array past its end at the second chunk: a
+/// panic, caught at the boundary, that left points 65 on with their old stress. Every point
+/// is now updated.
+#[test]
+fn regression_vumat_empty_state_past_the_first_chunk_panicked() {
+    let mut p = Params::preset("basalt").unwrap();
+    p.set("damage_model", 0.0).unwrap();
+    p.set("heating", 0.0).unwrap();
+    let props = p.to_props();
+    assert_eq!(Material::new(p).unwrap().state_len(), 0);
+    let nb = 65usize;
+    let (nblock, ndir, nshr, nstatev, nfieldv, nprops, lanneal) =
+        (nb as i32, 3, 3, 0, 0, props.len() as i32, 0);
+    let dt = 1e-7;
+    // F11 = 0.999 at every point, component-major (nblock, 9); the old F is the identity.
+    let mut fold = vec![0.0; nb * 9];
+    let mut fnew = vec![0.0; nb * 9];
+    for k in 0..nb {
+        for c in 0..3 {
+            fold[k + nb * c] = 1.0;
+            fnew[k + nb * c] = if c == 0 { 0.999 } else { 1.0 };
+        }
+    }
+    let stress_old = vec![0.0; nb * 6];
+    let mut stress_new = vec![f64::from_bits(SENTINEL); nb * 6];
+    let (state_old, mut state_new) = (Vec::<f64>::new(), Vec::<f64>::new());
+    // SAFETY: every pointer is NULL or valid for its documented extent (the empty state
+    // arrays for nstatev = 0 are dangling but never read).
+    unsafe {
+        tonge_ramesh::umat::vumat_(
+            &nblock,
+            &ndir,
+            &nshr,
+            &nstatev,
+            &nfieldv,
+            &nprops,
+            &lanneal,
+            ptr::null(),
+            ptr::null(),
+            &dt,
+            ptr::null(),
+            ptr::null(),
+            ptr::null(),
+            props.as_ptr(),
+            ptr::null(),
+            ptr::null(),
+            ptr::null(),
+            ptr::null(),
+            ptr::null(),
+            fold.as_ptr(),
+            ptr::null(),
+            stress_old.as_ptr(),
+            state_old.as_ptr(),
+            ptr::null(),
+            ptr::null(),
+            ptr::null(),
+            ptr::null(),
+            fnew.as_ptr(),
+            ptr::null(),
+            stress_new.as_mut_ptr(),
+            state_new.as_mut_ptr(),
+            ptr::null_mut(),
+            ptr::null_mut(),
+            0,
+        );
+    }
+    let s11 = |k: usize| stress_new[k];
+    assert!(s11(0) < 0.0 && s11(0).is_finite(), "point 1: {:e}", s11(0));
+    for k in 0..nb {
+        assert_eq!(
+            s11(k).to_bits(),
+            s11(0).to_bits(),
+            "point {} not updated",
+            k + 1
+        );
+    }
+}

@@ -10,8 +10,9 @@
 //! its range; `abort_on_error` forced to 0 when the table has it, or an error would exit the
 //! process); up to three increments in a row.
 //!
-//! Every array passed is allocated to the extent its count argument claims, so the calls
-//! keep the documented contract (pointers valid for the stated extent, or NULL).
+//! Every array passed is allocated to the extent its count arguments claim (so counts stay
+//! below a few thousand), keeping the documented contract: pointers valid for the stated
+//! extent, or NULL.
 //!
 //! Invariants checked on every call:
 //! - no panic (libfuzzer-sys aborts on any panic, even one the boundary would catch);
@@ -104,18 +105,29 @@ impl Bytes<'_> {
         }
     }
 
-    /// A count argument near `good`: mostly `good` or one off, else far off, zero,
-    /// negative or extreme.
-    fn count(&mut self, good: i32) -> i32 {
+    /// A count argument near `good`: mostly `good` or one off, else a few off, zero,
+    /// negative, or one of `far` (the arrays passed are always as long as the count claims,
+    /// so `far` stays small enough to allocate).
+    fn count_in(&mut self, good: i32, far: [i32; 4]) -> i32 {
         match self.u8() % 16 {
             0..=9 => good,
-            10 => good.wrapping_add(1),
-            11 => good.wrapping_sub(1),
-            12 => good.wrapping_add((self.u8() % 8) as i32 - 4),
+            10 => good + 1,
+            11 => good - 1,
+            12 => good + (self.u8() % 8) as i32 - 4,
             13 => 0,
             14 => -(self.u8() as i32) - 1,
-            _ => [i32::MIN, i32::MAX, -1, 1 << 30][(self.u8() % 4) as usize],
+            _ => far[(self.u8() % 4) as usize],
         }
+    }
+
+    /// A length argument (NSTATV, NPROPS): [`Bytes::count_in`] up to 1000.
+    fn count(&mut self, good: i32) -> i32 {
+        self.count_in(good, [i32::MIN, -1, 100, 1000])
+    }
+
+    /// A dimension argument (NDI, NSHR, NTENS, nblock): [`Bytes::count_in`] up to 12.
+    fn dim(&mut self, good: i32) -> i32 {
+        self.count_in(good, [i32::MIN, -1, 9, 12])
     }
 
     /// A 3x3 matrix (as stored): the identity plus a small, large or arbitrary perturbation.
@@ -262,8 +274,8 @@ impl Shape {
     }
 }
 
-/// An array extent for a (possibly absurd) count argument: what it claims when that is
-/// small, else a small stand-in (the boundary must reject such a count before reading).
+/// The array extent of a count argument: what it claims, 0 for a negative one (`cap` only
+/// guards against a count the draws above cannot make).
 fn extent(n: i64, cap: i64) -> usize {
     n.clamp(0, cap) as usize
 }
@@ -373,27 +385,24 @@ fn fuzz_umat(input: &mut Bytes) {
         6 => (1, 0),
         _ => ((input.u8() % 5) as i32 - 1, (input.u8() % 5) as i32 - 1),
     };
-    let ndi = if input.bool(16) { input.count(3) } else { ndi0 };
-    let nshr = if input.bool(16) {
-        input.count(1)
-    } else {
-        nshr0
-    };
+    let ndi = if input.bool(16) { input.dim(3) } else { ndi0 };
+    let nshr = if input.bool(16) { input.dim(1) } else { nshr0 };
+    let good = (ndi.max(0) + nshr.max(0)).min(12);
     let ntens = if input.bool(16) {
-        input.count(ndi.wrapping_add(nshr))
+        input.dim(good)
     } else {
-        ndi.wrapping_add(nshr)
+        good
     };
     // NSTATV: the material's state length, or that plus one (room for a UMAT status slot),
     // or wrong.
     let room = (input.u8() % 2) as i32;
     let nstatv = input.count(ns + room);
     let nprops = input.count(props.len() as i32);
-    let nt = extent(ntens as i64, 12);
-    let nsv = extent(nstatv as i64, 300);
+    let nt = extent(ntens as i64, 16);
+    let nsv = extent(nstatv as i64, 1004);
     let mut props_buf = props.clone();
     props_buf.resize(
-        extent(nprops as i64, 300).max(props.len()),
+        extent(nprops as i64, 1004).max(props.len()),
         input.value(1.0),
     );
     let shape = Shape::draw(input);
@@ -457,10 +466,8 @@ fn fuzz_umat(input: &mut Bytes) {
             Some(v) if !shape.null(18) => v.as_ptr() as *const c_char,
             _ => ptr::null(),
         };
-        // SAFETY: every pointer is NULL or valid for the extent its count argument claims
-        // (counts too absurd to allocate are passed with a smaller array, which the
-        // boundary must reject unread); CMNAME is never read past its hidden length by
-        // contract (and not at all today).
+        // SAFETY: every pointer is NULL or valid for the extent its count arguments claim;
+        // CMNAME is not read (its hidden length may be garbage, as from a C caller).
         unsafe {
             umat_(
                 stress.ptr(),
@@ -592,23 +599,15 @@ fn fuzz_vumat(input: &mut Bytes) {
         0..=5 => 1,
         6..=9 => 2 + (input.u8() % 4) as i32,
         10 => 65,
-        _ => input.count(3),
+        _ => input.dim(3),
     };
     let (ndir0, nshr0) = match input.u8() % 4 {
         0 | 1 => (3, 3),
         2 => (3, 1),
         _ => ((input.u8() % 5) as i32 - 1, (input.u8() % 5) as i32 - 1),
     };
-    let ndir = if input.bool(16) {
-        input.count(3)
-    } else {
-        ndir0
-    };
-    let nshr = if input.bool(16) {
-        input.count(3)
-    } else {
-        nshr0
-    };
+    let ndir = if input.bool(16) { input.dim(3) } else { ndir0 };
+    let nshr = if input.bool(16) { input.dim(3) } else { nshr0 };
     let nstatev = input.count(ns);
     let nprops = input.count(props.len() as i32);
     let lanneal: c_int = if input.bool(8) {
@@ -617,13 +616,13 @@ fn fuzz_vumat(input: &mut Bytes) {
         0
     };
     let nfieldv: c_int = 0;
-    let nb = extent(nblock as i64, 80);
-    let ncomp = extent(ndir as i64 + nshr as i64, 9);
-    let nf = extent(ndir as i64 + 2 * nshr as i64, 12);
-    let nsv = extent(nstatev as i64, 300);
+    let nb = extent(nblock as i64, 65);
+    let ncomp = extent(ndir.max(0) as i64 + nshr.max(0) as i64, 32);
+    let nf = extent(ndir.max(0) as i64 + 2 * nshr.max(0) as i64, 48);
+    let nsv = extent(nstatev as i64, 1004);
     let mut props_buf = props.clone();
     props_buf.resize(
-        extent(nprops as i64, 300).max(props.len()),
+        extent(nprops as i64, 1004).max(props.len()),
         input.value(1.0),
     );
     let shape = Shape::draw(input);
@@ -688,7 +687,7 @@ fn fuzz_vumat(input: &mut Bytes) {
     let props_b = shape.buf(13, &props_buf);
     let density = shape.buf(14, &vec![2000.0; nb]);
     let strain_inc = shape.buf(15, &vec![0.0; nb * ncomp]);
-    let rel_spin = shape.buf(16, &vec![0.0; nb * nshr.clamp(0, 3) as usize]);
+    let rel_spin = shape.buf(16, &vec![0.0; nb * nshr.clamp(0, 16) as usize]);
     let temp_old = shape.buf(17, &vec![295.0; nb]);
     let stretch_old = shape.buf(18, &vec![1.0; nb * ncomp]);
     let defgrad_old = shape.buf(19, &fo);
@@ -709,6 +708,13 @@ fn fuzz_vumat(input: &mut Bytes) {
         Some(v) if !shape.null(10) => v.as_ptr() as *const c_char,
         _ => ptr::null(),
     };
+    if std::env::var_os("FUZZ_TRACE").is_some() {
+        eprintln!(
+            "vumat_: nblock {nblock} ndir {ndir} nshr {nshr} nstatev {nstatev} nprops {nprops} \
+             lanneal {lanneal} dt {dt:e} nulls {:#x} misaligned {:#x}",
+            shape.nulls, shape.misaligned
+        );
+    }
     // SAFETY: as in fuzz_umat: every pointer NULL or valid for its claimed extent.
     unsafe {
         vumat_(

@@ -474,11 +474,13 @@ impl Block<'_> {
             self.defgrads(start, n, &mut a, &mut b);
             let mut sig = [0.0; 6 * VUMAT_CHUNK];
             let mut infos = [StepInfo::empty(f64::NAN); VUMAT_CHUNK];
+            // An empty state (no damage, no heating) has no element `start`.
+            let from = start.min(self.xn.len());
             let arrays = BatchArrays {
                 f0: Strided::point_major(&a[..9 * n], 9),
                 f1: Strided::point_major(&b[..9 * n], 9),
                 stress: StridedMut::point_major(&mut sig[..6 * n], 6),
-                state: StridedMut::new(&mut self.xn[start..], Strides::component_major(nb)),
+                state: StridedMut::new(&mut self.xn[from..], Strides::component_major(nb)),
             };
             let r = update_batch(m, dt, n, arrays, Some(&mut infos[..n]))?;
             for (p, info) in infos[..n].iter().enumerate() {
