@@ -305,9 +305,10 @@ fn draw_props(input: &mut Bytes) -> Vec<f64> {
             };
         }
     }
-    // One call stays short: the cap and the bin count are admissible up to 1e9 and 4096.
-    props[idx::MAX_EVALUATIONS] = props[idx::MAX_EVALUATIONS].min(5000.0);
-    props[idx::NUM_BINS] = props[idx::NUM_BINS].min(64.0);
+    // One call stays short: the cap and the bin count are admissible up to 1e9 and 4096
+    // (the integration budget is material_update's business; this target is the boundary's).
+    props[idx::MAX_EVALUATIONS] = props[idx::MAX_EVALUATIONS].min(200.0);
+    props[idx::NUM_BINS] = props[idx::NUM_BINS].min(24.0);
     if let Some(i) = property_index("abort_on_error") {
         props[i] = 0.0;
     }
@@ -354,7 +355,7 @@ fn draw_cmname(input: &mut Bytes) -> (Option<Vec<u8>>, usize) {
 
 fuzz_target!(|data: &[u8]| {
     let mut input = Bytes { data };
-    if input.u8() % 4 == 0 {
+    if input.u8() % 6 == 0 {
         fuzz_vumat(&mut input);
     } else {
         fuzz_umat(&mut input);
@@ -595,10 +596,11 @@ impl Buf {
 fn fuzz_vumat(input: &mut Bytes) {
     let props = draw_props(input);
     let ns = state_len(&props).unwrap_or(25) as i32;
-    let nblock = match input.u8() % 16 {
-        0..=5 => 1,
-        6..=9 => 2 + (input.u8() % 4) as i32,
-        10 => 65,
+    // Mostly one or a few points; past the 64-point chunk of vumat_ now and then.
+    let nblock = match input.u8() % 32 {
+        0..=13 => 1,
+        14..=21 => 2 + (input.u8() % 4) as i32,
+        22 => 65,
         _ => input.dim(3),
     };
     let (ndir0, nshr0) = match input.u8() % 4 {
@@ -773,7 +775,7 @@ fn fuzz_vumat(input: &mut Bytes) {
             "vumat_: {what} partly written"
         );
     }
-    let anneal = lanneal == 1;
+    let anneal = lanneal == 1 && !shape.null(6);
     let x0 = cached_material(&props).ok().map(|m| {
         let mut x = vec![0.0; m.state_len()];
         m.init_state(&mut x).unwrap();
