@@ -540,3 +540,127 @@ fn which(prog: &str) -> Result<PathBuf, ()> {
         .find(|p| p.is_file())
         .ok_or(())
 }
+
+/// Runs `pkg-config ARGS` for the library installed under `prefix`; its words.
+fn pkg_config(prefix: &Path, args: &[&str]) -> Vec<String> {
+    let mut cmd = Command::new("pkg-config");
+    cmd.env("PKG_CONFIG_PATH", prefix.join("lib/pkgconfig"))
+        .args(args)
+        .arg("tonge_ramesh");
+    let out = run_checked(cmd, &format!("pkg-config {args:?}"));
+    String::from_utf8_lossy(&out.stdout)
+        .split_whitespace()
+        .map(str::to_owned)
+        .collect()
+}
+
+/// `scripts/install` puts the header, the libraries and `tonge_ramesh.pc` under a prefix,
+/// and the examples build against that prefix with nothing but what pkg-config says: the C
+/// example linked shared and static, the Fortran UMAT driver shared (when gfortran is
+/// installed). The build lines are those of `c_examples/README.md`.
+#[test]
+fn installed_library_builds_the_examples_through_pkg_config() {
+    if which("pkg-config").is_err() {
+        println!("SKIPPED: pkg-config is not installed (apt-get install pkg-config); the installed library was not checked");
+        return;
+    }
+    let prefix = artifacts().work.join("install-prefix");
+    std::fs::remove_dir_all(&prefix).ok();
+    let mut cmd = Command::new("bash");
+    cmd.arg(root().join("scripts/install"))
+        .arg("--prefix")
+        .arg(&prefix)
+        .arg("--from")
+        .arg(&artifacts().lib_dir);
+    run_checked(cmd, "scripts/install");
+    for f in [
+        "include/tonge_ramesh.h",
+        "lib/libtonge_ramesh.so",
+        "lib/libtonge_ramesh.a",
+        "lib/pkgconfig/tonge_ramesh.pc",
+    ] {
+        assert!(
+            prefix.join(f).is_file(),
+            "scripts/install did not write {f}"
+        );
+    }
+    assert_eq!(
+        std::fs::read(prefix.join("include/tonge_ramesh.h")).unwrap(),
+        std::fs::read(root().join("include/tonge_ramesh.h")).unwrap()
+    );
+    let libdir = pkg_config(&prefix, &["--variable=libdir"]).concat();
+    assert_eq!(Path::new(&libdir), prefix.join("lib"));
+    assert_eq!(
+        pkg_config(&prefix, &["--modversion"]).concat(),
+        env!("CARGO_PKG_VERSION")
+    );
+    let rpath = format!("-Wl,-rpath,{libdir}");
+    let example = root().join("c_examples/single_point.c");
+
+    // Shared: cc single_point.c $(pkg-config --cflags --libs tonge_ramesh) -Wl,-rpath,LIBDIR
+    let exe = artifacts().work.join("single_point_pkg_config");
+    let mut cmd = compiler(false).get_compiler().to_command();
+    cmd.arg("-std=c99")
+        .arg(&example)
+        .args(pkg_config(&prefix, &["--cflags", "--libs"]))
+        .arg(&rpath)
+        .arg("-o")
+        .arg(&exe);
+    run_checked(
+        cmd,
+        "compiling single_point.c against the installed library",
+    );
+    let out = stdout_of(&exe, "single_point (pkg-config, shared)");
+    check_elastic_uniaxial_strain(&out);
+    // As the program ran: without cargo's LD_LIBRARY_PATH, which wins over a RUNPATH.
+    let ldd = Command::new("ldd")
+        .arg(&exe)
+        .env_remove("LD_LIBRARY_PATH")
+        .output();
+    if let Ok(ldd) = ldd {
+        let ldd = String::from_utf8_lossy(&ldd.stdout);
+        assert!(
+            ldd.contains(&format!("{libdir}/libtonge_ramesh.so")),
+            "not linked against the installed library:\n{ldd}"
+        );
+    }
+
+    // Static: cc single_point.c $(pkg-config --cflags tonge_ramesh) LIBDIR/libtonge_ramesh.a
+    //         $(pkg-config --variable=static_libs tonge_ramesh)
+    let exe_static = artifacts().work.join("single_point_pkg_config_static");
+    let mut cmd = compiler(false).get_compiler().to_command();
+    cmd.arg("-std=c99")
+        .arg(&example)
+        .args(pkg_config(&prefix, &["--cflags"]))
+        .arg(prefix.join("lib/libtonge_ramesh.a"))
+        .args(pkg_config(&prefix, &["--variable=static_libs"]))
+        .arg("-o")
+        .arg(&exe_static);
+    run_checked(
+        cmd,
+        "compiling single_point.c against the installed static library",
+    );
+    let out_static = stdout_of(&exe_static, "single_point (pkg-config, static)");
+    assert_eq!(out_static, out, "static and shared builds print the same");
+
+    // Fortran: gfortran umat_driver.f90 $(pkg-config --libs tonge_ramesh) -Wl,-rpath,LIBDIR
+    let Ok(gf) = which("gfortran") else {
+        println!(
+            "SKIPPED: gfortran is not installed; the installed library was not linked from Fortran"
+        );
+        return;
+    };
+    let exe_f = artifacts().work.join("umat_driver_pkg_config");
+    let mut cmd = Command::new(gf);
+    cmd.arg(root().join("c_examples/umat_driver.f90"))
+        .args(pkg_config(&prefix, &["--libs"]))
+        .arg(&rpath)
+        .arg("-o")
+        .arg(&exe_f);
+    run_checked(
+        cmd,
+        "compiling umat_driver.f90 against the installed library",
+    );
+    let out_f = stdout_of(&exe_f, "umat_driver (pkg-config)");
+    check_elastic_uniaxial_strain(&out_f);
+}
