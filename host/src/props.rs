@@ -190,7 +190,8 @@ fn deck_text(
             for line in [
                 "** CalculiX calls the Abaqus UMAT interface for names beginning with ABAQUS:",
                 "** @ABAQUS_<NAME> makes a ccx built with external behaviours load lib<NAME>.so",
-                "** and call its umat_; ABAQUS<...> (no @) calls the umat_ linked into ccx.",
+                "** and call its umat_ (<NAME> without `_`); ABAQUS<...> (no @) calls the umat",
+                "** linked into ccx.",
             ] {
                 let _ = writeln!(s, "{line}");
             }
