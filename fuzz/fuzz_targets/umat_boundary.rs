@@ -57,7 +57,7 @@ impl Bytes<'_> {
     }
 
     fn bool(&mut self, one_in: u8) -> bool {
-        self.u8() % one_in == 0
+        self.u8().is_multiple_of(one_in)
     }
 
     fn raw_f64(&mut self) -> f64 {
@@ -355,7 +355,7 @@ fn draw_cmname(input: &mut Bytes) -> (Option<Vec<u8>>, usize) {
 
 fuzz_target!(|data: &[u8]| {
     let mut input = Bytes { data };
-    if input.u8() % 6 == 0 {
+    if input.u8().is_multiple_of(6) {
         fuzz_vumat(&mut input);
     } else {
         fuzz_umat(&mut input);
