@@ -713,7 +713,7 @@ fn fuzz_vumat(input: &mut Bytes) {
     if std::env::var_os("FUZZ_TRACE").is_some() {
         eprintln!(
             "vumat_: nblock {nblock} ndir {ndir} nshr {nshr} nstatev {nstatev} nprops {nprops} \
-             lanneal {lanneal} dt {dt:e} nulls {:#x} misaligned {:#x}",
+             lanneal {lanneal} dt {dt:e} nulls {:#x} misaligned {:#x}\nprops {props:?}",
             shape.nulls, shape.misaligned
         );
     }
@@ -807,7 +807,9 @@ fn fuzz_vumat(input: &mut Bytes) {
                 (&ener_intern_new, &eio, "enerInternNew"),
                 (&ener_inelas_new, &eeo, "enerInelasNew"),
             ] {
-                if !b.null && (ener_inelas_old.null || eeo[k].is_finite()) {
+                // A finite old energy near f64::MAX plus a finite increment may overflow:
+                // IEEE arithmetic, not a defect (the first such input was 1.8e308 + 8e302).
+                if !b.null && (ener_inelas_old.null || eeo[k].abs() <= 1e300) {
                     assert!(
                         b.get(k).is_finite(),
                         "{what}[{k}] = {:e} (old {:e})",
