@@ -143,6 +143,7 @@ pub fn card(
         CardFormat::Abaqus | CardFormat::Calculix => {
             let fields: Vec<String> = props.iter().map(|&v| fortran_real(v)).collect();
             if format == CardFormat::Calculix {
+                warnings.extend(calculix_name_warning(name));
                 for (i, f) in fields.iter().enumerate() {
                     if f.len() > CALCULIX_FIELD {
                         warnings.push(format!(
@@ -158,6 +159,23 @@ pub fn card(
         }
     };
     Ok((text, warnings))
+}
+
+/// How a CalculiX built with external behaviours reads `@ABAQUS_<LIB>[_<FUNCTION>]`: a
+/// warning when the name does not make it call `umat_` of one library.
+pub fn calculix_name_warning(name: &str) -> Option<String> {
+    let upper = name.to_ascii_uppercase();
+    if upper.starts_with("@ABAQUSNL") {
+        return Some(format!(
+            "warning: --name {name}: CalculiX's @ABAQUSNL interface is not the one the library is tested with (@ABAQUS_<LIB>)"
+        ));
+    }
+    let rest = upper.strip_prefix("@ABAQUS_")?;
+    let (lib, function) = rest.split_once('_')?;
+    Some(format!(
+        "warning: --name {name}: CalculiX will load lib{lib}.so and call `{}`, not umat_ (an `_` after @ABAQUS_<LIB> names the function)",
+        &name[name.len() - function.len()..]
+    ))
 }
 
 /// The `*MATERIAL` ... `*DEPVAR` text.
@@ -279,6 +297,15 @@ mod tests {
         for bad in ["", "A,B", "*A", "a\nb", &"x".repeat(81)] {
             assert!(check_name(bad).is_err(), "{bad:?}");
         }
+    }
+
+    #[test]
+    fn calculix_names_that_do_not_call_umat_are_warned_about() {
+        assert_eq!(calculix_name_warning("@ABAQUS_TONGERAMESH"), None);
+        assert_eq!(calculix_name_warning("ABAQUS_TONGE_RAMESH"), None);
+        let w = calculix_name_warning("@ABAQUS_TONGE_RAMESH").unwrap();
+        assert!(w.contains("libTONGE.so") && w.contains("`RAMESH`"), "{w}");
+        assert!(calculix_name_warning("@ABAQUSNL_TR").is_some());
     }
 
     #[test]
