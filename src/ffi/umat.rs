@@ -88,6 +88,19 @@ pub fn cached_material(props: &[f64]) -> Result<Rc<Material>, ParamError> {
 /// Slots `STATEV` holds after the library's state: the status slot `umat_status`.
 const STATUS_SLOTS: usize = 1;
 
+/// Name, unit and description of the status slot, the last slot of the UMAT/VUMAT state.
+pub const STATUS_SLOT: (&str, &str, &str) = (
+    "umat_status",
+    "-",
+    "TrStatus code of the last increment (0 ok, 1 unreliable, < 0 the error)",
+);
+
+/// `NSTATV` of `umat_` and `nstatev` of `vumat_` for `m`: its state length plus the status
+/// slot ([`tr_umat_nstatv`] for C callers).
+pub fn umat_nstatv(m: &Material) -> usize {
+    m.state_len() + STATUS_SLOTS
+}
+
 /// `NSTATV` of `umat_` and `nstatev` of `vumat_` for a material: its state length plus the
 /// status slot `umat_status`, which is the last slot (`STATEV(NSTATV)` in Fortran) and holds
 /// the `TrStatus` code of the last increment as a double (0 `TR_OK`, 1 `TR_UNRELIABLE`, < 0
@@ -99,7 +112,7 @@ const STATUS_SLOTS: usize = 1;
 pub unsafe extern "C" fn tr_umat_nstatv(m: *const TrMaterial) -> usize {
     // SAFETY: NULL or a live handle (contract above).
     match unsafe { m.as_ref() } {
-        Some(m) => m.material().state_len() + STATUS_SLOTS,
+        Some(m) => umat_nstatv(m.material()),
         None => 0,
     }
 }
@@ -557,6 +570,9 @@ pub unsafe extern "C" fn umat_(
                 stress: &mut [],
                 ddsdde: &mut [],
             };
+            // The optional outputs are checked before anything is written (a misaligned one
+            // found after the commit left STRESS and STATEV written under an error).
+            let mut zeroed = Vec::new();
             let prepared = (|| -> Result<(), Fail> {
                 call.dt = req(dtime, "DTIME")?;
                 if dfgrd0.is_null() || dfgrd1.is_null() {
@@ -571,6 +587,15 @@ pub unsafe extern "C" fn umat_(
                 }
                 call.stress = arr_mut(stress, ntens, "STRESS")?;
                 call.ddsdde = arr_mut(ddsdde, ntens * ntens, "DDSDDE")?;
+                for (p, n, what) in [
+                    (ddsddt, ntens, "DDSDDT"),
+                    (drplde, ntens, "DRPLDE"),
+                    (drpldt, 1, "DRPLDT"),
+                ] {
+                    if !p.is_null() {
+                        zeroed.push(arr_mut(p, n, what)?);
+                    }
+                }
                 Ok(())
             })();
             let outcome = prepared.and_then(|()| call.run());
@@ -585,10 +610,8 @@ pub unsafe extern "C" fn umat_(
                 spd.write_unaligned(v + info.dissipated_energy / rho0);
             }
             write_opt(rpl, 0.0);
-            for (p, n) in [(ddsddt, ntens), (drplde, ntens), (drpldt, 1)] {
-                if !p.is_null() {
-                    arr_mut(p, n, "DDSDDT/DRPLDE/DRPLDT")?.fill(0.0);
-                }
+            for a in zeroed {
+                a.fill(0.0);
             }
             if let (Some(i), false) = (m.layout().temperature, temp.is_null()) {
                 temp.write_unaligned(call.statev[i]);
@@ -749,11 +772,13 @@ impl Block<'_> {
             self.defgrads(start, n, &mut a, &mut b);
             let mut sig = [0.0; 6 * VUMAT_CHUNK];
             let mut infos = [StepInfo::empty(f64::NAN); VUMAT_CHUNK];
+            // An empty state (no damage, no heating) has no element `start`.
+            let from = start.min(self.xn.len());
             let arrays = BatchArrays {
                 f0: Strided::point_major(&a[..9 * n], 9),
                 f1: Strided::point_major(&b[..9 * n], 9),
                 stress: StridedMut::point_major(&mut sig[..6 * n], 6),
-                state: StridedMut::new(&mut self.xn[start..], Strides::component_major(nb)),
+                state: StridedMut::new(&mut self.xn[from..], Strides::component_major(nb)),
             };
             let r = update_batch(m, dt, n, arrays, Some(&mut infos[..n]))?;
             let ns = m.state_len();
