@@ -529,7 +529,19 @@ fn fuzz_umat(input: &mut Bytes) {
         let pn = pnewdt.values().first().copied();
         if !ok {
             assert_eq!(snapshot(&stress), before_stress, "STRESS written on error");
-            assert_eq!(snapshot(&statev), before_statev, "STATEV written on error");
+            let (mut after, mut before) = (snapshot(&statev), before_statev.clone());
+            if nstatv == ns + 1 && after.len() == nsv && nsv > 0 {
+                // the status slot (the last) reports the error: a negative TrStatus code, or
+                // untouched when the call could not locate it
+                let code = f64::from_bits(after[nsv - 1]);
+                assert!(
+                    after[nsv - 1] == before[nsv - 1] || (code < 0.0 && code.fract() == 0.0),
+                    "status slot {code:e} after an error"
+                );
+                after.pop();
+                before.pop();
+            }
+            assert_eq!(after, before, "STATEV written on error");
             let others: Vec<Vec<u64>> = [&sse, &spd, &scd, &rpl, &ddsddt, &drplde, &drpldt, &temp]
                 .iter()
                 .map(|b| snapshot(b))
@@ -542,6 +554,9 @@ fn fuzz_umat(input: &mut Bytes) {
         }
         assert!(finite(&stress), "STRESS {:?}", stress.values());
         assert!(finite(&statev), "STATEV {:?}", statev.values());
+        if let Some(&code) = statev.values().last() {
+            assert!(code == 0.0 || code == 1.0, "status slot {code:e} after a success");
+        }
         assert!(finite(&ddsdde), "DDSDDE {:?}", ddsdde.values());
         for (b, what) in [
             (&sse, "SSE"),
@@ -610,7 +625,8 @@ fn fuzz_vumat(input: &mut Bytes) {
     };
     let ndir = if input.bool(16) { input.dim(3) } else { ndir0 };
     let nshr = if input.bool(16) { input.dim(3) } else { nshr0 };
-    let nstatev = input.count(ns);
+    // nstatev: the UMAT layout (the material's state and the status slot), or wrong
+    let nstatev = input.count(ns + 1);
     let nprops = input.count(props.len() as i32);
     let lanneal: c_int = if input.bool(8) {
         (input.u8() % 3) as c_int
@@ -796,8 +812,22 @@ fn fuzz_vumat(input: &mut Bytes) {
             continue;
         }
         let updated = all_finite(&s_new) && all_finite(&x_new);
-        let zero_old = x_old.iter().all(|&v| v == 0.0);
-        let kept = same(&s_new, &s_old) && (same(&x_new, &x_old) || (zero_old && init(&x_new)));
+        // with the right layout the last slot is the status of the point's increment: a
+        // TrStatus code; the rest is the material's state
+        let lib = if nsv == ns as usize + 1 {
+            let code = x_new[ns as usize];
+            assert!(
+                code == 0.0 || code == 1.0 || (code < 0.0 && code.fract() == 0.0),
+                "vumat_ point {k}: status slot {code:e}"
+            );
+            ns as usize
+        } else {
+            nsv
+        };
+        // an all-zero material state is initialised first (the status slot is not state)
+        let zero_old = x_old[..lib].iter().all(|&v| v == 0.0);
+        let kept = same(&s_new, &s_old)
+            && (same(&x_new[..lib], &x_old[..lib]) || (zero_old && init(&x_new)));
         assert!(
             updated || kept,
             "vumat_ point {k}: neither updated nor kept: stress {s_new:?} (old {s_old:?}), state {x_new:?} (old {x_old:?})"
@@ -812,7 +842,7 @@ fn fuzz_vumat(input: &mut Bytes) {
                 if !b.null && (ener_inelas_old.null || eeo[k].abs() <= 1e300) {
                     assert!(
                         b.get(k).is_finite(),
-                        "{what}[{k}] = {:e} (old {:e})",
+                        "{what}[{k}] = {:e} (old {:e}); stress {s_new:?} (old {s_old:?}), state {x_new:?} (old {x_old:?})",
                         b.get(k),
                         old[k]
                     );
