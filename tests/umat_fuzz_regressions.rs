@@ -243,6 +243,9 @@ fn regression_vumat_empty_state_past_the_first_chunk_panicked() {
             "point {} not updated",
             k + 1
         );
-        assert_eq!(state_new[k], 0.0, "status slot of point {}", k + 1);
     }
+    assert!(
+        state_new.iter().all(|&x| x == 0.0),
+        "status slots {state_new:?}"
+    );
 }
