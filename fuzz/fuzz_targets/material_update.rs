@@ -16,6 +16,11 @@ use std::ffi::c_char;
 use std::ptr;
 
 use libfuzzer_sys::fuzz_target;
+
+#[path = "bytes.rs"]
+#[allow(dead_code)]
+mod bytes;
+use bytes::Bytes;
 use tonge_ramesh::capi::{
     tr_material_free, tr_material_new, tr_material_state_init, tr_material_state_len,
     tr_material_update, TrMaterial, TrStatus, TrStepInfo, TR_MESSAGE_LEN,
@@ -23,89 +28,12 @@ use tonge_ramesh::capi::{
 use tonge_ramesh::params::idx;
 use tonge_ramesh::Params;
 
-/// Reads the fuzz input as a stream; past the end every read returns zero.
-struct Bytes<'a> {
-    data: &'a [u8],
-}
-
-impl Bytes<'_> {
-    fn u8(&mut self) -> u8 {
-        match self.data.split_first() {
-            Some((&b, rest)) => {
-                self.data = rest;
-                b
-            }
-            None => 0,
-        }
-    }
-
-    fn raw_f64(&mut self) -> f64 {
-        let mut b = [0u8; 8];
-        for x in &mut b {
-            *x = self.u8();
-        }
-        f64::from_le_bytes(b)
-    }
-
-    /// A value near `typical` most of the time, else raw bits or a special value.
-    fn value(&mut self, typical: f64) -> f64 {
-        const SPECIAL: [f64; 16] = [
-            0.0,
-            -0.0,
-            1.0,
-            -1.0,
-            f64::NAN,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            f64::MIN_POSITIVE,
-            5e-324,
-            f64::MAX,
-            1e-300,
-            1e300,
-            0.5,
-            1e-12,
-            1e12,
-            std::f64::consts::FRAC_PI_2,
-        ];
-        match self.u8() % 8 {
-            0 | 1 | 2 => typical * 2f64.powf((self.u8() as i8) as f64 / 16.0),
-            3 => typical * (1.0 + (self.u8() as i8) as f64 * 1e-3),
-            4 => self.raw_f64(),
-            5 => (self.u8() as i8) as f64,
-            _ => SPECIAL[(self.u8() % 16) as usize],
-        }
-    }
-
-    /// A deformation gradient: near identity most of the time, else arbitrary entries.
-    fn deformation(&mut self, scale: f64) -> [f64; 9] {
-        let mut f = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
-        match self.u8() % 4 {
-            0 | 1 => {
-                for x in &mut f {
-                    *x += scale * ((self.u8() as i8) as f64 / 128.0);
-                }
-            }
-            2 => {
-                for x in &mut f {
-                    *x += scale * self.value(0.05);
-                }
-            }
-            _ => {
-                for x in &mut f {
-                    *x = self.value(1.0);
-                }
-            }
-        }
-        f
-    }
-}
-
 fn is_error(code: i32) -> bool {
     code < 0
 }
 
 fuzz_target!(|data: &[u8]| {
-    let mut input = Bytes { data };
+    let mut input = Bytes::new(data);
     let mode = input.u8();
     let preset = if mode & 1 == 0 { "basalt" } else { "pyrex" };
     let mut props = Params::preset(preset).unwrap().to_props().to_vec();
@@ -174,7 +102,7 @@ fuzz_target!(|data: &[u8]| {
     let mut f0 = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
     let steps = 1 + input.u8() % 4;
     for _ in 0..steps {
-        let f1 = input.deformation(0.2);
+        let f1 = input.deformation(0.2, 0.2);
         let dt = input.value(1e-7).abs() * if input.u8() == 255 { -1.0 } else { 1.0 };
         let before = state.clone();
         if std::env::var_os("FUZZ_TRACE").is_some() {

@@ -33,126 +33,17 @@ use std::ffi::{c_char, c_int};
 use std::ptr;
 
 use libfuzzer_sys::fuzz_target;
+
+#[path = "bytes.rs"]
+#[allow(dead_code)]
+mod bytes;
+use bytes::Bytes;
 use tonge_ramesh::params::{idx, property_index, PropKind};
 use tonge_ramesh::umat::{cached_material, umat_, vumat_};
 use tonge_ramesh::{Params, PROPERTIES};
 
 /// Fills every output array before a call: a quiet NaN with a payload no computation makes.
 const SENTINEL: u64 = 0x7ff8_dead_beef_0001;
-
-/// Reads the fuzz input as a stream; past the end every read returns zero.
-struct Bytes<'a> {
-    data: &'a [u8],
-}
-
-impl Bytes<'_> {
-    fn u8(&mut self) -> u8 {
-        match self.data.split_first() {
-            Some((&b, rest)) => {
-                self.data = rest;
-                b
-            }
-            None => 0,
-        }
-    }
-
-    fn bool(&mut self, one_in: u8) -> bool {
-        self.u8().is_multiple_of(one_in)
-    }
-
-    fn raw_f64(&mut self) -> f64 {
-        let mut b = [0u8; 8];
-        for x in &mut b {
-            *x = self.u8();
-        }
-        f64::from_le_bytes(b)
-    }
-
-    fn raw_usize(&mut self) -> usize {
-        let mut b = [0u8; 8];
-        for x in &mut b {
-            *x = self.u8();
-        }
-        usize::from_le_bytes(b)
-    }
-
-    /// A value near `typical` most of the time, else raw bits or a special value.
-    fn value(&mut self, typical: f64) -> f64 {
-        const SPECIAL: [f64; 16] = [
-            0.0,
-            -0.0,
-            1.0,
-            -1.0,
-            f64::NAN,
-            f64::INFINITY,
-            f64::NEG_INFINITY,
-            f64::MIN_POSITIVE,
-            5e-324,
-            f64::MAX,
-            1e-300,
-            1e300,
-            0.5,
-            1e-12,
-            1e12,
-            1e36,
-        ];
-        match self.u8() % 8 {
-            0..=2 => typical * 2f64.powf((self.u8() as i8) as f64 / 16.0),
-            3 => typical * (1.0 + (self.u8() as i8) as f64 * 1e-3),
-            4 => self.raw_f64(),
-            5 => (self.u8() as i8) as f64,
-            _ => SPECIAL[(self.u8() % 16) as usize],
-        }
-    }
-
-    /// A count argument near `good`: mostly `good` or one off, else a few off, zero,
-    /// negative, or one of `far` (the arrays passed are always as long as the count claims,
-    /// so `far` stays small enough to allocate).
-    fn count_in(&mut self, good: i32, far: [i32; 4]) -> i32 {
-        match self.u8() % 16 {
-            0..=9 => good,
-            10 => good + 1,
-            11 => good - 1,
-            12 => good + (self.u8() % 8) as i32 - 4,
-            13 => 0,
-            14 => -(self.u8() as i32) - 1,
-            _ => far[(self.u8() % 4) as usize],
-        }
-    }
-
-    /// A length argument (NSTATV, NPROPS): [`Bytes::count_in`] up to 1000.
-    fn count(&mut self, good: i32) -> i32 {
-        self.count_in(good, [i32::MIN, -1, 100, 1000])
-    }
-
-    /// A dimension argument (NDI, NSHR, NTENS, nblock): [`Bytes::count_in`] up to 12.
-    fn dim(&mut self, good: i32) -> i32 {
-        self.count_in(good, [i32::MIN, -1, 9, 12])
-    }
-
-    /// A 3x3 matrix (as stored): the identity plus a small, large or arbitrary perturbation.
-    fn deformation(&mut self) -> [f64; 9] {
-        let mut f = [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0];
-        match self.u8() % 4 {
-            0 | 1 => {
-                for x in &mut f {
-                    *x += 0.01 * ((self.u8() as i8) as f64 / 128.0);
-                }
-            }
-            2 => {
-                for x in &mut f {
-                    *x += self.value(0.05);
-                }
-            }
-            _ => {
-                for x in &mut f {
-                    *x = self.value(1.0);
-                }
-            }
-        }
-        f
-    }
-}
 
 /// A double array passed to the boundary: NULL, or `len` values at an 8-byte-aligned or
 /// deliberately misaligned address.
@@ -354,7 +245,7 @@ fn draw_cmname(input: &mut Bytes) -> (Option<Vec<u8>>, usize) {
 }
 
 fuzz_target!(|data: &[u8]| {
-    let mut input = Bytes { data };
+    let mut input = Bytes::new(data);
     if input.u8().is_multiple_of(6) {
         fuzz_vumat(&mut input);
     } else {
@@ -420,7 +311,7 @@ fn fuzz_umat(input: &mut Bytes) {
     let mut time = [0.0, 0.0];
     let mut temp0 = input.value(295.0);
     for _ in 0..1 + input.u8() % 3 {
-        let f1 = input.deformation();
+        let f1 = input.deformation(0.01, 1.0);
         let dstran_vals: Vec<f64> = (0..nt).map(|_| input.value(1e-4)).collect();
         let dt = if input.bool(8) {
             input.value(1e-7)
@@ -666,11 +557,11 @@ fn fuzz_vumat(input: &mut Bytes) {
     ];
     for k in 0..nb {
         let a = if input.bool(4) {
-            input.deformation()
+            input.deformation(0.01, 1.0)
         } else {
             [1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
         };
-        let b = input.deformation();
+        let b = input.deformation(0.01, 1.0);
         for c in 0..nf.min(9) {
             let (i, j) = map3[c];
             fo[k + nb * c] = a[3 * i + j];
