@@ -446,7 +446,10 @@ fn fuzz_umat(input: &mut Bytes) {
         assert!(finite(&stress), "STRESS {:?}", stress.values());
         assert!(finite(&statev), "STATEV {:?}", statev.values());
         if let Some(&code) = statev.values().last() {
-            assert!(code == 0.0 || code == 1.0, "status slot {code:e} after a success");
+            assert!(
+                code == 0.0 || code == 1.0,
+                "status slot {code:e} after a success"
+            );
         }
         assert!(finite(&ddsdde), "DDSDDE {:?}", ddsdde.values());
         for (b, what) in [
