@@ -254,6 +254,17 @@ fuzz_target!(|data: &[u8]| {
 });
 
 /// Bits of `p`'s values, or of nothing for NULL.
+/// PROPS as passed: at least the true properties, padded with a drawn value to as many as
+/// `nprops` claims (up to 1004), so that the array is never shorter than its count.
+fn props_as_long_as_claimed(input: &mut Bytes, props: &[f64], nprops: i32) -> Vec<f64> {
+    let mut buf = props.to_vec();
+    buf.resize(
+        extent(nprops as i64, 1004).max(props.len()),
+        input.value(1.0),
+    );
+    buf
+}
+
 fn snapshot(b: &Buf) -> Vec<u64> {
     if b.null {
         Vec::new()
@@ -292,11 +303,7 @@ fn fuzz_umat(input: &mut Bytes) {
     let nprops = input.count(props.len() as i32);
     let nt = extent(ntens as i64, 16);
     let nsv = extent(nstatv as i64, 1004);
-    let mut props_buf = props.clone();
-    props_buf.resize(
-        extent(nprops as i64, 1004).max(props.len()),
-        input.value(1.0),
-    );
+    let props_buf = props_as_long_as_claimed(input, &props, nprops);
     let shape = Shape::draw(input);
     let (cmname, cmname_len) = draw_cmname(input);
     let ints = [ndi, nshr, ntens, nstatv, nprops];
@@ -532,11 +539,7 @@ fn fuzz_vumat(input: &mut Bytes) {
     let ncomp = extent(ndir.max(0) as i64 + nshr.max(0) as i64, 32);
     let nf = extent(ndir.max(0) as i64 + 2 * nshr.max(0) as i64, 48);
     let nsv = extent(nstatev as i64, 1004);
-    let mut props_buf = props.clone();
-    props_buf.resize(
-        extent(nprops as i64, 1004).max(props.len()),
-        input.value(1.0),
-    );
+    let props_buf = props_as_long_as_claimed(input, &props, nprops);
     let shape = Shape::draw(input);
     let (cmname, cmname_len) = draw_cmname(input);
     let dt = if input.bool(8) {
