@@ -45,7 +45,7 @@ use super::capi::TrStatus::{self, TR_ERR_INVALID_ARGUMENT, TR_ERR_INVALID_PARAME
 use super::pointers::{array as arr, array_mut as arr_mut, count, opt, req, write_opt};
 use super::status::{code_of, status_of};
 use crate::batch::{update_batch, BatchArrays, Strided, StridedMut, Strides};
-use crate::material::{Material, StepInfo, StrainMeasure, UpdateError};
+use crate::material::{isotropic_stiffness, Material, StepInfo, StrainMeasure, UpdateError};
 use crate::params::{idx, ParamError, Params};
 use crate::tensor::{Mat3, Voigt};
 
@@ -359,24 +359,6 @@ fn tangent_moduli(m: &Material, f1: &Mat3, x: &[f64]) -> (f64, f64) {
         } / 3.0;
     }
     (bulk.max(MODULUS_FLOOR * k0), shear.max(MODULUS_FLOOR * g0))
-}
-
-/// Isotropic stiffness with bulk modulus `k` and shear modulus `g`, row-major 6x6 in library
-/// Voigt order (engineering shear strains).
-fn isotropic_stiffness(k: f64, g: f64) -> [f64; 36] {
-    let lambda = k - 2.0 * g / 3.0;
-    let mut d = [0.0; 36];
-    for i in 0..6 {
-        for j in 0..6 {
-            d[6 * i + j] = match (i < 3, j < 3) {
-                (true, true) if i == j => lambda + 2.0 * g,
-                (true, true) => lambda,
-                (false, false) if i == j => g,
-                _ => 0.0,
-            };
-        }
-    }
-    d
 }
 
 /// One checked `umat_` increment: the element, the material, and the caller's arrays as

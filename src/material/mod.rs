@@ -27,7 +27,7 @@ pub use degradation::Degradation;
 use growth::{BinColumns, BinConst};
 use report::err;
 pub use report::{Reliability, StepInfo, UpdateError, UpdateErrorKind};
-pub use tangent::{StrainMeasure, TANGENT_STEP};
+pub use tangent::{isotropic_stiffness, StrainMeasure, TANGENT_STEP};
 pub use thermal::THETA_FLOOR;
 
 use crate::eos::Eos;

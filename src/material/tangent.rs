@@ -25,7 +25,7 @@
 
 use super::report::{StepInfo, UpdateError};
 use super::Material;
-use crate::tensor::{Mat3, Voigt};
+use crate::tensor::{mul, Mat3, Voigt};
 
 /// Central-difference step in strain (engineering shear for the shear directions): about
 /// sqrt(machine epsilon) times F's components, see the module docs.
@@ -58,22 +58,12 @@ impl StrainMeasure {
             de[3 * a + b] = 0.5 * h;
             de[3 * b + a] = 0.5 * h;
         }
-        let mut f = *f1;
-        match self {
-            StrainMeasure::Additive => {
-                for (v, d) in f.iter_mut().zip(de) {
-                    *v += d;
-                }
-            }
-            StrainMeasure::Spatial => {
-                for r in 0..3 {
-                    for c in 0..3 {
-                        f[3 * r + c] += (0..3).map(|k| de[3 * r + k] * f1[3 * k + c]).sum::<f64>();
-                    }
-                }
-            }
-        }
-        f
+        // additive: F1 + δε; spatial: F1 + δε F1
+        let d = match self {
+            StrainMeasure::Additive => de,
+            StrainMeasure::Spatial => mul(&de, f1),
+        };
+        std::array::from_fn(|k| f1[k] + d[k])
     }
 }
 
@@ -98,13 +88,17 @@ impl Material {
         tangent: &mut [f64; 36],
     ) -> Result<StepInfo, UpdateError> {
         self.check_call(dt, state.len())?;
-        let start = state.to_vec();
-        let mut end = start.clone();
+        // `state` stays the start of the increment until the end; the end and the trials
+        // are updated from copies of it
+        let start: &[f64] = state;
+        let mut end = start.to_vec();
         let mut sig = [0.0; 6];
         let info = self.update_checked(dt, [f0, f1], &mut sig, &mut end)?;
-        let mut trial = start.clone();
+        let mut trial = start.to_vec();
+        let undamaged =
+            isotropic_stiffness(self.params.bulk_modulus(), self.params.shear_modulus());
         let mut eval = |f: &Mat3| -> Option<Voigt> {
-            trial.copy_from_slice(&start);
+            trial.copy_from_slice(start);
             let mut s = [0.0; 6];
             self.update_checked(dt, [f0, f], &mut s, &mut trial)
                 .ok()
@@ -125,7 +119,7 @@ impl Material {
             for i in 0..6 {
                 t[6 * i + j] = match column {
                     Some((p, q, step)) => (p[i] - q[i]) / step,
-                    None => self.undamaged_stiffness(i, j),
+                    None => undamaged[6 * i + j],
                 };
             }
         }
@@ -134,17 +128,18 @@ impl Material {
         *stress = sig;
         Ok(info)
     }
+}
 
-    /// Component (i, j) of the undamaged isotropic stiffness (K0, G0; engineering shear).
-    fn undamaged_stiffness(&self, i: usize, j: usize) -> f64 {
-        let (k, g) = (self.params.bulk_modulus(), self.params.shear_modulus());
-        match (i < 3, j < 3) {
-            (true, true) if i == j => k + 4.0 * g / 3.0,
-            (true, true) => k - 2.0 * g / 3.0,
-            (false, false) if i == j => g,
-            _ => 0.0,
-        }
-    }
+/// Isotropic stiffness with bulk modulus `k` and shear modulus `g`, row-major 6x6 in library
+/// Voigt order (engineering shear strains): λ + 2G on the normal diagonal, λ = K − 2G/3 off
+/// it, G on the shear diagonal.
+pub fn isotropic_stiffness(k: f64, g: f64) -> [f64; 36] {
+    let lambda = k - 2.0 * g / 3.0;
+    std::array::from_fn(|n| match (n / 6, n % 6) {
+        (i, j) if i < 3 && j < 3 => lambda + if i == j { 2.0 * g } else { 0.0 },
+        (i, j) if i >= 3 && i == j => g,
+        _ => 0.0,
+    })
 }
 
 #[cfg(test)]
