@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::json;
 
 use crate::input::Simulation;
-use crate::solver::particles::Status;
+use crate::solver::particles::{det3, Status};
 use crate::solver::timing::Timings;
 
 const B64: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
@@ -98,11 +98,25 @@ fn data_array(
     vals: &Values,
     b64: bool,
 ) -> io::Result<()> {
+    data_array_with(w, name, ncomp, "", vals, b64)
+}
+
+/// A data array whose start tag carries the extra attributes `attrs` (each with a leading
+/// space, e.g. ` ComponentName0="sigma_xx"`).
+fn data_array_with(
+    w: &mut impl Write,
+    name: &str,
+    ncomp: usize,
+    attrs: &str,
+    vals: &Values,
+    b64: bool,
+) -> io::Result<()> {
     let fmt = if b64 { "binary" } else { "ascii" };
     writeln!(
         w,
-        "<DataArray type=\"{}\" Name=\"{name}\" NumberOfComponents=\"{ncomp}\" format=\"{fmt}\">",
-        vals.type_name()
+        "<DataArray type=\"{}\" Name=\"{}\" NumberOfComponents=\"{ncomp}\"{attrs} format=\"{fmt}\">",
+        vals.type_name(),
+        xml_escape(name)
     )?;
     if b64 {
         let data = vals.bytes();
@@ -113,6 +127,54 @@ fn data_array(
         writeln!(w, "{}", vals.ascii())?;
     }
     writeln!(w, "</DataArray>")
+}
+
+/// `text` with the characters XML gives a meaning in attribute values escaped.
+fn xml_escape(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&apos;"),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
+/// Names of the six stress components in the order the VTU array holds them (ParaView's
+/// symmetric-tensor order XX, YY, ZZ, XY, YZ, XZ).
+pub const STRESS_COMPONENTS: [&str; 6] = [
+    "sigma_xx", "sigma_yy", "sigma_zz", "sigma_xy", "sigma_yz", "sigma_xz",
+];
+
+/// The FieldData of a frame: `TimeValue` (the simulated time of the frame, which ParaView
+/// reads as the dataset's time), `step`, and one one-value Int32 array per material
+/// (`material:NAME`) and per body (`body:NAME`) holding the id that the `material` and
+/// `body` point arrays use for it. Integer arrays rather than VTK string arrays: every VTK
+/// reader reads them, and ParaView lists them with their values in the Information panel
+/// and the spreadsheet view.
+fn field_data(w: &mut impl Write, sim: &Simulation) -> io::Result<()> {
+    let one = |w: &mut dyn Write, ty: &str, name: &str, v: String| {
+        writeln!(
+            w,
+            "<DataArray type=\"{ty}\" Name=\"{}\" NumberOfTuples=\"1\" format=\"ascii\">\n{v}\n</DataArray>",
+            xml_escape(name)
+        )
+    };
+    writeln!(w, "<FieldData>")?;
+    one(w, "Float64", "TimeValue", format!("{:e}", sim.time))?;
+    one(w, "Int64", "step", sim.steps.to_string())?;
+    for (i, m) in sim.scene.materials.iter().enumerate() {
+        one(w, "Int32", &format!("material:{}", m.name), i.to_string())?;
+    }
+    for (i, b) in sim.scene.bodies.iter().enumerate() {
+        one(w, "Int32", &format!("body:{}", b.name), i.to_string())?;
+    }
+    writeln!(w, "</FieldData>")
 }
 
 /// Writes the active particles to a VTU file.
@@ -159,6 +221,7 @@ pub fn write_vtu(path: &Path, sim: &Simulation, b64: bool) -> io::Result<()> {
         "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">"
     )?;
     writeln!(w, "<UnstructuredGrid>")?;
+    field_data(&mut w, sim)?;
     writeln!(w, "<Piece NumberOfPoints=\"{n}\" NumberOfCells=\"{n}\">")?;
     writeln!(w, "<Points>")?;
     let pts = Values::F64(idx.iter().flat_map(|&i| p.x[i]).collect());
@@ -186,9 +249,26 @@ pub fn write_vtu(path: &Path, sim: &Simulation, b64: bool) -> io::Result<()> {
         "<PointData Vectors=\"velocity\" Tensors=\"stress\" Scalars=\"{}\">",
         if any_damage { "damage" } else { "pressure" }
     )?;
+    // the particle's index in storage, which never changes during a run (particles that
+    // leave or erode are flagged, not removed): rows of two frames match by `id`
+    let id = Values::I64(idx.iter().map(|&i| i as i64).collect());
+    data_array(&mut w, "id", 1, &id, b64)?;
     let vel = Values::F32(idx.iter().flat_map(|&i| p.v[i].map(|x| x as f32)).collect());
     data_array(&mut w, "velocity", 3, &vel, b64)?;
-    // ParaView symmetric-tensor order XX, YY, ZZ, XY, YZ, XZ
+    // current volume V = V0 det F [m^3] and mass [kg], e.g. to size glyphs
+    let volume = Values::F64(idx.iter().map(|&i| p.vol0[i] * det3(&p.f[i])).collect());
+    data_array(&mut w, "volume", 1, &volume, b64)?;
+    let mass = Values::F64(idx.iter().map(|&i| p.mass[i]).collect());
+    data_array(&mut w, "mass", 1, &mass, b64)?;
+    // One 6-component tensor in ParaView's symmetric-tensor order XX, YY, ZZ, XY, YZ, XZ, its
+    // components named by ComponentName attributes: ParaView lists `stress_sigma_xx` ... in
+    // its array menus and still treats the array as a tensor (Tensor Glyph, eigenvalues),
+    // which six separate scalars would lose.
+    let names: String = STRESS_COMPONENTS
+        .iter()
+        .enumerate()
+        .map(|(k, c)| format!(" ComponentName{k}=\"{c}\""))
+        .collect();
     let stress = Values::F32(
         idx.iter()
             .flat_map(|&i| {
@@ -197,7 +277,7 @@ pub fn write_vtu(path: &Path, sim: &Simulation, b64: bool) -> io::Result<()> {
             })
             .collect(),
     );
-    data_array(&mut w, "stress", 6, &stress, b64)?;
+    data_array_with(&mut w, "stress", 6, &names, &stress, b64)?;
     let pressure = Values::F32(
         idx.iter()
             .map(|&i| {
@@ -428,10 +508,31 @@ pub struct OutputsSummary {
     pub summary: PathBuf,
 }
 
+/// The version of the program that ran: the crate version plus the git commit when built
+/// from a checkout, `-dirty` when tracked files differed from it (`build.rs`), e.g.
+/// `0.1.0 (git 42927e7)`.
+pub const VERSION: &str = env!("BRITTLE_VERSION");
+
+/// The command line of this process, each argument quoted by
+/// [`shell_quote`](crate::input::scene::shell_quote): pasted into a
+/// shell it runs the same command.
+pub fn command_line() -> String {
+    let words: Vec<String> = std::env::args_os()
+        .map(|a| crate::input::scene::shell_quote(&a.to_string_lossy()))
+        .collect();
+    words.join(" ")
+}
+
 /// The summary of a run; serialised (keys sorted) it is `summary.json`, together with the
 /// observers' entries (the impact measurements).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RunSummary {
+    /// Version of the program ([`VERSION`]).
+    #[serde(default)]
+    pub version: String,
+    /// Command line of the run ([`command_line`]).
+    #[serde(default)]
+    pub command_line: String,
     /// Scene source.
     pub scene: String,
     /// Steps taken.
@@ -534,6 +635,8 @@ pub fn summary(
     let step_wall = t.p2g + t.grid + t.contact + t.g2p + t.material;
     let per = |n: u64, s: f64| if s > 0.0 { n as f64 / s } else { 0.0 };
     RunSummary {
+        version: VERSION.to_string(),
+        command_line: command_line(),
         scene: sim.scene.source.clone(),
         steps: sim.steps,
         particles: sim.particles.len(),

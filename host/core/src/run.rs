@@ -1,6 +1,7 @@
 //! A full run: time loop with VTU frames, history rows, progress bar and the JSON summary;
 //! what else a run records (the impact measurements) comes in through [`RunObserver`]s.
 
+use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
@@ -14,7 +15,8 @@ use crate::output::{summary, write_vtu, History, OutputFiles, RunSummary, Series
 pub struct RunOptions {
     /// Output folder.
     pub out_dir: PathBuf,
-    /// Show the progress bar (on a terminal).
+    /// Show progress: a bar on a terminal, else (a batch job's log) a plain line on stderr
+    /// every few seconds and one at the end.
     pub progress: bool,
     /// Extra copy of the JSON summary.
     pub json: Option<PathBuf>,
@@ -82,11 +84,14 @@ pub fn run_observed(
     for o in observers.iter_mut() {
         o.on_start(sim);
     }
-    let bar = progress_bar(opts.progress);
+    let terminal = std::io::stderr().is_terminal();
+    let bar = progress_bar(opts.progress && terminal);
     let start = Instant::now();
     let cpu0 = crate::output::process_cpu_seconds();
-    let last_frame_step = time_loop(sim, &mut out, observers, &bar, start)?;
+    let mut progress = Progress::new(start, (opts.progress && !terminal).then(plain_every));
+    let last_frame_step = time_loop(sim, &mut out, observers, &bar, &mut progress)?;
     bar.finish_and_clear();
+    progress.last_line(sim);
     out.finish(sim, observers, last_frame_step)?;
     let wall = start.elapsed().as_secs_f64();
     let cpu = crate::output::process_cpu_seconds() - cpu0;
@@ -117,6 +122,9 @@ impl RunWriter {
     fn create(dir: &Path, sim: &Simulation) -> Result<RunWriter, String> {
         std::fs::create_dir_all(dir)
             .map_err(|e| format!("cannot create --out {}: {e}", dir.display()))?;
+        remove_stale_frames(dir)?;
+        std::fs::write(dir.join("scene.toml"), &sim.scene.resolved)
+            .map_err(|e| io_error(dir, "scene.toml", e))?;
         let files = OutputFiles {
             dir: dir.to_path_buf(),
             pvd: sim.scene.vtu.then(|| dir.join("particles.pvd")),
@@ -181,6 +189,35 @@ impl RunWriter {
     }
 }
 
+/// Whether `name` is a file of the VTU series a run writes: `particles.pvd` or
+/// `particles_<digits>.vtu`.
+pub fn is_frame_file(name: &str) -> bool {
+    name == "particles.pvd"
+        || name
+            .strip_prefix("particles_")
+            .and_then(|r| r.strip_suffix(".vtu"))
+            .is_some_and(|d| !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit()))
+}
+
+/// Removes the VTU series an earlier run left in `dir` ([`is_frame_file`]; nothing else), so
+/// that the folder holds only this run's frames.
+fn remove_stale_frames(dir: &Path) -> Result<(), String> {
+    let entries = std::fs::read_dir(dir).map_err(|e| format!("reading {}: {e}", dir.display()))?;
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        if name.to_str().is_some_and(is_frame_file) && entry.path().is_file() {
+            std::fs::remove_file(entry.path()).map_err(|e| {
+                format!(
+                    "removing the earlier run's {} in {}: {e}",
+                    name.to_string_lossy(),
+                    dir.display()
+                )
+            })?;
+        }
+    }
+    Ok(())
+}
+
 /// The message of an error writing `what` in the output folder `dir`.
 fn io_error(dir: &Path, what: &str, e: std::io::Error) -> String {
     format!("writing {what} in {}: {e}", dir.display())
@@ -207,9 +244,8 @@ fn time_loop(
     out: &mut RunWriter,
     observers: &mut [&mut dyn RunObserver],
     bar: &ProgressBar,
-    start: Instant,
+    progress: &mut Progress,
 ) -> Result<u64, String> {
-    let mut progress = Progress::new(start);
     let every = sim.scene.output_every;
     let mut next_frame = every;
     let mut last_frame_step = 0;
@@ -248,26 +284,53 @@ fn check_energy(sim: &Simulation) -> Result<(), String> {
     Ok(())
 }
 
-/// The progress bar's state: when it was last drawn and the particle-step count then.
+/// Seconds between the plain progress lines: 5, or `BRITTLE_PROGRESS_EVERY_S` (an internal
+/// knob for the tests).
+fn plain_every() -> Duration {
+    let every = std::env::var("BRITTLE_PROGRESS_EVERY_S")
+        .ok()
+        .and_then(|s| s.parse::<f64>().ok())
+        .filter(|s| s.is_finite() && *s >= 0.0)
+        .unwrap_or(5.0);
+    Duration::from_secs_f64(every)
+}
+
+/// The progress state: when the bar was last drawn and the particle-step count then; the
+/// interval of the plain lines (None: no plain lines) and when the last one was printed.
 struct Progress {
     last_draw: Instant,
     last_ps: u64,
     last_t: Instant,
+    start: Instant,
+    plain: Option<Duration>,
+    last_plain: Instant,
 }
 
 impl Progress {
-    /// A progress state for a loop that started at `start`.
-    fn new(start: Instant) -> Progress {
+    /// A progress state for a loop that started at `start`, printing a plain line every
+    /// `plain` (when given).
+    fn new(start: Instant, plain: Option<Duration>) -> Progress {
         Progress {
             last_draw: Instant::now(),
             last_ps: 0,
             last_t: start,
+            start,
+            plain,
+            last_plain: start,
         }
     }
 
-    /// Redraws `bar` (time, step, dt and rate) at most every 250 ms.
+    /// Redraws `bar` (time, step, dt and rate) at most every 250 ms; prints a plain line
+    /// when its interval has passed.
     fn update(&mut self, sim: &Simulation, bar: &ProgressBar) {
-        if self.last_draw.elapsed() <= Duration::from_millis(250) {
+        if self
+            .plain
+            .is_some_and(|every| self.last_plain.elapsed() >= every)
+        {
+            self.last_plain = Instant::now();
+            eprintln!("{}", self.line(sim));
+        }
+        if bar.is_hidden() || self.last_draw.elapsed() <= Duration::from_millis(250) {
             return;
         }
         let now = Instant::now();
@@ -282,6 +345,38 @@ impl Progress {
             sim.last_dt * 1e9,
             rate * 1e-6
         ));
+    }
+
+    /// The plain progress line: simulated time, step, dt, particle-steps per second of wall
+    /// time so far and the time left at the pace so far.
+    fn line(&self, sim: &Simulation) -> String {
+        let wall = self.start.elapsed().as_secs_f64();
+        let end = sim.scene.solver.end_time;
+        let rate = if wall > 0.0 {
+            sim.particle_steps as f64 / wall
+        } else {
+            0.0
+        };
+        let eta = if sim.time > 0.0 {
+            format!("{:.0} s", wall * (end - sim.time).max(0.0) / sim.time)
+        } else {
+            "?".into()
+        };
+        format!(
+            "progress: t {:.4}/{:.4} us  step {}  dt {:.3} ns  {:.3e} particle-steps/s  elapsed {wall:.1} s  eta {eta}",
+            sim.time * 1e6,
+            end * 1e6,
+            sim.steps,
+            sim.last_dt * 1e9,
+            rate
+        )
+    }
+
+    /// The last plain line, at the end of the loop (when plain lines are on).
+    fn last_line(&self, sim: &Simulation) {
+        if self.plain.is_some() {
+            eprintln!("{}", self.line(sim));
+        }
     }
 }
 

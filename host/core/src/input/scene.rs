@@ -46,7 +46,7 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use crate::input::matspec::{self, MaterialSpec};
 use crate::solver::config::SolverConfig;
@@ -58,7 +58,7 @@ use crate::solver::shape::ShapeKind;
 /// The built-in default scene (embedded in the binary).
 pub const DEFAULT_SCENE: &str = include_str!("../../../../scenes/default.toml");
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 struct RawScene {
     grid: RawGrid,
@@ -79,7 +79,7 @@ struct RawScene {
     bodies: Vec<RawBody>,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 struct RawGrid {
     min: [f64; 3],
@@ -98,7 +98,7 @@ fn default_shape() -> String {
     "ugimp".into()
 }
 
-#[derive(Debug, Default, Deserialize)]
+#[derive(Debug, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 struct RawBoundary {
     x_min: Option<String>,
@@ -109,7 +109,7 @@ struct RawBoundary {
     z_max: Option<String>,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 struct RawTime {
     end: f64,
@@ -122,7 +122,7 @@ fn default_cfl() -> f64 {
     0.3
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 struct RawOutput {
     #[serde(default)]
@@ -156,7 +156,7 @@ fn default_format() -> String {
     "base64".into()
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 struct RawViscosity {
     #[serde(default = "yes")]
@@ -184,7 +184,7 @@ fn default_a2() -> f64 {
     2.0
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 struct RawContact {
     #[serde(default = "default_contact")]
@@ -225,7 +225,7 @@ fn default_contact() -> String {
     "friction".into()
 }
 
-#[derive(Debug, Default, Deserialize)]
+#[derive(Debug, Default, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 struct RawSolver {
     scheme: Option<String>,
@@ -237,7 +237,7 @@ struct RawSolver {
     chunk: Option<i64>,
 }
 
-#[derive(Debug, Deserialize)]
+#[derive(Debug, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 struct RawBody {
     name: Option<String>,
@@ -347,6 +347,10 @@ pub struct Scene {
     pub warnings: Vec<String>,
     /// Impact measurements (`[impact]` table), read by the impact measurements.
     pub impact: Option<crate::input::impact_spec::ImpactSpec>,
+    /// The resolved scene as TOML: the source with the `--set` overrides applied, every
+    /// default written out and parameter files as absolute paths; it loads to the same scene
+    /// from any folder (a run copies it into its folder as `scene.toml`).
+    pub resolved: String,
 }
 
 /// The names of `materials`, comma-separated (for messages naming a missing one).
@@ -440,13 +444,60 @@ pub fn load(text: &str, source: &str, base_dir: &Path, sets: &[String]) -> Resul
     for s in sets {
         apply_set(&mut doc, s)?;
     }
-    let raw: RawScene = serde_path_to_error::deserialize(toml::Value::Table(doc)).map_err(|e| {
-        let path = e.path().to_string();
-        let inner = e.into_inner().to_string();
-        let msg = inner.split("\nin `").next().unwrap_or(&inner).trim_end();
-        format!("{source}: {path}: {msg}")
-    })?;
-    validate(raw, source, base_dir)
+    let mut raw: RawScene =
+        serde_path_to_error::deserialize(toml::Value::Table(doc)).map_err(|e| {
+            let path = e.path().to_string();
+            let inner = e.into_inner().to_string();
+            let msg = inner.split("\nin `").next().unwrap_or(&inner).trim_end();
+            format!("{source}: {path}: {msg}")
+        })?;
+    let resolved = resolved_text(&mut raw, source, base_dir, sets)?;
+    let mut scene = validate(raw, source, base_dir)?;
+    scene.resolved = resolved;
+    Ok(scene)
+}
+
+/// The resolved scene of `raw` (read from `source` with the overrides `sets`) as TOML text:
+/// every table with its defaults filled in by serde, in the order of [`RawScene`], under a
+/// comment naming the source and the overrides. Relative parameter files (`file` of a
+/// material table) are first made absolute against `base_dir`, in `raw` itself.
+fn resolved_text(
+    raw: &mut RawScene,
+    source: &str,
+    base_dir: &Path,
+    sets: &[String],
+) -> Result<String, String> {
+    for table in raw.materials.values_mut() {
+        if let Some(toml::Value::String(file)) = table.get_mut("file") {
+            let full = base_dir.join(file.as_str());
+            *file = std::fs::canonicalize(&full)
+                .unwrap_or(full)
+                .display()
+                .to_string();
+        }
+    }
+    let body = toml::to_string(&*raw).map_err(|e| format!("{source}: {e}"))?;
+    let mut head = format!("# Resolved scene of a brittle run: {source}");
+    if !sets.is_empty() {
+        let quoted: Vec<String> = sets
+            .iter()
+            .map(|s| format!("--set {}", shell_quote(s)))
+            .collect();
+        head += &format!(" with {}", quoted.join(" "));
+    }
+    head += ",\n# every scene default written out (material properties not set here come from\n# the preset or file named). `brittle run scene.toml` reruns it.\n\n";
+    Ok(head + &body)
+}
+
+/// `word` quoted for a POSIX shell: as it is when it holds only characters no shell treats
+/// specially, else in single quotes (a `'` inside written `'\''`).
+pub fn shell_quote(word: &str) -> String {
+    let plain = |c: char| c.is_ascii_alphanumeric() || "_-+=/.,:@%".contains(c);
+    if !word.is_empty() && word.chars().all(plain) {
+        word.to_string()
+    } else {
+        format!("'{}'", word.replace('\'', "'\\''"))
+    }
 }
 
 /// Reads a scene file.
@@ -513,6 +564,7 @@ fn validate(raw: RawScene, source: &str, base_dir: &Path) -> Result<Scene, Strin
         bodies,
         warnings,
         impact,
+        resolved: String::new(),
     })
 }
 
@@ -1009,4 +1061,92 @@ fn sphere_geometry(b: &BodyKeys) -> Result<Geometry, String> {
         center: c,
         radius: r,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A scene with its source names and resolved text blanked: what the run depends on.
+    fn physics(scene: &Scene) -> String {
+        let mut s = scene.clone();
+        s.source.clear();
+        s.resolved.clear();
+        format!("{s:?}")
+    }
+
+    /// The resolved text without its header comment.
+    fn body(resolved: &str) -> &str {
+        let start = resolved.find("\n\n").expect("header then body");
+        &resolved[start..]
+    }
+
+    #[test]
+    fn resolved_scene_loads_to_the_same_scene() {
+        let sets = [
+            "grid.cell_size=0.004".to_string(),
+            "materials.glass.flaw_density=1e13".to_string(),
+            "bodies.2.velocity=[0, 0, -1500]".to_string(),
+            "solver.pic_fraction=0.25".to_string(),
+            "output.every=3e-7".to_string(),
+        ];
+        let a = load_default(&sets).unwrap();
+        let b = load(&a.resolved, "scene.toml", Path::new("/"), &[]).unwrap();
+        assert_eq!(physics(&a), physics(&b));
+        // the overrides are in it as values, not only in the header
+        let doc: toml::Table = toml::from_str(&a.resolved).unwrap();
+        assert_eq!(doc["grid"]["cell_size"].as_float(), Some(0.004));
+        assert_eq!(
+            doc["materials"]["glass"]["flaw_density"].as_float(),
+            Some(1e13)
+        );
+        assert_eq!(doc["solver"]["pic_fraction"].as_float(), Some(0.25));
+        assert!(a
+            .resolved
+            .starts_with("# Resolved scene of a brittle run: built-in default"));
+        assert!(a
+            .resolved
+            .contains("--set 'bodies.2.velocity=[0, 0, -1500]'"));
+        // resolving again changes nothing; defaults are written out
+        assert_eq!(body(&a.resolved), body(&b.resolved));
+        assert!(body(&a.resolved).contains("history_every = 1"));
+        assert!(body(&a.resolved).contains("guard_depth = 0.5"));
+    }
+
+    #[test]
+    fn shell_quote_leaves_plain_words_and_quotes_the_rest() {
+        assert_eq!(shell_quote("grid.cell_size=0.004"), "grid.cell_size=0.004");
+        assert_eq!(shell_quote("/tmp/out-1"), "/tmp/out-1");
+        assert_eq!(shell_quote("a b"), "'a b'");
+        assert_eq!(shell_quote(""), "''");
+        assert_eq!(shell_quote("it's"), "'it'\\''s'");
+        assert_eq!(shell_quote("[0,0,-1]"), "'[0,0,-1]'");
+    }
+
+    #[test]
+    fn resolved_scene_names_parameter_files_absolutely() {
+        let dir = std::env::temp_dir().join(format!("brittle-resolved-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(
+            dir.join("rock.toml"),
+            "preset = \"basalt\"\nflaw_density = 2e13\n",
+        )
+        .unwrap();
+        let text = DEFAULT_SCENE.replace(
+            "[materials.rock]\npreset = \"basalt\"",
+            "[materials.rock]\nfile = \"rock.toml\"",
+        );
+        assert_ne!(
+            text, DEFAULT_SCENE,
+            "the default scene's rock table changed"
+        );
+        let a = load(&text, "s.toml", &dir, &[]).unwrap();
+        // read from another folder, the copy finds the same file
+        let b = load(&a.resolved, "scene.toml", Path::new("/"), &[]).unwrap();
+        std::fs::remove_dir_all(&dir).ok();
+        assert_eq!(physics(&a), physics(&b));
+        let rock = b.materials.iter().find(|m| m.name == "rock").unwrap();
+        assert_eq!(rock.spec.params.get_by_name("flaw_density"), Some(2e13));
+        assert!(!b.resolved.contains("\"rock.toml\""), "{}", b.resolved);
+    }
 }
