@@ -326,3 +326,68 @@ fn progress_lines_go_to_stderr_without_a_terminal() {
     let o = run(&["--out", out.to_str().unwrap(), "--quiet"], &sets(), &[]);
     assert!(!String::from_utf8_lossy(&o.stderr).contains("progress: "));
 }
+
+#[test]
+fn ids_follow_their_particles_when_some_leave_the_grid() {
+    // two bonded bars (glass behind rock) moving +x at 2 km/s through the free face x_max:
+    // over 1.2 µs the rock's 2 mm leave the 4 mm grid, the glass stays
+    let h = 0.001;
+    let v = "velocity = [2000.0, 0.0, 0.0]\nfield = \"bar\"";
+    let scene = format!(
+        "{}[boundary]\ny_min = \"symmetric\"\ny_max = \"symmetric\"\nz_min = \"symmetric\"\nz_max = \"symmetric\"\n[time]\nend = 1.2e-6\n[output]\nevery = 0.4e-6\nformat = \"ascii\"\n{}{}{}{}{}",
+        common::grid([0.0; 3], [0.004, h, h], h),
+        common::NO_VISCOSITY,
+        common::elastic("glass", "pyrex"),
+        common::elastic("rock", "basalt"),
+        common::cuboid("back", "glass", [0.0; 3], [0.002, h, h], v),
+        common::cuboid("front", "rock", [0.002, 0.0, 0.0], [0.004, h, h], v),
+    );
+    let dir = common::TempDir::new("provenance-ids");
+    let (file, out) = (dir.join("bars.toml"), dir.join("out"));
+    std::fs::write(&file, scene).unwrap();
+    run(
+        &[
+            file.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--quiet",
+        ],
+        &[],
+        &[],
+    );
+    let frames = pvd_frames(&std::fs::read_to_string(out.join("particles.pvd")).unwrap());
+    let read = |f: &str| arrays(&std::fs::read_to_string(out.join(f)).unwrap());
+    let first = read(&frames[0].1);
+    let last = read(&frames.last().unwrap().1);
+    let (n0, n) = (first["id"].values.len(), last["id"].values.len());
+    let left = read_json(&out.join("summary.json"))["left_grid_particles"]
+        .as_u64()
+        .unwrap() as usize;
+    assert!(
+        left > 0 && n == n0 - left,
+        "{n0} seeded, {n} in the last frame, {left} left"
+    );
+    let id = &last["id"].values;
+    assert!(id.windows(2).all(|w| w[0] < w[1]));
+    for (row, &i) in id.iter().enumerate() {
+        let i = i as usize;
+        for name in ["material", "body", "mass"] {
+            assert_eq!(
+                last[name].values[row], first[name].values[i],
+                "id {i} {name}"
+            );
+        }
+        // the row is the particle seeded as id i: it is where that one went, 2 km/s x 1.2 µs
+        // = 2.4 mm on (the bars fly free, unstressed)
+        let dx = last["position"].values[3 * row] - first["position"].values[3 * i];
+        assert!((dx - 2.4e-3).abs() < 1e-6, "id {i} moved {dx} m");
+    }
+    // the glass (material 0) stays: its ids are all there
+    let glass = (0..n0)
+        .filter(|&i| first["material"].values[i] == 0.0)
+        .count();
+    let kept = (0..n)
+        .filter(|&r| last["material"].values[r] == 0.0)
+        .count();
+    assert_eq!(glass, kept);
+}
