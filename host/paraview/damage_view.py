@@ -26,7 +26,6 @@ from paraview.simple import (
     SaveScreenshot,
     Show,
 )
-from paraview import servermanager
 
 AXES = {"x": 0, "y": 1, "z": 2}
 
@@ -55,13 +54,11 @@ def main():
     reader.UpdatePipeline(t)
 
     k = AXES[a.axis]
-    data = servermanager.Fetch(reader)
-    bounds = data.GetBounds()
+    bounds = reader.GetDataInformation().GetBounds()
     depth = a.depth
     if depth is None:
         # one particle spacing: the cube root of the largest particle volume
-        volume = data.GetPointData().GetArray("volume")
-        depth = volume.GetRange()[1] ** (1.0 / 3.0) if volume else 0.0
+        depth = reader.PointData["volume"].GetRange()[1] ** (1.0 / 3.0)
     plane = bounds[2 * k]
 
     # keep the particles with coordinate < plane + depth along the axis (whole cells)
