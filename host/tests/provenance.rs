@@ -78,6 +78,20 @@ fn run_folder_holds_the_resolved_scene_which_reruns_to_the_same_summary() {
         version.starts_with(env!("CARGO_PKG_VERSION")),
         "version {version}"
     );
+    // built from a checkout: the commit is named (a source archive has no git to ask)
+    let head = std::process::Command::new("git")
+        .args(["rev-parse", "--short", "HEAD"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .ok()
+        .filter(|h| h.status.success());
+    if let Some(h) = head {
+        let commit = String::from_utf8_lossy(&h.stdout).trim().to_string();
+        assert!(
+            version.contains(&format!("(git {commit}")),
+            "version {version}, HEAD {commit}"
+        );
+    }
     let cl = sa["command_line"].as_str().unwrap();
     assert!(cl.starts_with(env!("CARGO_BIN_EXE_brittle")), "{cl}");
     assert!(
