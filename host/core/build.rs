@@ -3,9 +3,10 @@
 //! `0.1.0 (git 42927e7)`, or `0.1.0 (git 42927e7-dirty)` when tracked files differ from that
 //! commit. Without git (a source archive) it is the crate version alone.
 //!
-//! The script reruns when HEAD, the branch it points to, the index or this crate's sources
-//! change, so the commit is always the one built; the `-dirty` mark is the state of the tree
-//! at the last such rerun.
+//! The script reruns when HEAD, the branch it points to or this crate's sources change, so
+//! the commit is always the one built; the `-dirty` mark is the state of the tree at the last
+//! such rerun (not the index: `git status` rewrites it, and every rewrite would rebuild the
+//! host).
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -28,8 +29,8 @@ fn main() {
     println!("cargo:rerun-if-changed=src");
     let full = match git(&["rev-parse", "--short", "HEAD"]) {
         Some(commit) if !commit.is_empty() => {
-            // HEAD, the ref it names and the index: a checkout, a commit or a staged change
-            for p in ["HEAD", "index", "packed-refs"] {
+            // HEAD and the ref it names: a checkout or a commit
+            for p in ["HEAD", "packed-refs"] {
                 if let Some(path) = git(&["rev-parse", "--git-path", p]) {
                     rerun_if_exists(path);
                 }
