@@ -310,9 +310,11 @@ mod tests {
     #[test]
     fn ellipse_constants_match_spec_17_6() {
         let (c, d) = ellipse_constants();
-        assert_relative_eq!(c, 1.180125, max_relative = 1e-6);
-        assert_relative_eq!(d, 0.626653, max_relative = 1e-6);
-        assert_relative_eq!(c * c - d * d, 1.0, max_relative = 1e-4);
+        // the spec prints 7 digits: half a unit of the last is 4.2e-7 and 8.0e-7 relative
+        assert_relative_eq!(c, 1.180125, max_relative = 4.3e-7);
+        assert_relative_eq!(d, 0.626653, max_relative = 8.0e-7);
+        // c² − d² = 1 is an identity of the ellipse (§17.6): round-off only
+        assert_relative_eq!(c * c - d * d, 1.0, max_relative = 4.0 * f64::EPSILON);
     }
 
     /// §17.8, PTR-verified self-consistent stresses for basalt.

@@ -10,6 +10,8 @@
 //! (the test binary was run by hand after a clean), the test builds them with `cargo build
 //! --lib` for the same profile and target directory.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::sync::OnceLock;
@@ -208,18 +210,33 @@ fn generated_header() -> Vec<u8> {
     out
 }
 
+/// The committed header is what cbindgen generates. `TR_BLESS_HEADER=1` rewrites it and the
+/// test still fails, saying so: a blessed run is never a passing run, so a CI that happens to
+/// set the variable cannot turn a stale header into a pass.
 #[test]
 fn header_is_what_cbindgen_generates() {
     let path = root().join("include/tonge_ramesh.h");
     let fresh = generated_header();
-    if std::env::var_os("TR_BLESS_HEADER").is_some() {
-        std::fs::write(&path, &fresh).unwrap();
-    }
     let committed = std::fs::read(&path).unwrap_or_default();
+    if std::env::var_os("TR_BLESS_HEADER").is_some() {
+        if committed != fresh {
+            std::fs::write(&path, &fresh).unwrap();
+        }
+        panic!(
+            "TR_BLESS_HEADER is set: include/tonge_ramesh.h {}; unset TR_BLESS_HEADER and \
+             rerun to check it (this run does not count as a pass)",
+            if committed == fresh {
+                "was already up to date"
+            } else {
+                "was stale and has been rewritten"
+            }
+        );
+    }
     assert!(
         committed == fresh,
         "include/tonge_ramesh.h is stale: regenerate it with \
-         `TR_BLESS_HEADER=1 cargo test --test c_abi header` and commit it"
+         `TR_BLESS_HEADER=1 cargo test --test c_abi header` (that run fails on purpose), \
+         then rerun without the variable and commit the header"
     );
 }
 
@@ -265,15 +282,12 @@ fn uniaxial_options() -> DriverOptions {
     }
 }
 
-/// Basalt in uniaxial stress from `tonge_ramesh::driver::run_point`, or `None` while it is
-/// not implemented.
-fn driver_uniaxial() -> Option<tonge_ramesh::driver::PointResult> {
+/// Basalt in uniaxial stress from `tonge_ramesh::driver::run_point` with the settings of
+/// the C driver.
+fn driver_uniaxial() -> tonge_ramesh::driver::PointResult {
     let m = Material::new(Params::preset("basalt").unwrap()).unwrap();
-    match run_point(&m, &LoadPath::UniaxialStress, &uniaxial_options()) {
-        Ok(r) => Some(r),
-        Err(e) if e.to_string().contains("not yet implemented") => None,
-        Err(e) => panic!("run_point failed: {e}"),
-    }
+    run_point(&m, &LoadPath::UniaxialStress, &uniaxial_options())
+        .unwrap_or_else(|e| panic!("run_point failed: {e}"))
 }
 
 /// One step of the reference loop: the lateral strain with zero lateral stress (bracket by
@@ -460,7 +474,8 @@ fn c_harness_passes_and_reproduces_the_rust_driver() {
     // lateral strains 1e-15 apart), no lateral strain zeroes it, and each driver steps over
     // the jump in its own way (this one closes a bracket on it, run_point accepts its best
     // Newton iterate), so the peaks agree to several per cent, not to round-off.
-    if let Some(r) = driver_uniaxial() {
+    {
+        let r = driver_uniaxial();
         // The curves up to 0.5 % strain, where damage grows but no increment jumps yet.
         let curve: Vec<(f64, f64)> = r.curve.iter().map(|p| (p.strain, -p.stress[0])).collect();
         let at = |e: f64| {
@@ -490,23 +505,42 @@ fn c_harness_passes_and_reproduces_the_rust_driver() {
             rel < 0.1,
             "C driver peak {c_peak:e} Pa differs from driver::run_point {driver_peak:e} Pa by {rel:e}"
         );
-    } else {
-        println!("driver::run_point is not implemented yet: compared with the Rust loop only");
     }
 }
 
-/// Uniaxial strain of basalt at 0.1 % compression, as both examples print it: below any
-/// damage threshold (spec 23.3), so the axial stress is the undamaged P-wave modulus times
-/// the strain, to first order. Returns that modulus K0 + 4 G0/3.
-fn check_elastic_uniaxial_strain(out: &str) -> f64 {
+/// Uniaxial strain of basalt at 0.1 % compression, F = diag(0.999, 1, 1), as the examples
+/// print it (`key = value`, 10 significant digits). Below any damage threshold (§23.3).
+/// Tolerances:
+/// - σ11 and σ22 against MODEL_SPEC §23.3's −8.9481254e7 and −3.1413506e7 Pa: 1e-7, the
+///   spec's 8 printed digits. The spec states them at θ0 = θ_init = 298 K; the preset has
+///   295 K, and with θ_init = θ0 the pressure depends on η alone (§23.1), so they hold here;
+/// - every quantity against `common::undamaged` (closed form plus the isentrope by RK4):
+///   stress 1e-9 (the 10 printed digits), temperature θ_init e^{Γ0 η} 1e-9 (printing),
+///   stored energy, wave speed and the frozen-state tangent 1e-8 (printing plus the EOS
+///   table's accuracy in E).
+///
+/// Returns the undamaged point.
+fn check_elastic_uniaxial_strain(out: &str) -> common::Undamaged {
     let p = Params::preset("basalt").unwrap();
-    let m_modulus = p.bulk_modulus() + 4.0 / 3.0 * p.shear_modulus();
-    let s11 = value(out, "sigma11_pa");
-    assert!(
-        (s11 / (-1e-3 * m_modulus) - 1.0).abs() < 0.01,
-        "sigma11 = {s11:e}"
+    let x = common::undamaged(&p, &tonge_ramesh::tensor::diag(0.999, 1.0, 1.0));
+    let close = |what: &str, got: f64, want: f64, tol: f64| {
+        assert!(
+            (got / want - 1.0).abs() <= tol,
+            "{what} = {got:.10e}, expected {want:.10e} (tolerance {tol:e})\n{out}"
+        );
+    };
+    let (s11, s22) = (value(out, "sigma11_pa"), value(out, "sigma22_pa"));
+    close("sigma11 (MODEL_SPEC 23.3)", s11, -8.9481254e7, 1e-7);
+    close("sigma22 (MODEL_SPEC 23.3)", s22, -3.1413506e7, 1e-7);
+    close("sigma11", s11, x.stress[0], 1e-9);
+    close("sigma22", s22, x.stress[1], 1e-9);
+    close(
+        "temperature",
+        value(out, "temperature_k"),
+        x.temperature,
+        1e-9,
     );
-    m_modulus
+    x
 }
 
 #[test]
@@ -518,14 +552,42 @@ fn c_example_single_point_driver_runs() {
     );
     let out = stdout_of(&exe, "c_examples/single_point");
     print!("{out}");
-    check_elastic_uniaxial_strain(&out);
+    let x = check_elastic_uniaxial_strain(&out);
+    let c = value(&out, "wave_speed_m_s");
+    assert!(
+        (c / x.wave_speed - 1.0).abs() <= 1e-8,
+        "wave speed {c:e} vs {:e} (§23.7)",
+        x.wave_speed
+    );
     assert_eq!(value(&out, "damage"), 0.0);
+}
+
+/// Fails, naming the tool and the skip variable, when `prog` is not installed, unless
+/// `skip_var=1` is set: then it prints that the check was skipped and returns `None`.
+/// `scripts/test` installs every tool, so a run there never skips.
+fn required_tool(prog: &str, package: &str, skip_var: &str, what: &str) -> Option<PathBuf> {
+    match which(prog) {
+        Ok(p) => Some(p),
+        Err(()) if std::env::var(skip_var).as_deref() == Ok("1") => {
+            println!("SKIPPED ({skip_var}=1): {prog} is not installed; {what} was not checked");
+            None
+        }
+        Err(()) => panic!(
+            "{prog} is not installed, so {what} cannot be checked: install it \
+             (apt-get install {package}; scripts/test does) or set {skip_var}=1 to skip \
+             this check explicitly"
+        ),
+    }
 }
 
 #[test]
 fn fortran_umat_example_runs() {
-    let Ok(gf) = which("gfortran") else {
-        println!("SKIPPED: gfortran is not installed (apt-get install gfortran); the Fortran umat_ example was not built");
+    let Some(gf) = required_tool(
+        "gfortran",
+        "gfortran",
+        "TR_SKIP_FORTRAN",
+        "the Fortran umat_ example",
+    ) else {
         return;
     };
     let exe = artifacts().work.join("umat_driver");
@@ -539,15 +601,23 @@ fn fortran_umat_example_runs() {
     run_checked(cmd, "compiling c_examples/umat_driver.f90");
     let out = stdout_of(&exe, "c_examples/umat_driver");
     print!("{out}");
-    // Same uniaxial strain as the C example, and the DDSDDE diagonal is K + 4G/3 of the
-    // undamaged material at rest.
-    let m_modulus = check_elastic_uniaxial_strain(&out);
-    let d11 = value(&out, "ddsdde11_pa");
-    assert!(
-        (d11 / m_modulus - 1.0).abs() < 0.02,
-        "DDSDDE(1,1) = {d11:e}"
-    );
-    assert!(value(&out, "temperature_k") > Params::preset("basalt").unwrap().initial_temperature());
+    // Same uniaxial strain as the C example. DDSDDE (tangent = 0) is the isotropic stiffness
+    // of the frozen state: K = J K_t, G = G0 (tr b̄/3)/J, by central differences of step
+    // 1e-6 (truncation 1e-12, round-off about 2e-10 of K), printed to 10 digits: 1e-8.
+    // TEMP is θ_init e^{Γ0 η} and SSE = W/ρ0 (§22.3 g).
+    let x = check_elastic_uniaxial_strain(&out);
+    let (k, g) = x.tangent_moduli;
+    for (key, want) in [
+        ("ddsdde11_pa", k + 4.0 * g / 3.0),
+        ("ddsdde44_pa", g),
+        ("sse_j_kg", x.stored_energy),
+    ] {
+        let got = value(&out, key);
+        assert!(
+            (got / want - 1.0).abs() <= 1e-8,
+            "{key} = {got:.10e}, expected {want:.10e}"
+        );
+    }
 }
 
 fn which(prog: &str) -> Result<PathBuf, ()> {
@@ -577,8 +647,14 @@ fn pkg_config(prefix: &Path, args: &[&str]) -> Vec<String> {
 /// installed). The build lines are those of `c_examples/README.md`.
 #[test]
 fn installed_library_builds_the_examples_through_pkg_config() {
-    if which("pkg-config").is_err() {
-        println!("SKIPPED: pkg-config is not installed (apt-get install pkg-config); the installed library was not checked");
+    if required_tool(
+        "pkg-config",
+        "pkg-config",
+        "TR_SKIP_PKG_CONFIG",
+        "the installed library",
+    )
+    .is_none()
+    {
         return;
     }
     let prefix = artifacts().work.join("install-prefix");
@@ -630,17 +706,14 @@ fn installed_library_builds_the_examples_through_pkg_config() {
     let out = stdout_of(&exe, "single_point (pkg-config, shared)");
     check_elastic_uniaxial_strain(&out);
     // As the program ran: without cargo's LD_LIBRARY_PATH, which wins over a RUNPATH.
-    let ldd = Command::new("ldd")
-        .arg(&exe)
-        .env_remove("LD_LIBRARY_PATH")
-        .output();
-    if let Ok(ldd) = ldd {
-        let ldd = String::from_utf8_lossy(&ldd.stdout);
-        assert!(
-            ldd.contains(&format!("{libdir}/libtonge_ramesh.so")),
-            "not linked against the installed library:\n{ldd}"
-        );
-    }
+    let mut ldd = Command::new("ldd");
+    ldd.arg(&exe).env_remove("LD_LIBRARY_PATH");
+    let ldd = run_checked(ldd, "ldd single_point (pkg-config, shared)");
+    let ldd = String::from_utf8_lossy(&ldd.stdout);
+    assert!(
+        ldd.contains(&format!("{libdir}/libtonge_ramesh.so")),
+        "not linked against the installed library:\n{ldd}"
+    );
 
     // Static: cc single_point.c $(pkg-config --cflags tonge_ramesh) LIBDIR/libtonge_ramesh.a
     //         $(pkg-config --variable=static_libs tonge_ramesh)
@@ -661,10 +734,12 @@ fn installed_library_builds_the_examples_through_pkg_config() {
     assert_eq!(out_static, out, "static and shared builds print the same");
 
     // Fortran: gfortran umat_driver.f90 $(pkg-config --libs tonge_ramesh) -Wl,-rpath,LIBDIR
-    let Ok(gf) = which("gfortran") else {
-        println!(
-            "SKIPPED: gfortran is not installed; the installed library was not linked from Fortran"
-        );
+    let Some(gf) = required_tool(
+        "gfortran",
+        "gfortran",
+        "TR_SKIP_FORTRAN",
+        "linking the installed library from Fortran",
+    ) else {
         return;
     };
     let exe_f = artifacts().work.join("umat_driver_pkg_config");

@@ -365,6 +365,74 @@ static void test_state(void) {
     tr_material_free(m);
 }
 
+/* The undamaged response of basalt at a row-major F reached from (F = I, theta = theta_init =
+ * theta0) along the isentrope, from the properties alone (MODEL_SPEC 22.3 a, c, g, 23.1,
+ * 23.7): the pressure P0 = pH (1 - G0 eta / 2) + G0 rho0 E with E(eta) integrated here from
+ * dE/deta = P0 / rho0 (RK4, 4000 steps), independently of the library's EOS table. */
+typedef struct {
+    double stress[6];       /* Cauchy, 11 22 33 12 13 23 [Pa] */
+    double temperature;     /* theta_init exp(Gamma0 eta) [K] */
+    double stored_energy;   /* W / rho0 = E + G0 (tr bbar - 3) / (2 rho0) [J/kg] */
+    double wave_speed;      /* c_L of 23.7 [m/s] */
+    double bulk, shear;     /* frozen-state tangent moduli: J K_t and G0 (tr bbar / 3) / J */
+} Undamaged;
+
+static double mie_gruneisen(double eta, double e, double *ph, double *dph) {
+    double rho = basalt("density"), c0 = basalt("bulk_sound_speed"), k0 = rho * c0 * c0;
+    double s = basalt("hugoniot_slope"), g = basalt("gruneisen_gamma");
+    if (eta > 0) {
+        double den = 1 - s * eta;
+        *ph = k0 * eta / (den * den);
+        *dph = k0 * (1 + s * eta) / (den * den * den);
+    } else {
+        *ph = k0 * eta;
+        *dph = k0;
+    }
+    return *ph * (1 - 0.5 * g * eta) + g * rho * e;
+}
+
+static Undamaged undamaged(const double *f) {
+    Undamaged u;
+    double rho = basalt("density"), g0 = basalt("shear_modulus"), gam = basalt("gruneisen_gamma");
+    double j = f[0] * (f[4] * f[8] - f[5] * f[7]) - f[1] * (f[3] * f[8] - f[5] * f[6]) +
+               f[2] * (f[3] * f[7] - f[4] * f[6]);
+    double eta = 1 - j, e = 0, h = eta / 4000, ph, dph, p0, kt, b[9], scale, tr;
+    const int pairs[6][2] = {{0, 0}, {1, 1}, {2, 2}, {0, 1}, {0, 2}, {1, 2}};
+    int k, a, c;
+    for (k = 0; k < 4000; k++) {
+        double x = k * h, k1, k2, k3, k4;
+        k1 = mie_gruneisen(x, e, &ph, &dph) / rho;
+        k2 = mie_gruneisen(x + 0.5 * h, e + 0.5 * h * k1, &ph, &dph) / rho;
+        k3 = mie_gruneisen(x + 0.5 * h, e + 0.5 * h * k2, &ph, &dph) / rho;
+        k4 = mie_gruneisen(x + h, e + h * k3, &ph, &dph) / rho;
+        e += h / 6 * (k1 + 2 * k2 + 2 * k3 + k4);
+    }
+    p0 = mie_gruneisen(eta, e, &ph, &dph);
+    /* K_t = dP0/deta along the isentrope (3.4), dE/deta = P0 / rho0 */
+    kt = eta > 0 ? dph * (1 - 0.5 * gam * eta) - 0.5 * gam * ph + gam * p0 : dph;
+    for (a = 0; a < 3; a++)
+        for (c = 0; c < 3; c++)
+            b[3 * a + c] = f[3 * a] * f[3 * c] + f[3 * a + 1] * f[3 * c + 1] +
+                           f[3 * a + 2] * f[3 * c + 2];
+    scale = pow(j, -2.0 / 3.0);
+    tr = scale * (b[0] + b[4] + b[8]);
+    for (k = 0; k < 6; k++) {
+        int p = pairs[k][0], q = pairs[k][1];
+        double dev = scale * b[3 * p + q] - (p == q ? tr / 3 : 0);
+        u.stress[k] = (p == q ? -p0 : 0) + g0 * dev / j;
+    }
+    u.temperature = basalt("initial_temperature") * exp(gam * eta);
+    u.stored_energy = e + 0.5 * g0 * (tr - 3) / rho;
+    u.wave_speed = sqrt((j * kt + 4.0 / 3.0 * g0 * (tr / 3) / j) / (rho / j));
+    u.bulk = j * kt;
+    u.shear = g0 * (tr / 3) / j;
+    return u;
+}
+
+static int rel_close(double got, double want, double tol) {
+    return fabs(got - want) <= tol * fabs(want);
+}
+
 /* One update on a copy of an initial state; returns the status. */
 static int step(const TrMaterial *m, double dt, const double *f0, const double *f1,
                 double *stress, double *state, TrStepInfo *info) {
@@ -385,18 +453,36 @@ static void test_update(void) {
     memset(&info, 0x55, sizeof info);
     rc = step(m, 1e-7, IDENT, f1, s, state, &info);
     CHECK(rc == TR_OK && info.status == TR_OK, "uniaxial strain: %d %s", rc, info.message);
-    /* Small uniaxial strain: sigma11 = -(K0 + 4/3 G0) * 1e-3 to first order. */
-    CHECK(fabs(s[0] / (-1e-3 * mod) - 1) < 0.01, "sigma11 %g vs %g", s[0], -1e-3 * mod);
-    CHECK(fabs(s[1] / (-1e-3 * (k0 - 2.0 / 3.0 * g0)) - 1) < 0.01, "sigma22 %g", s[1]);
+    /* Small uniaxial strain F = diag(0.999, 1, 1): MODEL_SPEC 23.3 prints sigma11 =
+       -8.9481254e7 Pa and sigma22 = -3.1413506e7 Pa (at theta0 = theta_init = 298 K; with
+       theta_init = theta0 the pressure depends on eta alone, 23.1, so also at the preset's
+       295 K): 1e-7, the 8 printed digits. Against the closed form of undamaged(): stress
+       1e-10 (the library's EOS table is better than 1e-8 in E, which enters sigma at 1e-10
+       here), temperature 1e-13 (an exact exponential: round-off), stored energy and wave
+       speed 1e-8 (the table's accuracy in E). */
+    {
+        Undamaged u = undamaged(f1);
+        CHECK(rel_close(s[0], -8.9481254e7, 1e-7), "sigma11 %.10e vs MODEL_SPEC 23.3", s[0]);
+        CHECK(rel_close(s[1], -3.1413506e7, 1e-7), "sigma22 %.10e vs MODEL_SPEC 23.3", s[1]);
+        CHECK(rel_close(s[0], u.stress[0], 1e-10) && rel_close(s[1], u.stress[1], 1e-10),
+              "sigma11 %.12e vs %.12e, sigma22 %.12e vs %.12e", s[0], u.stress[0], s[1],
+              u.stress[1]);
+        CHECK(rel_close(state[slot(m, "temperature")], u.temperature, 1e-13),
+              "isentropic temperature %.15g vs %.15g", state[slot(m, "temperature")],
+              u.temperature);
+        CHECK(rel_close(info.wave_speed, u.wave_speed, 1e-8), "wave speed %.12e vs %.12e",
+              info.wave_speed, u.wave_speed);
+        CHECK(rel_close(info.stored_energy, u.stored_energy, 1e-8) &&
+                  info.dissipated_energy == 0,
+              "energies %.12e (expected %.12e) %g", info.stored_energy, u.stored_energy,
+              info.dissipated_energy);
+        /* the limit moduli of 17.9 from Table 1 (their 5 printed digits) */
+        CHECK(rel_close(mod, 8.9364e10, 1e-5) && rel_close(k0 - 2.0 / 3.0 * g0, 3.1364e10, 2e-5),
+              "K0 + 4/3 G0 = %g, K0 - 2/3 G0 = %g", mod, k0 - 2.0 / 3.0 * g0);
+    }
     CHECK(s[1] == s[2] && s[3] == 0 && s[4] == 0 && s[5] == 0, "symmetry of the response");
     CHECK(info.pnewdt == 1.0 && info.message[0] == '\0' && info.failed_now == 0,
           "reliable report");
-    CHECK(fabs(info.wave_speed / sqrt(mod / rho) - 1) < 0.01, "wave speed %g vs %g",
-          info.wave_speed, sqrt(mod / rho));
-    CHECK(info.stored_energy > 0 && info.dissipated_energy == 0, "energies %g %g",
-          info.stored_energy, info.dissipated_energy);
-    CHECK(state[slot(m, "temperature")] > basalt("initial_temperature"),
-          "compression heats (isentrope)");
     /* Pure rotation: no stress. */
     {
         double r[9] = {0.6, -0.8, 0, 0.8, 0.6, 0, 0, 0, 1};
@@ -412,7 +498,8 @@ static void test_update(void) {
         f[1] = 1e-4;
         tr_material_state_init(m, state, ns);
         rc = step(m, 1e-7, IDENT, f, s, state, NULL);
-        CHECK(rc == TR_OK && fabs(s[3] / (g0 * 1e-4) - 1) < 1e-3, "shear %g vs %g", s[3],
+        /* J = 1 and dev(bbar)_12 = b_12 = 1e-4 exactly: sigma12 = G0 1e-4 to round-off. */
+        CHECK(rc == TR_OK && rel_close(s[3], g0 * 1e-4, 1e-12), "shear %.15g vs %.15g", s[3],
               g0 * 1e-4);
     }
     /* info may be NULL. */
@@ -784,8 +871,6 @@ static void test_umat(void) {
     double stress[6] = {0}, statev[NSTATE_MAX], ddsdde[36], f0[9], f1[9], f1_row[9];
     double dtime = 1e-6, pnewdt = 1e30, sse = 0, spd = 0, temp = 0;
     double ref_s[6], ref_x[NSTATE_MAX];
-    double rho = basalt("density"), c0 = basalt("bulk_sound_speed"), g0 = basalt("shear_modulus");
-    double k0 = rho * c0 * c0;
     int i, j;
 
     preset("basalt", props);
@@ -817,10 +902,22 @@ static void test_umat(void) {
         for (j = 0; j < 6; j++)
             CHECK(fabs(ddsdde[i + 6 * j] - ddsdde[j + 6 * i]) <= 1e-9 * ddsdde[0],
                   "DDSDDE symmetric (%d, %d)", i, j);
-    /* Near rest and undamaged: K0 + 4/3 G0 on the diagonal, G0 for engineering shear. */
-    CHECK(fabs(ddsdde[0] / (k0 + 4.0 / 3.0 * g0) - 1) < 0.01, "DDSDDE(1,1) %g", ddsdde[0]);
-    CHECK(fabs(ddsdde[1] / (k0 - 2.0 / 3.0 * g0) - 1) < 0.02, "DDSDDE(2,1) %g", ddsdde[1]);
-    CHECK(fabs(ddsdde[3 + 6 * 3] / g0 - 1) < 0.01, "DDSDDE(4,4) %g", ddsdde[21]);
+    /* Undamaged, tangent = 0: DDSDDE is the isotropic stiffness of the frozen state with
+       K = J K_t (d mean sigma / d ln J) and G = G0 (tr bbar / 3) / J (d sigma_ij / d gamma_ij
+       averaged over the three planes), by central differences of step 1e-6: truncation
+       1e-12, round-off about 2e-10 of K, so 1e-8. SSE = W / rho0 to 1e-8 (the EOS table's
+       accuracy in E). */
+    {
+        Undamaged u = undamaged(f1_row);
+        CHECK(rel_close(ddsdde[0], u.bulk + 4.0 / 3.0 * u.shear, 1e-8), "DDSDDE(1,1) %.12e vs %.12e",
+              ddsdde[0], u.bulk + 4.0 / 3.0 * u.shear);
+        CHECK(rel_close(ddsdde[1], u.bulk - 2.0 / 3.0 * u.shear, 1e-8), "DDSDDE(2,1) %.12e vs %.12e",
+              ddsdde[1], u.bulk - 2.0 / 3.0 * u.shear);
+        CHECK(rel_close(ddsdde[3 + 6 * 3], u.shear, 1e-8), "DDSDDE(4,4) %.12e vs %.12e",
+              ddsdde[21], u.shear);
+        CHECK(rel_close(sse, u.stored_energy, 1e-8), "SSE %.12e vs W/rho0 = %.12e", sse,
+              u.stored_energy);
+    }
     CHECK(ddsdde[3] == 0 && ddsdde[3 + 6 * 4] == 0, "no normal-shear coupling");
 
     /* Every optional pointer NULL (the host passes only what is required). */
@@ -847,7 +944,8 @@ static void test_umat(void) {
         tr_material_state_init(m, rx, (size_t)ns);
         tr_material_update(m, dtime, IDENT, fr, rs, rx, (size_t)ns, NULL);
         CHECK(memcmp(s4, rs, sizeof s4) == 0, "plane-strain umat_ stress");
-        CHECK(fabs(d4[3 + 4 * 3] / g0 - 1) < 0.01 && d4[3] == 0, "plane-strain DDSDDE");
+        CHECK(rel_close(d4[3 + 4 * 3], undamaged(fr).shear, 1e-8) && d4[3] == 0,
+              "plane-strain DDSDDE(4,4) %.12e vs %.12e", d4[15], undamaged(fr).shear);
     }
     /* Bad calls: stress and STATEV unchanged, PNEWDT lowered. */
     {
@@ -1489,7 +1587,9 @@ static void test_uniaxial_stress(void) {
        stop at half the peak. */
     Uniaxial u = uniaxial_stress(m, 1.0, 2e-5, 0.05, 0.5);
     CHECK(u.status == TR_OK, "uniaxial driver: %s", tr_status_str(u.status));
-    CHECK(fabs(u.first_slope / young - 1) < 0.01, "initial slope %g vs E = %g", u.first_slope,
+    /* The first step's secant -sigma11 / strain at strain 2e-5 is E up to the response's
+       quadratic terms, O(strain) with a coefficient of a few: 1e-4 (5 times the strain). */
+    CHECK(fabs(u.first_slope / young - 1) < 1e-4, "initial slope %.10g vs E = %.10g", u.first_slope,
           young);
     /* Brittle: a peak, then softening to half of it, well before 5 % strain. */
     CHECK(u.peak > 1e8 && u.peak < 1e10, "peak %g Pa", u.peak);
