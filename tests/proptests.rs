@@ -149,7 +149,6 @@ proptest! {
         let mut state = vec![0.0; m.state_len()];
         m.init_state(&mut state).unwrap();
         let mut f0 = tonge_ramesh::tensor::IDENTITY;
-        let mut unreliable = 0;
         for (i, pt) in path.iter().enumerate() {
             let f1 = pt.f();
             let dt = 10f64.powf(pt.log10_dt);
@@ -176,7 +175,6 @@ proptest! {
                     prop_assert!(state.iter().all(|v| v.is_finite()), "step {}: {:?}", i, state);
                     prop_assert!(info.wave_speed.is_finite() && info.wave_speed >= 0.0);
                     prop_assert!(info.dissipated_energy.is_finite());
-                    prop_assert!(info.pnewdt > 0.0 && info.pnewdt <= 1.0);
                     if let Some(it) = lay.temperature {
                         let expect = before[it] * (-gamma0 * (det(&f1) - det(&f0))).exp();
                         prop_assert!((state[it] - expect).abs() <= 1e-12 * expect);
@@ -218,10 +216,20 @@ proptest! {
                         Err(e) => return Err(TestCaseError::fail(format!(
                             "step {i}: rotated update failed: {}", e.message))),
                     };
+                    // §22.5 step 9: f = 1 when reliable, max(0.1, 0.9 t_c/Δt) < 1 when not.
+                    for r in [&info, &info_q] {
+                        if r.reliability == Reliability::Reliable {
+                            prop_assert_eq!(r.pnewdt, 1.0, "step {}: reliable with f < 1", i);
+                        } else {
+                            prop_assert!(
+                                (0.1..1.0).contains(&r.pnewdt),
+                                "step {}: unreliable with f = {}", i, r.pnewdt
+                            );
+                        }
+                    }
                     if info.reliability != Reliability::Reliable
                         || info_q.reliability != Reliability::Reliable
                     {
-                        unreliable += 1;
                         f0 = f1;
                         continue;
                     }
@@ -255,7 +263,6 @@ proptest! {
             }
             f0 = f1;
         }
-        prop_assert!(unreliable <= path.len());
     }
 }
 

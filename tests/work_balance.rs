@@ -86,13 +86,25 @@ const PATH: [(f64, f64, usize); 3] = [
     (-0.03, -0.02, 4000),
 ];
 
-/// The work of the stress is stored or dissipated, to the trapezoidal rule's accuracy
-/// (0.2 % of the work), with heating on and off, with and without failure, for both presets.
+/// The work of the stress is stored or dissipated, with heating on and off, with and
+/// without failure, for both presets. The balance is exact in the limit of small increments
+/// and its discrete residual is first order in the increment: the work is the trapezoidal
+/// rule on end-of-increment stresses, which already carry the increment's damage (an error
+/// ½ Δσ_D : ΔF per increment, Δσ_D the stress change by damage at fixed F), and the
+/// dissipation of §22.5 step 5.6 is a Riemann sum of the §23.2 bracket over the sub-steps.
+/// So with 4000 increments per leg the residual is below 2e-3 of the work; halving the
+/// increments doubles it (ratio 1.6 to 2.4); and its Richardson extrapolation to zero
+/// increment, 2 r(h) − r(2h), is below 2e-4 of the work — an energy term missing from the
+/// books would not vanish with the increment.
 #[test]
 fn work_is_stored_or_dissipated_along_a_damaging_path() {
     for &(name, sets) in CASES {
         let m = material(name, sets);
         let r = walk(&m, &PATH, 1e4 / 4.0);
+        let half: Vec<_> = PATH.iter().map(|&(a, l, n)| (a, l, n / 2)).collect();
+        let h = walk(&m, &half, 1e4 / 4.0);
+        let (fine, coarse) = (r.residual() / r.work, h.residual() / h.work);
+        println!("{name} {sets:?}: residual/work {fine:.3e} (4000/leg), {coarse:.3e} (2000/leg)");
         assert!(
             r.damage > 0.25,
             "{name} {sets:?}: the path must damage (D = {})",
@@ -105,12 +117,22 @@ fn work_is_stored_or_dissipated_along_a_damaging_path() {
             "{name} {sets:?}: the path fails exactly when failure is on"
         );
         assert!(
-            r.residual().abs() <= 2e-3 * r.work,
+            fine.abs() <= 2e-3,
             "{name} {sets:?}: work {:.6e}, ΔW {:.6e}, dissipated {:.6e}, residual {:.3e} J/m^3",
             r.work,
             r.stored,
             r.dissipated,
             r.residual()
+        );
+        assert!(
+            (1.6..=2.4).contains(&(coarse / fine)),
+            "{name} {sets:?}: the residual is not first order in the increment: {coarse:e} \
+             with 2000 increments per leg, {fine:e} with 4000"
+        );
+        assert!(
+            (2.0 * fine - coarse).abs() <= 2e-4,
+            "{name} {sets:?}: the residual extrapolates to {:e} of the work at zero increment",
+            2.0 * fine - coarse
         );
     }
 }
@@ -161,5 +183,51 @@ fn dissipation_at_fixed_deformation_is_the_drop_of_stored_energy() {
                 info.dissipated_energy
             );
         }
+    }
+}
+
+/// A closed loop in (axial, lateral) strain — compression with lateral expansion, then
+/// lateral compression, back to F = I — through large strains with damage off: an elastic
+/// cycle. The work of the stress over it is zero (ΔW = 0, nothing dissipated) up to the
+/// trapezoidal rule's error, which is second order in the increment (halving the increments
+/// divides it by 4 within 1 %); with 2000 increments per leg it is below 1e-7 of the work of
+/// the first leg, and the stored energy back at F = I is zero to round-off of that work.
+#[test]
+fn work_over_an_elastic_cycle_is_zero() {
+    for name in ["basalt", "pyrex"] {
+        let m = material(name, &[("damage_model", 0.0)]);
+        let cycle = |n: usize| {
+            let legs = [(-0.04, 0.01, n), (0.0, -0.03, n), (0.04, 0.02, n)];
+            let first = walk(&m, &legs[..1], 1e3);
+            (walk(&m, &legs, 1e3), first.work)
+        };
+        let (coarse, leg_work) = cycle(1000);
+        let (fine, _) = cycle(2000);
+        assert!(
+            leg_work > 1e6,
+            "{name}: the first leg does work ({leg_work:e} J/m^3)"
+        );
+        assert_eq!(fine.dissipated, 0.0);
+        assert_eq!(fine.damage, 0.0);
+        assert!(
+            fine.stored.abs() <= 1e-12 * leg_work,
+            "{name}: W back at F = I is {:e} J/m^3",
+            fine.stored
+        );
+        let ratio = coarse.work / fine.work;
+        println!(
+            "{name}: work over the cycle {:.3e} (1000/leg), {:.3e} (2000/leg) J/m^3, first leg \
+             {leg_work:.4e} J/m^3, ratio {ratio:.3}",
+            coarse.work, fine.work
+        );
+        assert!(
+            fine.work.abs() <= 1e-7 * leg_work,
+            "{name}: the cycle does {:e} J/m^3 of net work",
+            fine.work
+        );
+        assert!(
+            (ratio - 4.0).abs() < 0.04,
+            "{name}: the cycle's residual work is not the trapezoidal rule's (ratio {ratio})"
+        );
     }
 }
