@@ -497,8 +497,12 @@ fn c_harness_passes_and_reproduces_the_rust_driver() {
             "uniaxial-stress: driver::run_point peak {driver_peak:.9e} Pa (relative difference {rel:.2e}); \
              curves to 0.5 % strain within {worst:.2e}"
         );
+        // Both drivers take the same increments; they differ by their lateral solves
+        // (run_point stops Newton at 1e-7 of the largest stress, the C driver at 1e-9), and a
+        // lateral residual moves σ11 by about ν/(1 − ν) of itself, a little more once
+        // damage grows: 1e-6, ten times run_point's tolerance.
         assert!(
-            worst < 2e-3,
+            worst < 1e-6,
             "C driver curve differs from driver::run_point by {worst:e}"
         );
         assert!(

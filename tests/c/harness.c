@@ -196,8 +196,7 @@ static void test_material_new(void) {
     rc = tr_material_new(props, n, &m, msg, sizeof msg);
     CHECK(rc == TR_OK && m != NULL && msg[0] == '\0', "basalt material: %d %s", rc, msg);
     tr_material_free(m);
-    tr_material_free(NULL); /* a no-op */
-    CHECK(1, "free(NULL)");
+    tr_material_free(NULL); /* a no-op: a crash here ends the harness, and the test with it */
     m = NULL;
     CHECK(tr_material_new(props, n, &m, NULL, 0) == TR_OK && m != NULL, "without a buffer");
     tr_material_free(m);
@@ -1051,15 +1050,21 @@ static void test_vumat(void) {
     for (k = 0; k < NBLK; k++) {
         double rs[6], rx[NSTATE_MAX];
         int same = 1;
+        TrStepInfo ri;
         tr_material_state_init(m, rx, ns);
-        tr_material_update(m, dt, IDENT, rows[k], rs, rx, ns, NULL);
+        tr_material_update(m, dt, IDENT, rows[k], rs, rx, ns, &ri);
         for (c = 0; c < 6; c++) same &= sn[k + NBLK * c] == rs[smap[c]];
         CHECK(same, "vumat_ stress of point %zu (order 11 22 33 12 23 31)", k);
         same = 1;
         for (c = 0; c < ns; c++) same &= xn[k + NBLK * c] == rx[c];
         CHECK(same, "vumat_ state of point %zu", k);
         CHECK(xn[k + NBLK * ns] == TR_OK, "vumat_ umat_status of point %zu", k);
-        CHECK(ein[k] > 0 && een[k] >= 0 && ein[k] >= een[k], "vumat_ energies %g %g", ein[k], een[k]);
+        /* enerInelasNew = enerInelasOld (0) + dissipation / rho0 and enerInternNew = stored +
+           inelastic, the same arithmetic as the reference update's report: exact. */
+        CHECK(een[k] == ri.dissipated_energy / props[prop("density")] &&
+                  ein[k] == ri.stored_energy + een[k] && ein[k] > 0,
+              "vumat_ energies %.17g %.17g vs the report's %.17g %.17g", ein[k], een[k],
+              ri.stored_energy, ri.dissipated_energy);
     }
     /* A bad point keeps its old stress and state; the others are updated. */
     {

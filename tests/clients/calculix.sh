@@ -26,6 +26,8 @@
 # *USER MATERIAL's CONSTANTS tr_props_len, both written by tr_ccx_props.
 #
 # Prints one line per check and `N passed, N failed`; exits non-zero when a check fails.
+# Every comparison also checks that it compared enough rows (a maximum over no rows is 0).
+# scripts/test runs this unless TR_SKIP_CALCULIX=1 is set explicitly.
 # Environment: TR_CALCULIX_CACHE (cache directory), CARGO_TARGET_DIR, TR_KEEP=1 keeps the
 # work directory.
 set -euo pipefail
@@ -235,12 +237,13 @@ compare() {
       ref = s[i - 1] + (s[i] - s[i - 1]) * (strain - e[i - 1]) / (e[i] - e[i - 1])
       rel = (c - ref) / ref; if (rel < 0) rel = -rel
       # elastic (no damage yet) and damaging
-      if ($7 == 0) { if (rel > el) el = rel } else { if (rel > dm) dm = rel }
+      if ($7 == 0) { nel++; if (rel > el) el = rel } else { ndm++; if (rel > dm) dm = rel }
       lat = ($5 > $6 ? $5 : $6) / (c > 1 ? c : 1); if (lat > latmax) latmax = lat
       dmg = $7
     }
     END {
       printf "elastic_rel %.4e\ndamage_rel %.4e\nlateral %.4e\nfinal_damage %.4e\n", el, dm, latmax, dmg
+      printf "elastic_rows %d\ndamage_rows %d\n", nel, ndm
     }' "$WORK/driver.txt" "$WORK/$job.table" >"$WORK/$job.cmp"
 }
 
@@ -248,28 +251,50 @@ compare() {
 val() { awk -v k="$2" '$1 == k { print $2 }' "$WORK/$1.cmp"; }
 # le A B: 1 when A <= B
 le() { awk -v a="$1" -v b="$2" 'BEGIN { print (a + 0 <= b + 0) ? 1 : 0 }'; }
+# rows JOB KIND MIN: a comparison over no rows proves nothing, so each compared range must
+# hold at least MIN rows of the ccx table (a "max difference" over zero rows is 0 and would
+# pass). Decks 1, 2 and 4 print every 5 increments of 2e-5, a row per 1e-4 of strain: damage
+# starts near 0.11 % (the 1 mm flaws' onset, 80 MPa, MODEL_SPEC 17.7, over E0), so about 10
+# elastic rows come before it and more than 40 damaging rows after it up to EMAX or the peak.
+rows() {
+  local n
+  n="$(val "$1" "$2_rows")"
+  check "$1: $2 range compared over enough rows" "$(awk -v n="${n:-0}" -v m="$3" 'BEGIN { print (n + 0 >= m + 0) ? 1 : 0 }')" \
+    "${n:-0} rows, at least $3"
+}
 
 for job in element cube; do
   run "$EXT_CCX" "$job" || continue
   table "$job"
   compare "$job"
-  check "$job: elastic range matches the driver" "$(le "$(val "$job" elastic_rel)" 1e-5)" \
+  rows "$job" elastic 5
+  rows "$job" damage 30
+  # Tolerances: ccx prints 7 significant digits (5e-7) and stops Newton on its residual
+  # control, which leaves lateral stresses of about 1e-5 of the axial on the free faces (the
+  # lateral check below). Elastic: 1e-6, the printing plus that residual. Damaging: 1e-4, the
+  # same lateral residual shifting the crack driving stress, amplified by the growth law's
+  # sensitivity near K_IC (a factor of a few).
+  check "$job: elastic range matches the driver" "$(le "$(val "$job" elastic_rel)" 1e-6)" \
     "max relative difference $(val "$job" elastic_rel)"
-  check "$job: damaging range matches the driver" "$(le "$(val "$job" damage_rel)" 2e-3)" \
+  check "$job: damaging range matches the driver" "$(le "$(val "$job" damage_rel)" 1e-4)" \
     "max relative difference $(val "$job" damage_rel)"
   check "$job: lateral faces stay free" "$(le "$(val "$job" lateral)" 1e-3)" \
     "max |s11|, |s22| / |s33| = $(val "$job" lateral)"
   check "$job: the path goes into damage" "$(awk -v d="$(val "$job" final_damage)" 'BEGIN { print (d > 1e-3) ? 1 : 0 }')" \
     "final damage $(val "$job" final_damage)"
 done
+# A homogeneous deformation: the 27 elements agree with each other and with the single
+# element to the printing (5e-7) and Newton's residual: 1e-5.
 if [ -s "$WORK/cube.table" ]; then
-  homog="$(awk '{ c = -$3; if (c > 0) { r = $4 / c; if (r > m) m = r } } END { printf "%.4e", m }' "$WORK/cube.table")"
-  check "cube: homogeneous" "$(le "$homog" 1e-3)" "max |s33 - mean| / |mean| = $homog"
+  read -r homog nh <<<"$(awk '{ c = -$3; if (c > 0) { n++; r = $4 / c; if (r > m) m = r } } END { printf "%.4e %d", m, n }' "$WORK/cube.table")"
+  check "cube: homogeneous" "$(awk -v h="$homog" -v n="$nh" 'BEGIN { print (h + 0 <= 1e-5 && n + 0 >= 40) ? 1 : 0 }')" \
+    "max |s33 - mean| / |mean| = $homog over $nh rows (at least 40)"
 fi
 if [ -s "$WORK/element.table" ] && [ -s "$WORK/cube.table" ]; then
-  same="$(awk 'FNR == NR { s[$1] = $3; next } ($1 in s) { r = ($3 - s[$1]) / $3; if (r < 0) r = -r; if (r > m) m = r } END { printf "%.4e", m }' \
+  read -r same ns <<<"$(awk 'FNR == NR { s[$1] = $3; next } ($1 in s) { n++; r = ($3 - s[$1]) / $3; if (r < 0) r = -r; if (r > m) m = r } END { printf "%.4e %d", m, n }' \
     "$WORK/element.table" "$WORK/cube.table")"
-  check "cube equals one element" "$(le "$same" 1e-3)" "max relative difference $same"
+  check "cube equals one element" "$(awk -v d="$same" -v n="$ns" 'BEGIN { print (d + 0 <= 1e-5 && n + 0 >= 40) ? 1 : 0 }')" \
+    "max relative difference $same over $ns common times (at least 40)"
 fi
 
 # --- 6. Stock ccx, built-in *ELASTIC, against the library with damage off --------------------
@@ -284,11 +309,15 @@ if run "$STOCK_CCX" stock && run "$EXT_CCX" library; then
   table stock
   table library
   res="$(paste "$WORK/stock.table" "$WORK/library.table" | awk '
-    { r = ($3 - $11) / $3; if (r < 0) r = -r; if (r > m) m = r
+    { n++; r = ($3 - $11) / $3; if (r < 0) r = -r; if (r > m) m = r
       u = ($8 - $16) / $8; if (u < 0) u = -u; if (u > mu) mu = u
       l = ($13 > $14 ? $13 : $14) / ($11 < 0 ? -$11 : $11); if (l > ml) ml = l }
-    END { printf "%.4e %.4e %.4e %.6e %.6e", m, mu, ml, $3, $11 }')"
-  read -r rs ru rl s_stock s_lib <<<"$res"
+    END { printf "%.4e %.4e %.4e %.6e %.6e %d", m, mu, ml, $3, $11, n }')"
+  read -r rs ru rl s_stock s_lib nrows <<<"$res"
+  # one increment, printed once, in each deck: exactly one row each, at the same time
+  check "stock and library: one compared row each" \
+    "$(awk -v n="$nrows" -v a="$(wc -l <"$WORK/stock.table")" -v b="$(wc -l <"$WORK/library.table")" 'BEGIN { print (n == 1 && a == 1 && b == 1) ? 1 : 0 }')" \
+    "$nrows rows compared, $(wc -l <"$WORK/stock.table") and $(wc -l <"$WORK/library.table") in the tables"
   check "stock *ELASTIC and the library give the same axial stress" "$(le "$rs" 1e-3)" \
     "stock $s_stock Pa, library $s_lib Pa, relative $rs"
   check "stock *ELASTIC and the library give the same lateral expansion" "$(le "$ru" 1e-3)" "relative $ru"
@@ -317,7 +346,9 @@ if run "$EXT_CCX" tangent; then
     "peak $peak Pa at axial strain $at_peak, $last_stress Pa at $last_strain"
   awk -v ep="$at_peak" -v L="$L" '(-$2 / L) < ep' "$WORK/tangent.table" >"$WORK/rising.table"
   compare rising
-  check "tangent = 1: the curve up to the peak matches the driver" "$(le "$(val rising damage_rel)" 2e-3)" \
+  rows rising elastic 5
+  rows rising damage 30
+  check "tangent = 1: the curve up to the peak matches the driver" "$(le "$(val rising damage_rel)" 1e-4)" \
     "max relative difference $(val rising damage_rel)"
   echo "calculix: tangent = 1: peak $peak Pa at axial strain $at_peak; at the end $last_stress Pa at $last_strain"
 fi
