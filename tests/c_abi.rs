@@ -474,42 +474,47 @@ fn c_harness_passes_and_reproduces_the_rust_driver() {
     // lateral strains 1e-15 apart), no lateral strain zeroes it, and each driver steps over
     // the jump in its own way (this one closes a bracket on it, run_point accepts its best
     // Newton iterate), so the peaks agree to several per cent, not to round-off.
-    {
-        let r = driver_uniaxial();
-        // The curves up to 0.5 % strain, where damage grows but no increment jumps yet.
-        let curve: Vec<(f64, f64)> = r.curve.iter().map(|p| (p.strain, -p.stress[0])).collect();
-        let at = |e: f64| {
-            let i = curve.iter().position(|p| p.0 >= e)?;
-            let (a, b) = (curve[i.checked_sub(1)?], curve[i]);
-            Some(a.1 + (b.1 - a.1) * (e - a.0) / (b.0 - a.0))
-        };
-        let mut worst: f64 = 0.0;
-        for (e, s) in values(&text, "uniaxial_curve").iter().map(|v| (v[0], v[1])) {
-            if e <= 5e-3 {
-                if let Some(d) = at(e) {
-                    worst = worst.max((s / d - 1.0).abs());
-                }
+    let r = driver_uniaxial();
+    // The curves up to 0.5 % strain, where damage grows but no increment jumps yet.
+    let curve: Vec<(f64, f64)> = r.curve.iter().map(|p| (p.strain, -p.stress[0])).collect();
+    let at = |e: f64| {
+        let i = curve.iter().position(|p| p.0 >= e)?;
+        let (a, b) = (curve[i.checked_sub(1)?], curve[i]);
+        Some(a.1 + (b.1 - a.1) * (e - a.0) / (b.0 - a.0))
+    };
+    let (mut worst, mut compared): (f64, usize) = (0.0, 0);
+    for (e, s) in values(&text, "uniaxial_curve").iter().map(|v| (v[0], v[1])) {
+        if e <= 5e-3 {
+            if let Some(d) = at(e) {
+                worst = worst.max((s / d - 1.0).abs());
+                compared += 1;
             }
         }
-        let driver_peak = r.peak_stress_pa;
-        let rel = (c_peak / driver_peak - 1.0).abs();
-        println!(
-            "uniaxial-stress: driver::run_point peak {driver_peak:.9e} Pa (relative difference {rel:.2e}); \
-             curves to 0.5 % strain within {worst:.2e}"
-        );
-        // Both drivers take the same increments; they differ by their lateral solves
-        // (run_point stops Newton at 1e-7 of the largest stress, the C driver at 1e-9), and a
-        // lateral residual moves σ11 by about ν/(1 − ν) of itself, a little more once
-        // damage grows: 1e-6, ten times run_point's tolerance.
-        assert!(
-            worst < 1e-6,
-            "C driver curve differs from driver::run_point by {worst:e}"
-        );
-        assert!(
-            rel < 0.1,
-            "C driver peak {c_peak:e} Pa differs from driver::run_point {driver_peak:e} Pa by {rel:e}"
-        );
     }
+    // The harness prints every 10th step of 2e-5: 25 points up to 0.5 %; a comparison
+    // over none would pass with worst = 0.
+    assert!(
+        compared >= 20,
+        "only {compared} points of the C curve compared"
+    );
+    let driver_peak = r.peak_stress_pa;
+    let rel = (c_peak / driver_peak - 1.0).abs();
+    println!(
+        "uniaxial-stress: driver::run_point peak {driver_peak:.9e} Pa (relative difference {rel:.2e}); \
+         curves to 0.5 % strain within {worst:.2e}"
+    );
+    // Both drivers take the same increments; they differ by their lateral solves
+    // (run_point stops Newton at 1e-7 of the largest stress, the C driver at 1e-9), and a
+    // lateral residual moves σ11 by about ν/(1 − ν) of itself, a little more once
+    // damage grows: 1e-6, ten times run_point's tolerance.
+    assert!(
+        worst < 1e-6,
+        "C driver curve differs from driver::run_point by {worst:e}"
+    );
+    assert!(
+        rel < 0.1,
+        "C driver peak {c_peak:e} Pa differs from driver::run_point {driver_peak:e} Pa by {rel:e}"
+    );
 }
 
 /// Uniaxial strain of basalt at 0.1 % compression, F = diag(0.999, 1, 1), as the examples
@@ -647,8 +652,9 @@ fn pkg_config(prefix: &Path, args: &[&str]) -> Vec<String> {
 
 /// `scripts/install` puts the header, the libraries and `tonge_ramesh.pc` under a prefix,
 /// and the examples build against that prefix with nothing but what pkg-config says: the C
-/// example linked shared and static, the Fortran UMAT driver shared (when gfortran is
-/// installed). The build lines are those of `c_examples/README.md`.
+/// example linked shared and static, the Fortran UMAT driver shared. A missing pkg-config or
+/// gfortran fails the test unless `TR_SKIP_PKG_CONFIG=1` or `TR_SKIP_FORTRAN=1` skips that
+/// part explicitly. The build lines are those of `c_examples/README.md`.
 #[test]
 fn installed_library_builds_the_examples_through_pkg_config() {
     if required_tool(

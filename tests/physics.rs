@@ -166,8 +166,8 @@ fn small_uniaxial_strain_matches_spec() {
     m.update(1e-9, &IDENTITY, &f1, &mut sig, &mut state)
         .unwrap();
     let (k0, g0) = (m.params().bulk_modulus(), m.params().shear_modulus());
-    assert_relative_eq!(k0 + 4.0 * g0 / 3.0, 8.9364e10, max_relative = 1e-5);
-    assert_relative_eq!(k0 - 2.0 * g0 / 3.0, 3.1364e10, max_relative = 2e-5);
+    assert_printed("K0 + 4G0/3", k0 + 4.0 * g0 / 3.0, "8.9364e10");
+    assert_printed("K0 - 2G0/3", k0 - 2.0 * g0 / 3.0, "3.1364e10");
     assert_relative_eq!(
         -sig[0] / eps,
         k0 + 4.0 * g0 / 3.0,

@@ -475,8 +475,8 @@ static void test_update(void) {
                   info.dissipated_energy == 0,
               "energies %.12e (expected %.12e) %g", info.stored_energy, u.stored_energy,
               info.dissipated_energy);
-        /* the limit moduli of 17.9 from Table 1 (their 5 printed digits) */
-        CHECK(rel_close(mod, 8.9364e10, 1e-5) && rel_close(k0 - 2.0 / 3.0 * g0, 3.1364e10, 2e-5),
+        /* the limit moduli of 17.9 from Table 1, to their 5 printed digits (half a unit: 5e5 Pa) */
+        CHECK(fabs(mod - 8.9364e10) <= 0.5e6 && fabs(k0 - 2.0 / 3.0 * g0 - 3.1364e10) <= 0.5e6,
               "K0 + 4/3 G0 = %g, K0 - 2/3 G0 = %g", mod, k0 - 2.0 / 3.0 * g0);
     }
     CHECK(s[1] == s[2] && s[3] == 0 && s[4] == 0 && s[5] == 0, "symmetry of the response");
