@@ -330,16 +330,21 @@ mod tests {
             (0.3, [-985.7163978, 19.31028441], [-988.8281013, 14.29225429], [-916.2409088, -1078.208500]),
         ];
         for (d, ps, pst, hyd) in cases {
-            let r = ellipse_stress(d, -1e9, 0.0, K0, G0, true).unwrap();
-            assert_relative_eq!(r.0 / 1e6, ps[0], max_relative = 1e-6);
-            assert_relative_eq!(r.1 / 1e6, ps[1], max_relative = 1e-5);
-            let r = ellipse_stress(d, -1e9, 0.0, K0, G0, false).unwrap();
-            assert_relative_eq!(r.0 / 1e6, pst[0], max_relative = 1e-6);
-            assert_relative_eq!(r.1 / 1e6, pst[1], max_relative = 1e-5);
-            let r = ellipse_stress(d, -1e9, -1e9, K0, G0, true).unwrap();
-            assert_relative_eq!(r.0 / 1e6, hyd[0], max_relative = 1e-6);
-            assert_relative_eq!(r.1 / 1e6, hyd[1], max_relative = 1e-6);
-            assert!(r.2.abs() < 1.0);
+            for (plane_strain, s_max, want) in
+                [(true, 0.0, ps), (false, 0.0, pst), (true, -1e9, hyd)]
+            {
+                let r = ellipse_stress(d, -1e9, s_max, K0, G0, plane_strain).unwrap();
+                // 1e-6 MPa, 1e-9 of the 1 GPa load: the spec prints 10 digits (half a unit of
+                // the last is up to 5e-7 MPa) of the reference code's values, whose round-off
+                // in σ_max is of the order of the load's, not of σ_max's own size.
+                for (got, w) in [(r.0 / 1e6, want[0]), (r.1 / 1e6, want[1])] {
+                    assert!(
+                        (got - w).abs() <= 1e-6,
+                        "D {d}, plane strain {plane_strain}, sigma_max {s_max:e}: {got:.12e} MPa, spec {w:.10e}"
+                    );
+                }
+                assert!(r.2.abs() < 1.0);
+            }
         }
     }
 
