@@ -255,12 +255,17 @@ mod tests {
             (0.80, 13.71543113e9, 9.068032e10),
         ] {
             let pt = e.evaluate(j, 0.0);
-            assert_relative_eq!(pt.pressure, p_ref, max_relative = 2e-6);
-            assert_relative_eq!(pt.tangent_modulus, kt_ref, max_relative = 2e-6);
+            // P: 1e-6, the accuracy §3.3 states for PTR's series cold energy (the reference
+            // values are PTR's; ours is the exact integral). K_t: printed to 7 digits, half a
+            // unit of the last is at most 9.6e-8: 1e-7.
+            assert_relative_eq!(pt.pressure, p_ref, max_relative = 1e-6);
+            assert_relative_eq!(pt.tangent_modulus, kt_ref, max_relative = 1e-7);
         }
-        // Tension branch: exactly linear.
+        // Tension branch: exactly linear, P = K0 η with η = −0.05 (round-off), which the
+        // spec prints as 2.534868 GPa.
         let pt = e.evaluate(1.05, 0.0);
-        assert_relative_eq!(pt.pressure, -2.534868e9, max_relative = 1e-6);
+        assert_relative_eq!(pt.pressure, -0.05 * e.k0(), max_relative = 1e-14);
+        assert_relative_eq!(pt.pressure, -2.534868e9, max_relative = 2e-7);
     }
 
     /// Spec §17.4: e_c(0.05) = 2.313408612e4 J/kg, e_c(0.1) = 9.722063200e4 J/kg (θ0 = 0).
@@ -302,8 +307,9 @@ mod tests {
                 .sum();
             assert_relative_eq!(e.isentrope_integral(eta), direct, max_relative = 1e-8);
         }
-        // §3.3: exact I-based e_c at η = 0.4 is 7.1438e6 J/kg (θ0 = 0).
-        assert_relative_eq!(e.isentrope_energy(0.4), 7.1438e6, max_relative = 1e-4);
+        // §3.3: exact I-based e_c at η = 0.4 is 7.1438e6 J/kg (θ0 = 0), 5 printed digits:
+        // half a unit of the last is 7.0e-6 relative.
+        assert_relative_eq!(e.isentrope_energy(0.4), 7.1438e6, max_relative = 7.0e-6);
     }
 
     /// Pyrex p_H (1 − Γ0η/2) at η = 0.05 is 2.746352 GPa (§17.4).
@@ -314,7 +320,8 @@ mod tests {
         assert_relative_eq!(
             e.hugoniot_pressure(0.05) * (1.0 - 0.5 * 0.53 * 0.05),
             2.746352e9,
-            max_relative = 1e-6
+            // 7 printed digits: half a unit of the last is 1.8e-7 relative
+            max_relative = 1.9e-7
         );
     }
 }

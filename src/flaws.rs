@@ -226,6 +226,18 @@ mod tests {
             assert_relative_eq!(bins[k].size, s[k], max_relative = 1e-6);
         }
         assert_moments(&bins, (5e12, 1e-12), 6.476248e-5);
+        // and exactly η E[s³] (the identity of exact-mass bins, §6.7): round-off
+        let pareto = BoundedPareto {
+            s_min: 1e-6,
+            s_max: 75e-6,
+            alpha: 3.0,
+        };
+        let sws3: f64 = bins.iter().map(|b| b.density * b.size.powi(3)).sum();
+        assert_relative_eq!(
+            sws3,
+            5e12 * pareto.moment(3.0, 1e-6, 75e-6),
+            max_relative = 1e-12
+        );
     }
 
     /// Σw (to its relative tolerance) and Σws³ (to 1e-6 relative) of the bins.
@@ -268,7 +280,20 @@ mod tests {
             let sw: f64 = bins.iter().map(|b| b.density).sum();
             assert_relative_eq!(sw, 3e17, max_relative = 1e-12);
             let sws3: f64 = bins.iter().map(|b| b.density * b.size.powi(3)).sum();
-            assert_relative_eq!(sws3, 0.89997, max_relative = 2e-5);
+            // Σ w s³ = η E[s³] is an identity of exact-mass bins (s_k³ is the bin's third
+            // moment, §6.7): round-off over the bins. η E[s³] = 0.89997 (§17.5, printed to
+            // 5 digits: half a unit is 5e-6).
+            let pareto = BoundedPareto {
+                s_min: 1e-6,
+                s_max: 1e-3,
+                alpha: 4.5,
+            };
+            assert_relative_eq!(
+                sws3,
+                3e17 * pareto.moment(3.0, 1e-6, 1e-3),
+                max_relative = 1e-12
+            );
+            assert!((sws3 - 0.89997).abs() <= 5e-6, "{sws3}");
             assert!(bins.iter().all(|b| b.max_wing_length >= 0.0));
         }
     }
