@@ -8,9 +8,14 @@
  *   ./single_point [preset] [axial_strain]       (defaults: basalt 0.001)
  *
  * It builds a material from a preset, prints its state layout, applies one increment of
- * uniaxial strain (F = diag(1 - e, 1, 1)) and prints the result as `key = value` lines, then
- * ramps the same path to ten times the strain and prints stress, damage and temperature
- * (basalt grows no damage in uniaxial strain, MODEL_SPEC 23.3; try `pyrex 0.002`).
+ * uniaxial strain (F = diag(1 - e, 1, 1)) and prints the result as `key = value` lines.
+ * Neither preset grows damage in uniaxial strain (MODEL_SPEC 23.3: the lateral confinement
+ * closes the wing cracks), so it then ramps axial compression to ten times the strain with
+ * the sides free to expand as in an elastic uniaxial-stress test (lateral stretch
+ * 1 + nu0 e, nu0 the undamaged Poisson ratio), where the wings grow: it prints stress,
+ * damage and temperature every tenth step. With the defaults (basalt, ramp to 1 %) the damage
+ * grows from about 0.2 % strain and reaches 2.4e-3; `basalt 0.003` ramps to 3 % and fails near
+ * 1.8 % (damage at the failure value 0.2895, MODEL_SPEC 23.3).
  */
 #include "tonge_ramesh.h"
 
@@ -22,7 +27,7 @@ int main(int argc, char **argv) {
     const char *preset = argc > 1 ? argv[1] : "basalt";
     double strain = argc > 2 ? atof(argv[2]) : 1e-3;
     double props[64], f0[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1}, f1[9], stress[6];
-    double *state;
+    double *state, nu0;
     size_t ns, i, i_damage = 0, i_temperature = 0;
     TrMaterial *m = NULL;
     TrStepInfo info;
@@ -64,7 +69,20 @@ int main(int argc, char **argv) {
     printf("temperature_k = %.9e\n", state[i_temperature]);
     printf("wave_speed_m_s = %.9e\n", info.wave_speed);
 
-    /* Ramp the same path to ten times the strain at 1e4 1/s, honouring the step-cut factor. */
+    /* nu0 = (3 K0 - 2 G0) / (2 (3 K0 + G0)), K0 = rho0 C0^2 (paper eq. 1). */
+    {
+        size_t i_rho = 0, i_c0 = 0, i_g = 0;
+        double k0;
+        tr_prop_index("density", &i_rho);
+        tr_prop_index("bulk_sound_speed", &i_c0);
+        tr_prop_index("shear_modulus", &i_g);
+        k0 = props[i_rho] * props[i_c0] * props[i_c0];
+        nu0 = (3 * k0 - 2 * props[i_g]) / (2 * (3 * k0 + props[i_g]));
+    }
+    printf("poisson_ratio = %.9e\n", nu0);
+
+    /* Ramp axial compression with the sides free (F = diag(1 - e, 1 + nu0 e, 1 + nu0 e)) to ten
+     * times the strain at 1e4 1/s, reporting the step-cut factor a host would retry with. */
     tr_material_state_init(m, state, ns);
     memcpy(f1, f0, sizeof f1);
     printf("%12s %14s %14s %12s %10s\n", "strain", "sigma11 [Pa]", "sigma22 [Pa]", "damage",
@@ -74,6 +92,7 @@ int main(int argc, char **argv) {
         double dt = 0.1 * strain / 1e4;
         memcpy(fa, f1, sizeof fa);
         f1[0] = 1.0 - 0.1 * strain * k;
+        f1[4] = f1[8] = 1.0 + nu0 * 0.1 * strain * k;
         rc = tr_material_update(m, dt, fa, f1, stress, state, ns, &info);
         if (rc < 0) {
             fprintf(stderr, "step %d: %s: %s\n", k, tr_status_str(rc), info.message);

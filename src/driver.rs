@@ -6,11 +6,16 @@
 //! simple shear, F = I + γ e1⊗e2). Each Voigt component of ε is either strain-rate
 //! controlled or stress controlled; stress-controlled components are found by Newton
 //! iteration with the state frozen at t_n (MODEL_SPEC §23.5).
+//!
+//! Signs: every stress and strain the driver returns is tension positive (the library's
+//! convention), so the compressive paths give negative strains and stresses; only
+//! [`PointResult::peak_stress_pa`] is a magnitude (a strength).
 #![forbid(unsafe_code)]
 
 use std::fmt;
 
 use crate::material::{Material, Reliability, UpdateError};
+use crate::numfmt::{plain, plain_sig};
 use crate::params::{idx, ParamError, Params};
 use crate::tensor::{Mat3, IDENTITY};
 
@@ -88,7 +93,9 @@ impl Default for DriverOptions {
 pub struct CurvePoint {
     /// Time \[s\].
     pub time: f64,
-    /// Magnitude of the driving strain (axial Hencky strain, or γ) [-].
+    /// Driving strain, tension positive [-]: the axial Hencky strain ε11 for the axial and
+    /// hydrostatic paths (negative in compression), γ for simple shear, the largest
+    /// prescribed component of a table path.
     pub strain: f64,
     /// Cauchy stress, Voigt 11, 22, 33, 12, 13, 23 \[Pa\].
     pub stress: [f64; 6],
@@ -102,10 +109,16 @@ pub struct CurvePoint {
 #[derive(Clone, Debug, PartialEq)]
 pub struct PointResult {
     /// Magnitude of the peak axial compressive stress (−σ11 max) \[Pa\]; for simple shear the
-    /// peak |σ12|.
+    /// peak |σ12|. The largest value along the path: a strength only when [`Self::peaked`].
     pub peak_stress_pa: f64,
-    /// Driving strain at the peak [-].
+    /// Cauchy stress at the peak, Voigt order, tension positive \[Pa\].
+    pub stress_at_peak: [f64; 6],
+    /// Driving strain at the peak, tension positive (as [`CurvePoint::strain`]) [-].
     pub strain_at_peak: f64,
+    /// Whether the stress magnitude reached an interior maximum and fell after it (by more
+    /// than [`PEAK_DROP`] of the peak); false when it rose to the end of the path, so that
+    /// `peak_stress_pa` is its last value, not a strength.
+    pub peaked: bool,
     /// Damage at the peak [-].
     pub damage_at_peak: f64,
     /// Damage at the end [-].
@@ -126,6 +139,17 @@ pub struct PointResult {
     pub curve: Vec<CurvePoint>,
 }
 
+/// The fall after the largest stress magnitude, relative to it, that makes it a peak
+/// ([`PointResult::peaked`]): well above the stress controls' tolerance (1e-7 of the largest
+/// stress) and the round-off of a monotonic path.
+pub const PEAK_DROP: f64 = 1e-3;
+
+/// The relative strength error at which [`calibrate`] stops.
+pub const CALIBRATION_TOLERANCE: f64 = 1e-3;
+
+/// Decades of flaw density that [`calibrate`] searches on either side of the given one.
+pub const CALIBRATION_DECADES: i32 = 12;
+
 /// A driver run that could not be completed.
 #[derive(Clone, Debug, PartialEq)]
 pub enum DriverError {
@@ -137,6 +161,19 @@ pub enum DriverError {
     NoConvergence(String),
     /// Bad parameters (calibration).
     Params(ParamError),
+    /// The calibration target lies outside the strengths the flaw density can reach: the
+    /// weakest and the strongest peaked responses found, as (flaw density \[1/m^3\],
+    /// strength \[Pa\]).
+    OutOfRange {
+        /// The target strength \[Pa\].
+        target_pa: f64,
+        /// The strain rate \[1/s\].
+        rate: f64,
+        /// (flaw density, strength) at the dense end of the range.
+        weakest: (f64, f64),
+        /// (flaw density, strength) at the sparse end of the range.
+        strongest: (f64, f64),
+    },
 }
 
 impl fmt::Display for DriverError {
@@ -145,6 +182,22 @@ impl fmt::Display for DriverError {
             DriverError::Options(s) | DriverError::NoConvergence(s) => f.write_str(s),
             DriverError::Update(e) => write!(f, "material update failed: {e}"),
             DriverError::Params(e) => write!(f, "{e}"),
+            DriverError::OutOfRange {
+                target_pa,
+                rate,
+                weakest,
+                strongest,
+            } => write!(
+                f,
+                "target strength {} Pa is outside what the flaw density can reach at {} 1/s: \
+                 from {} Pa (flaw_density = {} 1/m^3) to {} Pa (flaw_density = {} 1/m^3)",
+                plain(*target_pa),
+                plain(*rate),
+                plain_sig(weakest.1, 4),
+                plain_sig(weakest.0, 4),
+                plain_sig(strongest.1, 4),
+                plain_sig(strongest.0, 4)
+            ),
         }
     }
 }
@@ -271,7 +324,8 @@ pub fn run_point(
             Ok(())
         } else {
             Err(DriverError::Options(format!(
-                "{name} must be finite and > 0, got {v:e}"
+                "{name} must be finite and > 0, got {}",
+                plain(v)
             )))
         }
     };
@@ -280,8 +334,8 @@ pub fn run_point(
     check("max_strain", opts.max_strain)?;
     if !(0.0..1.0).contains(&opts.stop_fraction) {
         return Err(DriverError::Options(format!(
-            "stop_fraction must be in [0, 1), got {:e}",
-            opts.stop_fraction
+            "stop_fraction must be in [0, 1), got {}",
+            plain(opts.stop_fraction)
         )));
     }
     let ctl = controls(path, opts.rate);
@@ -314,7 +368,9 @@ pub fn run_point(
     let mut f_old = IDENTITY;
     let mut res = PointResult {
         peak_stress_pa: 0.0,
+        stress_at_peak: [0.0; 6],
         strain_at_peak: 0.0,
+        peaked: false,
         damage_at_peak: 0.0,
         final_damage: 0.0,
         failed: false,
@@ -386,19 +442,24 @@ pub fn run_point(
             level -= 1;
             done /= 2;
         }
+        // The driving strain, signed: the normal component of largest magnitude.
         let strain = if shear {
             opts.rate * time
         } else {
-            eps.iter().take(3).fold(0.0f64, |a, v| a.max(v.abs()))
+            eps.iter()
+                .take(3)
+                .fold(0.0f64, |a, &v| if v.abs() > a.abs() { v } else { a })
         };
         let damage = read(&state, lay.damage, 0.0);
         let failed = read(&state, lay.failed, 0.0) != 0.0;
         let a = axial(&sig);
         if a > res.peak_stress_pa {
             res.peak_stress_pa = a;
+            res.stress_at_peak = sig;
             res.strain_at_peak = strain;
             res.damage_at_peak = damage;
         }
+        res.peaked = a < (1.0 - PEAK_DROP) * res.peak_stress_pa;
         if (done == 0 && step % opts.record_every.max(1) == 0) || failed {
             res.curve.push(CurvePoint {
                 time,
@@ -549,8 +610,17 @@ impl StepContext<'_> {
 
 /// Finds the flaw density that gives `target_strength` (peak uniaxial-stress compressive
 /// strength, Pa) at `opts.rate`, holding every other parameter fixed (paper section 3.2).
-/// Strength falls monotonically with flaw density; the root is bracketed by factors of 10
-/// and refined by bisection on log(density) to 1e-3 relative strength.
+///
+/// Strength falls with flaw density while the flaws can grow: the search steps by decades
+/// from the given density η0 (at most [`CALIBRATION_DECADES`] each way) until a decade
+/// brackets the target, and refines by bisection on log(density) to
+/// [`CALIBRATION_TOLERANCE`] relative strength.
+/// Only responses that peaked ([`PointResult::peaked`]) count as strengths, and the range
+/// ends where the strength stops changing monotonically: towards low densities the path no
+/// longer peaks within `opts.max_strain`; towards high ones the flaws' spacing η^(-1/3)
+/// falls below their size and their wings cannot grow (MODEL_SPEC §6's wing-length cap), so
+/// the strength rises again. A target outside the range gives [`DriverError::OutOfRange`]
+/// with both ends.
 pub fn calibrate(
     params: &Params,
     target_strength: f64,
@@ -558,50 +628,114 @@ pub fn calibrate(
 ) -> Result<Calibration, DriverError> {
     if !(target_strength.is_finite() && target_strength > 0.0) {
         return Err(DriverError::Options(format!(
-            "target_strength must be finite and > 0, got {target_strength:e}"
+            "target_strength must be finite and > 0, got {}",
+            plain(target_strength)
+        )));
+    }
+    let eta0 = params.flaw_density();
+    if eta0.is_nan() || eta0 <= 0.0 {
+        return Err(DriverError::Options(format!(
+            "flaw_density must be > 0 to calibrate, got {}",
+            plain(eta0)
         )));
     }
     let mut iterations = 0u32;
-    let mut strength = |eta: f64| -> Result<f64, DriverError> {
+    let mut strength = |eta: f64| -> Result<(f64, bool), DriverError> {
         iterations += 1;
         let mut p = params.clone();
         p.set_unchecked(idx::FLAW_DENSITY, eta);
         let m = Material::new(p).map_err(DriverError::Params)?;
-        Ok(run_point(&m, &Path::UniaxialStress, opts)?.peak_stress_pa)
+        let r = run_point(&m, &Path::UniaxialStress, opts)?;
+        Ok((r.peak_stress_pa, r.peaked))
     };
-    let mut lo = params.flaw_density(); // low density: strong
-    let mut s_lo = strength(lo)?;
-    let mut hi = lo;
-    let mut s_hi = s_lo;
-    // Widen [lo, hi] by decades until strength(lo) >= target >= strength(hi): first towards
-    // lower densities (at most 12 decades), then towards higher ones (24 in all).
-    let mut guard = 0;
-    loop {
-        let down = s_lo < target_strength;
-        if !down && s_hi <= target_strength {
+    let n = CALIBRATION_DECADES;
+    let eta = |k: i32| eta0 * 10f64.powi(k);
+    // Decade k's (strength, peaked), evaluated once.
+    let mut table: Vec<Option<(f64, bool)>> = vec![None; (2 * n + 1) as usize];
+    let mut at = |k: i32| -> Result<(f64, bool), DriverError> {
+        let slot = &mut table[(k + n) as usize];
+        if let Some(v) = *slot {
+            return Ok(v);
+        }
+        let v = strength(eta(k))?;
+        *slot = Some(v);
+        Ok(v)
+    };
+    // Start from the nearest decade that peaked.
+    let mut k0 = None;
+    for d in 0..=n {
+        for k in [d, -d] {
+            if k0.is_none() && at(k)?.1 {
+                k0 = Some(k);
+            }
+        }
+        if k0.is_some() {
             break;
         }
-        guard += 1;
-        let (cap, goal, s, x) = if down {
-            (12, "reaches", s_lo, lo)
-        } else {
-            (24, "lowers the strength to", s_hi, hi)
-        };
-        if guard > cap {
-            return Err(DriverError::Options(format!(
-                "no flaw density {goal} {target_strength:e} Pa (got {s:e} Pa at {x:e} 1/m^3)"
-            )));
-        }
-        if down {
-            (hi, s_hi) = (lo, s_lo);
-            lo /= 10.0;
-            s_lo = strength(lo)?;
-        } else {
-            (lo, s_lo) = (hi, s_hi);
-            hi *= 10.0;
-            s_hi = strength(hi)?;
-        }
     }
+    let Some(k0) = k0 else {
+        return Err(DriverError::Options(format!(
+            "no flaw density from {} to {} 1/m^3 gives a peaked uniaxial-stress response \
+             within max_strain = {}",
+            plain_sig(eta(-n), 4),
+            plain_sig(eta(n), 4),
+            plain(opts.max_strain)
+        )));
+    };
+    // The last decade from k0 in direction `dir` (−1: towards strong, +1: towards weak)
+    // along which the response peaks and the strength moves monotonically, stopping early at
+    // the first decade that passes `target` (if given).
+    type Probe<'a> = dyn FnMut(i32) -> Result<(f64, bool), DriverError> + 'a;
+    let walk = |at: &mut Probe, dir: i32, target: Option<f64>| -> Result<i32, DriverError> {
+        let mut k = k0;
+        loop {
+            let s = at(k)?.0;
+            if let Some(t) = target {
+                if (dir < 0 && s >= t) || (dir > 0 && s <= t) {
+                    return Ok(k);
+                }
+            }
+            let next = k + dir;
+            if next.abs() > n {
+                return Ok(k);
+            }
+            let (s_next, peaked) = at(next)?;
+            let monotone = if dir < 0 { s_next > s } else { s_next < s };
+            if !(peaked && monotone) {
+                return Ok(k);
+            }
+            k = next;
+        }
+    };
+    let s0 = at(k0)?.0;
+    let dir = if s0 < target_strength { -1 } else { 1 };
+    let k = walk(&mut at, dir, Some(target_strength))?;
+    let s_k = at(k)?.0;
+    let inside = if dir < 0 {
+        s_k >= target_strength
+    } else {
+        s_k <= target_strength
+    };
+    if !inside {
+        let other = walk(&mut at, -dir, None)?;
+        let (weak, strong) = if dir < 0 { (other, k) } else { (k, other) };
+        return Err(DriverError::OutOfRange {
+            target_pa: target_strength,
+            rate: opts.rate,
+            weakest: (eta(weak), at(weak)?.0),
+            strongest: (eta(strong), at(strong)?.0),
+        });
+    }
+    // [lo, hi]: strength(lo) >= target >= strength(hi).
+    let (k_lo, k_hi) = if k == k0 {
+        (k, k)
+    } else if dir < 0 {
+        (k, k + 1)
+    } else {
+        (k - 1, k)
+    };
+    let (mut lo, s_lo) = (eta(k_lo), at(k_lo)?.0);
+    let (mut hi, s_hi) = (eta(k_hi), at(k_hi)?.0);
     let (mut best, mut s_best) = if (s_lo - target_strength).abs() < (s_hi - target_strength).abs()
     {
         (lo, s_lo)
@@ -609,11 +743,11 @@ pub fn calibrate(
         (hi, s_hi)
     };
     for _ in 0..60 {
-        if (s_best - target_strength).abs() <= 1e-3 * target_strength {
+        if (s_best - target_strength).abs() <= CALIBRATION_TOLERANCE * target_strength || lo == hi {
             break;
         }
         let mid = (lo.ln() + 0.5 * (hi.ln() - lo.ln())).exp();
-        let s = strength(mid)?;
+        let (s, _) = strength(mid)?;
         if s > target_strength {
             lo = mid;
         } else {

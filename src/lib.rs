@@ -32,6 +32,7 @@ pub mod flaws;
 pub mod interaction;
 pub mod layout;
 pub mod material;
+pub mod numfmt;
 pub mod params;
 pub mod tensor;
 

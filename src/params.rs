@@ -7,6 +7,8 @@
 //! [`Params::to_props`] convert between the two.
 #![forbid(unsafe_code)]
 
+use crate::numfmt::{plain, plain_sig};
+
 /// How a property's value is interpreted.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum PropKind {
@@ -351,7 +353,7 @@ impl Params {
                 return Err(ParamError::new(
                     def.name,
                     v,
-                    format!("{} must be finite, got {v:e}", def.name),
+                    format!("{} must be finite, got {}", def.name, plain(v)),
                 ));
             }
             let below = if def.min_inclusive {
@@ -363,11 +365,19 @@ impl Params {
                 let lo = if def.min_inclusive { ">=" } else { ">" };
                 let msg = if def.max.is_finite() {
                     format!(
-                        "{} must be {lo} {:e} and <= {:e}, got {v:e}",
-                        def.name, def.min, def.max
+                        "{} must be {lo} {} and <= {}, got {}",
+                        def.name,
+                        plain(def.min),
+                        plain(def.max),
+                        plain(v)
                     )
                 } else {
-                    format!("{} must be {lo} {:e}, got {v:e}", def.name, def.min)
+                    format!(
+                        "{} must be {lo} {}, got {}",
+                        def.name,
+                        plain(def.min),
+                        plain(v)
+                    )
                 };
                 return Err(ParamError::new(def.name, v, msg));
             }
@@ -375,7 +385,7 @@ impl Params {
                 return Err(ParamError::new(
                     def.name,
                     v,
-                    format!("{} must be a whole number, got {v:e}", def.name),
+                    format!("{} must be a whole number, got {}", def.name, plain(v)),
                 ));
             }
         }
@@ -387,8 +397,9 @@ impl Params {
                 "flaw_angle",
                 phi,
                 format!(
-                    "flaw_angle must be < pi/2 = {:e}, got {phi:e}",
-                    std::f64::consts::FRAC_PI_2
+                    "flaw_angle must be < pi/2 = {}, got {}",
+                    plain(std::f64::consts::FRAC_PI_2),
+                    plain(phi)
                 ),
             ));
         }
@@ -400,9 +411,10 @@ impl Params {
                 "bulk_sound_speed",
                 self.bulk_sound_speed(),
                 format!(
-                    "bulk modulus density * bulk_sound_speed^2 must be finite, got {k0:e} (density = {:e}, bulk_sound_speed = {:e})",
-                    self.density(),
-                    self.bulk_sound_speed()
+                    "bulk modulus density * bulk_sound_speed^2 must be finite, got {} (density = {}, bulk_sound_speed = {})",
+                    plain(k0),
+                    plain(self.density()),
+                    plain(self.bulk_sound_speed())
                 ),
             ));
         }
@@ -414,8 +426,9 @@ impl Params {
                 "density",
                 self.density(),
                 format!(
-                    "density = {:e} gives a non-finite wave speed ((K0 + 4 G0/3)/density)^0.5 = {c_l:e}",
-                    self.density()
+                    "density = {} gives a non-finite wave speed ((K0 + 4 G0/3)/density)^0.5 = {}",
+                    plain(self.density()),
+                    plain(c_l)
                 ),
             ));
         }
@@ -426,9 +439,9 @@ impl Params {
                 "growth_alpha",
                 self.growth_alpha(),
                 format!(
-                    "growth_alpha = {:e} gives a non-finite limiting crack speed (wave speed / growth_alpha = {:e})",
-                    self.growth_alpha(),
-                    c_l / self.growth_alpha()
+                    "growth_alpha = {} gives a non-finite limiting crack speed (wave speed / growth_alpha = {})",
+                    plain(self.growth_alpha()),
+                    plain(c_l / self.growth_alpha())
                 ),
             ));
         }
@@ -439,8 +452,12 @@ impl Params {
                 "shear_modulus",
                 self.shear_modulus(),
                 format!(
-                    "shear_modulus = {:e} with bulk modulus {k0:e} gives a non-finite Poisson ratio or degradation slope (nu0 = {nu0:e}, a_p = {a_p:e}, a_G = {a_g:e})",
-                    self.shear_modulus()
+                    "shear_modulus = {} with bulk modulus {} gives a non-finite Poisson ratio or degradation slope (nu0 = {}, a_p = {}, a_G = {})",
+                    plain(self.shear_modulus()),
+                    plain(k0),
+                    plain(nu0),
+                    plain(a_p),
+                    plain(a_g)
                 ),
             ));
         }
@@ -450,7 +467,7 @@ impl Params {
             return Err(ParamError::new(
                 "kappa2",
                 k2,
-                format!("kappa2 must be < kappa1 = {k1:e}, got {k2:e}"),
+                format!("kappa2 must be < kappa1 = {}, got {}", plain(k1), plain(k2)),
             ));
         }
         if self.min_flaw_size() >= self.max_flaw_size() {
@@ -458,9 +475,9 @@ impl Params {
                 "min_flaw_size",
                 self.min_flaw_size(),
                 format!(
-                    "min_flaw_size must be < max_flaw_size = {:e}, got {:e}",
-                    self.max_flaw_size(),
-                    self.min_flaw_size()
+                    "min_flaw_size must be < max_flaw_size = {}, got {}",
+                    plain(self.max_flaw_size()),
+                    plain(self.min_flaw_size())
                 ),
             ));
         }
@@ -470,8 +487,9 @@ impl Params {
                 "critical_damage",
                 self.critical_damage(),
                 format!(
-                    "critical_damage must be < the failure damage (1 - kappa2)/max(a_p, a_G) = {d_fail:.6}, got {:e}",
-                    self.critical_damage()
+                    "critical_damage must be < the failure damage (1 - kappa2)/max(a_p, a_G) = {}, got {}",
+                    plain_sig(d_fail, 6),
+                    plain(self.critical_damage())
                 ),
             ));
         }

@@ -462,7 +462,7 @@ fn c_harness_passes_and_reproduces_the_rust_driver() {
     // Newton iterate), so the peaks agree to several per cent, not to round-off.
     if let Some(r) = driver_uniaxial() {
         // The curves up to 0.5 % strain, where damage grows but no increment jumps yet.
-        let curve: Vec<(f64, f64)> = r.curve.iter().map(|p| (p.strain, -p.stress[0])).collect();
+        let curve: Vec<(f64, f64)> = r.curve.iter().map(|p| (-p.strain, -p.stress[0])).collect();
         let at = |e: f64| {
             let i = curve.iter().position(|p| p.0 >= e)?;
             let (a, b) = (curve[i.checked_sub(1)?], curve[i]);
@@ -520,6 +520,17 @@ fn c_example_single_point_driver_runs() {
     print!("{out}");
     check_elastic_uniaxial_strain(&out);
     assert_eq!(value(&out, "damage"), 0.0);
+    // The ramp's lateral stretch uses basalt's nu0 = (3 K0 - 2 G0)/(2 (3 K0 + G0)) with
+    // K0 = 2874 * 4200^2 Pa and G0 = 29 GPa: 9.409208e10 / 3.6218416e11 = 0.2597907.
+    assert!((value(&out, "poisson_ratio") - 0.2597907).abs() < 1e-6);
+    // As its header says, the wings grow on that path (uniaxial strain grows none, §23.3):
+    // the last row's damage (fourth column) is positive and below the failure value.
+    let last = out.lines().last().unwrap();
+    let d: f64 = last.split_whitespace().nth(3).unwrap().parse().unwrap();
+    assert!(
+        d > 0.0 && d < 0.2895,
+        "damage at the end of the ramp: {last}"
+    );
 }
 
 #[test]

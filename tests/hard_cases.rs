@@ -10,6 +10,7 @@ use std::f64::consts::{FRAC_PI_2, PI};
 use common::{diag, fresh, material, stretch};
 
 use tonge_ramesh::interaction::ellipse_stress;
+use tonge_ramesh::numfmt::{plain, plain_sig};
 use tonge_ramesh::params::{property_index, PropKind};
 use tonge_ramesh::tensor::{
     det, lerp, mat_to_voigt, mul, rotation, transpose, voigt_to_mat, Mat3, Voigt, IDENTITY,
@@ -181,8 +182,10 @@ fn pyrex_eos_pole_is_an_error_naming_compression_and_cap() {
         assert_eq!(e.pnewdt, 0.5);
         assert!(
             e.message.contains("compression 1 - det F at F1")
-                && e.message.contains(&format!("eta_cap = {cap:.6}"))
-                && e.message.contains(&format!("got {:.6}", 1.0 - j)),
+                && e.message
+                    .contains(&format!("eta_cap = {}", plain_sig(cap, 6)))
+                && e.message
+                    .contains(&format!("got {}", plain_sig(1.0 - j, 6))),
             "{}",
             e.message
         );
@@ -279,7 +282,7 @@ fn nonpositive_det_f_is_an_error() {
         assert_eq!(e.kind, UpdateErrorKind::NonPhysical);
         assert!(
             e.message.starts_with("det F must be > 0 at F1, got ")
-                && e.message.ends_with(&format!("{:e}", det(&f))),
+                && e.message.ends_with(&plain(det(&f))),
             "{}",
             e.message
         );
@@ -433,7 +436,10 @@ fn non_physical_state() {
         let mut st = fresh(&m);
         st[slot(&m, "temperature")] = th;
         let e = expect_error(&m, 1e-7, &IDENTITY, &IDENTITY, &mut st);
-        assert_eq!(e.message, format!("temperature must be > 0 K, got {th:e}"));
+        assert_eq!(
+            e.message,
+            format!("temperature must be > 0 K, got {}", plain(th))
+        );
     }
     let mut st = fresh(&m);
     st[wing(&m, 4)] = -1e-9;
@@ -1089,7 +1095,7 @@ fn out_of_range_parameters_are_named() {
             assert!(e.value.to_bits() == v.to_bits());
             assert!(
                 e.message.starts_with(&format!("{} must be", def.name))
-                    && e.message.ends_with(&format!("got {v:e}")),
+                    && e.message.ends_with(&format!("got {}", plain(v))),
                 "{}",
                 e.message
             );
@@ -1101,37 +1107,31 @@ fn out_of_range_parameters_are_named() {
     }
     // Exact texts of the spec's named rules (§23.8).
     let msg = |k: &str, v: f64| base.clone().set(k, v).unwrap_err().message;
-    assert_eq!(
-        msg("kappa2", 0.0),
-        "kappa2 must be > 0e0 and <= 1e0, got 0e0"
-    );
-    assert_eq!(
-        msg("kappa2", 0.5),
-        "kappa2 must be < kappa1 = 5e-1, got 5e-1"
-    );
+    assert_eq!(msg("kappa2", 0.0), "kappa2 must be > 0 and <= 1, got 0");
+    assert_eq!(msg("kappa2", 0.5), "kappa2 must be < kappa1 = 0.5, got 0.5");
     assert_eq!(
         msg("growth_exponent", 0.0),
-        "growth_exponent must be > 0e0, got 0e0"
+        "growth_exponent must be > 0, got 0"
     );
     assert_eq!(
         msg("fracture_toughness", 0.0),
-        "fracture_toughness must be > 0e0, got 0e0"
+        "fracture_toughness must be > 0, got 0"
     );
     assert_eq!(
         msg("pareto_exponent", 0.0),
-        "pareto_exponent must be > 0e0, got 0e0"
+        "pareto_exponent must be > 0, got 0"
     );
     assert_eq!(
         msg("num_bins", 0.0),
-        "num_bins must be >= 1e0 and <= 4.096e3, got 0e0"
+        "num_bins must be >= 1 and <= 4096, got 0"
     );
     assert_eq!(
         msg("max_evaluations", 0.0),
-        "max_evaluations must be >= 1e0 and <= 1e9, got 0e0"
+        "max_evaluations must be >= 1 and <= 1e9, got 0"
     );
     assert_eq!(
         msg("min_flaw_size", 1e-3),
-        "min_flaw_size must be < max_flaw_size = 1e-3, got 1e-3"
+        "min_flaw_size must be < max_flaw_size = 0.001, got 0.001"
     );
     assert!(msg("critical_damage", 0.3).starts_with(
         "critical_damage must be < the failure damage (1 - kappa2)/max(a_p, a_G) = 0.289"
@@ -1153,7 +1153,7 @@ fn regression_right_angle_flaw_accepted() {
         .unwrap_err();
     assert_eq!(
         e.message,
-        format!("flaw_angle must be < pi/2 = {FRAC_PI_2:e}, got {FRAC_PI_2:e}")
+        "flaw_angle must be < pi/2 = 1.5707963267948966, got 1.5707963267948966"
     );
 }
 

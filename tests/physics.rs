@@ -362,9 +362,9 @@ fn errors_leave_state_untouched() {
 fn invalid_parameters_are_named() {
     let mut p = Params::preset("basalt").unwrap();
     let e = p.set("fracture_toughness", -1.6e6).unwrap_err();
-    assert_eq!(e.message, "fracture_toughness must be > 0e0, got -1.6e6");
+    assert_eq!(e.message, "fracture_toughness must be > 0, got -1.6e6");
     let e = p.set("min_flaw_size", 2e-3).unwrap_err();
-    assert!(e.message.contains("min_flaw_size") && e.message.contains("2e-3"));
+    assert!(e.message.contains("min_flaw_size") && e.message.contains("got 0.002"));
     let e = p.set("num_bins", 2.5).unwrap_err();
     assert!(e.message.contains("num_bins must be a whole number"));
     let e = p.set("kappa2", 0.6).unwrap_err();

@@ -6,7 +6,10 @@ use std::time::Instant;
 
 use clap::{Args, Parser, Subcommand};
 use serde_json::json;
-use tonge_ramesh::driver::{calibrate, run_point, DriverOptions, Path as LoadPath};
+use tonge_ramesh::driver::{
+    calibrate, run_point, DriverOptions, Path as LoadPath, CALIBRATION_TOLERANCE,
+};
+use tonge_ramesh::numfmt::{plain, plain_sig};
 use tonge_ramesh::Material;
 
 use brittle_core::impact::run;
@@ -30,19 +33,44 @@ struct Cli {
 #[derive(Subcommand, Debug)]
 enum Cmd {
     /// Run a scene (the built-in default scene when none is given).
+    #[command(after_help = "Examples:\n  \
+        brittle run --out out/default\n  \
+        brittle run scenes/impact-1.0kms.toml --set grid.cell_size=0.004 --threads 2\n  \
+        brittle run --print-default > my.toml")]
     Run(RunArgs),
     /// Drive one material point along a loading path.
+    #[command(
+        after_help = "Stresses and strains are tension positive: compression gives \
+        negative values.\n\nExamples:\n  \
+        brittle point --material basalt --path uniaxial-stress --rate 1 --json p.json --csv c.csv\n  \
+        brittle point --material rock.toml --path hydrostatic --rate 1e3 --max-strain 0.02"
+    )]
     Point(PointArgs),
     /// Find the flaw density giving a target uniaxial compressive strength.
+    #[command(after_help = "Examples:\n  \
+        brittle calibrate --material basalt --target-strength 450e6 --rate 1 --json c.json\n  \
+        brittle calibrate --material pyrex --target-strength 1e9 --write-params pyrex-1GPa.toml")]
     Calibrate(CalibrateArgs),
     /// Print a material's UMAT cards: *USER MATERIAL (PROPS) and *DEPVAR (STATEV) for
     /// Abaqus or CalculiX, or the same as JSON.
+    #[command(after_help = "Examples:\n  \
+        brittle props --material basalt --set flaw_density=1e17 --format abaqus\n  \
+        brittle props --file rock.toml --format calculix")]
     Props(PropsArgs),
     /// Measure what accuracy costs in time and write accuracy.md with its plots.
+    #[command(after_help = "Examples:\n  \
+        brittle study --quick            # writes out/accuracy.md\n  \
+        brittle study --out docs         # rewrites the committed docs/accuracy.md")]
     Study(brittle_reports::StudyArgs),
     /// Write a generated report: accuracy, effects, impact, calibration or properties.
+    #[command(after_help = "Examples:\n  \
+        brittle report properties            # writes out/properties.md\n  \
+        brittle report calibration --out docs")]
     Report(brittle_reports::ReportArgs),
     /// Measure what each physics switch costs and changes and write effects.md.
+    #[command(after_help = "Examples:\n  \
+        brittle effects --end 2e-6           # writes out/effects.md and out/effects.json\n  \
+        brittle effects --out docs")]
     Effects(brittle_reports::effects::EffectsArgs),
 }
 
@@ -87,8 +115,8 @@ struct PointArgs {
     /// Loading path: uniaxial-stress, uniaxial-strain, hydrostatic, simple-shear.
     #[arg(long, default_value = "uniaxial-stress")]
     path: String,
-    /// Strain rate \[1/s\].
-    #[arg(long, default_value_t = 1.0)]
+    /// Strain rate (1/s).
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     rate: f64,
     /// Write the result as JSON.
     #[arg(long)]
@@ -100,11 +128,11 @@ struct PointArgs {
     #[arg(long = "set", value_name = "NAME=VALUE")]
     set: Vec<String>,
     /// Largest driving strain [-].
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     max_strain: Option<f64>,
     /// Strain increment per step [-] (default 2e-6, within 1 % of converged peaks from
     /// 1e-2 to 1e3 1/s).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     strain_increment: Option<f64>,
 }
 
@@ -113,11 +141,11 @@ struct CalibrateArgs {
     /// Preset name (basalt, pyrex) or a TOML parameter file.
     #[arg(long)]
     material: String,
-    /// Target peak uniaxial compressive strength \[Pa\].
-    #[arg(long)]
+    /// Target peak uniaxial compressive strength (Pa).
+    #[arg(long, allow_negative_numbers = true)]
     target_strength: f64,
-    /// Strain rate \[1/s\].
-    #[arg(long, default_value_t = 1.0)]
+    /// Strain rate (1/s).
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     rate: f64,
     /// Write the result as JSON.
     #[arg(long)]
@@ -125,6 +153,11 @@ struct CalibrateArgs {
     /// Override a property; repeatable.
     #[arg(long = "set", value_name = "NAME=VALUE")]
     set: Vec<String>,
+    /// Write the calibrated material as a TOML parameter file (every property, the
+    /// calibrated flaw_density), for `brittle point --material FILE` or a scene's
+    /// `[materials.NAME]` `file = "FILE"`.
+    #[arg(long, value_name = "FILE")]
+    write_params: Option<PathBuf>,
 }
 
 #[derive(Args, Debug)]
@@ -312,14 +345,14 @@ fn cmd_run(a: RunArgs) -> Result<(), String> {
         eprintln!("{w}");
     }
     eprintln!(
-        "{}: {} particles, {} x {} x {} cells, {} threads, end time {:.3e} s",
+        "{}: {} particles, {} x {} x {} cells, {} threads, end time {} s",
         sim.scene.source,
         sim.particles.len(),
         sim.scene.solver.ncell[0],
         sim.scene.solver.ncell[1],
         sim.scene.solver.ncell[2],
         threads,
-        sim.scene.solver.end_time
+        plain_sig(sim.scene.solver.end_time, 4)
     );
     let opts = RunOptions {
         out_dir,
@@ -332,11 +365,13 @@ fn cmd_run(a: RunArgs) -> Result<(), String> {
     // as written to summary.json: a non-finite value is null there, printed as 0
     let finite = |x: f64| if x.is_finite() { x } else { 0.0 };
     println!(
-        "done: {} steps, t = {:.4e} s, wall {:.2} s, {:.3e} particle-steps/s, energy error {:.2e}, momentum error {:.2e}",
-        s.steps, sim.time, finite(s.wall_s),
-        finite(s.particle_steps_per_s),
-        finite(s.energy_error),
-        finite(s.momentum_error)
+        "done: {} steps, t = {} s, wall {} s, {} particle-steps/s, energy error {}, momentum error {}",
+        s.steps,
+        plain_sig(sim.time, 5),
+        plain_sig(finite(s.wall_s), 4),
+        plain_sig(finite(s.particle_steps_per_s), 4),
+        plain_sig(finite(s.energy_error), 3),
+        plain_sig(finite(s.momentum_error), 3)
     );
     if sim.balance.flows.eroded > 0 {
         println!(
@@ -407,7 +442,7 @@ fn cmd_point(a: PointArgs) -> Result<(), String> {
         )
     })?;
     if !(a.rate.is_finite() && a.rate > 0.0) {
-        return Err(format!("--rate must be > 0, got {}", a.rate));
+        return Err(format!("--rate must be > 0, got {}", plain(a.rate)));
     }
     let (_, m) = driver_material(&a.material, &a.set)?;
     let mut opts = DriverOptions {
@@ -423,12 +458,22 @@ fn cmd_point(a: PointArgs) -> Result<(), String> {
     let t = Instant::now();
     let r = run_point(&m, &path, &opts).map_err(|e| format!("point driver: {e}"))?;
     let wall = t.elapsed().as_secs_f64();
+    // Tension positive like the library: the driving component's stress at the peak (σ12 for
+    // simple shear, σ11 otherwise).
+    let shear = matches!(path, LoadPath::SimpleShear);
+    let peak_signed = r.stress_at_peak[if shear { 3 } else { 0 }];
     let out = json!({
         "material": a.material,
         "path": a.path,
         "rate": a.rate,
-        "peak_stress_pa": r.peak_stress_pa,
+        "max_strain": opts.max_strain,
+        "strain_increment": opts.strain_increment,
+        "set": a.set,
+        "version": env!("CARGO_PKG_VERSION"),
+        "sign_convention": SIGN_CONVENTION,
+        "peak_stress_pa": peak_signed,
         "strain_at_peak": r.strain_at_peak,
+        "peaked": r.peaked,
         "damage_at_peak": r.damage_at_peak,
         "final_damage": r.final_damage,
         "failed": r.failed,
@@ -437,8 +482,19 @@ fn cmd_point(a: PointArgs) -> Result<(), String> {
         "wall_s": wall,
     });
     println!(
-        "peak stress {:.6e} Pa at strain {:.6e}, damage at peak {:.4e}, final damage {:.4e}, failed {}, {} updates, {:.3} s",
-        r.peak_stress_pa, r.strain_at_peak, r.damage_at_peak, r.final_damage, r.failed, r.updates, wall
+        "peak stress {} Pa at strain {}{}, damage at peak {}, final damage {}, failed {}, {} updates, {} s",
+        plain_sig(peak_signed, 7),
+        plain_sig(r.strain_at_peak, 7),
+        if r.peaked {
+            ""
+        } else {
+            " (no peak: the stress rose to the end of the path)"
+        },
+        plain_sig(r.damage_at_peak, 5),
+        plain_sig(r.final_damage, 5),
+        r.failed,
+        r.updates,
+        plain_sig(wall, 3)
     );
     if let Some(j) = &a.json {
         std::fs::write(j, serde_json::to_string_pretty(&out).expect("json"))
@@ -447,6 +503,7 @@ fn cmd_point(a: PointArgs) -> Result<(), String> {
     if let Some(c) = &a.csv {
         let write = || -> std::io::Result<()> {
             let mut w = std::io::BufWriter::new(std::fs::File::create(c)?);
+            writeln!(w, "# {SIGN_CONVENTION}")?;
             writeln!(
                 w,
                 "time_s,strain,s11_pa,s22_pa,s33_pa,s12_pa,s13_pa,s23_pa,damage,temperature_k"
@@ -466,14 +523,19 @@ fn cmd_point(a: PointArgs) -> Result<(), String> {
     Ok(())
 }
 
+/// The sign convention of `brittle point`'s outputs, stated in its CSV header and JSON.
+const SIGN_CONVENTION: &str = "tension positive: stress and strain are negative in compression; \
+     strain is the driving Hencky strain (axial e11 for uniaxial-stress, uniaxial-strain and \
+     hydrostatic, the shear gamma for simple-shear)";
+
 fn cmd_calibrate(a: CalibrateArgs) -> Result<(), String> {
     if !(a.rate.is_finite() && a.rate > 0.0) {
-        return Err(format!("--rate must be > 0, got {}", a.rate));
+        return Err(format!("--rate must be > 0, got {}", plain(a.rate)));
     }
     if !(a.target_strength.is_finite() && a.target_strength > 0.0) {
         return Err(format!(
             "--target-strength must be > 0, got {}",
-            a.target_strength
+            plain(a.target_strength)
         ));
     }
     let (spec, _) = driver_material(&a.material, &a.set)?;
@@ -486,17 +548,54 @@ fn cmd_calibrate(a: CalibrateArgs) -> Result<(), String> {
         .map_err(|e| format!("calibration: {e}"))?;
     let wall = t.elapsed().as_secs_f64();
     println!(
-        "flaw_density = {:.6e} 1/m^3 gives strength_pa = {:.6e} Pa ({} driver runs, {:.2} s)",
-        c.flaw_density, c.strength_pa, c.iterations, wall
+        "flaw_density = {} 1/m^3 gives strength_pa = {} Pa ({} driver runs, {} s)",
+        plain_sig(c.flaw_density, 7),
+        plain_sig(c.strength_pa, 7),
+        c.iterations,
+        plain_sig(wall, 3)
     );
+    if let Some(f) = &a.write_params {
+        let mut params = spec.params.clone();
+        params
+            .set("flaw_density", c.flaw_density)
+            .map_err(|e| format!("calibration: {}", e.message))?;
+        let header = format!(
+            "brittle calibrate --material {} --target-strength {} --rate {}{}: flaw_density \
+             gives {} Pa in uniaxial stress (brittle {})",
+            a.material,
+            plain(a.target_strength),
+            plain(a.rate),
+            a.set
+                .iter()
+                .map(|s| format!(" --set {s}"))
+                .collect::<String>(),
+            plain_sig(c.strength_pa, 7),
+            env!("CARGO_PKG_VERSION")
+        );
+        let base = if tonge_ramesh::Params::preset(&a.material).is_some() {
+            a.material.as_str()
+        } else {
+            "basalt"
+        };
+        std::fs::write(f, matspec::to_toml(&params, base, &header))
+            .map_err(|e| format!("cannot write --write-params {}: {e}", f.display()))?;
+        println!("wrote {}", f.display());
+    }
     if let Some(j) = &a.json {
         let out = json!({
             "material": a.material,
+            "path": "uniaxial-stress",
             "rate": a.rate,
+            "max_strain": opts.max_strain,
+            "strain_increment": opts.strain_increment,
+            "set": a.set,
+            "version": env!("CARGO_PKG_VERSION"),
             "target_strength_pa": a.target_strength,
+            "tolerance": CALIBRATION_TOLERANCE,
             "flaw_density": c.flaw_density,
             "strength_pa": c.strength_pa,
             "iterations": c.iterations,
+            "write_params": a.write_params,
             "wall_s": wall,
         });
         std::fs::write(j, serde_json::to_string_pretty(&out).expect("json"))

@@ -20,6 +20,7 @@ use super::prop_strings::{property_str, Field};
 use super::status::{code_of, error_info, fail_pnewdt, status_of, step_info};
 use crate::batch::{update_batch, BatchArrays, BatchReport, Strided, StridedMut, Strides};
 use crate::material::{Material, StepInfo, StrainMeasure, UpdateError, UpdateErrorKind};
+use crate::numfmt::plain;
 use crate::params::{idx, property_index, ParamError, Params};
 
 /// Version of this ABI; bumped on any incompatible change of a signature, struct or code.
@@ -632,7 +633,7 @@ unsafe fn update_one(
         if !dt.is_finite() {
             return Err(fail(
                 TR_ERR_NON_FINITE,
-                format!("dt must be finite, got {dt:e}"),
+                format!("dt must be finite, got {}", plain(dt)),
             ));
         }
         if overlaps(stress, 6, state, state_len) {
@@ -875,7 +876,7 @@ fn check_batch(
     if !dt.is_finite() {
         return Err(fail(
             TR_ERR_NON_FINITE,
-            format!("dt must be finite, got {dt:e}"),
+            format!("dt must be finite, got {}", plain(dt)),
         ));
     }
     for out in [&stress, &state] {

@@ -5,6 +5,7 @@
 use super::report::{err, StepInfo, UpdateError, UpdateErrorKind};
 use super::Material;
 use crate::eos::EosPoint;
+use crate::numfmt::{plain, plain_sig};
 use crate::tensor::{det, left_cauchy_green, Mat3, Voigt};
 
 /// The damage-independent part of the stress at one F and θ (§22.3 a, c).
@@ -23,16 +24,17 @@ impl Material {
         if j.is_nan() || j <= 0.0 {
             return Err(err(
                 UpdateErrorKind::NonPhysical,
-                format!("det F must be > 0 at {what}, got {j:e}"),
+                format!("det F must be > 0 at {what}, got {}", plain(j)),
             ));
         }
         if 1.0 - j >= self.eos.eta_cap() {
             return Err(err(
                 UpdateErrorKind::NonPhysical,
                 format!(
-                    "compression 1 - det F at {what} must be < eta_cap = {:.6}, got {:.6} (J = {j:e})",
-                    self.eos.eta_cap(),
-                    1.0 - j
+                    "compression 1 - det F at {what} must be < eta_cap = {}, got {} (J = {})",
+                    plain_sig(self.eos.eta_cap(), 6),
+                    plain_sig(1.0 - j, 6),
+                    plain(j)
                 ),
             ));
         }

@@ -9,6 +9,7 @@ use super::elastic::Kinematics;
 use super::report::{err, UpdateError, UpdateErrorKind};
 use super::Material;
 use crate::interaction::ellipse_stress;
+use crate::numfmt::plain;
 use crate::params::DamageModel;
 use crate::tensor::{extreme_eigenvalues, Mat3, Voigt};
 
@@ -195,7 +196,10 @@ impl Material {
             .map_err(|e| {
                 err(
                     UpdateErrorKind::Integration,
-                    format!("self-consistent interaction failed at D = {d:e}: {e:?}"),
+                    format!(
+                        "self-consistent interaction failed at D = {}: {e:?}",
+                        plain(d)
+                    ),
                 )
             })?
         } else {

@@ -3,6 +3,7 @@
 //! end-of-increment values that decide between them.
 #![forbid(unsafe_code)]
 
+use crate::numfmt::plain;
 use crate::tensor::Voigt;
 
 /// Whether a successful increment met its accuracy targets.
@@ -115,15 +116,15 @@ pub(super) fn check_finite_output(sig: &Voigt, named: &[(&str, f64)]) -> Result<
         return Err(err(
             UpdateErrorKind::NonPhysical,
             format!(
-                "stress component {k} is not finite ({:e}): the deformation is beyond the range the model can represent",
-                sig[k]
+                "stress component {k} is not finite ({}): the deformation is beyond the range the model can represent",
+                plain(sig[k])
             ),
         ));
     }
     if let Some((name, v)) = named.iter().find(|(_, v)| !v.is_finite()) {
         return Err(err(
             UpdateErrorKind::NonPhysical,
-            format!("end-of-increment {name} is not finite ({v:e})"),
+            format!("end-of-increment {name} is not finite ({})", plain(*v)),
         ));
     }
     Ok(())

@@ -8,6 +8,7 @@ use super::report::{
 };
 use super::thermal::THETA_FLOOR;
 use super::Material;
+use crate::numfmt::plain;
 use crate::params::DamageModel;
 use crate::tensor::{Mat3, Voigt};
 
@@ -135,7 +136,7 @@ impl Material {
         if !dt.is_finite() || dt < 0.0 {
             return Err(err(
                 UpdateErrorKind::InvalidArgument,
-                format!("dt must be finite and >= 0, got {dt:e}"),
+                format!("dt must be finite and >= 0, got {}", plain(dt)),
             ));
         }
         Ok(())
@@ -155,7 +156,7 @@ impl Material {
             if let Some(k) = f.iter().position(|v| !v.is_finite()) {
                 return Err(err(
                     UpdateErrorKind::NonFinite,
-                    format!("{name}[{k}] must be finite, got {:e}", f[k]),
+                    format!("{name}[{k}] must be finite, got {}", plain(f[k])),
                 ));
             }
         }
@@ -163,8 +164,9 @@ impl Material {
             return Err(err(
                 UpdateErrorKind::NonFinite,
                 format!(
-                    "state slot `{}` must be finite, got {:e}",
-                    self.layout.slots[k].name, state[k]
+                    "state slot `{}` must be finite, got {}",
+                    self.layout.slots[k].name,
+                    plain(state[k])
                 ),
             ));
         }
@@ -176,7 +178,7 @@ impl Material {
                 if th.is_nan() || th <= 0.0 {
                     return Err(err(
                         UpdateErrorKind::NonPhysical,
-                        format!("temperature must be > 0 K, got {th:e}"),
+                        format!("temperature must be > 0 K, got {}", plain(th)),
                     ));
                 }
                 th
@@ -213,7 +215,7 @@ impl Material {
         if let Some(k) = first_where(l_n, |v| v < 0.0) {
             return Err(err(
                 UpdateErrorKind::NonPhysical,
-                format!("wing_length_{k} must be >= 0, got {:e}", l_n[k]),
+                format!("wing_length_{k} must be >= 0, got {}", plain(l_n[k])),
             ));
         }
         let was_failed = state[i_fail] != 0.0;

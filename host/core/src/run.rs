@@ -9,6 +9,8 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use crate::input::Simulation;
 use crate::output::{summary, write_vtu, History, OutputFiles, RunSummary, Series};
 
+use tonge_ramesh::numfmt::plain_sig;
+
 /// Options of a run.
 #[derive(Clone, Debug)]
 pub struct RunOptions {
@@ -241,8 +243,9 @@ fn time_loop(
 fn check_energy(sim: &Simulation) -> Result<(), String> {
     if !sim.balance.total().is_finite() {
         return Err(format!(
-            "non-finite energy at step {} (t = {:.6e} s): the run is unstable; reduce time.cfl or grid.cell_size",
-            sim.steps, sim.time
+            "non-finite energy at step {} (t = {} s): the run is unstable; reduce time.cfl or grid.cell_size",
+            sim.steps,
+            plain_sig(sim.time, 7)
         ));
     }
     Ok(())

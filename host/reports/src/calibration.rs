@@ -9,6 +9,7 @@ use std::fmt::Write as _;
 use std::time::Instant;
 
 use tonge_ramesh::driver::{calibrate, run_point, Calibration, DriverOptions, Path, PointResult};
+use tonge_ramesh::numfmt::plain;
 use tonge_ramesh::{Material, Params};
 
 const RULES: [(f64, &str); 3] = [
@@ -34,7 +35,7 @@ fn strength(p: &Params, rate: f64) -> (PointResult, f64) {
             ..Default::default()
         },
     )
-    .unwrap_or_else(|e| panic!("driver failed at rate {rate:e}: {e}"));
+    .unwrap_or_else(|e| panic!("driver failed at rate {} 1/s: {e}", plain(rate)));
     (r, t.elapsed().as_secs_f64())
 }
 

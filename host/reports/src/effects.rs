@@ -40,11 +40,12 @@ pub const DEFAULT_END: f64 = 5e-6;
 pub struct EffectsArgs {
     /// Scene file (TOML); without it the built-in default scene.
     pub scene: Option<PathBuf>,
-    /// Output folder for effects.md and effects.json.
-    #[arg(long, default_value = "docs")]
+    /// Output folder for effects.md and effects.json (`--out docs` rewrites the committed
+    /// ones).
+    #[arg(long, default_value = "out")]
     pub out: PathBuf,
-    /// End time of every run \[s\] [default: 5e-6 for the built-in scene, else the scene's].
-    #[arg(long)]
+    /// End time of every run (s) [default: 5e-6 for the built-in scene, else the scene's].
+    #[arg(long, allow_negative_numbers = true)]
     pub end: Option<f64>,
     /// Override a scene key (as for `brittle run`); repeatable.
     #[arg(long = "set", value_name = "KEY=VALUE")]

@@ -82,16 +82,27 @@ pub fn convergence(path: &Path, lines: &[ConvergenceLine]) -> Result<(), String>
 #[cfg(test)]
 mod tests {
     use super::*;
-    use brittle_core::impact::figures::{damage_planes, fronts, jet, FrontRun, PlanePanel};
+    use brittle_core::impact::figures::{damage_planes, fronts, viridis, FrontRun, PlanePanel};
     use brittle_core::impact::{PlanePoint, WaveSpeeds};
 
+    /// Relative luminance (Rec. 709 weights on the sRGB values).
+    fn luminance(c: RGBColor) -> f64 {
+        0.2126 * c.0 as f64 + 0.7152 * c.1 as f64 + 0.0722 * c.2 as f64
+    }
+
     #[test]
-    fn jet_ends_and_middle() {
-        assert_eq!(jet(0.0), RGBColor(0, 0, 127));
-        assert_eq!(jet(1.0), RGBColor(127, 0, 0));
-        assert_eq!(jet(0.5), RGBColor(127, 255, 127));
-        assert_eq!(jet(f64::NAN), jet(0.0));
-        assert_eq!(jet(2.0), jet(1.0));
+    fn viridis_ends_and_rising_lightness() {
+        // viridis runs from dark violet #440154 to yellow (#FDE725; plotters' last control
+        // point is 254, 232, 37)
+        assert_eq!(viridis(0.0), RGBColor(68, 1, 84));
+        assert_eq!(viridis(1.0), RGBColor(254, 232, 37));
+        assert_eq!(viridis(f64::NAN), viridis(0.0));
+        assert_eq!(viridis(2.0), viridis(1.0));
+        // perceptually ordered: lightness rises with damage (jet's falls past yellow)
+        let l: Vec<f64> = (0..=50)
+            .map(|k| luminance(viridis(k as f64 / 50.0)))
+            .collect();
+        assert!(l.windows(2).all(|w| w[1] > w[0]), "{l:?}");
     }
 
     #[test]
@@ -112,9 +123,11 @@ mod tests {
             points: pts,
             spacing: 0.001,
             lateral_axis: "y".into(),
+            slice: "x = 0 mm (symmetry plane)".into(),
+            sides: ["glass".into(), "basalt".into()],
         };
         let p = dir.join("plane.png");
-        damage_planes(&p, &[panel.clone(), panel], 0.3).unwrap();
+        damage_planes(&p, &[panel.clone(), panel], 0.3, 0.1).unwrap();
         assert!(std::fs::metadata(&p).unwrap().len() > 1000);
         let run = FrontRun {
             label: "run".into(),
@@ -128,7 +141,7 @@ mod tests {
             s: 3500.0,
         }];
         let f = dir.join("fronts.png");
-        fronts(&f, &[run], &waves, 0.1).unwrap();
+        fronts(&f, &[run], &waves, 0.1, 0.1).unwrap();
         assert!(std::fs::metadata(&f).unwrap().len() > 1000);
         let c = dir.join("conv.png");
         let line = ConvergenceLine {

@@ -90,8 +90,8 @@ pub fn cmd_impact(o: ImpactArgs) -> Result<(), String> {
 /// Options of the impact report (the arguments of `brittle report impact` but the threads).
 #[derive(Args, Clone, Debug)]
 pub struct ImpactReport {
-    /// Folder for impact.md and the PNG figures.
-    #[arg(long, default_value = "docs")]
+    /// Folder for impact.md and the PNG figures (`--out docs` rewrites the committed ones).
+    #[arg(long, default_value = "out")]
     pub out: PathBuf,
     /// Folder holding impact-1.0kms.toml and impact-2.2kms.toml.
     #[arg(long, default_value = "scenes")]
@@ -99,18 +99,28 @@ pub struct ImpactReport {
     /// Folder for the runs' outputs (one sub-folder per speed and resolution).
     #[arg(long, default_value = "out/impact-report")]
     pub runs: PathBuf,
-    /// Cell sizes \[m\], comma separated, run coarse to fine.
-    #[arg(long, value_delimiter = ',', default_value = "0.005,0.0025,0.002")]
+    /// Cell sizes (m), comma separated, run coarse to fine.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "0.005,0.0025,0.002",
+        allow_negative_numbers = true
+    )]
     pub cells: Vec<f64>,
     /// Particles per cell (1, 8, 27 or 64).
     #[arg(long, default_value_t = 8)]
     pub ppc: u32,
-    /// Cell sizes \[m\] at which the other step schemes (update-stress-last, and MUSL with an
+    /// Cell sizes (m) at which the other step schemes (update-stress-last, and MUSL with an
     /// XPIC(2) blend) are run beside the scenes' own MUSL, comma separated; empty for none.
     #[arg(long, value_delimiter = ',', default_value = "0.005,0.0025")]
     pub scheme_cells: Vec<f64>,
-    /// Wall-time budget for the runs \[s\].
-    #[arg(long = "budget", value_name = "BUDGET", default_value_t = 1500.0)]
+    /// Wall-time budget for the runs (s).
+    #[arg(
+        long = "budget",
+        value_name = "BUDGET",
+        default_value_t = 1500.0,
+        allow_negative_numbers = true
+    )]
     pub budget_s: f64,
     /// Read the outputs of earlier runs where they exist instead of running again.
     #[arg(long)]
@@ -629,10 +639,15 @@ fn write_figures(
             ),
             points: r.plane.clone(),
             spacing: r.impact.impact.particle_spacing_m,
-            lateral_axis: "y (glass < 0 < basalt)".into(),
+            lateral_axis: "y".into(),
+            // the paper's scenes: half models on the symmetric face x = 0, Pyrex at y < 0
+            // bonded to basalt at y > 0
+            slice: "x = 0 mm (symmetry plane)".into(),
+            sides: ["glass".into(), "basalt".into()],
         })
         .collect();
-    figures::damage_planes(&o.out.join("impact-damage.png"), &panels, scale)?;
+    let threshold = fin[0].impact.impact.damage_threshold;
+    figures::damage_planes(&o.out.join("impact-damage.png"), &panels, scale, threshold)?;
     let runs: Vec<FrontRun> = fin
         .iter()
         .map(|r| {
@@ -650,6 +665,7 @@ fn write_figures(
         &runs,
         &fin[0].waves(),
         cube_reach(),
+        threshold,
     )?;
     crate::figures::convergence(
         &o.out.join("impact-convergence.png"),

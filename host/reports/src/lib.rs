@@ -92,16 +92,31 @@ pub struct ReportArgs {
 enum ReportWhat {
     /// Measure what accuracy costs in time and write accuracy.md with its plots
     /// (also `brittle study`).
+    #[command(after_help = "Examples:\n  \
+        brittle report accuracy --quick      # writes out/accuracy.md\n  \
+        brittle report accuracy --out docs   # rewrites the committed docs/accuracy.md")]
     Accuracy(StudyArgs),
     /// Measure what each physics switch costs and changes and write effects.md
     /// (also `brittle effects`).
+    #[command(after_help = "Examples:\n  \
+        brittle report effects --end 2e-6    # writes out/effects.md and out/effects.json\n  \
+        brittle report effects --out docs")]
     Effects(effects::EffectsArgs),
     /// The paper's 1.0 and 2.2 km/s impacts: run them (or read earlier outputs) and write
     /// impact.md with its figures.
+    #[command(after_help = "Examples:\n  \
+        brittle report impact --cells 0.005 --scheme-cells '' --budget 600   # out/impact.md\n  \
+        brittle report impact --reuse --out docs")]
     Impact(impact_report::ImpactArgs),
     /// Uniaxial-stress strength of both presets against strain rate: calibration.md.
+    #[command(after_help = "Examples:\n  \
+        brittle report calibration --quick   # writes out/calibration.md\n  \
+        brittle report calibration --out docs")]
     Calibration(CalibrationArgs),
     /// The property table and the state layout of the library: properties.md.
+    #[command(after_help = "Examples:\n  \
+        brittle report properties            # writes out/properties.md\n  \
+        brittle report properties --out docs")]
     Properties(PropertiesArgs),
 }
 
@@ -111,8 +126,9 @@ pub struct StudyArgs {
     /// Fewer settings and a cheaper reference (a few minutes).
     #[arg(long)]
     pub quick: bool,
-    /// Output folder for accuracy.md and the PNG plots.
-    #[arg(long, default_value = "docs")]
+    /// Output folder for accuracy.md and the PNG plots (`--out docs` rewrites the committed
+    /// ones).
+    #[arg(long, default_value = "out")]
     pub out: PathBuf,
 }
 

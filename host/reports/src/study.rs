@@ -156,16 +156,17 @@ fn run(
     Ok((r, t.elapsed().as_secs_f64()))
 }
 
-/// Damage at axial strain `e` by linear interpolation of a curve.
+/// Damage at compressive axial strain magnitude `e` by linear interpolation of a curve (the
+/// driver's strains are tension positive, so a compressive path's are negative).
 fn damage_at(r: &PointResult, e: f64) -> f64 {
     let c = &r.curve;
-    match c.iter().position(|p| p.strain >= e) {
+    match c.iter().position(|p| -p.strain >= e) {
         None => c.last().map_or(0.0, |p| p.damage),
         Some(0) => c[0].damage,
         Some(i) => {
             let (a, b) = (&c[i - 1], &c[i]);
-            let w = if b.strain > a.strain {
-                (e - a.strain) / (b.strain - a.strain)
+            let w = if -b.strain > -a.strain {
+                (e + a.strain) / (a.strain - b.strain)
             } else {
                 1.0
             };
@@ -181,7 +182,7 @@ fn damage_at(r: &PointResult, e: f64) -> f64 {
 /// about D_fail / D_peak whatever its damage did before), which the peak error already
 /// measures.
 fn damage_error(r: &PointResult, reference: &PointResult) -> f64 {
-    let end = r.strain_at_peak.min(reference.strain_at_peak);
+    let end = (-r.strain_at_peak).min(-reference.strain_at_peak);
     let scale = reference.damage_at_peak.max(f64::MIN_POSITIVE);
     (1..=200)
         .map(|k| {
@@ -371,7 +372,8 @@ fn reduce(
     let mut references: Vec<Reference> = Vec::new();
     for (&job, result) in jobs.iter().zip(results) {
         let (p, r) = (job.preset, job.rate);
-        let (res, wall) = result.map_err(|e| format!("{p} at {r:e} 1/s: {e}"))?;
+        let (res, wall) =
+            result.map_err(|e| format!("{p} at {} 1/s: {e}", tonge_ramesh::numfmt::plain(r)))?;
         match job.setting {
             None => references.push(Reference {
                 preset: p,

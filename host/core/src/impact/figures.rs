@@ -8,23 +8,30 @@ use std::path::Path;
 use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::impact::{ImpactRecord, ImpactTracker, PlanePoint, WaveSpeeds};
+use tonge_ramesh::numfmt::plain;
 
 fn err(x: impl std::fmt::Display) -> String {
     format!("plot: {x}")
 }
 
-/// Blue (0) → cyan → yellow → red (1), the "jet" map of the paper's damage plots.
-pub fn jet(t: f64) -> RGBColor {
+/// Dark violet (0) → teal → yellow (1): viridis (Smith & van der Walt's map, matplotlib's
+/// default; plotters' control points), perceptually uniform with lightness rising
+/// monotonically, so equal steps of damage read as equal steps of colour (also in grey).
+pub fn viridis(t: f64) -> RGBColor {
+    use plotters::style::colors::colormaps::{ColorMap, ViridisRGB};
     let t = if t.is_finite() {
         t.clamp(0.0, 1.0)
     } else {
         0.0
     };
-    let c = |x: f64| (255.0 * (1.5 - x.abs()).clamp(0.0, 1.0)) as u8;
-    RGBColor(c(4.0 * t - 3.0), c(4.0 * t - 2.0), c(4.0 * t - 1.0))
+    ViridisRGB.get_color(t as f32)
 }
+
+/// Colour of the projectile's particles in the damage figure (not coloured by damage).
+pub const PROJECTILE_GREY: RGBColor = RGBColor(150, 150, 150);
 
 /// One panel of the damage figure.
 #[derive(Clone, Debug)]
@@ -37,12 +44,23 @@ pub struct PlanePanel {
     pub spacing: f64,
     /// Name of the lateral axis ("y").
     pub lateral_axis: String,
+    /// The slice the particles come from, e.g. "x = 0 mm (symmetry plane)".
+    pub slice: String,
+    /// Names of the target materials on the negative and the positive lateral side (empty
+    /// when none), written in the panel's upper corners.
+    pub sides: [String; 2],
 }
 
 /// The damage field on the symmetry plane: each particle of the layer next to the plane is a
 /// square of the particle spacing at its current position, coloured by damage from 0 to
-/// `scale`; projectile particles grey. Panels side by side with one colour bar.
-pub fn damage_planes(path: &Path, panels: &[PlanePanel], scale: f64) -> Result<(), String> {
+/// `scale` (viridis); projectile particles grey, with a legend. Panels side by side with one
+/// colour bar, on which the damage-front `threshold` is marked.
+pub fn damage_planes(
+    path: &Path,
+    panels: &[PlanePanel],
+    scale: f64,
+    threshold: f64,
+) -> Result<(), String> {
     let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
     for p in panels {
         for q in &p.points {
@@ -58,7 +76,7 @@ pub fn damage_planes(path: &Path, panels: &[PlanePanel], scale: f64) -> Result<(
     }
     let mm = |x: f64| x * 1e3;
     let (pw, ph) = (520u32, 560u32);
-    let bar = 110u32;
+    let bar = 170u32;
     let n = panels.len().max(1) as u32;
     let root = BitMapBackend::new(path, (pw * n + bar, ph)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
@@ -75,34 +93,84 @@ pub fn damage_planes(path: &Path, panels: &[PlanePanel], scale: f64) -> Result<(
         chart
             .configure_mesh()
             .disable_mesh()
-            .x_desc(format!("{} [mm]", panel.lateral_axis))
-            .y_desc("height above the top face [mm]")
+            .x_desc(format!(
+                "{} [mm]; particles of the slice {}",
+                panel.lateral_axis, panel.slice
+            ))
+            .y_desc("height above the target's top face [mm]")
             .draw()
             .map_err(err)?;
         let s = 0.5 * panel.spacing;
+        let square = |q: &PlanePoint, colour: RGBColor| {
+            Rectangle::new(
+                [
+                    (mm(q.lateral - s), mm(q.height - s)),
+                    (mm(q.lateral + s), mm(q.height + s)),
+                ],
+                colour.filled(),
+            )
+        };
         chart
-            .draw_series(panel.points.iter().map(|q| {
-                let colour = if q.target {
-                    jet(q.damage / scale)
-                } else {
-                    RGBColor(140, 140, 140)
-                };
-                Rectangle::new(
-                    [
-                        (mm(q.lateral - s), mm(q.height - s)),
-                        (mm(q.lateral + s), mm(q.height + s)),
-                    ],
-                    colour.filled(),
-                )
-            }))
+            .draw_series(
+                panel
+                    .points
+                    .iter()
+                    .filter(|q| q.target)
+                    .map(|q| square(q, viridis(q.damage / scale))),
+            )
             .map_err(err)?;
+        let projectile: Vec<&PlanePoint> = panel.points.iter().filter(|q| !q.target).collect();
+        if !projectile.is_empty() {
+            chart
+                .draw_series(projectile.iter().map(|q| square(q, PROJECTILE_GREY)))
+                .map_err(err)?
+                .label("projectile (grey, not coloured by damage)")
+                .legend(|(x, y)| {
+                    Rectangle::new([(x, y - 5), (x + 10, y + 5)], PROJECTILE_GREY.filled())
+                });
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
+                .position(SeriesLabelPosition::LowerMiddle)
+                .label_font(("sans-serif", 14))
+                .draw()
+                .map_err(err)?;
+        }
+        // the target materials, each on its side of the impact point, in the lower corners
+        // (far from the impact, undamaged: the dark end of the map, so in white)
+        let style = ("sans-serif", 18).into_font().color(&WHITE);
+        let (x0, x1) = (mm(lo[0]), mm(hi[0]));
+        let y = mm(lo[1]) + 0.12 * (mm(hi[1]) - mm(lo[1]));
+        for (k, name) in panel.sides.iter().enumerate() {
+            if name.is_empty() {
+                continue;
+            }
+            let (x, pos) = if k == 0 {
+                (x0 + 0.03 * (x1 - x0), Pos::new(HPos::Left, VPos::Bottom))
+            } else {
+                (x1 - 0.03 * (x1 - x0), Pos::new(HPos::Right, VPos::Bottom))
+            };
+            let label = if k == 0 {
+                format!("<- {name} ({} < 0)", panel.lateral_axis)
+            } else {
+                format!("{name} ({} > 0) ->", panel.lateral_axis)
+            };
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    label,
+                    (x, y),
+                    style.clone().pos(pos),
+                )))
+                .map_err(err)?;
+        }
     }
     let mut cb = ChartBuilder::on(&right)
         .margin_top(40)
         .margin_bottom(50)
         .margin_right(10)
         .y_label_area_size(45)
-        .caption("damage", ("sans-serif", 16))
+        .caption("damage D", ("sans-serif", 16))
         .build_cartesian_2d(0.0..1.0, 0.0..scale)
         .map_err(err)?;
     cb.configure_mesh()
@@ -116,9 +184,29 @@ pub fn damage_planes(path: &Path, panels: &[PlanePanel], scale: f64) -> Result<(
     cb.draw_series((0..steps).map(|k| {
         let a = scale * k as f64 / steps as f64;
         let b = scale * (k + 1) as f64 / steps as f64;
-        Rectangle::new([(0.0, a), (1.0, b)], jet((a + b) / (2.0 * scale)).filled())
+        Rectangle::new(
+            [(0.0, a), (1.0, b)],
+            viridis((a + b) / (2.0 * scale)).filled(),
+        )
     }))
     .map_err(err)?;
+    if threshold > 0.0 && threshold <= scale {
+        // the damage front's threshold: a line across the bar, labelled
+        cb.draw_series(std::iter::once(PathElement::new(
+            vec![(0.0, threshold), (1.0, threshold)],
+            RED.stroke_width(3),
+        )))
+        .map_err(err)?;
+        cb.draw_series(std::iter::once(Text::new(
+            format!("front: D >= {}", plain(threshold)),
+            (0.04, threshold),
+            ("sans-serif", 12)
+                .into_font()
+                .color(&WHITE)
+                .pos(Pos::new(HPos::Left, VPos::Bottom)),
+        )))
+        .map_err(err)?;
+    }
     root.present().map_err(err)?;
     Ok(())
 }
@@ -181,12 +269,14 @@ pub const RUN_COLOURS: [RGBColor; 8] = [
 
 /// Damage-front position against time after impact for each run (basalt solid, glass dashed),
 /// with the P-wave (solid) and S-wave (dashed) lines of each material (black: glass, grey:
-/// basalt), clipped at `max_distance` (the farthest target point) \[m\].
+/// basalt), clipped at `max_distance` (the farthest target point) \[m\]; the title states the
+/// damage `threshold` that defines the front.
 pub fn fronts(
     path: &Path,
     runs: &[FrontRun],
     waves: &[WaveSpeeds],
     max_distance: f64,
+    threshold: f64,
 ) -> Result<(), String> {
     let us = |t: f64| t * 1e6;
     let mm = |x: f64| x * 1e3;
@@ -199,7 +289,10 @@ pub fn fronts(
     root.fill(&WHITE).map_err(err)?;
     let mut chart = titled_chart(
         &root,
-        "damage front (D >= threshold) and wave positions from the impact point",
+        &format!(
+            "damage front (farthest point with D >= {}) and waves from the impact point",
+            plain(threshold)
+        ),
         0.0..us(t_end),
         0.0..y_max,
     )

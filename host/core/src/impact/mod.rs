@@ -840,6 +840,50 @@ impl ImpactTracker {
             .collect()
     }
 
+    /// The reported target materials ("basalt", "glass") on the negative and the positive
+    /// lateral side of the impact point in the plane figure: a material whose target
+    /// particles lie at least 90 % on one side names that side; empty where none does.
+    pub fn plane_sides(&self) -> [String; 2] {
+        let lateral = self.plane.2;
+        let at = self.spec.geometry.point[lateral];
+        let mut sides = [String::new(), String::new()];
+        for (label, m) in [("glass", self.spec.glass), ("basalt", self.spec.basalt)] {
+            let Some(m) = m else { continue };
+            let (mut neg, mut pos) = (0usize, 0usize);
+            for (i, x) in self.x0.iter().enumerate() {
+                if self.target[i] && self.material[i] as usize == m {
+                    if x[lateral] < at {
+                        neg += 1;
+                    } else {
+                        pos += 1;
+                    }
+                }
+            }
+            let n = (neg + pos) as f64;
+            for (k, count) in [neg, pos].into_iter().enumerate() {
+                if n > 0.0 && count as f64 >= 0.9 * n && sides[k].is_empty() {
+                    sides[k] = label.to_string();
+                }
+            }
+        }
+        sides
+    }
+
+    /// The slice of the plane figure, e.g. "x = 0 mm (symmetry plane)".
+    pub fn plane_slice(&self) -> String {
+        let (n, at, _, half) = self.plane;
+        format!(
+            "{} = {} mm{}",
+            ["x", "y", "z"][n],
+            tonge_ramesh::numfmt::plain_sig(at * 1e3, 4),
+            if half {
+                " (symmetry plane)"
+            } else {
+                " (through the impact point)"
+            }
+        )
+    }
+
     /// Name of the plane's lateral axis and normal axis, e.g. ("y", "x").
     pub fn plane_axes(&self) -> (&'static str, &'static str) {
         let names = ["x", "y", "z"];
@@ -960,7 +1004,7 @@ impl ImpactTracker {
         let pts = self.plane_points(sim);
         write_plane_csv(&plane, &pts).map_err(|e| io(&plane, e))?;
         let title = format!(
-            "{:.1} km/s, h = {} mm, t = {:.1} us",
+            "{:.1} km/s, h = {} mm, {:.1} us after impact",
             self.spec.geometry.speed * 1e-3,
             self.lattice.cell * 1e3,
             (sim.time - self.spec.geometry.t_impact) * 1e6
@@ -975,12 +1019,26 @@ impl ImpactTracker {
                 points: pts,
                 spacing: self.lattice.spacing,
                 lateral_axis: lat.to_string(),
+                slice: self.plane_slice(),
+                sides: self.plane_sides(),
             }],
             scale,
+            self.spec.damage_threshold,
         )?;
         let fronts = dir.join("impact_fronts.png");
-        let run = crate::impact::figures::FrontRun::from_tracker(self, &title);
-        crate::impact::figures::fronts(&fronts, &[run], &self.waves, self.max_target_distance())?;
+        let label = format!(
+            "{:.1} km/s, h = {} mm",
+            self.spec.geometry.speed * 1e-3,
+            self.lattice.cell * 1e3
+        );
+        let run = crate::impact::figures::FrontRun::from_tracker(self, &label);
+        crate::impact::figures::fronts(
+            &fronts,
+            &[run],
+            &self.waves,
+            self.max_target_distance(),
+            self.spec.damage_threshold,
+        )?;
         Ok(vec![hist, plane, dmg, fronts])
     }
 

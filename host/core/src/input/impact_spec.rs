@@ -4,6 +4,8 @@
 
 use crate::input::scene::{Body, SceneMaterial};
 
+use tonge_ramesh::numfmt::{plain, plain_sig};
+
 /// Default damage threshold of the damage front: D_c = 0.1 of the paper's Table 1 (both
 /// materials), the damage at which crack growth turns unstable.
 pub const DEFAULT_DAMAGE_THRESHOLD: f64 = 0.1;
@@ -268,9 +270,10 @@ fn impact_geometry(
     let gap = sign * (top - centre[axis]) - half;
     if gap < 0.0 {
         return Err(format!(
-            "impact.projectile = \"{projectile}\": it starts {:.3e} m inside the target's top face ({} = {top} m)",
-            -gap,
-            ["x", "y", "z"][axis]
+            "impact.projectile = \"{projectile}\": it starts {} m inside the target's top face ({} = {} m)",
+            plain_sig(-gap, 4),
+            ["x", "y", "z"][axis],
+            plain(top)
         ));
     }
     Ok(ImpactGeometry {

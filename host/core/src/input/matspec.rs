@@ -293,3 +293,31 @@ pub fn apply_sets(spec: &mut MaterialSpec, sets: &[String]) -> Result<(), String
     }
     Ok(())
 }
+
+/// A parameter file holding every property of `p` (the form [`load_file`] reads, and a
+/// scene's `[materials.NAME]` takes as `file = "..."` or as its own body): `preset =
+/// "{preset}"` as the base, then one `name = value` line per property with its unit, after
+/// `header` as a comment. Reals are written in the shortest form that reads back to the same
+/// value, whole numbers as integers and switches as booleans.
+pub fn to_toml(p: &Params, preset: &str, header: &str) -> String {
+    use std::fmt::Write as _;
+    let mut s = String::new();
+    for line in header.lines() {
+        let _ = writeln!(s, "# {line}");
+    }
+    let _ = writeln!(
+        s,
+        "preset = \"{preset}\"  # the base; every property below overrides it"
+    );
+    for (i, d) in PROPERTIES.iter().enumerate() {
+        let v = p.get(i);
+        let value = match d.kind {
+            PropKind::Flag => (v != 0.0).to_string(),
+            PropKind::Integer => format!("{}", v as i64),
+            // `{:?}` keeps a decimal point or exponent, so TOML reads a float back
+            PropKind::Real => format!("{v:?}"),
+        };
+        let _ = writeln!(s, "{} = {value}  # [{}]", d.name, d.unit);
+    }
+    s
+}

@@ -11,6 +11,7 @@
 
 use std::time::Instant;
 
+use tonge_ramesh::numfmt::plain_sig;
 use tonge_ramesh::Material;
 
 use crate::solver::config::{Scheme, SolverConfig};
@@ -327,8 +328,11 @@ impl<S> Simulation<S> {
                     let body = &self.config.body_names[self.particles.body[*p] as usize];
                     let x = self.particles.x[*p];
                     self.warnings.push(format!(
-                        "warning: eroded particle {p} (body {body}) at x = [{:.4e}, {:.4e}, {:.4e}] m, t = {:.4e} s: {msg}",
-                        x[0], x[1], x[2], self.time
+                        "warning: eroded particle {p} (body {body}) at x = [{}, {}, {}] m, t = {} s: {msg}",
+                        plain_sig(x[0], 5),
+                        plain_sig(x[1], 5),
+                        plain_sig(x[2], 5),
+                        plain_sig(self.time, 5)
                     ));
                     eprintln!("{}", self.warnings.last().expect("just pushed"));
                 }
@@ -341,8 +345,14 @@ impl<S> Simulation<S> {
             let mat = &self.config.material_names[self.particles.material[p] as usize];
             let x = self.particles.x[p];
             format!(
-                "material update failed at particle {p} (body {}, material {mat}) at x = [{:.6e}, {:.6e}, {:.6e}] m, t = {:.6e} s, dt = {dt:.3e} s, after sub-stepping: {} (set solver.on_material_error = \"erode\" to remove such particles instead)",
-                body, x[0], x[1], x[2], self.time, f.error
+                "material update failed at particle {p} (body {}, material {mat}) at x = [{}, {}, {}] m, t = {} s, dt = {} s, after sub-stepping: {} (set solver.on_material_error = \"erode\" to remove such particles instead)",
+                body,
+                plain_sig(x[0], 7),
+                plain_sig(x[1], 7),
+                plain_sig(x[2], 7),
+                plain_sig(self.time, 7),
+                plain_sig(dt, 4),
+                f.error
             )
         })
     }
