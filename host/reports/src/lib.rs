@@ -105,7 +105,7 @@ enum ReportWhat {
     /// The paper's 1.0 and 2.2 km/s impacts: run them (or read earlier outputs) and write
     /// impact.md with its figures.
     #[command(after_help = "Examples:\n  \
-        brittle report impact --cells 0.005 --scheme-cells '' --budget 600   # out/impact.md\n  \
+        brittle report impact --cells 0.005 --scheme-cells 0.005   # writes out/impact.md\n  \
         brittle report impact --reuse --out docs")]
     Impact(impact_report::ImpactArgs),
     /// Uniaxial-stress strength of both presets against strain rate: calibration.md.
