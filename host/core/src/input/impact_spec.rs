@@ -173,12 +173,13 @@ impl ImpactKeys {
         let threshold = self.threshold;
         if !(threshold > 0.0 && threshold.is_finite()) {
             return Err(format!(
-                "impact.damage_threshold must be > 0, got {threshold}"
+                "impact.damage_threshold must be > 0, got {}",
+                plain(threshold)
             ));
         }
         let every = self.every;
         if !(every > 0.0 && every.is_finite()) {
-            return Err(format!("impact.every must be > 0, got {every}"));
+            return Err(format!("impact.every must be > 0, got {}", plain(every)));
         }
         Ok(())
     }

@@ -54,6 +54,7 @@ pub use crate::solver::config::{ErrorPolicy, Scheme};
 use crate::solver::contact::ContactLaw;
 use crate::solver::grid::Face;
 use crate::solver::shape::ShapeKind;
+use tonge_ramesh::numfmt::plain;
 
 /// The built-in default scene (embedded in the binary).
 pub const DEFAULT_SCENE: &str = include_str!("../../../../scenes/default.toml");
@@ -561,7 +562,10 @@ fn grid_cells(g: &RawGrid) -> Result<[usize; 3], String> {
     finite_vec(&g.min, "grid.min")?;
     finite_vec(&g.max, "grid.max")?;
     if !(g.cell_size > 0.0 && g.cell_size.is_finite()) {
-        return Err(format!("grid.cell_size must be > 0, got {}", g.cell_size));
+        return Err(format!(
+            "grid.cell_size must be > 0, got {}",
+            plain(g.cell_size)
+        ));
     }
     let mut ncell = [0usize; 3];
     for d in 0..3 {
@@ -569,7 +573,8 @@ fn grid_cells(g: &RawGrid) -> Result<[usize; 3], String> {
         if !(len > 0.0) {
             return Err(format!(
                 "grid.max[{d}] = {} must be > grid.min[{d}] = {}",
-                g.max[d], g.min[d]
+                plain(g.max[d]),
+                plain(g.min[d])
             ));
         }
         ncell[d] = ((len / g.cell_size) - 1e-9).ceil().max(1.0) as usize;
@@ -578,7 +583,10 @@ fn grid_cells(g: &RawGrid) -> Result<[usize; 3], String> {
     if nodes > 4.0e8 {
         return Err(format!(
             "grid.cell_size = {}: {} x {} x {} cells is too many (more than 4e8 nodes)",
-            g.cell_size, ncell[0], ncell[1], ncell[2]
+            plain(g.cell_size),
+            ncell[0],
+            ncell[1],
+            ncell[2]
         ));
     }
     Ok(ncell)
@@ -620,10 +628,10 @@ fn boundary_faces(b: &RawBoundary) -> Result<[[Face; 2]; 3], String> {
 /// Checks the `[time]` table: end time, CFL number and step limit.
 fn check_time(t: &RawTime) -> Result<(), String> {
     if !(t.end > 0.0 && t.end.is_finite()) {
-        return Err(format!("time.end must be > 0, got {}", t.end));
+        return Err(format!("time.end must be > 0, got {}", plain(t.end)));
     }
     if !(t.cfl > 0.0 && t.cfl <= 1.0) {
-        return Err(format!("time.cfl must be in (0, 1], got {}", t.cfl));
+        return Err(format!("time.cfl must be in (0, 1], got {}", plain(t.cfl)));
     }
     if let Some(n) = t.max_steps {
         if n < 1 {
@@ -636,7 +644,7 @@ fn check_time(t: &RawTime) -> Result<(), String> {
 /// Checks the `[output]` table; returns whether VTU frames are base64 (else ASCII).
 fn check_output(o: &RawOutput) -> Result<bool, String> {
     if !(o.every >= 0.0 && o.every.is_finite()) {
-        return Err(format!("output.every must be >= 0, got {}", o.every));
+        return Err(format!("output.every must be >= 0, got {}", plain(o.every)));
     }
     let vtu_base64 = match o.format.as_str() {
         "base64" | "binary" => true,
@@ -660,7 +668,7 @@ fn check_output(o: &RawOutput) -> Result<bool, String> {
 fn check_viscosity(v: &RawViscosity) -> Result<Option<(f64, f64)>, String> {
     for (k, x) in [("linear", v.linear), ("quadratic", v.quadratic)] {
         if !(x >= 0.0 && x.is_finite()) {
-            return Err(format!("viscosity.{k} must be >= 0, got {x}"));
+            return Err(format!("viscosity.{k} must be >= 0, got {}", plain(x)));
         }
     }
     Ok(v.enabled.then_some((v.linear, v.quadratic)))
@@ -669,7 +677,10 @@ fn check_viscosity(v: &RawViscosity) -> Result<Option<(f64, f64)>, String> {
 /// The contact law of the `[contact]` table (no-slip: infinite friction).
 fn contact_law(c: &RawContact) -> Result<ContactLaw, String> {
     if !(c.friction >= 0.0 && c.friction.is_finite()) {
-        return Err(format!("contact.friction must be >= 0, got {}", c.friction));
+        return Err(format!(
+            "contact.friction must be >= 0, got {}",
+            plain(c.friction)
+        ));
     }
     let friction = match c.kind.as_str() {
         "friction" => c.friction,
@@ -686,7 +697,12 @@ fn contact_law(c: &RawContact) -> Result<ContactLaw, String> {
         ("max_omega_dt", c.max_omega_dt, 1e-3, 2.0),
     ] {
         if !(x >= lo && x <= hi) {
-            return Err(format!("contact.{k} must be in [{lo}, {hi}], got {x}"));
+            return Err(format!(
+                "contact.{k} must be in [{}, {}], got {}",
+                plain(lo),
+                plain(hi),
+                plain(x)
+            ));
         }
     }
     Ok(ContactLaw {
@@ -702,7 +718,7 @@ fn check_solver(s: &RawSolver) -> Result<(Scheme, ErrorPolicy, Option<usize>), S
     if !(0.0..=1.0).contains(&s.pic_fraction) {
         return Err(format!(
             "solver.pic_fraction must be in [0, 1], got {}",
-            s.pic_fraction
+            plain(s.pic_fraction)
         ));
     }
     let scheme = match s.scheme.as_deref() {
@@ -961,9 +977,9 @@ fn box_geometry(b: &BodyKeys) -> Result<Geometry, String> {
             return Err(format!(
                 "{}[{d}] = {} must be > {}[{d}] = {}",
                 b.key("max"),
-                max[d],
+                plain(max[d]),
                 b.key("min"),
-                min[d]
+                plain(min[d])
             ));
         }
     }
@@ -1003,7 +1019,7 @@ fn sphere_geometry(b: &BodyKeys) -> Result<Geometry, String> {
         b.rb.radius
             .ok_or_else(|| format!("{} is required by shape = \"sphere\"", b.key("radius")))?;
     if !(r > 0.0 && r.is_finite()) {
-        return Err(format!("{} must be > 0, got {r}", b.key("radius")));
+        return Err(format!("{} must be > 0, got {}", b.key("radius"), plain(r)));
     }
     Ok(Geometry::Sphere {
         center: c,
