@@ -94,8 +94,8 @@ pub struct CurvePoint {
     /// Time \[s\].
     pub time: f64,
     /// Driving strain, tension positive [-]: the axial Hencky strain ε11 for the axial and
-    /// hydrostatic paths (negative in compression), γ for simple shear, the largest
-    /// prescribed component of a table path.
+    /// hydrostatic paths (negative in compression), γ for simple shear, the normal component
+    /// of largest magnitude for a table path.
     pub strain: f64,
     /// Cauchy stress, Voigt 11, 22, 33, 12, 13, 23 \[Pa\].
     pub stress: [f64; 6],

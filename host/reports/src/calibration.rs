@@ -229,7 +229,9 @@ fn write_calibration_table(md: &mut String, cal: &[Calibrated]) {
         md,
         "`brittle calibrate` (`tonge_ramesh::driver::calibrate`) brackets the flaw density by \
          factors of 10 and bisects on its logarithm until the strength at 1 1/s is within \
-         0.1 % of the target, everything else held at Table 1 (default binning).\n"
+         0.1 % of the target, everything else held at Table 1 (default binning). Only \
+         responses whose stress peaked count as strengths; a target outside the strengths \
+         the decades reach is refused with both ends of that range.\n"
     )
     .unwrap();
     writeln!(md, "| preset | target | Table 1 density | strength with it | calibrated density | strength reached | driver runs |").unwrap();
