@@ -9,6 +9,7 @@ use std::fmt::Write as _;
 use std::time::Instant;
 
 use tonge_ramesh::driver::{calibrate, run_point, Calibration, DriverOptions, Path, PointResult};
+use tonge_ramesh::numfmt::plain;
 use tonge_ramesh::{Material, Params};
 
 const RULES: [(f64, &str); 3] = [
@@ -34,7 +35,7 @@ fn strength(p: &Params, rate: f64) -> (PointResult, f64) {
             ..Default::default()
         },
     )
-    .unwrap_or_else(|e| panic!("driver failed at rate {rate:e}: {e}"));
+    .unwrap_or_else(|e| panic!("driver failed at rate {} 1/s: {e}", plain(rate)));
     (r, t.elapsed().as_secs_f64())
 }
 
@@ -228,7 +229,9 @@ fn write_calibration_table(md: &mut String, cal: &[Calibrated]) {
         md,
         "`brittle calibrate` (`tonge_ramesh::driver::calibrate`) brackets the flaw density by \
          factors of 10 and bisects on its logarithm until the strength at 1 1/s is within \
-         0.1 % of the target, everything else held at Table 1 (default binning).\n"
+         0.1 % of the target, everything else held at Table 1 (default binning). Only \
+         responses whose stress peaked count as strengths; a target outside the strengths \
+         the decades reach is refused with both ends of that range.\n"
     )
     .unwrap();
     writeln!(md, "| preset | target | Table 1 density | strength with it | calibrated density | strength reached | driver runs |").unwrap();
