@@ -9,7 +9,8 @@ use serde_json::json;
 use tonge_ramesh::driver::{calibrate, run_point, DriverOptions, Path as LoadPath};
 use tonge_ramesh::Material;
 
-use brittle_core::impact::run;
+use brittle_core::examples;
+use brittle_core::impact::{run, run_with};
 use brittle_core::input::matspec::{self, describe_switches};
 use brittle_core::input::scene::{self, Scene};
 use brittle_core::input::Simulation;
@@ -77,6 +78,13 @@ struct RunArgs {
     /// Print the built-in default scene and exit.
     #[arg(long)]
     print_default: bool,
+    /// Run a built-in example scene (see --list-examples) instead of a scene file; it ends
+    /// by comparing what it measured with the exact answer [default out: out/NAME].
+    #[arg(long, value_name = "NAME")]
+    example: Option<String>,
+    /// List the built-in examples, one line each, and exit.
+    #[arg(long)]
+    list_examples: bool,
 }
 
 #[derive(Args, Debug)]
@@ -170,6 +178,15 @@ pub fn main() -> i32 {
 }
 
 fn load_scene(a: &RunArgs) -> Result<Scene, String> {
+    if let Some(name) = &a.example {
+        if let Some(p) = &a.scene {
+            return Err(format!(
+                "--example {name} runs a built-in scene: give either --example or a scene file ({}), not both",
+                p.display()
+            ));
+        }
+        return examples::find(name)?.load(&a.set);
+    }
     match &a.scene {
         Some(p) => scene::load_file(p, &a.set),
         None => scene::load_default(&a.set),
@@ -287,6 +304,10 @@ fn cmd_run(a: RunArgs) -> Result<(), String> {
         print!("{}", scene::DEFAULT_SCENE);
         return Ok(());
     }
+    if a.list_examples {
+        print!("{}", examples::listing());
+        return Ok(());
+    }
     let scene = load_scene(&a)?;
     if a.explain {
         print!("{}", explain(&scene)?);
@@ -299,6 +320,7 @@ fn cmd_run(a: RunArgs) -> Result<(), String> {
         .as_deref()
         .and_then(Path::file_stem)
         .map(|s| s.to_string_lossy().into_owned())
+        .or_else(|| a.example.clone())
         .unwrap_or_else(|| "default".into());
     let out_dir = a
         .out
@@ -327,7 +349,14 @@ fn cmd_run(a: RunArgs) -> Result<(), String> {
         json: a.json.clone(),
         threads,
     };
-    let r = run(&mut sim, &opts)?;
+    let mut demo = match &a.example {
+        Some(n) => Some(examples::Demo::new(examples::find(n)?, &sim)?),
+        None => None,
+    };
+    let r = match demo.as_mut() {
+        Some(d) => run_with(&mut sim, &opts, &mut [d])?,
+        None => run(&mut sim, &opts)?,
+    };
     let s = r.summary();
     // as written to summary.json: a non-finite value is null there, printed as 0
     let finite = |x: f64| if x.is_finite() { x } else { 0.0 };
@@ -356,6 +385,9 @@ fn cmd_run(a: RunArgs) -> Result<(), String> {
     }
     if let Some(j) = &a.json {
         println!("  {}", j.display());
+    }
+    if let Some(d) = &demo {
+        print!("{}", d.report());
     }
     Ok(())
 }

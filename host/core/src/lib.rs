@@ -8,6 +8,8 @@
 //!    VTU/PVD, CSV, JSON; [`run`]: the time loop with its [`run::RunObserver`] hooks).
 //! 3. [`impact`]: crater, failed zone, damage fronts, the [`impact::ImpactTracker`] observer
 //!    and its per-run figures.
+//! 4. [`examples`]: the quick example scenes of `brittle run --example NAME`, each with the
+//!    observer that compares what it measures with the exact answer.
 //!
 //! The host drives the library through its flat-state batch interface
 //! (`tonge_ramesh::batch::update_batch`, the function the C ABI wraps).
@@ -17,6 +19,7 @@
 // `!(x > 0.0)` is used on purpose: it also rejects NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod examples;
 pub mod impact;
 pub mod input;
 pub mod output;

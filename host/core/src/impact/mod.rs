@@ -1189,9 +1189,25 @@ impl MeasuredRun {
 /// A run of `sim` with the impact measurements of its scene's `[impact]` table (none
 /// without one): [`run_observed`] with an [`ImpactTracker`].
 pub fn run(sim: &mut Simulation, opts: &RunOptions) -> Result<MeasuredRun, String> {
+    run_with(sim, opts, &mut [])
+}
+
+/// [`run`] with further observers, called after the impact tracker.
+pub fn run_with(
+    sim: &mut Simulation,
+    opts: &RunOptions,
+    others: &mut [&mut dyn RunObserver],
+) -> Result<MeasuredRun, String> {
     match ImpactTracker::new(sim) {
         Some(mut t) => {
-            let run = run_observed(sim, opts, &mut [&mut t])?;
+            let run = {
+                let mut all: Vec<&mut dyn RunObserver> = Vec::with_capacity(1 + others.len());
+                all.push(&mut t);
+                for o in others.iter_mut() {
+                    all.push(&mut **o);
+                }
+                run_observed(sim, opts, &mut all)?
+            };
             Ok(MeasuredRun {
                 run,
                 impact: t.written.take(),
@@ -1200,7 +1216,7 @@ pub fn run(sim: &mut Simulation, opts: &RunOptions) -> Result<MeasuredRun, Strin
             })
         }
         None => Ok(MeasuredRun {
-            run: run_observed(sim, opts, &mut [])?,
+            run: run_observed(sim, opts, others)?,
             impact: None,
             records: Vec::new(),
             plane: Vec::new(),

@@ -158,7 +158,8 @@ impl ImpactKeys {
                 "every" => keys.every = number(v, k)?,
                 _ => {
                     return Err(format!(
-                        "impact.{k}: unknown key; expected projectile, basalt, glass, damage_threshold or every"
+                        "impact.{k}: unknown key; expected {}",
+                        crate::input::schema::key_list("impact")
                     ))
                 }
             }
