@@ -1,13 +1,14 @@
 //! `brittle-reports`: the generators of the host's reports, above the solver, its outputs
 //! and the impact measurements (`brittle-core`), behind one command:
-//! `brittle report accuracy|effects|impact|calibration|properties`.
+//! `brittle report accuracy|effects|impact|calibration|properties|scene`.
 //!
 //! - [`study`]: what accuracy costs (`accuracy.md`), with [`batch_timing`];
 //! - [`effects`]: what each physics switch costs and changes (`effects.md`, `effects.json`);
 //! - [`impact_report`]: the paper's impacts (`impact.md`), with the figures over several runs
 //!   ([`figures`]);
 //! - [`calibration`]: strength against strain rate (`calibration.md`);
-//! - [`properties`]: the property table and state layout (`properties.md`).
+//! - [`properties`]: the property table and state layout (`properties.md`);
+//! - [`scene_doc`]: every key of a scene file, from the scene schema (`scene.md`).
 #![warn(missing_docs)]
 #![allow(clippy::needless_range_loop)]
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -22,6 +23,7 @@ pub mod effects;
 pub mod figures;
 pub mod impact_report;
 pub mod properties;
+pub mod scene_doc;
 pub mod study;
 
 /// Markdown pieces the reports share.
@@ -103,6 +105,8 @@ enum ReportWhat {
     Calibration(CalibrationArgs),
     /// The property table and the state layout of the library: properties.md.
     Properties(PropertiesArgs),
+    /// Every table and key of a scene file, from the scene schema: scene.md.
+    Scene(SceneArgs),
 }
 
 /// Arguments of `brittle report accuracy` (and `brittle study`).
@@ -135,6 +139,14 @@ pub struct PropertiesArgs {
     pub out: PathBuf,
 }
 
+/// Arguments of `brittle report scene`.
+#[derive(Args, Debug)]
+pub struct SceneArgs {
+    /// Output folder for scene.md (`--out docs` rewrites the committed one).
+    #[arg(long, default_value = "out")]
+    pub out: PathBuf,
+}
+
 /// Entry point of `brittle report`.
 pub fn cmd_report(a: ReportArgs) -> Result<(), String> {
     match a.what {
@@ -148,6 +160,11 @@ pub fn cmd_report(a: ReportArgs) -> Result<(), String> {
         }
         ReportWhat::Properties(a) => {
             let path = properties::write(&a.out)?;
+            println!("wrote {}", path.display());
+            Ok(())
+        }
+        ReportWhat::Scene(a) => {
+            let path = scene_doc::write(&a.out)?;
             println!("wrote {}", path.display());
             Ok(())
         }

@@ -1,6 +1,10 @@
 //! The TOML scene format (serde, unknown keys rejected), `--set key=value` overrides on dotted
 //! paths, and validation into a [`Scene`] whose errors name the key and the value.
 //!
+//! Every key, with its type, unit, default and allowed values, is declared in
+//! [`crate::input::schema`] and documented in `docs/scene.md` (`brittle report scene`);
+//! `tests/scene_schema.rs` checks that this parser accepts exactly those keys. A short scene:
+//!
 //! ```toml
 //! [grid]
 //! min = [0.0, -0.02, -0.02]      # m

@@ -25,7 +25,7 @@ pub enum KeyDefault {
 pub struct SceneKey {
     /// Dotted path, e.g. `grid.cell_size`, `bodies.N.radius`, `materials.NAME.preset`.
     pub path: &'static str,
-    /// TOML type: `float`, `integer`, `boolean`, `string` or `[float; 3]`.
+    /// TOML type: `float`, `integer`, `number` (either), `boolean`, `string` or `[float; 3]`.
     pub kind: &'static str,
     /// SI unit (`-` for a number without one, empty for a string or a boolean).
     pub unit: &'static str,
@@ -88,7 +88,7 @@ pub const SCENE_TABLES: &[SceneTable] = &[
         path: "output",
         header: "[output]",
         required: false,
-        meaning: "What the run folder receives: VTU frames with a ParaView series (run.pvd), history.csv and summary.json.",
+        meaning: "What the run folder receives: VTU frames with a ParaView series (particles.pvd), history.csv and summary.json.",
     },
     SceneTable {
         path: "viscosity",
@@ -131,7 +131,9 @@ pub const SCENE_TABLES: &[SceneTable] = &[
 /// The path of the row that stands for every library property of a material table.
 pub const PROPERTY_KEY: &str = "materials.NAME.PROPERTY";
 
-const BOX_ONLY: &str = "with `shape = \"box\"`, together with `max`; or give `center` and `size`";
+/// The default text of a box corner.
+const BOX_CORNER: &str =
+    "none: a box gives `min` and `max` (or `center` and `size`); other shapes take neither";
 
 /// Every key of a scene, table by table in the order of [`SCENE_TABLES`].
 pub const SCENE_KEYS: &[SceneKey] = &[
@@ -280,7 +282,7 @@ pub const SCENE_KEYS: &[SceneKey] = &[
         unit: "",
         default: KeyDefault::Value("true"),
         allowed: "true, false",
-        meaning: "Write VTU frames and run.pvd (history.csv and summary.json are always written).",
+        meaning: "Write VTU frames and particles.pvd (history.csv and summary.json are always written).",
         example: "false",
     },
     SceneKey {
@@ -460,7 +462,7 @@ pub const SCENE_KEYS: &[SceneKey] = &[
     },
     SceneKey {
         path: PROPERTY_KEY,
-        kind: "float",
+        kind: "number",
         unit: "see properties.md",
         default: KeyDefault::Text("the preset's (or the file's) value"),
         allowed: "each property's admissible range (properties.md)",
@@ -517,7 +519,7 @@ pub const SCENE_KEYS: &[SceneKey] = &[
         path: "bodies.N.min",
         kind: "[float; 3]",
         unit: "m",
-        default: KeyDefault::Text(BOX_ONLY),
+        default: KeyDefault::Text(BOX_CORNER),
         allowed: "finite, < `max` on every axis",
         meaning: "Lower corner of a box.",
         example: "[0.0, -0.03, -0.03]",
@@ -526,7 +528,7 @@ pub const SCENE_KEYS: &[SceneKey] = &[
         path: "bodies.N.max",
         kind: "[float; 3]",
         unit: "m",
-        default: KeyDefault::Text(BOX_ONLY),
+        default: KeyDefault::Text(BOX_CORNER),
         allowed: "finite, > `min` on every axis",
         meaning: "Upper corner of a box.",
         example: "[0.03, 0.0, 0.03]",
