@@ -41,7 +41,7 @@ enum Cmd {
     Props(PropsArgs),
     /// Measure what accuracy costs in time and write accuracy.md with its plots.
     Study(brittle_reports::StudyArgs),
-    /// Write a generated report: accuracy, effects, impact, calibration or properties.
+    /// Write a generated report: accuracy, effects, impact, calibration, properties or scene.
     Report(brittle_reports::ReportArgs),
     /// Measure what each physics switch costs and changes and write effects.md.
     Effects(brittle_reports::effects::EffectsArgs),

@@ -146,25 +146,30 @@ impl Check {
 
     /// One line of the end-of-run text.
     pub fn line(&self) -> String {
+        // a number without a unit is printed bare
+        let unit = match self.unit.as_str() {
+            "-" | "" => String::new(),
+            u => format!(" {u}"),
+        };
         let m = self
             .measured
             .map_or("not measured".to_string(), |m| format!("{m:.5e}"));
         match (self.exact, self.relative_error) {
             (Some(e), Some(r)) => format!(
-                "{}: measured {m} {}, exact {e:.5e} ({}), error {:+.2} %",
+                "{}: measured {m}{}, exact {e:.5e} ({}), error {:+.2} %",
                 self.quantity,
-                self.unit,
+                unit,
                 self.formula,
                 100.0 * r
             ),
             (Some(e), None) => format!(
-                "{}: measured {m} {}, exact {e:.5e} ({})",
-                self.quantity, self.unit, self.formula
+                "{}: measured {m}{}, exact {e:.5e} ({})",
+                self.quantity, unit, self.formula
             ),
             _ => format!(
-                "{}: {m} {}{}",
+                "{}: {m}{}{}",
                 self.quantity,
-                self.unit,
+                unit,
                 if self.formula.is_empty() {
                     String::new()
                 } else {
@@ -241,8 +246,9 @@ impl Plates {
 
     fn checks(&self, sim: &Simulation) -> Vec<Check> {
         let (rho0, c0, s) = self.hugoniot;
-        // Symmetric impact: u_p = V/2; Rankine–Hugoniot: U_s = C0 + S u_p, P = rho0 U_s u_p
-        // (paper eq. 3's Hugoniot, MODEL_SPEC §4).
+        // Symmetric impact: u_p = V/2. The linear Hugoniot U_s = C0 + S u_p (MODEL_SPEC §3.1)
+        // and p_H = rho0 U_s^2 eta (MODEL_SPEC (3.3)) with the jump's eta = u_p/U_s:
+        // P = rho0 U_s u_p.
         let up = self.speed / 2.0;
         let us = c0 + s * up;
         let p_h = rho0 * us * up;
@@ -364,12 +370,6 @@ impl Bounce {
         let mu = masses[0] * masses[1] / (masses[0] + masses[1]);
         let relative = 0.5 * mu * approach * approach;
         let separated = sim.contact_sums.pairs == 0;
-        let scale = self.p0[a].abs().max(
-            self.bodies
-                .iter()
-                .map(|&k| body_momentum(sim, k).0[a].abs())
-                .fold(0.0, f64::max),
-        );
         vec![
             Check::new(
                 "energy the bodies hold, (kinetic + internal)/E0",
@@ -405,13 +405,6 @@ impl Bounce {
                 Some(b.energy_error()),
                 None,
                 "every sink booked",
-            ),
-            Check::new(
-                "largest body momentum, for scale",
-                "kg m/s",
-                Some(scale),
-                None,
-                "",
             ),
         ]
     }
@@ -459,7 +452,7 @@ impl Demo {
                 let (lo, _) = scene.bodies[left].geometry.bounds();
                 let (_, hi) = scene.bodies[right].geometry.bounds();
                 let p = material(left);
-                // c_L = sqrt((K0 + 4/3 G0)/rho0), K0 = rho0 C0^2 (MODEL_SPEC §4)
+                // c_L = sqrt((K0 + 4/3 G0)/rho0), K0 = rho0 C0^2 (MODEL_SPEC §0.3)
                 let k0 = p.density() * p.bulk_sound_speed().powi(2);
                 let c = ((k0 + 4.0 / 3.0 * p.shear_modulus()) / p.density()).sqrt();
                 State::Bar(Bar {
