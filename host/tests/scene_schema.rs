@@ -163,8 +163,19 @@ fn every_library_property_is_accepted_by_name_in_a_material_table() {
             assert_eq!(rock.spec.params.get(i), 0.0, "{set}");
         }
     }
-    let err = scene(&["materials.rock.no_such_property=1".into()]).unwrap_err();
-    for p in &PROPERTIES {
-        assert!(err.contains(p.name), "the error lacks {}: {err}", p.name);
+    // the unknown-key error names the table's own keys and every property
+    let err = scene_with("materials.rock.no_such_property=1").unwrap_err();
+    let own = keys_of("materials.NAME").filter(|k| k.path != PROPERTY_KEY);
+    for name in own
+        .map(|k| k.name())
+        .chain(PROPERTIES.iter().map(|p| p.name))
+    {
+        assert!(err.contains(name), "the error lacks {name}: {err}");
     }
+    // and the table's own keys other than the properties are exactly these
+    let accepted: Vec<&str> = keys_of("materials.NAME")
+        .filter(|k| k.path != PROPERTY_KEY)
+        .map(|k| k.name())
+        .collect();
+    assert_eq!(accepted, ["preset", "file", "damage", "eos"]);
 }

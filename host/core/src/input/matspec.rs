@@ -176,10 +176,20 @@ pub fn from_table(
             }
             name => {
                 let Some(i) = property_index(name) else {
+                    // the table's own keys from the scene schema, then the property names
+                    let own: Vec<&str> = crate::input::schema::keys_of("materials.NAME")
+                        .filter(|d| d.path != crate::input::schema::PROPERTY_KEY)
+                        .map(|d| d.name())
+                        .collect();
                     return Err(format!(
-                        "{}: unknown key; expected preset, file, damage, eos, heating, failure or a property name ({})",
+                        "{}: unknown key; expected {}, heating, failure or a property name ({})",
                         key(k),
-                        PROPERTIES.iter().map(|d| d.name).collect::<Vec<_>>().join(", ")
+                        own.join(", "),
+                        PROPERTIES
+                            .iter()
+                            .map(|d| d.name)
+                            .collect::<Vec<_>>()
+                            .join(", ")
                     ));
                 };
                 let flag = PROPERTIES[i].kind == PropKind::Flag;
