@@ -204,7 +204,8 @@ fn body_momentum(sim: &Simulation, b: usize) -> ([f64; 3], f64) {
     (mom, mass)
 }
 
-/// Plate impact: bodies, the exact jump and the shock position at the first measuring time.
+/// Plate impact (flyer and target of one material, flyer moving along +x): the target, the
+/// data of the exact jump and the shock position at the first measuring time.
 #[derive(Debug)]
 struct Plates {
     target: usize,
@@ -325,7 +326,8 @@ impl Bar {
     }
 }
 
-/// Two-body collision: bodies, their initial centre-of-mass velocities and energy.
+/// Two-body collision: the bodies, their initial centre-of-mass velocities and momentum, and
+/// the axis of approach.
 #[derive(Debug)]
 struct Bounce {
     bodies: [usize; 2],
