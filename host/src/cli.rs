@@ -12,7 +12,8 @@ use tonge_ramesh::driver::{
 use tonge_ramesh::numfmt::{plain, plain_sig};
 use tonge_ramesh::Material;
 
-use brittle_core::impact::run;
+use brittle_core::examples;
+use brittle_core::impact::{run, run_with};
 use brittle_core::input::matspec::{self, describe_switches};
 use brittle_core::input::scene::{self, Scene};
 use brittle_core::input::Simulation;
@@ -62,7 +63,7 @@ enum Cmd {
         brittle study --quick            # writes out/accuracy.md\n  \
         brittle study --out docs         # rewrites the committed docs/accuracy.md")]
     Study(brittle_reports::StudyArgs),
-    /// Write a generated report: accuracy, effects, impact, calibration or properties.
+    /// Write a generated report: accuracy, effects, impact, calibration, properties or scene.
     #[command(after_help = "Examples:\n  \
         brittle report properties            # writes out/properties.md\n  \
         brittle report calibration --out docs")]
@@ -105,6 +106,13 @@ struct RunArgs {
     /// Print the built-in default scene and exit.
     #[arg(long)]
     print_default: bool,
+    /// Run a built-in example scene (see --list-examples) instead of a scene file; it ends
+    /// by comparing what it measured with the exact answer [default out: out/NAME].
+    #[arg(long, value_name = "NAME")]
+    example: Option<String>,
+    /// List the built-in examples, one line each, and exit.
+    #[arg(long)]
+    list_examples: bool,
 }
 
 #[derive(Args, Debug)]
@@ -203,6 +211,15 @@ pub fn main() -> i32 {
 }
 
 fn load_scene(a: &RunArgs) -> Result<Scene, String> {
+    if let Some(name) = &a.example {
+        if let Some(p) = &a.scene {
+            return Err(format!(
+                "--example {name} runs a built-in scene: give either --example or a scene file ({}), not both",
+                p.display()
+            ));
+        }
+        return examples::find(name)?.load(&a.set);
+    }
     match &a.scene {
         Some(p) => scene::load_file(p, &a.set),
         None => scene::load_default(&a.set),
@@ -320,6 +337,10 @@ fn cmd_run(a: RunArgs) -> Result<(), String> {
         print!("{}", scene::DEFAULT_SCENE);
         return Ok(());
     }
+    if a.list_examples {
+        print!("{}", examples::listing());
+        return Ok(());
+    }
     let scene = load_scene(&a)?;
     if a.explain {
         print!("{}", explain(&scene)?);
@@ -332,6 +353,7 @@ fn cmd_run(a: RunArgs) -> Result<(), String> {
         .as_deref()
         .and_then(Path::file_stem)
         .map(|s| s.to_string_lossy().into_owned())
+        .or_else(|| a.example.clone())
         .unwrap_or_else(|| "default".into());
     let out_dir = a
         .out
@@ -360,7 +382,14 @@ fn cmd_run(a: RunArgs) -> Result<(), String> {
         json: a.json.clone(),
         threads,
     };
-    let r = run(&mut sim, &opts)?;
+    let mut demo = match &a.example {
+        Some(n) => Some(examples::Demo::new(examples::find(n)?, &sim)?),
+        None => None,
+    };
+    let r = match demo.as_mut() {
+        Some(d) => run_with(&mut sim, &opts, &mut [d])?,
+        None => run(&mut sim, &opts)?,
+    };
     let s = r.summary();
     // as written to summary.json: a non-finite value is null there, printed as 0
     let finite = |x: f64| if x.is_finite() { x } else { 0.0 };
@@ -391,6 +420,9 @@ fn cmd_run(a: RunArgs) -> Result<(), String> {
     }
     if let Some(j) = &a.json {
         println!("  {}", j.display());
+    }
+    if let Some(d) = &demo {
+        print!("{}", d.report());
     }
     Ok(())
 }
