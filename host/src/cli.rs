@@ -37,7 +37,9 @@ enum Cmd {
     #[command(after_help = "Examples:\n  \
         brittle run --out out/default\n  \
         brittle run scenes/impact-1.0kms.toml --set grid.cell_size=0.004 --threads 2\n  \
-        brittle run --print-default > my.toml")]
+        brittle run --print-default > my.toml\n  \
+        brittle run --list-examples\n  \
+        brittle run --example plate-impact")]
     Run(RunArgs),
     /// Drive one material point along a loading path.
     #[command(

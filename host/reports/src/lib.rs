@@ -121,6 +121,9 @@ enum ReportWhat {
         brittle report properties --out docs")]
     Properties(PropertiesArgs),
     /// Every table and key of a scene file, from the scene schema: scene.md.
+    #[command(after_help = "Examples:\n  \
+        brittle report scene                 # writes out/scene.md\n  \
+        brittle report scene --out docs")]
     Scene(SceneArgs),
 }
 
