@@ -47,7 +47,8 @@
 //! Momentum: Σ m v of the active particles plus outflow. Components normal to a fixed or
 //! symmetric face are constrained (the face exerts reactions) and are left out of
 //! `momentum_error` (all components when a face is fixed); the error is relative to the initial
-//! momentum magnitude, or to the total mass times the largest initial speed when that is zero.
+//! momentum magnitude, or to the total mass times the largest initial speed when the initial
+//! momentum is below 1e-6 of that (zero, or the round-off of bodies meeting head on).
 
 /// What the steps add to a run's books: one step's (one chunk's) in a [`Partial`], the run's
 /// so far in a [`Balance`].
@@ -215,7 +216,13 @@ impl Balance {
             contact_guard: 0.0,
             initial_total: 0.0,
             initial_momentum: p.momentum,
-            momentum_scale: if pm > 0.0 { pm } else { total_mass * max_speed },
+            // a net momentum below 1e-6 of M v_max is round-off of opposed momenta (two
+            // bodies meeting head on): scaling by it would report that round-off as the error
+            momentum_scale: if pm > 1e-6 * total_mass * max_speed {
+                pm
+            } else {
+                total_mass * max_speed
+            },
             max_kinetic: p.kinetic,
             free_axes,
         };
@@ -312,5 +319,32 @@ impl Balance {
         } else {
             0.0
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two equal bodies meeting head on: the net momentum is the round-off of ±m v. The
+    /// error is measured against M v_max, so a drift of 1e-3 M v reads as 1e-3, not as the
+    /// drift over the round-off.
+    #[test]
+    fn opposed_momenta_are_measured_against_mass_times_speed() {
+        let (m, v) = (2.0, 100.0);
+        let p0 = Partial {
+            momentum: [m * v - m * v * (1.0 + f64::EPSILON), 0.0, 0.0],
+            ..Partial::default()
+        };
+        let mut b = Balance::new(&p0, 2.0 * m, v, [true; 3]);
+        assert_eq!(b.momentum_scale, 2.0 * m * v);
+        b.momentum[0] = p0.momentum[0] + 1e-3 * 2.0 * m * v;
+        assert!((b.momentum_error() - 1e-3).abs() < 1e-12);
+        // one body moving, one at rest: the scale is its momentum
+        let p1 = Partial {
+            momentum: [m * v, 0.0, 0.0],
+            ..Partial::default()
+        };
+        assert_eq!(Balance::new(&p1, 2.0 * m, v, [true; 3]).momentum_scale, m * v);
     }
 }
