@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 
 use tonge_ramesh::params::{PropKind, PROPERTIES};
 use tonge_ramesh::{Material, Params};
+use tonge_ramesh::numfmt::plain;
 
 use crate::markdown;
 
@@ -59,14 +60,19 @@ fn write_properties(md: &mut String) {
         };
         let lo = if p.min_inclusive { "[" } else { "(" };
         let hi = if p.max.is_finite() {
-            format!("{:e}]", p.max)
+            format!("{}]", plain(p.max))
         } else {
             "inf)".into()
         };
         writeln!(
             md,
-            "| {i} | `{}` | {} | {kind} | {:e} | {:e} | {lo}{:e}, {hi} | {} |",
-            p.name, p.unit, p.basalt, p.pyrex, p.min, p.description
+            "| {i} | `{}` | {} | {kind} | {} | {} | {lo}{}, {hi} | {} |",
+            p.name,
+            p.unit,
+            plain(p.basalt),
+            plain(p.pyrex),
+            plain(p.min),
+            p.description
         )
         .unwrap();
     }
