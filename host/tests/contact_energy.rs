@@ -161,3 +161,11 @@ fn the_contact_time_step_limit_engages_before_the_first_pair_closes() {
         sim.contact_sums.potential
     );
 }
+
+/// A block sliding onto a plate with Coulomb friction: the tangential impulse is μ times the
+/// normal one and the booked friction work is μ J_n times the slip speed, within the bounds
+/// `brittle_reports::verification::friction_slide` derives.
+#[test]
+fn sliding_block_friction_work_matches_coulomb() {
+    brittle_reports::verification::assert_all(&brittle_reports::verification::friction_slide());
+}

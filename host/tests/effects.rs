@@ -71,9 +71,26 @@ fn effects_report_covers_every_combination() {
     }
     // the built-in scene gets impact measurements; no failure, no failed zone (the crater, an
     // open hole, needs no failure, only material pushed away)
+    // the crater (an open hole) can be no deeper than the projectile has travelled since it
+    // touched, V (t_end − t_impact), plus one cell for the column measurement (it need not be
+    // positive this early: 0 is a valid depth)
     let key = |label: &str, k: &str| run(label)["summary"][k].as_f64().unwrap();
+    let scene = brittle_core::input::scene::load_default(&["grid.cell_size=0.004".to_string()])
+        .expect("default scene");
+    let geometry = &scene.impact.as_ref().expect("[impact]").geometry;
+    let speed = scene.bodies[2]
+        .velocity
+        .iter()
+        .map(|v| v * v)
+        .sum::<f64>()
+        .sqrt();
+    let reach = speed * (0.2e-6 - geometry.t_impact).max(0.0) + 0.004;
     for label in ["default", "damage-off", "failure-off"] {
-        assert!(key(label, "crater_depth_m") >= 0.0);
+        let depth = key(label, "crater_depth_m");
+        assert!(
+            (0.0..=reach).contains(&depth),
+            "{label}: crater depth {depth} m outside [0, {reach}] m"
+        );
     }
     for k in ["failed_zone_depth_basalt_m", "failed_zone_depth_glass_m"] {
         assert_eq!(key("damage-off", k), 0.0);

@@ -89,3 +89,10 @@ fn overlapping_bodies_are_refused_or_finite() {
         Ok(mut s) => steps_stay_finite(&mut s, 50),
     }
 }
+
+/// Outflow booking: a block leaving the grid whole; mass, momentum and energy including what
+/// left balance (`brittle_reports::verification::outflow`).
+#[test]
+fn outflow_books_mass_momentum_and_energy() {
+    brittle_reports::verification::assert_all(&brittle_reports::verification::outflow());
+}

@@ -20,6 +20,9 @@
 //!   first-order loss (host/README.md, measured: −2.7 % at the default ω_max Δt = 0.08) and
 //!   the lag of the springs swing the balance while they are loaded (measured: between −4.2 %
 //!   and +1.6 %);
+//! - the artificial viscosity dissipates: at every step its net cumulative work (the
+//!   dissipating part plus the lagged part, which gives energy back where a point starts to
+//!   expand) is ≥ 0 and the dissipating part never decreases;
 //! - momentum is conserved to 1e-8 of the initial momentum (the transfers and the pair
 //!   forces conserve it exactly; 1e-8 bounds the round-off of some 10^3 steps).
 
@@ -79,10 +82,20 @@ fn coarse_2_2_kms_impact_holds_the_invariants() {
     let mut max_energy_error = f64::NEG_INFINITY;
     let mut min_energy_error = f64::INFINITY;
     let mut max_momentum_error = 0.0f64;
+    let mut viscous_before = 0.0;
     while !sim.done() {
         sim.step().expect("step");
         tracker.observe(&sim);
         let b = &sim.balance;
+        let f = &b.flows;
+        assert!(
+            f.viscous + f.viscous_lag >= 0.0 && f.viscous >= viscous_before,
+            "viscous work at step {}: dissipated {:e} J (before {viscous_before:e} J), lag {:e} J",
+            sim.steps,
+            f.viscous,
+            f.viscous_lag
+        );
+        viscous_before = f.viscous;
         assert!(
             b.total().is_finite(),
             "energy not finite at step {}",

@@ -1,13 +1,14 @@
 //! `brittle-reports`: the generators of the host's reports, above the solver, its outputs
 //! and the impact measurements (`brittle-core`), behind one command:
-//! `brittle report accuracy|effects|impact|calibration|properties`.
+//! `brittle report accuracy|effects|impact|calibration|properties|verification`.
 //!
 //! - [`study`]: what accuracy costs (`accuracy.md`), with [`batch_timing`];
 //! - [`effects`]: what each physics switch costs and changes (`effects.md`, `effects.json`);
 //! - [`impact_report`]: the paper's impacts (`impact.md`), with the figures over several runs
 //!   ([`figures`]);
 //! - [`calibration`]: strength against strain rate (`calibration.md`);
-//! - [`properties`]: the property table and state layout (`properties.md`).
+//! - [`properties`]: the property table and state layout (`properties.md`);
+//! - [`verification`]: the verification cases against their exact answers (`verification.md`).
 #![warn(missing_docs)]
 #![allow(clippy::needless_range_loop)]
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -23,6 +24,7 @@ pub mod figures;
 pub mod impact_report;
 pub mod properties;
 pub mod study;
+pub mod verification;
 
 /// Markdown pieces the reports share.
 pub(crate) mod markdown {
@@ -103,6 +105,16 @@ enum ReportWhat {
     Calibration(CalibrationArgs),
     /// The property table and the state layout of the library: properties.md.
     Properties(PropertiesArgs),
+    /// Every verification case against its exact or published answer: verification.md.
+    Verification(VerificationArgs),
+}
+
+/// Arguments of `brittle report verification`.
+#[derive(Args, Debug)]
+pub struct VerificationArgs {
+    /// Output folder for verification.md (`--out docs` rewrites the committed one).
+    #[arg(long, default_value = "out")]
+    pub out: PathBuf,
 }
 
 /// Arguments of `brittle report accuracy` (and `brittle study`).
@@ -150,6 +162,18 @@ pub fn cmd_report(a: ReportArgs) -> Result<(), String> {
             let path = properties::write(&a.out)?;
             println!("wrote {}", path.display());
             Ok(())
+        }
+        ReportWhat::Verification(a) => {
+            let (path, all) = verification::write(&a.out)?;
+            println!("wrote {}", path.display());
+            if all {
+                Ok(())
+            } else {
+                Err(format!(
+                    "some verification checks fail: see {}",
+                    path.display()
+                ))
+            }
         }
     }
 }
