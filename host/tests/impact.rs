@@ -22,9 +22,10 @@
 //!   and +1.6 %);
 //! - the artificial viscosity dissipates: at every step its net cumulative work (the
 //!   dissipating part plus the lagged part, which gives energy back where a point starts to
-//!   expand) is ≥ 0 and the dissipating part never decreases;
-//! - momentum is conserved to 1e-8 of the initial momentum (the transfers and the pair
-//!   forces conserve it exactly; 1e-8 bounds the round-off of some 10^3 steps).
+//!   expand) is ≥ 0 (to round-off, 1e-12 E0) and the dissipating part never decreases;
+//! - momentum is conserved to 1e-12 of the initial momentum (the transfers and the pair
+//!   forces conserve it exactly; some 10^3 steps of round-off, 1e-16 each, stay below 1e-12;
+//!   was 1e-8).
 
 use std::path::PathBuf;
 
@@ -88,8 +89,11 @@ fn coarse_2_2_kms_impact_holds_the_invariants() {
         tracker.observe(&sim);
         let b = &sim.balance;
         let f = &b.flows;
+        // round-off: before contact q and tr d are ~1e-30 J and their lagged part may be
+        // the larger there, so "never negative" is asserted to 1e-12 of E0
         assert!(
-            f.viscous + f.viscous_lag >= 0.0 && f.viscous >= viscous_before,
+            f.viscous + f.viscous_lag >= -1e-12 * b.initial_total.abs()
+                && f.viscous >= viscous_before,
             "viscous work at step {}: dissipated {:e} J (before {viscous_before:e} J), lag {:e} J",
             sim.steps,
             f.viscous,
@@ -185,7 +189,7 @@ fn coarse_2_2_kms_impact_holds_the_invariants() {
         "final energy error {final_error:e}"
     );
     assert!(
-        max_momentum_error <= 1e-8,
+        max_momentum_error <= 1e-12,
         "momentum error {max_momentum_error:e}"
     );
 }
