@@ -285,7 +285,7 @@ pub fn free_bar() -> Vec<Check> {
             period,
             measured,
             Bound::Relative(1e-3),
-            "T = 2L/c_L; GIMP's dispersion at 50 cells per half wavelength is ~1e-4 ((kh)²/24 with kh = π/50 → 2e-4 at most), and the zero crossings are interpolated within a step (error ≪ 1e-4)",
+            "T = 2L/c_L; the lumped-mass dispersion of the interior, (kh)²/24 = 1.6e-4 at kh = π/50, the leapfrog's (ωΔt)²/24 = 1.5e-5, and the free ends, whose particles have truncated GIMP support (a length error of a few hundredths of a cell at each end, ~5e-4 of T): 1e-3; the zero crossings are interpolated within a step (≪ 1e-4)",
         ),
         Check::new(
             case,
@@ -382,12 +382,15 @@ pub fn interface_waves() -> Vec<Check> {
     let s_r = peak(&sim, 0.0, IF_SPLIT - 1e-3);
     let t = 2.0 * z2 / (z1 + z2);
     let r = (z2 - z1) / (z1 + z2);
-    let why_ratio = "T = 2Z2/(Z1+Z2), R = (Z2−Z1)/(Z1+Z2) with Z = ρ0 c_L (1D acoustics); 0.005 absolute: the smooth 16-cell pulse loses under 1e-3 of its amplitude to dispersion over the path, and using the bar speed C0 instead of c_L would move T and R by about 0.01";
+    // the bar speed C0 in place of c_L gives T = 1.08509, R = 0.08509 against 1.08336 and
+    // 0.08336: a difference of 0.0017 that the momentum ratios must resolve
+    let why_p = "T = 2Z2/(Z1+Z2), R = (Z2−Z1)/(Z1+Z2) with Z = ρ0 c_L (1D acoustics); the momentum of each pulse is exact whatever its shape, so only the split matters: 5e-4 absolute, a third of the 0.0017 by which Z = ρ0 C0 would move T and R";
+    let why_s = "same T and R for the stress amplitudes; the peak is the largest of the particles' stresses, sampled every half cell on a 16-cell pulse whose crest the dispersion rounds ((kh)²/24 ~ 2e-3 over the path): 0.005 absolute (the momentum ratios make the c_L-versus-C0 distinction)";
     vec![
-        Check::new(case, "p_T/p_I", t, p_t / p_i, Bound::Absolute(0.005), why_ratio),
-        Check::new(case, "−p_R/p_I", r, -p_r / p_i, Bound::Absolute(0.005), why_ratio),
-        Check::new(case, "σ_T/σ_I", t, s_t / s_i, Bound::Absolute(0.005), why_ratio),
-        Check::new(case, "σ_R/σ_I", r, s_r / s_i, Bound::Absolute(0.005), why_ratio),
+        Check::new(case, "p_T/p_I", t, p_t / p_i, Bound::Absolute(5e-4), why_p),
+        Check::new(case, "−p_R/p_I", r, -p_r / p_i, Bound::Absolute(5e-4), why_p),
+        Check::new(case, "σ_T/σ_I", t, s_t / s_i, Bound::Absolute(0.005), why_s),
+        Check::new(case, "σ_R/σ_I", r, s_r / s_i, Bound::Absolute(0.005), why_s),
         Check::new(
             case,
             "(p_T + p_R)/p_I",
