@@ -1,6 +1,6 @@
 //! `brittle-reports`: the generators of the host's reports, above the solver, its outputs
 //! and the impact measurements (`brittle-core`), behind one command:
-//! `brittle report accuracy|effects|impact|calibration|properties|scene`.
+//! `brittle report accuracy|effects|impact|calibration|properties|scene|verification`.
 //!
 //! - [`study`]: what accuracy costs (`accuracy.md`), with [`batch_timing`];
 //! - [`effects`]: what each physics switch costs and changes (`effects.md`, `effects.json`);
@@ -8,7 +8,8 @@
 //!   ([`figures`]);
 //! - [`calibration`]: strength against strain rate (`calibration.md`);
 //! - [`properties`]: the property table and state layout (`properties.md`);
-//! - [`scene_doc`]: every key of a scene file, from the scene schema (`scene.md`).
+//! - [`scene_doc`]: every key of a scene file, from the scene schema (`scene.md`);
+//! - [`verification`]: the verification cases against their exact answers (`verification.md`).
 #![warn(missing_docs)]
 #![allow(clippy::needless_range_loop)]
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
@@ -25,6 +26,7 @@ pub mod impact_report;
 pub mod properties;
 pub mod scene_doc;
 pub mod study;
+pub mod verification;
 
 /// Markdown pieces the reports share.
 pub(crate) mod markdown {
@@ -125,6 +127,19 @@ enum ReportWhat {
         brittle report scene                 # writes out/scene.md\n  \
         brittle report scene --out docs")]
     Scene(SceneArgs),
+    /// Every verification case against its exact or published answer: verification.md.
+    #[command(after_help = "Examples:\n  \
+        brittle report verification          # writes out/verification.md (about 100 s)\n  \
+        brittle report verification --out docs")]
+    Verification(VerificationArgs),
+}
+
+/// Arguments of `brittle report verification`.
+#[derive(Args, Debug)]
+pub struct VerificationArgs {
+    /// Output folder for verification.md (`--out docs` rewrites the committed one).
+    #[arg(long, default_value = "out")]
+    pub out: PathBuf,
 }
 
 /// Arguments of `brittle report accuracy` (and `brittle study`).
@@ -186,6 +201,18 @@ pub fn cmd_report(a: ReportArgs) -> Result<(), String> {
             let path = scene_doc::write(&a.out)?;
             println!("wrote {}", path.display());
             Ok(())
+        }
+        ReportWhat::Verification(a) => {
+            let (path, all) = verification::write(&a.out)?;
+            println!("wrote {}", path.display());
+            if all {
+                Ok(())
+            } else {
+                Err(format!(
+                    "some verification checks fail: see {}",
+                    path.display()
+                ))
+            }
         }
     }
 }
