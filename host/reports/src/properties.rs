@@ -6,9 +6,9 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
+use tonge_ramesh::numfmt::plain;
 use tonge_ramesh::params::{PropKind, PROPERTIES};
 use tonge_ramesh::{Material, Params};
-use tonge_ramesh::numfmt::plain;
 
 use crate::markdown;
 

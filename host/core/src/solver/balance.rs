@@ -345,6 +345,9 @@ mod tests {
             momentum: [m * v, 0.0, 0.0],
             ..Partial::default()
         };
-        assert_eq!(Balance::new(&p1, 2.0 * m, v, [true; 3]).momentum_scale, m * v);
+        assert_eq!(
+            Balance::new(&p1, 2.0 * m, v, [true; 3]).momentum_scale,
+            m * v
+        );
     }
 }
