@@ -119,11 +119,14 @@ fn every_keys_example_is_accepted_as_its_type() {
 }
 
 /// The scene's Debug text with the explicitly-set property lists cleared (setting a property
-/// to its preset value records it as set, which changes nothing else).
+/// to its preset value records it as set, which changes nothing else) and without the
+/// resolved text (it records what was given, `--set` overrides and material keys included;
+/// that it loads back to the same scene is tested in provenance.rs and scene.rs).
 fn normalized(mut s: Scene) -> String {
     for m in &mut s.materials {
         m.spec.explicit.clear();
     }
+    s.resolved.clear();
     format!("{s:?}")
 }
 

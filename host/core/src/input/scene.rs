@@ -481,6 +481,23 @@ fn resolved_text(
                 .to_string();
         }
     }
+    // the defaults serde leaves as None, written out like every other (a face is free, the
+    // scheme USL, a failed update erodes)
+    let b = &mut raw.boundary;
+    for f in [
+        &mut b.x_min,
+        &mut b.x_max,
+        &mut b.y_min,
+        &mut b.y_max,
+        &mut b.z_min,
+        &mut b.z_max,
+    ] {
+        f.get_or_insert_with(|| "free".into());
+    }
+    raw.solver.scheme.get_or_insert_with(|| "usl".into());
+    raw.solver
+        .on_material_error
+        .get_or_insert_with(|| "erode".into());
     let body = toml::to_string(&*raw).map_err(|e| format!("{source}: {e}"))?;
     let mut head = format!("# Resolved scene of a brittle run: {source}");
     if !sets.is_empty() {
