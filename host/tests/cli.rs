@@ -21,6 +21,14 @@ fn succeeded_json(o: &Output, json: &Path, keys: &[&str]) -> serde_json::Value {
     s
 }
 
+/// Runs `brittle ARGS`, asserts that it fails, and returns its stderr.
+fn failure_of(args: &[&str]) -> String {
+    let o = brittle().args(args).output().unwrap();
+    let e = String::from_utf8_lossy(&o.stderr).into_owned();
+    assert!(!o.status.success(), "{args:?} succeeded: {e}");
+    e
+}
+
 /// The impact of `common::ball_on_block` at 500 m/s (undamaged glass) over 0.3 µs, with an
 /// output frame every 0.1 µs.
 fn scene() -> String {
@@ -128,29 +136,14 @@ fn explain_lists_switches_slots_and_bytes() {
 
 #[test]
 fn errors_name_the_key() {
-    let o = brittle()
-        .args(["run", "--set", "grid.cell_size=abc", "--explain"])
-        .output()
-        .unwrap();
-    assert!(!o.status.success());
-    let e = String::from_utf8_lossy(&o.stderr);
+    let e = failure_of(&["run", "--set", "grid.cell_size=abc", "--explain"]);
     assert!(e.contains("grid.cell_size"), "{e}");
-    let o = brittle()
-        .args(["run", "/nonexistent/scene.toml"])
-        .output()
-        .unwrap();
-    assert!(String::from_utf8_lossy(&o.stderr).contains("/nonexistent/scene.toml"));
-    let o = brittle()
-        .args(["point", "--material", "granite"])
-        .output()
-        .unwrap();
-    assert!(!o.status.success());
-    assert!(String::from_utf8_lossy(&o.stderr).contains("--material granite"));
-    let o = brittle()
-        .args(["point", "--material", "basalt", "--set", "flaw_densty=1"])
-        .output()
-        .unwrap();
-    assert!(String::from_utf8_lossy(&o.stderr).contains("flaw_densty"));
+    assert!(failure_of(&["run", "/nonexistent/scene.toml"]).contains("/nonexistent/scene.toml"));
+    assert!(failure_of(&["point", "--material", "granite"]).contains("--material granite"));
+    assert!(
+        failure_of(&["point", "--material", "basalt", "--set", "flaw_densty=1"])
+            .contains("flaw_densty")
+    );
 }
 
 #[test]
@@ -279,53 +272,39 @@ fn negative_numbers_are_values() {
             "-5",
         ],
     ] {
-        let o = brittle().args(args).output().unwrap();
-        let e = String::from_utf8_lossy(&o.stderr);
-        assert!(!o.status.success());
+        let e = failure_of(args);
         assert!(e.contains("--rate must be > 0, got -5"), "{args:?}: {e}");
     }
-    let o = brittle()
-        .args([
-            "calibrate",
-            "--material",
-            "basalt",
-            "--target-strength",
-            "-1",
-        ])
-        .output()
-        .unwrap();
-    let e = String::from_utf8_lossy(&o.stderr);
+    let e = failure_of(&[
+        "calibrate",
+        "--material",
+        "basalt",
+        "--target-strength",
+        "-1",
+    ]);
     assert!(e.contains("--target-strength must be > 0, got -1"), "{e}");
 }
 
 #[test]
 fn numbers_in_messages_are_plain() {
     // a library range error through --set: the bound and the value as written
-    let o = brittle()
-        .args([
-            "point",
-            "--material",
-            "basalt",
-            "--set",
-            "fracture_toughness=0",
-        ])
-        .output()
-        .unwrap();
-    let e = String::from_utf8_lossy(&o.stderr);
+    let e = failure_of(&[
+        "point",
+        "--material",
+        "basalt",
+        "--set",
+        "fracture_toughness=0",
+    ]);
     assert!(e.contains("fracture_toughness must be > 0, got 0"), "{e}");
-    let o = brittle()
-        .args([
-            "point",
-            "--material",
-            "basalt",
-            "--set",
-            "kappa2=1e-6",
-            "--set",
-            "kappa1=1e-7",
-        ])
-        .output()
-        .unwrap();
-    let e = String::from_utf8_lossy(&o.stderr);
+    let e = failure_of(&[
+        "point",
+        "--material",
+        "basalt",
+        "--set",
+        "kappa2=1e-6",
+        "--set",
+        "kappa1=1e-7",
+    ]);
     assert!(e.contains("= 1e-7") || e.contains("got 1e-7"), "{e}");
     assert!(!e.contains("e0"), "{e}");
 }
@@ -340,18 +319,13 @@ fn numbers_after(text: &str, before: &str) -> Vec<f64> {
 
 #[test]
 fn calibrate_refuses_an_unreachable_target_naming_the_range() {
-    let o = brittle()
-        .args([
-            "calibrate",
-            "--material",
-            "basalt",
-            "--target-strength",
-            "1",
-        ])
-        .output()
-        .unwrap();
-    assert!(!o.status.success());
-    let e = String::from_utf8_lossy(&o.stderr);
+    let e = failure_of(&[
+        "calibrate",
+        "--material",
+        "basalt",
+        "--target-strength",
+        "1",
+    ]);
     assert!(e.contains("outside what the flaw density can reach"), "{e}");
     // "from S_weak Pa (flaw_density = ...) to S_strong Pa (flaw_density = ...)"
     let s = [numbers_after(&e, "from "), numbers_after(&e, ") to ")].concat();

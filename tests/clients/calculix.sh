@@ -227,9 +227,11 @@ deck 3 "$CARDS" "$MAT" "$EMAX" "$PERIOD" "$INC" "$INC" 5 >"$WORK/cube.inp"
 # compare JOB: the ccx curve against the driver's at the same axial Hencky strain.
 compare() {
   local job="$1"
-  tail -n +2 "$WORK/driver.csv" | tr ',' ' ' >"$WORK/driver.txt"
+  # the driver's CSV: a `#` line on the sign convention, the column names, then rows
+  grep -v '^#' "$WORK/driver.csv" | tail -n +2 | tr ',' ' ' >"$WORK/driver.txt"
   awk -v L="$L" -v job="$job" '
-    FNR == NR { n++; e[n] = $2; s[n] = -$3; next }
+    # tension positive: compression has negative strain and stress
+    FNR == NR { n++; e[n] = -$2; s[n] = -$3; next }
     {
       t = $1; strain = -log(1 + $2 / L); c = -$3
       if (strain <= e[1] || strain >= e[n]) next

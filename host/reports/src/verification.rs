@@ -1026,8 +1026,8 @@ pub fn library_cases() -> Vec<Check> {
         "peak −σ11 [MPa]",
         450.0,
         r.peak_stress_pa / 1e6,
-        Bound::Relative(0.05),
-        "the paper's quasi-static strength, about 450 MPa (Tonge & Ramesh §3.2), reached with the authors' own discretisation, which is not fully known (MODEL_SPEC, calibration targets): two significant digits, 5 %",
+        Bound::Relative(0.03),
+        "the paper's quasi-static strength, about 450 MPa (Tonge & Ramesh §3.2), reached with the authors' own discretisation, which is not fully known (MODEL_SPEC, calibration targets); 3 %, as the library's test of the paper's strengths (tests/physics.rs) pins it",
     ));
     out
 }
