@@ -11,6 +11,11 @@ const LARGE: f64 = 1e6;
 
 /// `x` in the shortest form that reads back to the same value: `0`, `-1`, `2.5`, `0.001`,
 /// `123456`, `1e-6`, `4.5e8`, `NaN`, `inf`.
+///
+/// Cold and never inlined: it runs only when a message is built, and inlined into the
+/// update's input checks it would grow the hot path.
+#[cold]
+#[inline(never)]
 pub fn plain(x: f64) -> String {
     if x == 0.0 {
         // −0 too: a message has no use for the sign of zero
@@ -30,6 +35,8 @@ pub fn plain(x: f64) -> String {
 /// `x` rounded to `digits` significant digits (at least 1), then written as [`plain`]
 /// writes it, so trailing zeros are dropped: `plain_sig(5.2042191e8, 4)` is `5.204e8`,
 /// `plain_sig(0.0265661, 3)` is `0.0266`.
+#[cold]
+#[inline(never)]
 pub fn plain_sig(x: f64, digits: usize) -> String {
     if !x.is_finite() || x == 0.0 {
         return plain(x);
