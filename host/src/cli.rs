@@ -416,6 +416,14 @@ fn cmd_run(a: RunArgs) -> Result<(), String> {
         println!("  {} (ParaView time series)", p.display());
     }
     println!("  {} (energies, momentum, dt)", files.history.display());
+    let resolved = files.dir.join("scene.toml");
+    if resolved.exists() {
+        println!(
+            "  {} (the resolved scene: `brittle run {}` reruns it)",
+            resolved.display(),
+            resolved.display()
+        );
+    }
     println!("  {} (summary)", files.summary.display());
     for f in r.impact.iter().flat_map(|i| &i.impact.files) {
         println!("  {} (impact measurements)", f.display());
