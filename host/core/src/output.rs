@@ -459,6 +459,10 @@ pub struct EnergySummary {
     /// Kinetic energy the PIC/XPIC part of the velocity update took (0 for pure FLIP).
     #[serde(default)]
     pub velocity_filter: f64,
+    /// Work of the body force (`loads.gravity`) on the motion; the total subtracts it (0
+    /// without gravity).
+    #[serde(default)]
+    pub body_force_work: f64,
     /// Total of the balance.
     pub total: f64,
     /// Total at the start.
@@ -668,6 +672,7 @@ pub fn summary(
             contact_numerical: b.contact_numerical(),
             contact_dissipated: b.contact_dissipated(),
             velocity_filter: b.flows.velocity_filter,
+            body_force_work: b.body_force_work,
             total: b.total(),
             initial_total: b.initial_total,
         },

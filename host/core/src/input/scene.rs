@@ -78,6 +78,8 @@ struct RawScene {
     contact: RawContact,
     #[serde(default)]
     solver: RawSolver,
+    #[serde(default)]
+    loads: RawLoads,
     /// Impact measurements (`impact_spec`), read after the bodies.
     impact: Option<toml::Table>,
     materials: BTreeMap<String, toml::Table>,
@@ -228,6 +230,13 @@ fn default_max_omega_dt() -> f64 {
 
 fn default_contact() -> String {
     "friction".into()
+}
+
+#[derive(Debug, Default, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+struct RawLoads {
+    #[serde(default)]
+    gravity: [f64; 3],
 }
 
 #[derive(Debug, Default, Deserialize, Serialize)]
@@ -616,6 +625,7 @@ fn check_settings(raw: &RawScene) -> Result<Settings, String> {
     let viscosity = check_viscosity(&raw.viscosity)?;
     let contact = contact_law(&raw.contact)?;
     let (scheme, on_material_error, chunk) = check_solver(&raw.solver)?;
+    finite_vec(&raw.loads.gravity, "loads.gravity")?;
     Ok(Settings {
         ncell,
         per_axis,
@@ -939,6 +949,7 @@ fn solver_config(
         pic_fraction: s.pic_fraction,
         xpic: s.xpic,
         on_material_error: settings.on_material_error,
+        gravity: raw.loads.gravity,
         chunk: settings.chunk,
         fields: fields.len(),
         body_names: bodies.iter().map(|b| b.name.clone()).collect(),

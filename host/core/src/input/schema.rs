@@ -109,6 +109,12 @@ pub const SCENE_TABLES: &[SceneTable] = &[
         meaning: "Update scheme, velocity filter, material error policy and the parallel chunk size.",
     },
     SceneTable {
+        path: "loads",
+        header: "[loads]",
+        required: false,
+        meaning: "Loads on every particle: a uniform body-force acceleration (gravity), whose work and impulse the balance books.",
+    },
+    SceneTable {
         path: "materials.NAME",
         header: "[materials.NAME]",
         required: true,
@@ -422,6 +428,16 @@ pub const SCENE_KEYS: &[SceneKey] = &[
         allowed: "[16, 16777216]",
         meaning: "Particles per parallel chunk (results do not depend on the thread count, but do on the chunk).",
         example: "4096",
+    },
+    // [loads]
+    SceneKey {
+        path: "loads.gravity",
+        kind: "[float; 3]",
+        unit: "m/s^2",
+        default: KeyDefault::Value("[0.0, 0.0, 0.0]"),
+        allowed: "finite",
+        meaning: "Body-force acceleration g on every particle (v* = v + (f/m + g) dt on the grid); its work and impulse are booked (energy_j.body_force_work).",
+        example: "[0.0, 0.0, -9.81]",
     },
     // [materials.NAME]
     SceneKey {

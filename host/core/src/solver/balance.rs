@@ -41,10 +41,11 @@
 //!
 //! The total is kinetic + internal + contact potential + contact numerical loss + dissipated +
 //! viscous + viscous lag + degradation switch − heat + friction + contact guard + velocity
-//! filter + outflow, and `energy_error` is its relative change from the start, against the initial total (or the largest kinetic energy seen when that is zero):
+//! filter + outflow − the body force's work (gravity, `loads.gravity`: booked on the grid as
+//! Σ m g·(v + v*)/2 dt), and `energy_error` is its relative change from the start, against the initial total (or the largest kinetic energy seen when that is zero):
 //! what no sink books is the scheme's own numerical error.
 //!
-//! Momentum: Σ m v of the active particles plus outflow. Components normal to a fixed or
+//! Momentum: Σ m v of the active particles plus outflow, less the body force's impulse. Components normal to a fixed or
 //! symmetric face are constrained (the face exerts reactions) and are left out of
 //! `momentum_error` (all components when a face is fixed); the error is relative to the initial
 //! momentum magnitude, or to the total mass times the largest initial speed when the initial
@@ -197,6 +198,10 @@ pub struct Balance {
     pub max_kinetic: f64,
     /// Components counted in the momentum error.
     pub free_axes: [bool; 3],
+    /// Work of the body force (gravity) on the grid so far \[J\].
+    pub body_force_work: f64,
+    /// Impulse of the body force so far [kg m/s].
+    pub body_force_impulse: [f64; 3],
 }
 
 impl Balance {
@@ -225,9 +230,19 @@ impl Balance {
             },
             max_kinetic: p.kinetic,
             free_axes,
+            body_force_work: 0.0,
+            body_force_impulse: [0.0; 3],
         };
         b.initial_total = b.total();
         b
+    }
+
+    /// Books the body force's work and impulse of one grid update.
+    pub fn book_body_force(&mut self, b: &crate::solver::grid_update::BodyForceBook) {
+        self.body_force_work += b.work;
+        for d in 0..3 {
+            self.body_force_impulse[d] += b.impulse[d];
+        }
     }
 
     /// Books one step's sums.
@@ -270,7 +285,7 @@ impl Balance {
 
     /// kinetic + internal + contact potential + contact numerical loss + dissipated + viscous
     /// + viscous lag + degradation switch − heat + friction + contact guard + velocity filter
-    /// + outflow \[J\].
+    /// + outflow − the body force's work \[J\].
     pub fn total(&self) -> f64 {
         self.kinetic
             + self.internal
@@ -284,6 +299,7 @@ impl Balance {
             + self.contact_guard
             + self.flows.velocity_filter
             + self.flows.outflow_energy
+            - self.body_force_work
     }
 
     /// Relative change of the total energy.
@@ -311,7 +327,8 @@ impl Balance {
         let mut e2 = 0.0;
         for d in 0..3 {
             if self.free_axes[d] {
-                e2 += (p[d] - self.initial_momentum[d]).powi(2);
+                // the body force's impulse is momentum given from outside
+                e2 += (p[d] - self.initial_momentum[d] - self.body_force_impulse[d]).powi(2);
             }
         }
         if self.momentum_scale > 0.0 {

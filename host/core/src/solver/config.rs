@@ -58,6 +58,8 @@ pub struct SolverConfig {
     pub xpic: bool,
     /// Failed-update policy.
     pub on_material_error: ErrorPolicy,
+    /// Body-force acceleration g \[m/s²\] (zero: none).
+    pub gravity: [f64; 3],
     /// Particles per P2G chunk (None: automatic).
     pub chunk: Option<usize>,
     /// Number of velocity fields.

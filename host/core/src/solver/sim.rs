@@ -275,7 +275,9 @@ impl<S> Simulation<S> {
     }
 
     fn grid_update(&mut self, dt: f64) {
-        grid_update(&self.grid, &mut self.nodes, dt, self.mass_eps);
+        let g = self.config.gravity;
+        let book = grid_update(&self.grid, &mut self.nodes, dt, self.mass_eps, g);
+        self.balance.book_body_force(&book);
     }
 
     fn g2p(&mut self, dt: f64, pass: Pass) {
@@ -302,7 +304,7 @@ impl<S> Simulation<S> {
         project_velocity(&self.grid, &self.nodes, views, &self.chunks);
         let p = &self.particles;
         particles_to_grid::<false>(&self.grid, p, &p.u, &mut self.chunks, &mut xn);
-        grid_update(&self.grid, &mut xn, 0.0, self.mass_eps);
+        grid_update(&self.grid, &mut xn, 0.0, self.mass_eps, [0.0; 3]);
         xpic_velocity(&self.nodes, &mut xn);
         self.xnodes = Some(xn);
     }
