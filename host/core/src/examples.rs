@@ -453,10 +453,8 @@ impl Demo {
                 let (left, right) = (body(scene, "left")?, body(scene, "right")?);
                 let (lo, _) = scene.bodies[left].geometry.bounds();
                 let (_, hi) = scene.bodies[right].geometry.bounds();
-                let p = material(left);
                 // c_L = sqrt((K0 + 4/3 G0)/rho0), K0 = rho0 C0^2 (MODEL_SPEC §0.3)
-                let k0 = p.density() * p.bulk_sound_speed().powi(2);
-                let c = ((k0 + 4.0 / 3.0 * p.shear_modulus()) / p.density()).sqrt();
+                let c = sim.materials[scene.bodies[left].material].reference_wave_speed();
                 State::Bar(Bar {
                     left,
                     period: 2.0 * (hi[0] - lo[0]) / c,
