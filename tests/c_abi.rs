@@ -600,14 +600,14 @@ fn required_tool(prog: &str, package: &str, skip_var: &str, what: &str) -> Optio
     }
 }
 
+/// gfortran, for `what` ([`required_tool`]; `TR_SKIP_FORTRAN=1` skips without it).
+fn gfortran(what: &str) -> Option<PathBuf> {
+    required_tool("gfortran", "gfortran", "TR_SKIP_FORTRAN", what)
+}
+
 #[test]
 fn fortran_umat_example_runs() {
-    let Some(gf) = required_tool(
-        "gfortran",
-        "gfortran",
-        "TR_SKIP_FORTRAN",
-        "the Fortran umat_ example",
-    ) else {
+    let Some(gf) = gfortran("the Fortran umat_ example") else {
         return;
     };
     let exe = artifacts().work.join("umat_driver");
@@ -755,12 +755,7 @@ fn installed_library_builds_the_examples_through_pkg_config() {
     assert_eq!(out_static, out, "static and shared builds print the same");
 
     // Fortran: gfortran umat_driver.f90 $(pkg-config --libs tonge_ramesh) -Wl,-rpath,LIBDIR
-    let Some(gf) = required_tool(
-        "gfortran",
-        "gfortran",
-        "TR_SKIP_FORTRAN",
-        "linking the installed library from Fortran",
-    ) else {
+    let Some(gf) = gfortran("linking the installed library from Fortran") else {
         return;
     };
     let exe_f = artifacts().work.join("umat_driver_pkg_config");

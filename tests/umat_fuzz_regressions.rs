@@ -2,9 +2,10 @@
 //! boundary (docs/hard-cases.md, "Fuzzing"): each test replays the argument pattern of one
 //! finding through `umat_`/`vumat_` and checks the invariant it broke.
 
+mod common;
+
 use std::ptr;
 
-use tonge_ramesh::umat::umat_;
 use tonge_ramesh::{Material, Params};
 
 /// Bits of a quiet NaN no computation makes: fills the outputs before a call.
@@ -76,52 +77,22 @@ impl Call {
     /// Calls `umat_` with these arrays and the given DDSDDT (every other optional pointer
     /// NULL).
     fn run(&mut self, ddsddt: *mut f64) {
-        let (ntens, ndi, nshr) = (6, 3, 3);
-        let nstatv = self.statev.len() as i32;
-        let nprops = self.props.len() as i32;
-        let dtime = 1e-7;
         // SAFETY: every pointer is NULL or valid for its documented extent.
         unsafe {
-            umat_(
-                self.stress.as_mut_ptr(),
-                self.statev.as_mut_ptr(),
-                self.ddsdde.as_mut_ptr(),
-                ptr::null_mut(),
-                ptr::null_mut(),
-                ptr::null_mut(),
-                ptr::null_mut(),
+            common::call_umat(&common::UmatArgs {
+                stress: self.stress.as_mut_ptr(),
+                statev: self.statev.as_mut_ptr(),
+                ddsdde: self.ddsdde.as_mut_ptr(),
                 ddsddt,
-                ptr::null_mut(),
-                ptr::null_mut(),
-                ptr::null(),
-                ptr::null(),
-                ptr::null(),
-                &dtime,
-                ptr::null_mut(),
-                ptr::null(),
-                ptr::null(),
-                ptr::null(),
-                ptr::null(),
-                &ndi,
-                &nshr,
-                &ntens,
-                &nstatv,
-                self.props.as_ptr(),
-                &nprops,
-                ptr::null(),
-                ptr::null(),
-                &mut self.pnewdt,
-                ptr::null(),
-                self.dfgrd0.as_ptr(),
-                self.dfgrd1.as_ptr(),
-                ptr::null(),
-                ptr::null(),
-                ptr::null(),
-                ptr::null(),
-                ptr::null(),
-                ptr::null(),
-                0,
-            );
+                dtime: 1e-7,
+                ntens: 6,
+                nstatv: self.statev.len() as i32,
+                props: &self.props,
+                pnewdt: &mut self.pnewdt,
+                dfgrd0: self.dfgrd0.as_ptr(),
+                dfgrd1: self.dfgrd1.as_ptr(),
+                ..Default::default()
+            });
         }
     }
 }
@@ -178,8 +149,6 @@ fn regression_vumat_empty_state_past_the_first_chunk_panicked() {
     let props = p.to_props();
     assert_eq!(Material::new(p).unwrap().state_len(), 0);
     let nb = 65usize;
-    let (nblock, ndir, nshr, nstatev, nfieldv, nprops, lanneal) =
-        (nb as i32, 3, 3, 1, 0, props.len() as i32, 0);
     let dt = 1e-7;
     // F11 = 0.999 at every point, component-major (nblock, 9); the old F is the identity.
     let mut fold = vec![0.0; nb * 9];
@@ -197,42 +166,23 @@ fn regression_vumat_empty_state_past_the_first_chunk_panicked() {
     let mut state_new = vec![f64::from_bits(SENTINEL); nb];
     // SAFETY: every pointer is NULL or valid for its documented extent.
     unsafe {
-        tonge_ramesh::umat::vumat_(
-            &nblock,
-            &ndir,
-            &nshr,
-            &nstatev,
-            &nfieldv,
-            &nprops,
-            &lanneal,
-            ptr::null(),
-            ptr::null(),
-            &dt,
-            ptr::null(),
-            ptr::null(),
-            ptr::null(),
-            props.as_ptr(),
-            ptr::null(),
-            ptr::null(),
-            ptr::null(),
-            ptr::null(),
-            ptr::null(),
-            fold.as_ptr(),
-            ptr::null(),
-            stress_old.as_ptr(),
-            state_old.as_ptr(),
-            ptr::null(),
-            ptr::null(),
-            ptr::null(),
-            ptr::null(),
-            fnew.as_ptr(),
-            ptr::null(),
-            stress_new.as_mut_ptr(),
-            state_new.as_mut_ptr(),
-            ptr::null_mut(),
-            ptr::null_mut(),
-            0,
-        );
+        common::call_vumat(&common::VumatArgs {
+            nblock: nb as i32,
+            nshr: 3,
+            nstatev: 1,
+            props: &props,
+            dt,
+            defgrad_old: fold.as_ptr(),
+            defgrad_new: fnew.as_ptr(),
+            stress_old: stress_old.as_ptr(),
+            state_old: state_old.as_ptr(),
+            ener_intern_old: ptr::null(),
+            ener_inelas_old: ptr::null(),
+            stress_new: stress_new.as_mut_ptr(),
+            state_new: state_new.as_mut_ptr(),
+            ener_intern_new: ptr::null_mut(),
+            ener_inelas_new: ptr::null_mut(),
+        });
     }
     let s11 = |k: usize| stress_new[k];
     assert!(s11(0) < 0.0 && s11(0).is_finite(), "point 1: {:e}", s11(0));

@@ -6,11 +6,10 @@
 mod common;
 
 use std::ffi::c_int;
-use std::ptr::{null, null_mut};
+use std::ptr::null;
 
 use tonge_ramesh::capi::TrStatus;
 use tonge_ramesh::tensor::{diag, mul, Mat3};
-use tonge_ramesh::umat::{umat_, vumat_};
 use tonge_ramesh::{Material, Params};
 
 /// Points per `vumat_` block: more than the 64 points `vumat_` updates per internal chunk
@@ -62,56 +61,28 @@ impl Umat {
     fn call(&self, start: &UmatOut, ntens: usize, dt: f64, k: &Kinematics) -> UmatOut {
         let mut out = start.clone();
         let (f0, f1) = (k.dfgrd0.map(column_major), k.dfgrd1.map(column_major));
-        let (ndi, nshr, nt, np) = (
-            3 as c_int,
-            ntens as c_int - 3,
-            ntens as c_int,
-            self.props.len() as c_int,
-        );
         let ptr = |o: Option<&[f64]>| o.map_or(null(), |v| v.as_ptr());
         // SAFETY: every array has the extent umat_ documents (STRESS and STRAN NTENS, DDSDDE
         // NTENS², STATEV NSTATV, PROPS NPROPS, DFGRD 9) or is NULL where it may be.
         unsafe {
-            umat_(
-                out.stress.as_mut_ptr(),
-                out.statev.as_mut_ptr(),
-                out.ddsdde.as_mut_ptr(),
-                &mut out.sse,
-                &mut out.spd,
-                null_mut(),
-                null_mut(),
-                null_mut(),
-                null_mut(),
-                null_mut(),
-                ptr(k.stran),
-                ptr(k.dstran),
-                null(),
-                &dt,
-                &mut out.temp,
-                null(),
-                null(),
-                null(),
-                null(),
-                &ndi,
-                &nshr,
-                &nt,
-                &self.nstatv,
-                self.props.as_ptr(),
-                &np,
-                null(),
-                null(),
-                &mut out.pnewdt,
-                null(),
-                f0.as_ref().map_or(null(), |f| f.as_ptr()),
-                f1.as_ref().map_or(null(), |f| f.as_ptr()),
-                null(),
-                null(),
-                null(),
-                null(),
-                null(),
-                null(),
-                0,
-            );
+            common::call_umat(&common::UmatArgs {
+                stress: out.stress.as_mut_ptr(),
+                statev: out.statev.as_mut_ptr(),
+                ddsdde: out.ddsdde.as_mut_ptr(),
+                sse: &mut out.sse,
+                spd: &mut out.spd,
+                stran: ptr(k.stran),
+                dstran: ptr(k.dstran),
+                dtime: dt,
+                temp: &mut out.temp,
+                ntens: ntens as c_int,
+                nstatv: self.nstatv,
+                props: &self.props,
+                pnewdt: &mut out.pnewdt,
+                dfgrd0: f0.as_ref().map_or(null(), |f| f.as_ptr()),
+                dfgrd1: f1.as_ref().map_or(null(), |f| f.as_ptr()),
+                ..Default::default()
+            });
         }
         out
     }
@@ -184,46 +155,25 @@ fn vumat_equals_umat_on_a_damaging_rotated_plane_path() {
         let mut state_new = vec![f64::NAN; nb * nsv];
         let mut intern_new = vec![f64::NAN; nb];
         let mut inelas_new = vec![f64::NAN; nb];
-        let (nblock, ndir, nshr, nstatev) = (nb as c_int, 3 as c_int, 1 as c_int, u.nstatv);
-        let (nfieldv, nprops, lanneal) = (0 as c_int, u.props.len() as c_int, 0 as c_int);
         // SAFETY: every array has the (nblock, ncomp) extent vumat_ documents.
         unsafe {
-            vumat_(
-                &nblock,
-                &ndir,
-                &nshr,
-                &nstatev,
-                &nfieldv,
-                &nprops,
-                &lanneal,
-                null(),
-                null(),
-                &dt,
-                null(),
-                null(),
-                null(),
-                u.props.as_ptr(),
-                null(),
-                null(),
-                null(),
-                null(),
-                null(),
-                fo.as_ptr(),
-                null(),
-                stress_old.as_ptr(),
-                state_old.as_ptr(),
-                intern_old.as_ptr(),
-                inelas_old.as_ptr(),
-                null(),
-                null(),
-                fnew.as_ptr(),
-                null(),
-                stress_new.as_mut_ptr(),
-                state_new.as_mut_ptr(),
-                intern_new.as_mut_ptr(),
-                inelas_new.as_mut_ptr(),
-                0,
-            );
+            common::call_vumat(&common::VumatArgs {
+                nblock: nb as c_int,
+                nshr: 1,
+                nstatev: u.nstatv,
+                props: &u.props,
+                dt,
+                defgrad_old: fo.as_ptr(),
+                defgrad_new: fnew.as_ptr(),
+                stress_old: stress_old.as_ptr(),
+                state_old: state_old.as_ptr(),
+                ener_intern_old: intern_old.as_ptr(),
+                ener_inelas_old: inelas_old.as_ptr(),
+                stress_new: stress_new.as_mut_ptr(),
+                state_new: state_new.as_mut_ptr(),
+                ener_intern_new: intern_new.as_mut_ptr(),
+                ener_inelas_new: inelas_new.as_mut_ptr(),
+            });
         }
         for (k, before) in umats.iter_mut().enumerate() {
             let (f0, f1) = (path_f(k, n - 1), path_f(k, n));
@@ -319,17 +269,17 @@ fn null_dfgrd0_or_dfgrd1_falls_back_to_the_strains() {
     let f1 = diag(0.999, 1.0002, 1.0001);
     let stran = [0.0; 6];
     let dstran = [-1e-3, 2e-4, 1e-4, 0.0, 0.0, 0.0];
-    let strains_only = u.call(
-        &u.start(6),
-        6,
-        1e-6,
-        &Kinematics {
-            dfgrd0: None,
-            dfgrd1: None,
+    // one increment from rest with the strains and the given deformation gradients
+    let with_strains = |dfgrd0, dfgrd1| {
+        let k = Kinematics {
+            dfgrd0,
+            dfgrd1,
             stran: Some(&stran),
             dstran: Some(&dstran),
-        },
-    );
+        };
+        u.call(&u.start(6), 6, 1e-6, &k)
+    };
+    let strains_only = with_strains(None, None);
     assert_eq!(strains_only.statev[nsv - 1], 0.0);
     let bits = |o: &UmatOut| -> Vec<u64> {
         o.stress
@@ -344,19 +294,8 @@ fn null_dfgrd0_or_dfgrd1_falls_back_to_the_strains() {
         ("NULL DFGRD0", None, Some(&f1)),
         ("NULL DFGRD1", Some(&identity), None),
     ] {
-        let with_strains = u.call(
-            &u.start(6),
-            6,
-            1e-6,
-            &Kinematics {
-                dfgrd0: f0,
-                dfgrd1: f1,
-                stran: Some(&stran),
-                dstran: Some(&dstran),
-            },
-        );
         assert_eq!(
-            bits(&with_strains),
+            bits(&with_strains(f0, f1)),
             bits(&strains_only),
             "{name}: the increment is the strain-only one"
         );

@@ -5,7 +5,7 @@
 mod common;
 
 use std::path::Path;
-use std::process::Output;
+use std::process::{Command, Output};
 
 use common::brittle;
 
@@ -27,6 +27,18 @@ fn failure_of(args: &[&str]) -> String {
     let e = String::from_utf8_lossy(&o.stderr).into_owned();
     assert!(!o.status.success(), "{args:?} succeeded: {e}");
     e
+}
+
+/// `brittle COMMAND --material basalt`, to which a test adds its arguments.
+fn basalt(command: &str) -> Command {
+    let mut c = brittle();
+    c.args([command, "--material", "basalt"]);
+    c
+}
+
+/// The error of `brittle COMMAND --material basalt ARGS...`, which must fail.
+fn basalt_failure(command: &str, args: &[&str]) -> String {
+    failure_of(&[&[command, "--material", "basalt"], args].concat())
 }
 
 /// The impact of `common::ball_on_block` at 500 m/s (undamaged glass) over 0.3 µs, with an
@@ -140,10 +152,7 @@ fn errors_name_the_key() {
     assert!(e.contains("grid.cell_size"), "{e}");
     assert!(failure_of(&["run", "/nonexistent/scene.toml"]).contains("/nonexistent/scene.toml"));
     assert!(failure_of(&["point", "--material", "granite"]).contains("--material granite"));
-    assert!(
-        failure_of(&["point", "--material", "basalt", "--set", "flaw_densty=1"])
-            .contains("flaw_densty")
-    );
+    assert!(basalt_failure("point", &["--set", "flaw_densty=1"]).contains("flaw_densty"));
 }
 
 #[test]
@@ -151,11 +160,8 @@ fn point_writes_json_keys() {
     let dir = common::TempDir::new("point");
     let json = dir.join("p.json");
     let csv = dir.join("c.csv");
-    let o = brittle()
+    let o = basalt("point")
         .args([
-            "point",
-            "--material",
-            "basalt",
             "--path",
             "uniaxial-stress",
             "--rate",
@@ -260,51 +266,26 @@ fn report_commands_write_under_out_by_default() {
 
 #[test]
 fn negative_numbers_are_values() {
-    for args in [
-        &["point", "--material", "basalt", "--rate", "-5"][..],
-        &[
-            "calibrate",
-            "--material",
-            "basalt",
-            "--target-strength",
-            "4.5e8",
-            "--rate",
-            "-5",
-        ],
+    for (command, args) in [
+        ("point", &["--rate", "-5"][..]),
+        ("calibrate", &["--target-strength", "4.5e8", "--rate", "-5"]),
     ] {
-        let e = failure_of(args);
-        assert!(e.contains("--rate must be > 0, got -5"), "{args:?}: {e}");
+        let e = basalt_failure(command, args);
+        assert!(
+            e.contains("--rate must be > 0, got -5"),
+            "{command} {args:?}: {e}"
+        );
     }
-    let e = failure_of(&[
-        "calibrate",
-        "--material",
-        "basalt",
-        "--target-strength",
-        "-1",
-    ]);
+    let e = basalt_failure("calibrate", &["--target-strength", "-1"]);
     assert!(e.contains("--target-strength must be > 0, got -1"), "{e}");
 }
 
 #[test]
 fn numbers_in_messages_are_plain() {
     // a library range error through --set: the bound and the value as written
-    let e = failure_of(&[
-        "point",
-        "--material",
-        "basalt",
-        "--set",
-        "fracture_toughness=0",
-    ]);
+    let e = basalt_failure("point", &["--set", "fracture_toughness=0"]);
     assert!(e.contains("fracture_toughness must be > 0, got 0"), "{e}");
-    let e = failure_of(&[
-        "point",
-        "--material",
-        "basalt",
-        "--set",
-        "kappa2=1e-6",
-        "--set",
-        "kappa1=1e-7",
-    ]);
+    let e = basalt_failure("point", &["--set", "kappa2=1e-6", "--set", "kappa1=1e-7"]);
     assert!(e.contains("= 1e-7") || e.contains("got 1e-7"), "{e}");
     assert!(!e.contains("e0"), "{e}");
 }
@@ -319,13 +300,7 @@ fn numbers_after(text: &str, before: &str) -> Vec<f64> {
 
 #[test]
 fn calibrate_refuses_an_unreachable_target_naming_the_range() {
-    let e = failure_of(&[
-        "calibrate",
-        "--material",
-        "basalt",
-        "--target-strength",
-        "1",
-    ]);
+    let e = basalt_failure("calibrate", &["--target-strength", "1"]);
     assert!(e.contains("outside what the flaw density can reach"), "{e}");
     // "from S_weak Pa (flaw_density = ...) to S_strong Pa (flaw_density = ...)"
     let s = [numbers_after(&e, "from "), numbers_after(&e, ") to ")].concat();
@@ -343,14 +318,8 @@ fn calibrate_writes_params_that_point_and_scenes_accept() {
     let params = dir.join("basalt-450.toml");
     let cj = dir.join("c.json");
     let target = 450e6;
-    let o = brittle()
-        .args([
-            "calibrate",
-            "--material",
-            "basalt",
-            "--target-strength",
-            "450e6",
-        ])
+    let o = basalt("calibrate")
+        .args(["--target-strength", "450e6"])
         .args(["--write-params", params.to_str().unwrap()])
         .args(["--json", cj.to_str().unwrap()])
         .output()
@@ -419,15 +388,8 @@ fn calibrate_writes_params_that_point_and_scenes_accept() {
 fn point_signs_are_tension_positive_and_peaked_only_at_a_maximum() {
     let dir = common::TempDir::new("point-signs");
     let csv = dir.join("c.csv");
-    let o = brittle()
-        .args([
-            "point",
-            "--material",
-            "basalt",
-            "--max-strain",
-            "0.002",
-            "--csv",
-        ])
+    let o = basalt("point")
+        .args(["--max-strain", "0.002", "--csv"])
         .arg(&csv)
         .output()
         .unwrap();
@@ -454,8 +416,8 @@ fn point_signs_are_tension_positive_and_peaked_only_at_a_maximum() {
     // hydrostatic compression grows no damage (MODEL_SPEC 17.10): the pressure rises to the
     // end of the path, which is no peak
     let pj = dir.join("h.json");
-    let o = brittle()
-        .args(["point", "--material", "basalt", "--path", "hydrostatic"])
+    let o = basalt("point")
+        .args(["--path", "hydrostatic"])
         .args(["--max-strain", "0.005", "--json"])
         .arg(&pj)
         .output()

@@ -49,6 +49,19 @@ struct Outcome {
     p0_sphere: [f64; 3],
 }
 
+impl Outcome {
+    /// The energy balance closes to 2 % of E0 and the momentum to 1e-10 throughout.
+    fn assert_balanced(&self) {
+        let err = self.sim.balance.energy_error();
+        assert!(err.abs() <= 0.02, "energy error {err}");
+        assert!(
+            self.worst_momentum <= 1e-10,
+            "momentum error {}",
+            self.worst_momentum
+        );
+    }
+}
+
 fn run(velocity: [f64; 3], friction: f64) -> Outcome {
     let mut sim = common::sim(&scene(velocity, friction));
     let total0 = common::momentum(&sim, |_| true);
@@ -85,18 +98,13 @@ fn frictionless_elastic_sphere_rebounds_keeping_its_energy() {
     );
     assert!(vz > 0.0, "the sphere did not rebound: p_z = {vz}");
     assert_eq!(sim.contact_sums.pairs, 0, "still in contact at the end");
-    assert!(err.abs() <= 0.02, "energy error {err}");
     assert!(lost.abs() <= 0.02, "contact loss {lost} E0");
     assert!(
         (held - 1.0).abs() <= 0.02,
         "the bodies hold {held} E0 at the end"
     );
     assert_eq!(sim.guard_firings, 0, "the guard fired at 100 m/s");
-    assert!(
-        o.worst_momentum <= 1e-10,
-        "momentum error {}",
-        o.worst_momentum
-    );
+    o.assert_balanced();
 }
 
 #[test]
@@ -122,12 +130,7 @@ fn coulomb_friction_is_booked_and_bounded_by_mu() {
         "dp_t/dp_n = {}",
         dp_t / dp_n
     );
-    assert!(err.abs() <= 0.02, "energy error {err}");
-    assert!(
-        o.worst_momentum <= 1e-10,
-        "momentum error {}",
-        o.worst_momentum
-    );
+    o.assert_balanced();
 }
 
 /// A pair never closes unseen: at 1000 m/s from a quarter-cell gap (the CFL step would carry

@@ -7,50 +7,40 @@ mod common;
 
 use common::{brittle, TempDir};
 
-#[test]
-fn properties_doc_is_current() {
-    let dir = TempDir::new("properties-doc");
+/// Asserts that `brittle report {report} --out DIR` writes `{report}.md` exactly as committed
+/// under docs/; returns the committed text.
+fn assert_current(report: &str) -> String {
+    let dir = TempDir::new(&format!("{report}-doc"));
     let out = dir.join("docs");
     let status = brittle()
-        .args(["report", "properties", "--out"])
+        .args(["report", report, "--out"])
         .arg(&out)
         .output()
         .expect("run brittle");
     assert!(
         status.status.success(),
-        "brittle report properties failed: {}",
+        "brittle report {report} failed: {}",
         String::from_utf8_lossy(&status.stderr)
     );
-    let fresh = std::fs::read_to_string(out.join("properties.md")).unwrap();
+    let file = format!("{report}.md");
+    let fresh = std::fs::read_to_string(out.join(&file)).unwrap();
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let committed = std::fs::read_to_string(root.join("docs/properties.md")).unwrap();
+    let committed = std::fs::read_to_string(root.join("docs").join(&file)).unwrap();
     assert!(
         fresh == committed,
-        "docs/properties.md is stale: regenerate it with `brittle report properties --out docs`"
+        "docs/{file} is stale: regenerate it with `brittle report {report} --out docs`"
     );
+    committed
+}
+
+#[test]
+fn properties_doc_is_current() {
+    assert_current("properties");
 }
 
 #[test]
 fn scene_doc_is_current() {
-    let dir = TempDir::new("scene-doc");
-    let out = dir.join("docs");
-    let status = brittle()
-        .args(["report", "scene", "--out"])
-        .arg(&out)
-        .output()
-        .expect("run brittle");
-    assert!(
-        status.status.success(),
-        "brittle report scene failed: {}",
-        String::from_utf8_lossy(&status.stderr)
-    );
-    let fresh = std::fs::read_to_string(out.join("scene.md")).unwrap();
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
-    let committed = std::fs::read_to_string(root.join("docs/scene.md")).unwrap();
-    assert!(
-        fresh == committed,
-        "docs/scene.md is stale: regenerate it with `brittle report scene --out docs`"
-    );
+    let committed = assert_current("scene");
     // every key of the schema is documented on its own row
     for k in brittle_core::input::schema::SCENE_KEYS {
         let row = format!("| `{}` |", k.path);

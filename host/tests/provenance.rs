@@ -180,6 +180,30 @@ fn arrays(vtu: &str) -> BTreeMap<String, Array> {
     out
 }
 
+/// Asserts that the rows of the frame `frame` (`what` in messages) are particles of the first
+/// frame `first`, followed by their ids: the ids increase, and every row keeps the material,
+/// body and mass of its id.
+fn assert_rows_follow_ids(
+    frame: &BTreeMap<String, Array>,
+    first: &BTreeMap<String, Array>,
+    what: &str,
+) {
+    let id = &frame["id"].values;
+    assert!(
+        id.windows(2).all(|w| w[0] < w[1]),
+        "{what}: ids not increasing"
+    );
+    for (row, &i) in id.iter().enumerate() {
+        let i = i as usize;
+        for name in ["material", "body", "mass"] {
+            assert_eq!(
+                frame[name].values[row], first[name].values[i],
+                "{what} id {i} {name}"
+            );
+        }
+    }
+}
+
 /// (time, file) of each frame of a PVD series.
 fn pvd_frames(pvd: &str) -> Vec<(f64, String)> {
     pvd.lines()
@@ -253,21 +277,8 @@ fn vtu_frames_carry_ids_volume_mass_named_stress_and_id_names() {
         assert_eq!(a["TimeValue"].values, [*t], "{file}");
         assert!(*t >= k as f64 * 0.5e-6 * (1.0 - 1e-9), "{file} at {t}");
         // rows follow their particle: every id keeps its material, body and mass
-        let id = &a["id"].values;
-        assert!(
-            id.windows(2).all(|w| w[0] < w[1]),
-            "{file}: ids not increasing"
-        );
-        for (row, &i) in id.iter().enumerate() {
-            let i = i as usize;
-            for name in ["material", "body", "mass"] {
-                assert_eq!(
-                    a[name].values[row], first[name].values[i],
-                    "{file} id {i} {name}"
-                );
-            }
-            compressed |= a["volume"].values[row] < v0 * (1.0 - 1e-3);
-        }
+        assert_rows_follow_ids(&a, &first, file);
+        compressed |= a["volume"].values.iter().any(|&v| v < v0 * (1.0 - 1e-3));
     }
     assert!(
         compressed,
@@ -381,16 +392,10 @@ fn ids_follow_their_particles_when_some_leave_the_grid() {
         left > 0 && n == n0 - left,
         "{n0} seeded, {n} in the last frame, {left} left"
     );
+    assert_rows_follow_ids(&last, &first, "last frame");
     let id = &last["id"].values;
-    assert!(id.windows(2).all(|w| w[0] < w[1]));
     for (row, &i) in id.iter().enumerate() {
         let i = i as usize;
-        for name in ["material", "body", "mass"] {
-            assert_eq!(
-                last[name].values[row], first[name].values[i],
-                "id {i} {name}"
-            );
-        }
         // the row is the particle seeded as id i: it is where that one went, 2 km/s x 1.2 µs
         // = 2.4 mm on (the bars fly free, unstressed)
         let dx = last["position"].values[3 * row] - first["position"].values[3 * i];

@@ -5,21 +5,17 @@ use std::path::Path;
 
 use brittle_core::input::scene::{load, load_default};
 
-const BASE: &str = r#"
-[grid]
-min = [0.0, 0.0, 0.0]
-max = [0.01, 0.01, 0.01]
-cell_size = 0.001
-[time]
-end = 1e-6
-[materials.glass]
-preset = "pyrex"
-[[bodies]]
-material = "glass"
-shape = "box"
-min = [0.0, 0.0, 0.0]
-max = [0.005, 0.005, 0.005]
-"#;
+mod common;
+
+/// A Pyrex box in a 10 mm grid: only the required keys.
+fn base() -> String {
+    format!(
+        "{}{}{}[[bodies]]\nmaterial = \"glass\"\nshape = \"box\"\nmin = [0.0, 0.0, 0.0]\nmax = [0.005, 0.005, 0.005]\n",
+        common::grid([0.0; 3], [0.01; 3], 0.001),
+        common::end_time(1e-6),
+        common::preset("glass", "pyrex"),
+    )
+}
 
 fn err(text: &str, sets: &[&str]) -> String {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
@@ -39,13 +35,13 @@ fn has(msg: &str, parts: &[&str]) {
 /// that contains every one of `parts`.
 fn refused(cases: &[(&str, &[&str])]) {
     for (set, parts) in cases {
-        has(&err(BASE, &[set]), parts);
+        has(&err(&base(), &[set]), parts);
     }
 }
 
 #[test]
 fn base_scene_and_default_scene_load() {
-    load(BASE, "s.toml", Path::new("."), &[]).unwrap();
+    load(&base(), "s.toml", Path::new("."), &[]).unwrap();
     let d = load_default(&[]).unwrap();
     assert!(d.bodies.len() >= 3 && d.materials.len() == 2);
 }
@@ -142,7 +138,7 @@ fn body_geometry_mistakes_are_named() {
 #[test]
 fn set_overrides_apply() {
     let s = load(
-        BASE,
+        &base(),
         "s.toml",
         Path::new("."),
         &[

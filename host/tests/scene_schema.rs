@@ -11,37 +11,22 @@ use brittle_core::input::schema::{keys_of, KeyDefault, PROPERTY_KEY, SCENE_KEYS,
 use tonge_ramesh::params::PropKind;
 use tonge_ramesh::{Params, PROPERTIES};
 
+mod common;
+
 /// A scene that gives only the required keys (every other key at its default): a basalt
 /// block and a Pyrex sphere above it, with an `[impact]` table naming only the basalt.
-const MINIMAL: &str = r#"
-[grid]
-min = [0.0, 0.0, 0.0]
-max = [0.004, 0.004, 0.008]
-cell_size = 0.001
-[time]
-end = 1e-6
-[materials.rock]
-preset = "basalt"
-[materials.glass]
-preset = "pyrex"
-[[bodies]]
-material = "rock"
-shape = "box"
-min = [0.0, 0.0, 0.0]
-max = [0.004, 0.004, 0.004]
-[[bodies]]
-name = "projectile"
-material = "glass"
-shape = "sphere"
-center = [0.002, 0.002, 0.0055]
-radius = 0.0012
-velocity = [0.0, 0.0, -500.0]
-[impact]
-basalt = "rock"
-"#;
-
+fn minimal() -> String {
+    format!(
+        "{}{}{}{}[[bodies]]\nmaterial = \"rock\"\nshape = \"box\"\nmin = [0.0, 0.0, 0.0]\nmax = [0.004, 0.004, 0.004]\n{}[impact]\nbasalt = \"rock\"\n",
+        common::grid([0.0; 3], [0.004, 0.004, 0.008], 0.001),
+        common::end_time(1e-6),
+        common::preset("rock", "basalt"),
+        common::preset("glass", "pyrex"),
+        common::sphere("projectile", "glass", [0.002, 0.002, 0.0055], 0.0012, [0.0, 0.0, -500.0]),
+    )
+}
 fn scene(sets: &[String]) -> Result<Scene, String> {
-    load(MINIMAL, "minimal scene", Path::new("."), sets)
+    load(&minimal(), "minimal scene", Path::new("."), sets)
 }
 
 /// The minimal scene with one `--set`.
@@ -100,8 +85,9 @@ fn every_keys_example_is_accepted_as_its_type() {
     }
     // the keys of a box by centre and size, and of a half-box, on body 0
     let corners = "min = [0.0, 0.0, 0.0]\nmax = [0.004, 0.004, 0.004]\n";
-    assert!(MINIMAL.contains(corners));
-    let centred = MINIMAL.replace(
+    let minimal = minimal();
+    assert!(minimal.contains(corners));
+    let centred = minimal.replace(
         corners,
         "center = [0.002, 0.002, 0.002]\nsize = [0.004, 0.004, 0.004]\n",
     );

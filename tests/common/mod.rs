@@ -1,6 +1,9 @@
 //! Helpers shared by the integration tests (each test file uses only some of them).
 #![allow(dead_code)]
 
+use std::ffi::c_int;
+use std::ptr::{null, null_mut};
+
 use tonge_ramesh::params::property_index;
 pub use tonge_ramesh::tensor::diag;
 use tonge_ramesh::tensor::Mat3;
@@ -146,4 +149,175 @@ pub fn assert_printed(what: &str, value: f64, text: &str) {
         printed(value, text),
         "{what}: {value:.12e} is not {text} to its printed digits"
     );
+}
+
+/// The arguments of one `umat_` call that the tests give: every other pointer is NULL, the
+/// hidden CHARACTER length 0, and NDI = 3, NSHR = NTENS − 3. Each pointer must be NULL or
+/// valid for the extent `umat_` documents.
+#[derive(Clone, Copy)]
+pub struct UmatArgs<'a> {
+    pub stress: *mut f64,
+    pub statev: *mut f64,
+    pub ddsdde: *mut f64,
+    pub sse: *mut f64,
+    pub spd: *mut f64,
+    pub ddsddt: *mut f64,
+    pub stran: *const f64,
+    pub dstran: *const f64,
+    pub dtime: f64,
+    pub temp: *mut f64,
+    pub ntens: c_int,
+    pub nstatv: c_int,
+    pub props: &'a [f64],
+    pub pnewdt: *mut f64,
+    pub dfgrd0: *const f64,
+    pub dfgrd1: *const f64,
+}
+
+impl Default for UmatArgs<'_> {
+    fn default() -> Self {
+        UmatArgs {
+            stress: null_mut(),
+            statev: null_mut(),
+            ddsdde: null_mut(),
+            sse: null_mut(),
+            spd: null_mut(),
+            ddsddt: null_mut(),
+            stran: null(),
+            dstran: null(),
+            dtime: 0.0,
+            temp: null_mut(),
+            ntens: 6,
+            nstatv: 0,
+            props: &[],
+            pnewdt: null_mut(),
+            dfgrd0: null(),
+            dfgrd1: null(),
+        }
+    }
+}
+
+/// Calls `umat_` with `a`.
+///
+/// # Safety
+/// Every pointer of `a` is NULL or valid for the extent `umat_` documents.
+pub unsafe fn call_umat(a: &UmatArgs<'_>) {
+    let (ndi, nshr) = (3 as c_int, a.ntens - 3);
+    let nprops = a.props.len() as c_int;
+    let (none, int_none) = (null::<f64>(), null::<c_int>());
+    // SAFETY: the caller's pointers are NULL or valid (above); the rest are NULL, which
+    // umat_ accepts for every argument it does not need.
+    unsafe {
+        tonge_ramesh::umat::umat_(
+            a.stress,
+            a.statev,
+            a.ddsdde,
+            a.sse,
+            a.spd,
+            null_mut(),
+            null_mut(),
+            a.ddsddt,
+            null_mut(),
+            null_mut(),
+            a.stran,
+            a.dstran,
+            none,
+            &a.dtime,
+            a.temp,
+            none,
+            none,
+            none,
+            null(),
+            &ndi,
+            &nshr,
+            &a.ntens,
+            &a.nstatv,
+            a.props.as_ptr(),
+            &nprops,
+            none,
+            none,
+            a.pnewdt,
+            none,
+            a.dfgrd0,
+            a.dfgrd1,
+            int_none,
+            int_none,
+            int_none,
+            int_none,
+            int_none,
+            int_none,
+            0,
+        );
+    }
+}
+
+/// The arrays of one `vumat_` call, each (nblock, ncomp) column-major; the optional ones
+/// (the energies) may be NULL, every argument `vumat_` does not read is NULL.
+#[derive(Clone, Copy)]
+pub struct VumatArgs<'a> {
+    pub nblock: c_int,
+    pub nshr: c_int,
+    pub nstatev: c_int,
+    pub props: &'a [f64],
+    pub dt: f64,
+    pub defgrad_old: *const f64,
+    pub defgrad_new: *const f64,
+    pub stress_old: *const f64,
+    pub state_old: *const f64,
+    pub ener_intern_old: *const f64,
+    pub ener_inelas_old: *const f64,
+    pub stress_new: *mut f64,
+    pub state_new: *mut f64,
+    pub ener_intern_new: *mut f64,
+    pub ener_inelas_new: *mut f64,
+}
+
+/// Calls `vumat_` with `a` (NDIR = 3, no field variables, no annealing).
+///
+/// # Safety
+/// Every pointer of `a` is NULL or valid for the extent `vumat_` documents.
+pub unsafe fn call_vumat(a: &VumatArgs) {
+    let (ndir, nfieldv, lanneal) = (3 as c_int, 0 as c_int, 0 as c_int);
+    let nprops = a.props.len() as c_int;
+    let none = null::<f64>();
+    // SAFETY: the caller's pointers are NULL or valid (above); the rest are NULL, which
+    // vumat_ accepts for every argument it does not read.
+    unsafe {
+        tonge_ramesh::umat::vumat_(
+            &a.nblock,
+            &ndir,
+            &a.nshr,
+            &a.nstatev,
+            &nfieldv,
+            &nprops,
+            &lanneal,
+            none,
+            none,
+            &a.dt,
+            null(),
+            none,
+            none,
+            a.props.as_ptr(),
+            none,
+            none,
+            none,
+            none,
+            none,
+            a.defgrad_old,
+            none,
+            a.stress_old,
+            a.state_old,
+            a.ener_intern_old,
+            a.ener_inelas_old,
+            none,
+            none,
+            a.defgrad_new,
+            none,
+            a.stress_new,
+            a.state_new,
+            a.ener_intern_new,
+            a.ener_inelas_new,
+            0,
+        );
+    }
 }

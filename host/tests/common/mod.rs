@@ -38,10 +38,11 @@ pub use brittle_reports::verification::{advance, c_l, momentum, uniaxial_strain_
 /// `rock` are further lines of the two material tables, `extra` further tables.
 pub fn ball_on_block(end: f64, speed: f64, glass: &str, rock: &str, extra: &str) -> String {
     format!(
-        "{grid}[boundary]\nx_min = \"symmetric\"\n[time]\nend = {end:?}\n{extra}
-[materials.glass]\npreset = \"pyrex\"\n{glass}
-[materials.rock]\npreset = \"basalt\"\n{rock}\n{block}{ball}",
+        "{grid}[boundary]\nx_min = \"symmetric\"\n{time}{extra}\n{glass_table}{glass}\n{rock_table}{rock}\n{block}{ball}",
         grid = grid([0.0; 3], [0.004, 0.004, 0.008], 0.001),
+        time = end_time(end),
+        glass_table = preset("glass", "pyrex"),
+        rock_table = preset("rock", "basalt"),
         block = cuboid("block", "rock", [0.0; 3], [0.004; 3], ""),
         ball = sphere(
             "ball",

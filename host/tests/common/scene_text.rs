@@ -7,14 +7,22 @@ pub fn grid(min: [f64; 3], max: [f64; 3], cell_size: f64) -> String {
     format!("[grid]\nmin = {min:?}\nmax = {max:?}\ncell_size = {cell_size:?}\n")
 }
 
+/// The `[time]` table: the run ends at `end` \[s\].
+pub fn end_time(end: f64) -> String {
+    format!("[time]\nend = {end:?}\n")
+}
+
+/// A material `[materials.name]` of a preset, all its properties at the preset's values.
+pub fn preset(name: &str, preset: &str) -> String {
+    format!("[materials.{name}]\npreset = \"{preset}\"\n")
+}
+
 /// Turns the artificial viscosity off.
 pub const NO_VISCOSITY: &str = "[viscosity]\nenabled = false\n";
 
 /// An elastic material `[materials.name]` of a preset: damage off, linear EOS, no heating.
-pub fn elastic(name: &str, preset: &str) -> String {
-    format!(
-        "[materials.{name}]\npreset = \"{preset}\"\ndamage = \"off\"\neos = \"linear\"\nheating = false\n"
-    )
+pub fn elastic(name: &str, preset_name: &str) -> String {
+    preset(name, preset_name) + "damage = \"off\"\neos = \"linear\"\nheating = false\n"
 }
 
 /// A `[[bodies]]` box `min`..`max`; `extra` holds further `key = value` lines of the body.

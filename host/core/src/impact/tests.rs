@@ -432,16 +432,11 @@ mod scene_text;
 /// of side 10 mm: bodies "g", "b" and "ball".
 fn scene_toml() -> String {
     format!(
-        r#"{grid}[boundary]
-x_min = "symmetric"
-[time]
-end = 1e-6
-[materials.glass]
-preset = "pyrex"
-[materials.rock]
-preset = "basalt"
-{bodies}"#,
+        "{grid}[boundary]\nx_min = \"symmetric\"\n{time}{glass}{rock}{bodies}",
         grid = scene_text::grid([0.0, -0.01, -0.01], [0.01, 0.01, 0.02], 0.002),
+        time = scene_text::end_time(1e-6),
+        glass = scene_text::preset("glass", "pyrex"),
+        rock = scene_text::preset("rock", "basalt"),
         bodies =
             scene_text::split_target_and_projectile(["g", "b", "ball"], 0.01, 0.014, 0.003, 2000.0),
     )
