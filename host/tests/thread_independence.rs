@@ -12,6 +12,7 @@ mod common;
 
 use brittle_core::impact::ImpactTracker;
 use brittle_core::input::Simulation;
+use brittle_core::output::EnergySummary;
 
 fn scene(scheme: &str) -> String {
     format!(
@@ -65,32 +66,25 @@ fn run(threads: usize, scheme: &str) -> (Simulation, ImpactTracker) {
     })
 }
 
-/// Every energy book of a balance, as bits.
-fn books(s: &Simulation) -> Vec<(&'static str, u64)> {
+/// Every energy book of a balance (the summary's `energy_j`, the contact work and the
+/// momentum), as bits.
+fn books(s: &Simulation) -> Vec<(String, u64)> {
     let b = &s.balance;
-    let f = &b.flows;
-    [
-        ("kinetic", b.kinetic),
-        ("internal", b.internal),
-        ("contact potential", b.contact_potential),
-        ("contact work", b.contact_work),
-        ("friction", b.friction),
-        ("contact guard", b.contact_guard),
-        ("dissipated", f.dissipated),
-        ("viscous", f.viscous),
-        ("viscous lag", f.viscous_lag),
-        ("degradation switch", f.degradation_switch),
-        ("heat", f.heat),
-        ("outflow", f.outflow_energy),
-        ("velocity filter", f.velocity_filter),
-        ("total", b.total()),
-        ("momentum x", b.momentum[0]),
-        ("momentum y", b.momentum[1]),
-        ("momentum z", b.momentum[2]),
-    ]
-    .into_iter()
-    .map(|(k, v)| (k, v.to_bits()))
-    .collect()
+    let energy_j = serde_json::to_value(EnergySummary::of(b)).expect("serialises");
+    let named = |k: &str, v: f64| (k.to_string(), v);
+    energy_j
+        .as_object()
+        .expect("an object")
+        .iter()
+        .map(|(k, v)| named(k, v.as_f64().expect("a number")))
+        .chain([
+            named("contact_work", b.contact_work),
+            named("momentum_x", b.momentum[0]),
+            named("momentum_y", b.momentum[1]),
+            named("momentum_z", b.momentum[2]),
+        ])
+        .map(|(k, v)| (k, v.to_bits()))
+        .collect()
 }
 
 fn compare(scheme: &str) {

@@ -10,6 +10,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::json;
 
 use crate::input::Simulation;
+use crate::solver::balance::Balance;
 use crate::solver::particles::{det3, Status};
 use crate::solver::timing::Timings;
 
@@ -214,13 +215,11 @@ pub fn write_vtu(path: &Path, sim: &Simulation, b64: bool) -> io::Result<()> {
             failed[k] = (st[f] != 0.0) as u8;
         }
     }
-    let mut w = BufWriter::new(File::create(path)?);
-    writeln!(w, "<?xml version=\"1.0\"?>")?;
-    writeln!(
-        w,
-        "<VTKFile type=\"UnstructuredGrid\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">"
+    let mut w = vtk_open(
+        path,
+        "UnstructuredGrid",
+        "version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\"",
     )?;
-    writeln!(w, "<UnstructuredGrid>")?;
     field_data(&mut w, sim)?;
     writeln!(w, "<Piece NumberOfPoints=\"{n}\" NumberOfCells=\"{n}\">")?;
     writeln!(w, "<Points>")?;
@@ -311,7 +310,22 @@ pub fn write_vtu(path: &Path, sim: &Simulation, b64: bool) -> io::Result<()> {
     }
     writeln!(w, "</PointData>")?;
     writeln!(w, "</Piece>")?;
-    writeln!(w, "</UnstructuredGrid>")?;
+    vtk_close(w, "UnstructuredGrid")
+}
+
+/// Creates the VTK XML file `path` and opens its `<VTKFile type="{kind}" {attributes}>` and
+/// `<{kind}>` elements.
+fn vtk_open(path: &Path, kind: &str, attributes: &str) -> io::Result<BufWriter<File>> {
+    let mut w = BufWriter::new(File::create(path)?);
+    writeln!(w, "<?xml version=\"1.0\"?>")?;
+    writeln!(w, "<VTKFile type=\"{kind}\" {attributes}>")?;
+    writeln!(w, "<{kind}>")?;
+    Ok(w)
+}
+
+/// Closes the elements [`vtk_open`] opened and flushes the file.
+fn vtk_close(mut w: BufWriter<File>, kind: &str) -> io::Result<()> {
+    writeln!(w, "</{kind}>")?;
     writeln!(w, "</VTKFile>")?;
     w.flush()
 }
@@ -326,22 +340,18 @@ pub struct Series {
 impl Series {
     /// Writes the PVD collection.
     pub fn write(&self, path: &Path) -> io::Result<()> {
-        let mut w = BufWriter::new(File::create(path)?);
-        writeln!(w, "<?xml version=\"1.0\"?>")?;
-        writeln!(
-            w,
-            "<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">"
+        let mut w = vtk_open(
+            path,
+            "Collection",
+            "version=\"0.1\" byte_order=\"LittleEndian\"",
         )?;
-        writeln!(w, "<Collection>")?;
         for (t, f) in &self.frames {
             writeln!(
                 w,
                 "<DataSet timestep=\"{t:e}\" group=\"\" part=\"0\" file=\"{f}\"/>"
             )?;
         }
-        writeln!(w, "</Collection>")?;
-        writeln!(w, "</VTKFile>")?;
-        w.flush()
+        vtk_close(w, "Collection")
     }
 }
 
@@ -467,6 +477,31 @@ pub struct EnergySummary {
     pub total: f64,
     /// Total at the start.
     pub initial_total: f64,
+}
+
+impl EnergySummary {
+    /// The books of the balance `b`.
+    pub fn of(b: &Balance) -> EnergySummary {
+        EnergySummary {
+            kinetic: b.kinetic,
+            internal: b.internal,
+            dissipated: b.flows.dissipated,
+            viscous: b.flows.viscous,
+            viscous_lag: b.flows.viscous_lag,
+            degradation_switch: b.flows.degradation_switch,
+            heat: b.flows.heat,
+            outflow: b.flows.outflow_energy,
+            contact_potential: b.contact_potential,
+            friction: b.friction,
+            contact_guard: b.contact_guard,
+            contact_numerical: b.contact_numerical(),
+            contact_dissipated: b.contact_dissipated(),
+            velocity_filter: b.flows.velocity_filter,
+            body_force_work: b.body_force_work,
+            total: b.total(),
+            initial_total: b.initial_total,
+        }
+    }
 }
 
 /// The pair contact of a run (`contact` in the summary).
@@ -657,25 +692,7 @@ pub fn summary(
         particle_steps_per_cpu_s: per(sim.particle_steps, cpu_s),
         energy_error: b.energy_error(),
         momentum_error: b.momentum_error(),
-        energy_j: EnergySummary {
-            kinetic: b.kinetic,
-            internal: b.internal,
-            dissipated: b.flows.dissipated,
-            viscous: b.flows.viscous,
-            viscous_lag: b.flows.viscous_lag,
-            degradation_switch: b.flows.degradation_switch,
-            heat: b.flows.heat,
-            outflow: b.flows.outflow_energy,
-            contact_potential: b.contact_potential,
-            friction: b.friction,
-            contact_guard: b.contact_guard,
-            contact_numerical: b.contact_numerical(),
-            contact_dissipated: b.contact_dissipated(),
-            velocity_filter: b.flows.velocity_filter,
-            body_force_work: b.body_force_work,
-            total: b.total(),
-            initial_total: b.initial_total,
-        },
+        energy_j: EnergySummary::of(b),
         contact: sim.contact.as_ref().map(|c| ContactSummary {
             penalty: c.law().penalty,
             friction: if c.law().friction.is_finite() {

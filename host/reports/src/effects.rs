@@ -70,47 +70,53 @@ pub struct EffectsArgs {
 pub struct Combo {
     /// Short label.
     pub label: &'static str,
-    /// What changes from the scene's own switches.
-    pub change: &'static str,
     /// Material-table keys and TOML values, e.g. `("damage", "\"off\"")`.
     pub sets: &'static [(&'static str, &'static str)],
+}
+
+impl Combo {
+    /// What changes from the scene's own switches, e.g. `damage = off, heating = false`.
+    pub fn change(&self) -> String {
+        if self.sets.is_empty() {
+            return "the scene's switches".into();
+        }
+        let sets: Vec<String> = self
+            .sets
+            .iter()
+            .map(|(k, v)| format!("{k} = {}", v.trim_matches('"')))
+            .collect();
+        sets.join(", ")
+    }
 }
 
 /// The combinations: the scene as given, each switch turned down on its own, and all off.
 pub const COMBOS: &[Combo] = &[
     Combo {
         label: "default",
-        change: "the scene's switches",
         sets: &[],
     },
     Combo {
         label: "no-interaction",
-        change: "damage = no-interaction",
         sets: &[("damage", "\"no-interaction\"")],
     },
     Combo {
         label: "damage-off",
-        change: "damage = off",
         sets: &[("damage", "\"off\"")],
     },
     Combo {
         label: "heating-off",
-        change: "heating = false",
         sets: &[("heating", "false")],
     },
     Combo {
         label: "failure-off",
-        change: "failure = false",
         sets: &[("failure", "false")],
     },
     Combo {
         label: "eos-linear",
-        change: "eos = linear",
         sets: &[("eos", "\"linear\"")],
     },
     Combo {
         label: "all-off",
-        change: "damage = off, heating = false, failure = false, eos = linear",
         sets: &[
             ("damage", "\"off\""),
             ("heating", "false"),
@@ -685,7 +691,7 @@ fn write_scene(s: &mut String, a: &EffectsArgs, m: &Measurements) {
     );
     markdown::table_head(s, &["combination", "switches changed"], "");
     for c in COMBOS {
-        let _ = writeln!(s, "| {} | {} |", c.label, c.change);
+        let _ = writeln!(s, "| {} | {} |", c.label, c.change());
     }
     let _ = writeln!(s);
     let _ = writeln!(

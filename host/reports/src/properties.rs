@@ -81,10 +81,10 @@ fn write_properties(md: &mut String) {
 
 /// Which properties each switch makes irrelevant.
 fn write_unused(md: &mut String) {
-    writeln!(md, "## Properties each switch makes irrelevant\n").unwrap();
     writeln!(
         md,
-        "Reported by `Params::unused_properties` (and the C ABI); setting them changes nothing.\n"
+        "## Properties each switch makes irrelevant\n\n\
+         Reported by `Params::unused_properties` (and the C ABI); setting them changes nothing.\n"
     )
     .unwrap();
     markdown::table_head(md, &["switches", "unused properties"], "");
@@ -116,10 +116,10 @@ fn write_unused(md: &mut String) {
 
 /// The state layout of basalt, with the slot counts the switches leave.
 fn write_layout(md: &mut String) {
-    writeln!(md, "\n## State layout\n").unwrap();
     writeln!(
         md,
-        "The state holds only what the switches need. Basalt with the defaults (20 bins):\n"
+        "\n## State layout\n\n\
+         The state holds only what the switches need. Basalt with the defaults (20 bins):\n"
     )
     .unwrap();
     let m = Material::preset("basalt").unwrap();

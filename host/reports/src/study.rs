@@ -16,6 +16,8 @@ use plotters::prelude::*;
 use tonge_ramesh::driver::{run_point, DriverOptions, Path, PointResult};
 use tonge_ramesh::{Material, Params};
 
+use crate::markdown;
+
 /// One setting of the study: the parameter overrides and the driver step.
 #[derive(Clone, Debug)]
 pub struct Setting {
@@ -483,12 +485,17 @@ fn write_method(md: &mut String, plan: &Plan) {
 /// The table of the reference runs.
 fn write_references(md: &mut String, references: &[Reference]) {
     writeln!(md, "References:\n").unwrap();
-    writeln!(
+    markdown::table_head(
         md,
-        "| preset | rate 1/s | peak strength | damage at peak | wall s |"
-    )
-    .unwrap();
-    writeln!(md, "|---|---:|---:|---:|---:|").unwrap();
+        &[
+            "preset",
+            "rate 1/s",
+            "peak strength",
+            "damage at peak",
+            "wall s",
+        ],
+        "lrrrr",
+    );
     for x in references {
         let (p, r, res, wall) = (x.preset, x.rate, &x.result, x.wall_s);
         writeln!(
@@ -540,12 +547,18 @@ fn write_case(
         sel,
     )?;
     writeln!(md, "### {p} at {r:.0e} 1/s\n\n![{p} {r:.0e}]({file})\n").unwrap();
-    writeln!(
+    markdown::table_head(
         md,
-        "| setting | peak error | damage error | wall s | µs/update | Pareto |"
-    )
-    .unwrap();
-    writeln!(md, "|---|---:|---:|---:|---:|:---:|").unwrap();
+        &[
+            "setting",
+            "peak error",
+            "damage error",
+            "wall s",
+            "µs/update",
+            "Pareto",
+        ],
+        "lrrrrc",
+    );
     let front = pareto(sel);
     for (k, s) in sel.iter().enumerate() {
         writeln!(
@@ -590,12 +603,17 @@ fn cheapest_within(
 /// The recommendation table: the cheapest setting per preset for 1 %, 5 % and 10 % error.
 fn write_recommendation(md: &mut String, plan: &Plan, samples: &[Sample]) {
     writeln!(md, "## Recommendation\n\nThe cheapest single setting whose peak-strength error stays within the target at every rate of a preset (cost: the largest wall time over the rates):\n").unwrap();
-    writeln!(
+    markdown::table_head(
         md,
-        "| preset | target | cheapest setting | worst error | cost s |"
-    )
-    .unwrap();
-    writeln!(md, "|---|---:|---|---:|---:|").unwrap();
+        &[
+            "preset",
+            "target",
+            "cheapest setting",
+            "worst error",
+            "cost s",
+        ],
+        "lrlrr",
+    );
     for &p in &plan.presets {
         for target in [0.01, 0.05, 0.10] {
             match cheapest_within(plan, samples, p, target) {
@@ -864,8 +882,19 @@ fn impact_section(md: &mut String) -> Result<(), String> {
          run on all cores of this machine.\n"
     )
     .unwrap();
-    writeln!(md, "| setting | particles | crater depth mm | crater diameter mm | front basalt mm | front glass mm | wall s |").unwrap();
-    writeln!(md, "|---|---:|---:|---:|---:|---:|---:|").unwrap();
+    markdown::table_head(
+        md,
+        &[
+            "setting",
+            "particles",
+            "crater depth mm",
+            "crater diameter mm",
+            "front basalt mm",
+            "front glass mm",
+            "wall s",
+        ],
+        "lrrrrrr",
+    );
     let mut cases: Vec<(String, Vec<String>)> = Vec::new();
     for h in [0.003, 0.002] {
         for ppc in [1, 8] {
@@ -1095,8 +1124,7 @@ fn write_benchmark_intro(md: &mut String) {
 
 /// The table head and one row per update benchmark; the ids without results go to `missing`.
 fn write_update_rows(md: &mut String, missing: &mut Vec<&'static str>) {
-    writeln!(md, "| benchmark | median | target | met |").unwrap();
-    writeln!(md, "|---|---:|---:|:---:|").unwrap();
+    markdown::table_head(md, &["benchmark", "median", "target", "met"], "lrrc");
     for (id, label, target) in UPDATE_BENCHMARKS {
         let Some(t) = per_element(id) else {
             missing.push(id);

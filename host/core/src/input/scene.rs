@@ -402,50 +402,35 @@ pub fn apply_set(doc: &mut toml::Table, assignment: &str) -> Result<(), String> 
         return Err(format!("--set {assignment}: empty segment in key `{path}`"));
     }
     let value = parse_value(value.trim());
-    set_in_table(doc, &segs, 0, value).map_err(|m| format!("--set {assignment}: {m}"))
-}
-
-fn set_in_table(
-    t: &mut toml::Table,
-    segs: &[&str],
-    i: usize,
-    value: toml::Value,
-) -> Result<(), String> {
-    let seg = segs[i];
-    if i + 1 == segs.len() {
-        t.insert(seg.to_string(), value);
-        return Ok(());
-    }
-    let next = t
-        .entry(seg.to_string())
+    let mut v = doc
+        .entry(segs[0].to_string())
         .or_insert_with(|| toml::Value::Table(toml::Table::new()));
-    set_in_value(next, segs, i + 1, value)
+    for i in 1..segs.len() {
+        v = child(v, &segs[..i], segs[i]).map_err(|m| format!("--set {assignment}: {m}"))?;
+    }
+    *v = value;
+    Ok(())
 }
 
-fn set_in_value(
-    v: &mut toml::Value,
-    segs: &[&str],
-    i: usize,
-    value: toml::Value,
-) -> Result<(), String> {
-    let here = segs[..i].join(".");
+/// The entry `seg` of `v`, the value at the path `here`: a table's key (created as an empty
+/// table when missing) or an array's index.
+fn child<'a>(
+    v: &'a mut toml::Value,
+    here: &[&str],
+    seg: &str,
+) -> Result<&'a mut toml::Value, String> {
+    let here = here.join(".");
     match v {
-        toml::Value::Table(t) => set_in_table(t, segs, i, value),
+        toml::Value::Table(t) => Ok(t
+            .entry(seg.to_string())
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()))),
         toml::Value::Array(a) => {
-            let seg = segs[i];
             let idx: usize = seg
                 .parse()
                 .map_err(|_| format!("`{here}` is an array; `{seg}` is not an index"))?;
             let len = a.len();
-            let slot = a
-                .get_mut(idx)
-                .ok_or_else(|| format!("index {idx} out of range for `{here}` (length {len})"))?;
-            if i + 1 == segs.len() {
-                *slot = value;
-                Ok(())
-            } else {
-                set_in_value(slot, segs, i + 1, value)
-            }
+            a.get_mut(idx)
+                .ok_or_else(|| format!("index {idx} out of range for `{here}` (length {len})"))
         }
         _ => Err(format!("`{here}` is a value, not a table")),
     }
@@ -561,14 +546,32 @@ fn finite_vec(v: &[f64; 3], key: &str) -> Result<(), String> {
 }
 
 fn face(v: &Option<String>, key: &str) -> Result<Face, String> {
-    match v.as_deref() {
-        None | Some("free") => Ok(Face::Free),
-        Some("symmetric") | Some("roller") => Ok(Face::Symmetric),
-        Some("fixed") => Ok(Face::Fixed),
-        Some(s) => Err(format!(
-            "boundary.{key} = \"{s}\": expected \"free\", \"symmetric\" or \"fixed\""
-        )),
+    keyword(
+        &format!("boundary.{key}"),
+        v.as_deref().unwrap_or("free"),
+        &[
+            (&["free"], Face::Free),
+            (&["symmetric", "roller"], Face::Symmetric),
+            (&["fixed"], Face::Fixed),
+        ],
+    )
+}
+
+/// The value of `key = "given"` among `options`, each its names (the first is the one
+/// messages list) and its value; the error names the key, the value and the choices.
+fn keyword<T: Copy>(key: &str, given: &str, options: &[(&[&str], T)]) -> Result<T, String> {
+    if let Some((_, value)) = options.iter().find(|(names, _)| names.contains(&given)) {
+        return Ok(*value);
     }
+    let names: Vec<String> = options
+        .iter()
+        .map(|(n, _)| format!("\"{}\"", n[0]))
+        .collect();
+    let choices = match names.split_last() {
+        Some((last, rest)) if !rest.is_empty() => format!("{} or {last}", rest.join(", ")),
+        _ => names.concat(),
+    };
+    Err(format!("{key} = \"{given}\": expected {choices}"))
 }
 
 /// Checks a parsed scene and builds it: every error is prefixed with `source`.
@@ -690,13 +693,14 @@ fn ppc_per_axis(ppc: i64) -> Result<usize, String> {
 
 /// The shape function named by `grid.shape`.
 fn shape_kind(shape: &str) -> Result<ShapeKind, String> {
-    match shape {
-        "ugimp" => Ok(ShapeKind::Ugimp),
-        "cpgimp" => Ok(ShapeKind::Cpgimp),
-        s => Err(format!(
-            "grid.shape = \"{s}\": expected \"ugimp\" or \"cpgimp\""
-        )),
-    }
+    keyword(
+        "grid.shape",
+        shape,
+        &[
+            (&["ugimp"], ShapeKind::Ugimp),
+            (&["cpgimp"], ShapeKind::Cpgimp),
+        ],
+    )
 }
 
 /// The six boundary faces, [min, max] per axis, checked in x, y, z order.
@@ -729,15 +733,11 @@ fn check_output(o: &RawOutput) -> Result<bool, String> {
     if !(o.every >= 0.0 && o.every.is_finite()) {
         return Err(format!("output.every must be >= 0, got {}", plain(o.every)));
     }
-    let vtu_base64 = match o.format.as_str() {
-        "base64" | "binary" => true,
-        "ascii" => false,
-        s => {
-            return Err(format!(
-                "output.format = \"{s}\": expected \"base64\" or \"ascii\""
-            ))
-        }
-    };
+    let vtu_base64 = keyword(
+        "output.format",
+        &o.format,
+        &[(&["base64", "binary"], true), (&["ascii"], false)],
+    )?;
     if o.history_every < 1 {
         return Err(format!(
             "output.history_every must be >= 1, got {}",
@@ -765,15 +765,11 @@ fn contact_law(c: &RawContact) -> Result<ContactLaw, String> {
             plain(c.friction)
         ));
     }
-    let friction = match c.kind.as_str() {
-        "friction" => c.friction,
-        "no-slip" => f64::INFINITY,
-        s => {
-            return Err(format!(
-                "contact.kind = \"{s}\": expected \"friction\" or \"no-slip\""
-            ))
-        }
-    };
+    let friction = keyword(
+        "contact.kind",
+        &c.kind,
+        &[(&["friction"], c.friction), (&["no-slip"], f64::INFINITY)],
+    )?;
     for (k, x, lo, hi) in [
         ("penalty", c.penalty, 1e-3, 1e3),
         ("guard_depth", c.guard_depth, 0.0, 1.0),
@@ -804,24 +800,19 @@ fn check_solver(s: &RawSolver) -> Result<(Scheme, ErrorPolicy, Option<usize>), S
             plain(s.pic_fraction)
         ));
     }
-    let scheme = match s.scheme.as_deref() {
-        None | Some("usl") => Scheme::Usl,
-        Some("musl") => Scheme::Musl,
-        Some(x) => {
-            return Err(format!(
-                "solver.scheme = \"{x}\": expected \"usl\" or \"musl\""
-            ))
-        }
-    };
-    let on_material_error = match s.on_material_error.as_deref() {
-        None | Some("erode") => ErrorPolicy::Erode,
-        Some("abort") => ErrorPolicy::Abort,
-        Some(x) => {
-            return Err(format!(
-                "solver.on_material_error = \"{x}\": expected \"erode\" or \"abort\""
-            ))
-        }
-    };
+    let scheme = keyword(
+        "solver.scheme",
+        s.scheme.as_deref().unwrap_or("usl"),
+        &[(&["usl"], Scheme::Usl), (&["musl"], Scheme::Musl)],
+    )?;
+    let on_material_error = keyword(
+        "solver.on_material_error",
+        s.on_material_error.as_deref().unwrap_or("erode"),
+        &[
+            (&["erode"], ErrorPolicy::Erode),
+            (&["abort"], ErrorPolicy::Abort),
+        ],
+    )?;
     let chunk = match s.chunk {
         None => None,
         Some(n) if (16..=1 << 24).contains(&n) => Some(n as usize),
