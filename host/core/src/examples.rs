@@ -11,8 +11,8 @@ use serde::Serialize;
 use crate::impact::ImpactTracker;
 use crate::input::scene::{self, Geometry, Scene};
 use crate::input::Simulation;
+use crate::measure::{momentum_and_mass, ZeroCrossings};
 use crate::run::RunObserver;
-use crate::solver::particles::Status;
 
 /// What an example demonstrates (which measurement its [`Demo`] makes).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -191,17 +191,7 @@ fn body(scene: &Scene, name: &str) -> Result<usize, String> {
 
 /// Momentum and mass of the active particles of body `b`.
 fn body_momentum(sim: &Simulation, b: usize) -> ([f64; 3], f64) {
-    let p = &sim.particles;
-    let (mut mom, mut mass) = ([0.0; 3], 0.0);
-    for i in 0..p.len() {
-        if p.body[i] as usize == b && p.status[i] == Status::Active {
-            for d in 0..3 {
-                mom[d] += p.mass[i] * p.v[i][d];
-            }
-            mass += p.mass[i];
-        }
-    }
-    (mom, mass)
+    momentum_and_mass(sim, |i| sim.particles.body[i] as usize == b)
 }
 
 /// Plate impact (flyer and target of one material, flyer moving along +x): the target, the
@@ -288,24 +278,19 @@ struct Bar {
     left: usize,
     /// Analytic period 2L/c_L \[s\].
     period: f64,
-    last: (f64, f64),
-    crossings: Vec<f64>,
+    crossings: ZeroCrossings,
 }
 
 impl Bar {
     fn observe(&mut self, sim: &Simulation) {
-        let p = body_momentum(sim, self.left).0[0];
-        let (t0, p0) = self.last;
-        if p0 != 0.0 && p.signum() != p0.signum() {
-            // linear interpolation of the crossing within the step
-            self.crossings.push(t0 + (sim.time - t0) * p0 / (p0 - p));
-        }
-        self.last = (sim.time, p);
+        self.crossings
+            .sample(sim.time, body_momentum(sim, self.left).0[0]);
     }
 
     fn checks(&self) -> Vec<Check> {
         let t = self.period;
-        let measured = (self.crossings.len() >= 3).then(|| self.crossings[2] - self.crossings[0]);
+        let crossings = &self.crossings.times;
+        let measured = (crossings.len() >= 3).then(|| crossings[2] - crossings[0]);
         vec![
             // d'Alembert: the left half's momentum crosses zero at T/4, 3T/4, 5T/4.
             Check::new(
@@ -318,7 +303,7 @@ impl Bar {
             Check::new(
                 "first zero crossing",
                 "s",
-                self.crossings.first().copied(),
+                crossings.first().copied(),
                 Some(t / 4.0),
                 "T/4",
             ),
@@ -458,8 +443,7 @@ impl Demo {
                 State::Bar(Bar {
                     left,
                     period: 2.0 * (hi[0] - lo[0]) / c,
-                    last: (0.0, 0.0),
-                    crossings: Vec::new(),
+                    crossings: ZeroCrossings::default(),
                 })
             }
             Shows::Bounce => {
@@ -511,7 +495,7 @@ impl RunObserver for Demo {
     fn on_start(&mut self, sim: &Simulation) {
         match &mut self.state {
             State::Crater(t) => *t = ImpactTracker::new(sim).map(Box::new),
-            State::Bar(b) => b.last = (sim.time, body_momentum(sim, b.left).0[0]),
+            State::Bar(b) => b.observe(sim),
             _ => {}
         }
     }

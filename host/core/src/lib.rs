@@ -5,7 +5,8 @@
 //!    pair contact, material phase, balances, and the [`solver::sim::Simulation`] with its
 //!    step. Depends on the library only.
 //! 2. [`input`] (TOML scenes, material tables, seeding) and the run outputs ([`output`]:
-//!    VTU/PVD, CSV, JSON; [`run`]: the time loop with its [`run::RunObserver`] hooks).
+//!    VTU/PVD, CSV, JSON; [`run`]: the time loop with its [`run::RunObserver`] hooks;
+//!    [`measure`]: momenta and zero crossings that examples and verification cases measure).
 //! 3. [`impact`]: crater, failed zone, damage fronts, the [`impact::ImpactTracker`] observer
 //!    and its per-run figures.
 //! 4. [`examples`]: the quick example scenes of `brittle run --example NAME`, each with the
@@ -22,6 +23,7 @@
 pub mod examples;
 pub mod impact;
 pub mod input;
+pub mod measure;
 pub mod output;
 pub mod run;
 pub mod solver;

@@ -15,6 +15,7 @@ use std::path::{Path, PathBuf};
 
 use brittle_core::input::scene::load;
 use brittle_core::input::Simulation;
+use brittle_core::measure::ZeroCrossings;
 use brittle_core::solver::particles::Status;
 
 use crate::markdown;
@@ -183,19 +184,7 @@ pub fn c_l(rho0: f64, c0: f64, g0: f64) -> f64 {
     ((rho0 * c0 * c0 + 4.0 / 3.0 * g0) / rho0).sqrt()
 }
 
-/// Σ m v over the active particles selected by `pick(index)`.
-pub fn momentum(sim: &Simulation, pick: impl Fn(usize) -> bool) -> [f64; 3] {
-    let p = &sim.particles;
-    let mut out = [0.0; 3];
-    for i in 0..p.len() {
-        if p.status[i] == Status::Active && pick(i) {
-            for (o, v) in out.iter_mut().zip(p.v[i]) {
-                *o += p.mass[i] * v;
-            }
-        }
-    }
-    out
-}
+pub use brittle_core::measure::momentum;
 
 /// The grid, boundary and time tables of a one-cell-thick bar in uniaxial strain along x.
 pub fn uniaxial_strain_bar(xmin: f64, xmax: f64, h: f64) -> String {
@@ -253,17 +242,13 @@ pub fn free_bar() -> Vec<Check> {
     let mut sim = bar_started("");
     let period = bar_period(&sim);
     let left = |sim: &Simulation| momentum(sim, |i| sim.particles.x[i][0] < BAR_L / 2.0)[0];
-    let mut crossings = Vec::new();
-    let (mut t_prev, mut p_prev) = (sim.time, left(&sim));
+    let mut crossings = ZeroCrossings::default();
+    crossings.sample(sim.time, left(&sim));
     let (mut worst_hi, mut worst_lo) = (0.0f64, 0.0f64);
     let mut at_phase = (f64::INFINITY, f64::NAN);
     while sim.time < 1.6 * period {
         sim.step().unwrap();
-        let pl = left(&sim);
-        if pl.signum() != p_prev.signum() {
-            crossings.push(t_prev + (sim.time - t_prev) * p_prev / (p_prev - pl));
-        }
-        (t_prev, p_prev) = (sim.time, pl);
+        crossings.sample(sim.time, left(&sim));
         let e = sim.balance.energy_error();
         worst_hi = worst_hi.max(e);
         worst_lo = worst_lo.min(e);
@@ -271,6 +256,7 @@ pub fn free_bar() -> Vec<Check> {
             at_phase = ((sim.time - 1.5 * period).abs(), e);
         }
     }
+    let crossings = crossings.times;
     assert!(crossings.len() >= 3, "zero crossings {crossings:?}");
     // crossings at T/4, 3T/4, 5T/4
     let measured = crossings[2] - crossings[0];
@@ -609,82 +595,21 @@ pub fn plate_impact() -> Vec<Check> {
         let q = |name: &str| format!("{name} at V = {} m/s", sh.v);
         let up = sh.v / 2.0;
         let us_h = c0 + s * up;
-        out.push(Check::new(
-            case,
-            q("u_p from the target's momentum [m/s]"),
-            up,
-            sh.up_momentum,
-            Bound::Relative(0.01),
-            "u_p = V/2 by symmetry; momentum conservation gives u_p = P_target/(ρ0 A X_s); X_s is the front's current position, off the reference one by half the ramp's displacement (~0.3 %)",
-        ));
-        out.push(Check::new(
-            case,
-            q("u_p, plateau mean [m/s]"),
-            up,
-            sh.up,
-            Bound::Relative(0.03),
-            "the particle velocities behind the front ring by ±15 % (the unfiltered FLIP update: a known limitation), and the ringing's overshoot just behind the front holds momentum the plateau (1 mm ahead of the impact face to 1.5 mm behind the front) leaves out: its means of u_p, P and η sit 1–2 % low",
-        ));
-        out.push(Check::new(
-            case,
-            q("U_s [m/s]"),
-            us_h,
-            sh.us,
-            Bound::Relative(0.01),
-            "U_s = C0 + S u_p (the EOS's Hugoniot); the front is interpolated to ~0.05 h and fitted over 1.6 µs (~7 mm of travel), so the fit is good to ~1e-3; the viscous shock's width is steady",
-        ));
-        out.push(Check::new(
-            case,
-            q("front residual from the fit [m]"),
-            0.0,
-            sh.residual,
-            Bound::Absolute(0.25 * PL_H),
-            "a steady shock moves at constant speed: every snapshot's front within a quarter cell of the line",
-        ));
         let p_h = rho0 * us_h * up;
-        out.push(Check::new(
-            case,
-            q("P [Pa]"),
-            p_h,
-            sh.pressure,
-            Bound::Relative(0.03),
-            "P = ρ0 U_s u_p on the Hugoniot U_s = C0 + S u_p, from the EOS's C0 and S (not from measured values); the plateau mean's ringing bias as for u_p",
-        ));
         let eta_h = up / us_h;
-        out.push(Check::new(
-            case,
-            q("η = 1 − J"),
-            eta_h,
-            sh.eta,
-            Bound::Relative(0.03),
-            "mass conservation across the shock: η = u_p/U_s with the Hugoniot's U_s; the plateau mean's ringing bias as for u_p",
-        ));
         // energy jump: E_H = ½ u_p² (Rankine–Hugoniot), E = c_v(θ − θ0) + e_c(η) (MODEL_SPEC §23.1, option A)
         let theta_h = theta0 + (0.5 * up * up - cold_energy(c0, s, gamma0, cv, theta0, eta_h)) / cv;
-        out.push(Check::new(
-            case,
-            q("θ − θ0 behind the shock [K]"),
-            theta_h - theta0,
-            sh.theta - theta0,
-            Bound::Relative(0.1),
-            "Hugoniot temperature θ_H = θ0 + (½u_p² − e_c(η_H))/c_v (E_H = ½u_p², E = c_v(θ − θ0) + e_c(η), MODEL_SPEC §23.1): the isentrope's heating plus the entropy the viscosity adds; θ − θ0 is the difference of two close energies: dθ/dη = (P/ρ0)/c_v, so the plateau's 1–2 % in η moves it by 5–10 %",
-        ));
-        out.push(Check::new(
-            case,
-            q("smallest net viscous work [J]"),
-            0.0,
-            sh.viscous_min.0,
-            Bound::Range(0.0, f64::INFINITY),
-            "the artificial viscosity dissipates: its cumulative net work (with the lagged part) is ≥ 0 at every step",
-        ));
-        out.push(Check::new(
-            case,
-            q("smallest step increment of the viscous dissipation [J]"),
-            0.0,
-            sh.viscous_min.1,
-            Bound::Range(0.0, f64::INFINITY),
-            "the dissipating part's book only grows",
-        ));
+        out.extend(vec![
+            Check::new(case, q("u_p from the target's momentum [m/s]"), up, sh.up_momentum, Bound::Relative(0.01), "u_p = V/2 by symmetry; momentum conservation gives u_p = P_target/(ρ0 A X_s); X_s is the front's current position, off the reference one by half the ramp's displacement (~0.3 %)"),
+            Check::new(case, q("u_p, plateau mean [m/s]"), up, sh.up, Bound::Relative(0.03), "the particle velocities behind the front ring by ±15 % (the unfiltered FLIP update: a known limitation), and the ringing's overshoot just behind the front holds momentum the plateau (1 mm ahead of the impact face to 1.5 mm behind the front) leaves out: its means of u_p, P and η sit 1–2 % low"),
+            Check::new(case, q("U_s [m/s]"), us_h, sh.us, Bound::Relative(0.01), "U_s = C0 + S u_p (the EOS's Hugoniot); the front is interpolated to ~0.05 h and fitted over 1.6 µs (~7 mm of travel), so the fit is good to ~1e-3; the viscous shock's width is steady"),
+            Check::new(case, q("front residual from the fit [m]"), 0.0, sh.residual, Bound::Absolute(0.25 * PL_H), "a steady shock moves at constant speed: every snapshot's front within a quarter cell of the line"),
+            Check::new(case, q("P [Pa]"), p_h, sh.pressure, Bound::Relative(0.03), "P = ρ0 U_s u_p on the Hugoniot U_s = C0 + S u_p, from the EOS's C0 and S (not from measured values); the plateau mean's ringing bias as for u_p"),
+            Check::new(case, q("η = 1 − J"), eta_h, sh.eta, Bound::Relative(0.03), "mass conservation across the shock: η = u_p/U_s with the Hugoniot's U_s; the plateau mean's ringing bias as for u_p"),
+            Check::new(case, q("θ − θ0 behind the shock [K]"), theta_h - theta0, sh.theta - theta0, Bound::Relative(0.1), "Hugoniot temperature θ_H = θ0 + (½u_p² − e_c(η_H))/c_v (E_H = ½u_p², E = c_v(θ − θ0) + e_c(η), MODEL_SPEC §23.1): the isentrope's heating plus the entropy the viscosity adds; θ − θ0 is the difference of two close energies: dθ/dη = (P/ρ0)/c_v, so the plateau's 1–2 % in η moves it by 5–10 %"),
+            Check::new(case, q("smallest net viscous work [J]"), 0.0, sh.viscous_min.0, Bound::Range(0.0, f64::INFINITY), "the artificial viscosity dissipates: its cumulative net work (with the lagged part) is ≥ 0 at every step"),
+            Check::new(case, q("smallest step increment of the viscous dissipation [J]"), 0.0, sh.viscous_min.1, Bound::Range(0.0, f64::INFINITY), "the dissipating part's book only grows"),
+        ]);
     }
     let slope = (shots[1].us - shots[0].us) / (shots[1].up - shots[0].up);
     out.push(Check::new(
