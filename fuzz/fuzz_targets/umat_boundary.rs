@@ -550,17 +550,8 @@ fn fuzz_vumat(input: &mut Bytes) {
     // Component-major arrays: component c of point k at [k + nb c].
     let mut fo = vec![0.0; nb * nf];
     let mut fnew = vec![0.0; nb * nf];
-    let map3: [(usize, usize); 9] = [
-        (0, 0),
-        (1, 1),
-        (2, 2),
-        (0, 1),
-        (1, 2),
-        (2, 0),
-        (1, 0),
-        (2, 1),
-        (0, 2),
-    ];
+    // VUMAT's component order F11 F22 F33 F12 F23 F31 F21 F32 F13, as row-major indices
+    const FMAP: [usize; 9] = [0, 4, 8, 1, 5, 6, 3, 7, 2];
     for k in 0..nb {
         let a = if input.bool(4) {
             input.deformation(0.01, 1.0)
@@ -569,9 +560,8 @@ fn fuzz_vumat(input: &mut Bytes) {
         };
         let b = input.deformation(0.01, 1.0);
         for c in 0..nf.min(9) {
-            let (i, j) = map3[c];
-            fo[k + nb * c] = a[3 * i + j];
-            fnew[k + nb * c] = b[3 * i + j];
+            fo[k + nb * c] = a[FMAP[c]];
+            fnew[k + nb * c] = b[FMAP[c]];
         }
     }
     let mut so = vec![0.0; nb * ncomp];
