@@ -58,7 +58,7 @@ fn newton_on_the_algorithmic_tangent_converges_through_the_peak() {
 
 #[test]
 fn newton_on_the_frozen_elastic_tangent_stalls_before_the_peak() {
-    // The behaviour issue 16 reports (tangent = 0): the elastic tangent of the current state
+    // The behaviour of the frozen tangent (tangent = 0): the elastic tangent of the current state
     // overestimates the lateral stiffness once damage grows, and near the peak Newton no
     // longer converges within 50 iterations.
     let (props, nstatv, _) = basalt();

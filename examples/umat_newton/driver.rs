@@ -122,7 +122,7 @@ pub fn call_umat(
     let cmname = b'M' as std::ffi::c_char;
     // SAFETY: every array is valid for the extent umat_ reads or writes (NTENS = 6, NSTATV,
     // NPROPS), the optional ones are NULL; no hidden CHARACTER length is passed, as by the
-    // FE code of issue 16 (umat_ never reads it).
+    // strain-only FE codes that call it (umat_ never reads it).
     unsafe {
         umat_(
             stress.as_mut_ptr(),

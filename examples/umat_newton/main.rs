@@ -1,4 +1,4 @@
-//! Newton iterations of a finite-element code on `umat_`'s DDSDDE (issue 16): basalt in
+//! Newton iterations of a finite-element code on `umat_`'s DDSDDE: basalt in
 //! uniaxial stress through its peak, the lateral stresses driven to zero by Newton with the
 //! elastic tangent of the current state (`tangent = 0`) and with the algorithmic tangent of
 //! the increment (`tangent = 1`); then the cost of `tangent = 1` per call.

@@ -1,7 +1,7 @@
 //! Fuzzes the C ABI: arbitrary bytes become a property array for `tr_material_new` and a
 //! short sequence of increments (F pairs, dt, state overrides) for `tr_material_update`.
 //!
-//! Invariants checked on every call (issue 4, MODEL_SPEC §22.6):
+//! Invariants checked on every call (MODEL_SPEC §22.6):
 //! - no panic anywhere (libfuzzer-sys aborts on any panic, even one the ABI would catch, and
 //!   `TR_ERR_PANIC` is asserted absent);
 //! - `tr_material_new`: on error `*out` is untouched and the message is non-empty;

@@ -1111,7 +1111,7 @@ static void test_vumat(void) {
 }
 
 /* ------------------------------------------------------------------------------------- */
-/* The UMAT boundary of issue 16: a small-strain FE code (STRAN and DSTRAN only, NULL
+/* The UMAT boundary of a small-strain FE code (STRAN and DSTRAN only, NULL
  * DFGRD0, DFGRD1, PNEWDT, TEMP, DROT and CELENT, a one-character CMNAME), both Voigt orders,
  * the umat_status slot, the algorithmic tangent, abort_on_error and the message budget. */
 
