@@ -18,6 +18,7 @@ use std::time::Instant;
 use clap::Args;
 
 use crate::figures::ConvergenceLine;
+use crate::impact_compare::{self, Variant, VARIANTS};
 use brittle_core::impact::figures::{self, FrontRun, PlanePanel};
 use brittle_core::impact::run;
 use brittle_core::impact::ImpactSummary;
@@ -46,6 +47,8 @@ pub struct Case {
     pub label: &'static str,
     /// Scene file name.
     pub file: &'static str,
+    /// Scene file of the experiment's conditions (offset impact site, support table).
+    pub experiment_file: &'static str,
     /// Folder-name key.
     pub key: &'static str,
     /// The paper's simulated end time after impact \[s\] (§4).
@@ -64,6 +67,7 @@ pub const CASES: [Case; 2] = [
     Case {
         label: "1.0 km/s",
         file: "impact-1.0kms.toml",
+        experiment_file: "experiment-1.0kms.toml",
         key: "1.0kms",
         end_after_impact: 52e-6,
         paper_sim: (8e-3, 21e-3),
@@ -72,6 +76,7 @@ pub const CASES: [Case; 2] = [
     Case {
         label: "2.2 km/s",
         file: "impact-2.2kms.toml",
+        experiment_file: "experiment-2.2kms.toml",
         key: "2.2kms",
         end_after_impact: 77e-6,
         paper_sim: (21e-3, 29e-3),
@@ -111,8 +116,14 @@ pub struct ImpactReport {
     #[arg(long, default_value_t = 8)]
     pub ppc: u32,
     /// Cell sizes (m) at which the other step schemes (update-stress-last, and MUSL with an
-    /// XPIC(2) blend) are run beside the scenes' own MUSL, comma separated; empty for none.
-    #[arg(long, value_delimiter = ',', default_value = "0.005,0.0025")]
+    /// XPIC(2) blend) are run beside the scenes' own MUSL, comma separated; the option alone
+    /// for none.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        num_args = 0..,
+        default_value = "0.005,0.0025"
+    )]
     pub scheme_cells: Vec<f64>,
     /// Wall-time budget for the runs (s).
     #[arg(
@@ -125,6 +136,20 @@ pub struct ImpactReport {
     /// Read the outputs of earlier runs where they exist instead of running again.
     #[arg(long)]
     pub reuse: bool,
+    /// Cell sizes (m) of the variant comparison, comma separated: every variant runs at the
+    /// finest, the variants marked for the mesh sensitivity at each; the option alone for none.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        num_args = 0..,
+        default_value = "0.005,0.0025",
+        allow_negative_numbers = true
+    )]
+    pub compare_cells: Vec<f64>,
+    /// Variants of the comparison by key, comma separated (paper, experiment, ...) [default:
+    /// every variant].
+    #[arg(long, value_delimiter = ',')]
+    pub variants: Vec<String>,
 }
 
 /// A finished (or re-read) run.
@@ -148,6 +173,8 @@ pub struct Outcome {
     pub reused: bool,
     /// Step scheme: index into [`SCHEMES`] (0: the scenes' own).
     pub scheme: usize,
+    /// Variant of the comparison: index into [`VARIANTS`] (None: the scenes' own run).
+    pub variant: Option<usize>,
 }
 
 /// A step scheme of the comparison: label, `--set` overrides on top of the scene, and the
@@ -202,7 +229,7 @@ impl Outcome {
         }
         v
     }
-    fn last(&self) -> ImpactRecord {
+    pub(crate) fn last(&self) -> ImpactRecord {
         self.records.last().copied().unwrap_or_default()
     }
 }
@@ -218,6 +245,63 @@ pub struct Skipped {
     pub estimate_s: f64,
     /// Step scheme: index into [`SCHEMES`].
     pub scheme: usize,
+    /// Variant of the comparison (None: the scenes' own run).
+    pub variant: Option<usize>,
+}
+
+/// One run of the report: a speed at a cell size, with a step scheme or a comparison variant.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Job {
+    cell: f64,
+    case: usize,
+    scheme: usize,
+    variant: Option<usize>,
+}
+
+impl Job {
+    /// The run's folder.
+    fn dir(&self, o: &ImpactReport) -> PathBuf {
+        match self.variant {
+            Some(v) => impact_compare::run_dir(&o.runs, v, self.case, self.cell, o.ppc),
+            None => run_dir(&o.runs, &CASES[self.case], self.cell, o.ppc, self.scheme),
+        }
+    }
+
+    /// The scene file.
+    fn scene(&self, o: &ImpactReport) -> PathBuf {
+        match self.variant {
+            Some(v) => o.scenes.join(VARIANTS[v].scene_file(self.case)),
+            None => o.scenes.join(CASES[self.case].file),
+        }
+    }
+
+    /// The `--set` overrides on top of the scene.
+    fn sets(&self, o: &ImpactReport) -> Vec<String> {
+        let mut sets = vec![
+            format!("grid.cell_size={}", self.cell),
+            format!("grid.ppc={}", o.ppc),
+            "output.vtu=false".to_string(),
+        ];
+        sets.extend(SCHEMES[self.scheme].sets.iter().map(|x| x.to_string()));
+        if let Some(v) = self.variant {
+            sets.extend(VARIANTS[v].sets.iter().map(|x| x.to_string()));
+        }
+        sets
+    }
+
+    /// Progress label, e.g. "2.2 km/s at h = 5 mm (usl)".
+    fn label(&self) -> String {
+        let tag = match self.variant {
+            Some(v) => format!(" ({})", VARIANTS[v].label),
+            None if self.scheme != 0 => format!(" ({})", SCHEMES[self.scheme].label),
+            None => String::new(),
+        };
+        format!(
+            "{} at h = {} mm{tag}",
+            CASES[self.case].label,
+            self.cell * 1e3
+        )
+    }
 }
 
 fn run_dir(runs: &Path, case: &Case, cell: f64, ppc: u32, scheme: usize) -> PathBuf {
@@ -229,14 +313,7 @@ fn run_dir(runs: &Path, case: &Case, cell: f64, ppc: u32, scheme: usize) -> Path
     runs.join(format!("{}-h{}mm-ppc{}{tag}", case.key, cell * 1e3, ppc))
 }
 
-fn read_outcome(
-    dir: &Path,
-    case: usize,
-    cell: f64,
-    ppc: u32,
-    reused: bool,
-    scheme: usize,
-) -> Result<Outcome, String> {
+fn read_outcome(dir: &Path, job: &Job, ppc: u32, reused: bool) -> Result<Outcome, String> {
     let sp = dir.join("summary.json");
     let text =
         std::fs::read_to_string(&sp).map_err(|e| format!("cannot read {}: {e}", sp.display()))?;
@@ -255,33 +332,25 @@ fn read_outcome(
     let records = read_history_csv(&dir.join("impact.csv"))?;
     let plane = read_plane_csv(&dir.join("impact_plane.csv"))?;
     Ok(Outcome {
-        case,
-        cell,
+        case: job.case,
+        cell: job.cell,
         ppc,
         summary,
         impact,
         records,
         plane,
         reused,
-        scheme,
+        scheme: job.scheme,
+        variant: job.variant,
     })
 }
 
-fn run_case(o: &ImpactReport, case: usize, cell: f64, scheme: usize) -> Result<Outcome, String> {
-    let c = &CASES[case];
-    let dir = run_dir(&o.runs, c, cell, o.ppc, scheme);
-    let mut sets = vec![
-        format!("grid.cell_size={cell}"),
-        format!("grid.ppc={}", o.ppc),
-        "output.vtu=false".to_string(),
-    ];
-    sets.extend(SCHEMES[scheme].sets.iter().map(|x| x.to_string()));
-    let scene = brittle_core::input::scene::load_file(&o.scenes.join(c.file), &sets)?;
+fn run_case(o: &ImpactReport, job: &Job) -> Result<Outcome, String> {
+    let dir = job.dir(o);
+    let file = job.scene(o);
+    let scene = brittle_core::input::scene::load_file(&file, &job.sets(o))?;
     if scene.impact.is_none() {
-        return Err(format!(
-            "{}: no [impact] table",
-            o.scenes.join(c.file).display()
-        ));
+        return Err(format!("{}: no [impact] table", file.display()));
     }
     let mut sim = Simulation::new(scene)?;
     let opts = RunOptions {
@@ -295,15 +364,16 @@ fn run_case(o: &ImpactReport, case: usize, cell: f64, scheme: usize) -> Result<O
         .impact
         .ok_or_else(|| format!("{}: no impact measurements", dir.display()))?;
     Ok(Outcome {
-        case,
-        cell,
+        case: job.case,
+        cell: job.cell,
         ppc: o.ppc,
         summary: r.run.summary,
         impact,
         records: r.records,
         plane: r.plane,
         reused: false,
-        scheme,
+        scheme: job.scheme,
+        variant: job.variant,
     })
 }
 
@@ -323,36 +393,72 @@ fn coarse_to_fine(cells: &[f64]) -> Vec<f64> {
     cells
 }
 
-/// The runs in order, as (cell size, case, scheme): the scenes' own scheme at every
-/// resolution, coarse to fine (the 2.2 km/s impact first: it is the one the paper's Fig. 3
-/// shows), then the other schemes at `scheme_cells`.
-fn plan(o: &ImpactReport) -> Vec<(f64, usize, usize)> {
+/// The runs in order: the scenes' own scheme at every resolution, coarse to fine (the
+/// 2.2 km/s impact first: it is the one the paper's Fig. 3 shows), then the other schemes at
+/// `scheme_cells`, then the `selected` variants of the comparison (every one at the finest of
+/// `compare_cells`, those marked for the mesh sensitivity at each; the paper model's runs are
+/// the scenes' own, run once).
+fn plan(o: &ImpactReport, selected: &[usize]) -> Vec<Job> {
+    let job = |cell, case, scheme, variant| Job {
+        cell,
+        case,
+        scheme,
+        variant,
+    };
     let mut plan = Vec::new();
     for cell in coarse_to_fine(&o.cells) {
         for case in [1, 0] {
-            plan.push((cell, case, 0));
+            plan.push(job(cell, case, 0, None));
         }
     }
     for cell in coarse_to_fine(&o.scheme_cells) {
         for case in [1, 0] {
             for scheme in 1..SCHEMES.len() {
-                plan.push((cell, case, scheme));
+                plan.push(job(cell, case, scheme, None));
+            }
+        }
+    }
+    let compare = coarse_to_fine(&o.compare_cells);
+    for &cell in &compare {
+        let finest = Some(&cell) == compare.last();
+        for case in [1, 0] {
+            for &v in selected {
+                if !(finest || VARIANTS[v].mesh) {
+                    continue;
+                }
+                let j = if VARIANTS[v].is_paper() {
+                    job(cell, case, 0, None)
+                } else {
+                    job(cell, case, 0, Some(v))
+                };
+                if !plan.contains(&j) {
+                    plan.push(j);
+                }
             }
         }
     }
     plan
 }
 
-/// Estimated wall time \[s\] of a run: the same speed's own-scheme run at this cell size,
-/// else the previous own-scheme run, scaled as (h_prev/h)^4 (particles ∝ h^-3, steps ∝ h^-1)
-/// and by the scheme's relative cost; None before the first run of the speed.
-fn estimate_wall(done: &[Outcome], case: usize, cell: f64, scheme: usize) -> Option<f64> {
-    let same = done
-        .iter()
-        .find(|r| r.case == case && r.scheme == 0 && r.cell == cell);
-    let prev = done.iter().rev().find(|r| r.case == case && r.scheme == 0);
-    same.or(prev)
-        .map(|p| p.summary.wall_s * (p.cell / cell).powi(4) * SCHEMES[scheme].cost)
+/// Estimated wall time \[s\] of a run: the same variant's previous run of the speed, else
+/// the same speed's own-scheme run at this cell size, else its previous own-scheme run,
+/// scaled as (h_prev/h)^4 (particles ∝ h^-3, steps ∝ h^-1) and, for the last two, by the
+/// relative cost of the scheme and the variant; None before the first run of the speed.
+fn estimate_wall(done: &[Outcome], job: &Job) -> Option<f64> {
+    let own = |r: &&Outcome| r.case == job.case && r.scheme == 0 && r.variant.is_none();
+    let scale = |p: &Outcome| p.summary.wall_s * (p.cell / job.cell).powi(4);
+    let variant = job.variant.and_then(|_| {
+        done.iter()
+            .rev()
+            .find(|r| r.case == job.case && r.variant == job.variant)
+    });
+    if let Some(p) = variant {
+        return Some(scale(p));
+    }
+    let cost = SCHEMES[job.scheme].cost * job.variant.map_or(1.0, |v| VARIANTS[v].cost);
+    let same = done.iter().filter(own).find(|r| r.cell == job.cell);
+    let prev = done.iter().rev().find(own);
+    same.or(prev).map(|p| scale(p) * cost)
 }
 
 /// Wall time \[s\] of the runs read back: counted as time spent, so that a --reuse report
@@ -371,26 +477,22 @@ pub fn impact_report(o: &ImpactReport) -> Result<PathBuf, String> {
     }
     check_cells("--cells", &o.cells)?;
     check_cells("--scheme-cells", &o.scheme_cells)?;
+    check_cells("--compare-cells", &o.compare_cells)?;
+    let selected = impact_compare::select(&o.variants)?;
+    if !o.compare_cells.is_empty() {
+        let vars: Vec<Variant> = selected.iter().map(|&v| VARIANTS[v]).collect();
+        impact_compare::check(&o.scenes, &vars)?;
+    }
     std::fs::create_dir_all(&o.out)
         .map_err(|e| format!("cannot create --out {}: {e}", o.out.display()))?;
     let start = Instant::now();
     let mut done: Vec<Outcome> = Vec::new();
     let mut skipped: Vec<Skipped> = Vec::new();
-    for (cell, case, scheme) in plan(o) {
-        let c = &CASES[case];
-        let label = format!(
-            "{} at h = {} mm{}",
-            c.label,
-            cell * 1e3,
-            if scheme == 0 {
-                String::new()
-            } else {
-                format!(" ({})", SCHEMES[scheme].label)
-            }
-        );
-        let dir = run_dir(&o.runs, c, cell, o.ppc, scheme);
+    for job in plan(o, &selected) {
+        let label = job.label();
+        let dir = job.dir(o);
         if o.reuse && dir.join("summary.json").exists() {
-            match read_outcome(&dir, case, cell, o.ppc, true, scheme) {
+            match read_outcome(&dir, &job, o.ppc, true) {
                 Ok(r) => {
                     eprintln!("{label}: read {}", dir.display());
                     done.push(r);
@@ -399,7 +501,7 @@ pub fn impact_report(o: &ImpactReport) -> Result<PathBuf, String> {
                 Err(e) => eprintln!("{e}; running it again"),
             }
         }
-        let estimate = estimate_wall(&done, case, cell, scheme);
+        let estimate = estimate_wall(&done, &job);
         let elapsed = start.elapsed().as_secs_f64() + reused_wall(&done);
         if let Some(e) = estimate {
             if elapsed + e > o.budget_s {
@@ -409,10 +511,11 @@ pub fn impact_report(o: &ImpactReport) -> Result<PathBuf, String> {
                     o.budget_s
                 );
                 skipped.push(Skipped {
-                    case,
-                    cell,
+                    case: job.case,
+                    cell: job.cell,
                     estimate_s: e,
-                    scheme,
+                    scheme: job.scheme,
+                    variant: job.variant,
                 });
                 continue;
             }
@@ -424,7 +527,7 @@ pub fn impact_report(o: &ImpactReport) -> Result<PathBuf, String> {
                 .map(|e| format!(" (estimated {e:.0} s)"))
                 .unwrap_or_default()
         );
-        let r = run_case(o, case, cell, scheme)?;
+        let r = run_case(o, &job)?;
         eprintln!(
             "  {} particles, {} steps, wall {:.1} s, energy error {:.4}",
             r.summary.particles, r.summary.steps, r.summary.wall_s, r.summary.energy_error
@@ -432,9 +535,23 @@ pub fn impact_report(o: &ImpactReport) -> Result<PathBuf, String> {
         done.push(r);
     }
     let total = start.elapsed().as_secs_f64() + reused_wall(&done);
+    let (compared, done): (Vec<Outcome>, Vec<Outcome>) =
+        done.into_iter().partition(|r| r.variant.is_some());
     let (main, variants): (Vec<Outcome>, Vec<Outcome>) =
         done.into_iter().partition(|r| r.scheme == 0);
-    write_report(o, &main, &variants, &skipped, total)
+    let runs = Runs {
+        main: &main,
+        schemes: &variants,
+        compared: &compared,
+    };
+    write_report(o, &runs, &selected, &skipped, total)
+}
+
+/// The finished runs of a report: the scenes' own, the other schemes', the variants'.
+struct Runs<'a> {
+    main: &'a [Outcome],
+    schemes: &'a [Outcome],
+    compared: &'a [Outcome],
 }
 
 fn finest(done: &[Outcome], case: usize) -> Option<&Outcome> {
@@ -513,11 +630,12 @@ const DEFINITIONS: &str = "\
 
 fn write_report(
     o: &ImpactReport,
-    done: &[Outcome],
-    variants: &[Outcome],
+    runs: &Runs,
+    selected: &[usize],
     skipped: &[Skipped],
     total_s: f64,
 ) -> Result<PathBuf, String> {
+    let (done, variants) = (runs.main, runs.schemes);
     // figures from the finest run of each speed
     let fin: Vec<&Outcome> = (0..CASES.len()).filter_map(|c| finest(done, c)).collect();
     if fin.is_empty() {
@@ -538,6 +656,8 @@ fn write_report(
     write_skipped(w, skipped);
     write_paper_resolution(w, &fin);
     write_scheme_table(w, done, variants);
+    let compare = coarse_to_fine(&o.compare_cells);
+    impact_compare::write_section(w, selected, &compare, done, runs.compared);
     let _ = writeln!(
         w,
         "## History files\n\n`impact.csv` of each run (in `{}`): {}; one row every 0.5 µs and \
@@ -550,6 +670,21 @@ fn write_report(
     Ok(path)
 }
 
+/// Cell sizes as an option value, e.g. ` 0.005,0.0025` (with its leading space; empty when
+/// there are none: the option alone).
+fn list(cells: &[f64]) -> String {
+    cells
+        .iter()
+        .map(|h| format!("{h}"))
+        .fold(String::new(), |a, h| {
+            if a.is_empty() {
+                format!(" {h}")
+            } else {
+                format!("{a},{h}")
+            }
+        })
+}
+
 /// Title, how the report was made, the experiments and the definitions.
 fn write_intro(w: &mut String, o: &ImpactReport) {
     let cells: Vec<String> = o.cells.iter().map(|h| format!("{h}")).collect();
@@ -559,10 +694,18 @@ fn write_intro(w: &mut String, o: &ImpactReport) {
     );
     let _ = writeln!(
         w,
-        "Generated by `brittle report impact --out {} --cells {} --ppc {} --budget {}{}` \
-         (the scenes in `{}`, the runs' outputs in `{}`). Do not edit by hand.\n",
+        "Generated by `brittle report impact --out {} --cells {} --scheme-cells{} \
+         --compare-cells{}{} --ppc {} --budget {}{}` (the scenes in `{}`, the runs' outputs in \
+         `{}`). Do not edit by hand.\n",
         o.out.display(),
         cells.join(","),
+        list(&o.scheme_cells),
+        list(&o.compare_cells),
+        if o.variants.is_empty() {
+            String::new()
+        } else {
+            format!(" --variants {}", o.variants.join(","))
+        },
         o.ppc,
         o.budget_s,
         if o.reuse { " --reuse" } else { "" },
@@ -1030,10 +1173,11 @@ fn write_skipped(w: &mut String, skipped: &[Skipped]) {
             let _ = writeln!(
                 w,
                 "- {} at h = {} mm ({}): skipped, estimated {:.0} s ({:.1} min) wall from the same \
-                 speed's runs scaled by (h_prev/h)^4 and the scheme's relative cost.",
+                 speed's runs scaled by (h_prev/h)^4 and the relative cost of the scheme or variant.",
                 CASES[s.case].label,
                 s.cell * 1e3,
-                SCHEMES[s.scheme].label,
+                s.variant
+                    .map_or(SCHEMES[s.scheme].label, |v| VARIANTS[v].label),
                 s.estimate_s,
                 s.estimate_s / 60.0
             );
@@ -1181,6 +1325,8 @@ mod tests {
             ppc: 8,
             budget_s: 1.0,
             reuse: false,
+            compare_cells: vec![],
+            variants: vec![],
         };
         assert!(impact_report(&o)
             .unwrap_err()

@@ -5,7 +5,7 @@
 //! - [`study`]: what accuracy costs (`accuracy.md`), with [`batch_timing`];
 //! - [`effects`]: what each physics switch costs and changes (`effects.md`, `effects.json`);
 //! - [`impact_report`]: the paper's impacts (`impact.md`), with the figures over several runs
-//!   ([`figures`]);
+//!   ([`figures`]) and the comparison of model and condition variants ([`impact_compare`]);
 //! - [`calibration`]: strength against strain rate (`calibration.md`);
 //! - [`properties`]: the property table and state layout (`properties.md`);
 //! - [`scene_doc`]: every key of a scene file, from the scene schema (`scene.md`);
@@ -22,6 +22,7 @@ pub mod batch_timing;
 pub mod calibration;
 pub mod effects;
 pub mod figures;
+pub mod impact_compare;
 pub mod impact_report;
 pub mod properties;
 pub mod scene_doc;

@@ -7,6 +7,7 @@
 //! ```toml
 //! [impact]
 //! projectile = "projectile"   # body name; every body in another velocity field is the target
+//! support = "table"           # optional: a body the target rests on, not part of the target
 //! basalt = "basalt"           # target material reported as *_basalt_m
 //! glass = "glass"             # target material reported as *_glass_m
 //! damage_threshold = 0.1      # D at or above which a point is in the damage zone [-]
@@ -23,7 +24,8 @@
 //! - **Depth and radius** of a point X: depth d(X) = (X − P)·u along the direction of travel u
 //!   from the impact point P (positive below the top face), radius r(X) = |(X − P) − d u|.
 //!   h is the cell size, h_p = h/n the particle spacing (ppc = n³). Target particles are the
-//!   particles of the bodies outside the projectile's velocity field.
+//!   particles of the bodies outside the projectile's velocity field, but the `support` body
+//!   (a table the target rests on), which none of these measurements sees.
 //! - **Crater** (`crater_depth_m`, `crater_diameter_m`, `crater_rim_diameter_m`): the open hole
 //!   of the recovered target, the paper's post-mortem crater, measured on the *current*
 //!   positions x of the active target particles (neither eroded nor gone through a free
@@ -96,7 +98,7 @@ use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 pub use crate::input::impact_spec::{
-    ImpactGeometry, ImpactSpec, DEFAULT_DAMAGE_THRESHOLD, DEFAULT_EVERY,
+    is_target, ImpactGeometry, ImpactSpec, DEFAULT_DAMAGE_THRESHOLD, DEFAULT_EVERY,
 };
 use crate::input::scene::Scene;
 use crate::input::Simulation;
@@ -657,11 +659,10 @@ impl ImpactTracker {
         let scene = &sim.scene;
         let g = &spec.geometry;
         let p = &sim.particles;
-        let pfield = scene.bodies[spec.projectile].field;
         let target: Vec<bool> = p
             .body
             .iter()
-            .map(|&b| scene.bodies[b as usize].field != pfield)
+            .map(|&b| is_target(&scene.bodies, spec.projectile, spec.support, b as usize))
             .collect();
         let mut waves = Vec::new();
         for (label, mi) in [("basalt", spec.basalt), ("glass", spec.glass)] {

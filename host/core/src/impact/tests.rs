@@ -396,6 +396,42 @@ fn undisturbed_block_has_no_crater_even_under_ejecta() {
     assert_eq!(empty.measure(&g, &x0, |_| true), Crater::default());
 }
 
+/// An impact site offset from the origin (the experiment's scenes: 5 mm along +y, still on the
+/// half model's symmetry plane x = 0): a flat-bottomed hole of radius 3 mm and depth 3 mm
+/// around the offset axis is measured around that axis, not around the origin.
+#[test]
+fn crater_is_measured_around_an_offset_axis() {
+    let lat = lattice();
+    let at = |y: f64| ImpactGeometry {
+        point: [0.0, y, 0.0],
+        ..geom()
+    };
+    let g = at(0.005);
+    let x0 = sites(&lat, [0.0, -0.020, -0.020], [0.020, 0.020, 0.0]);
+    // the sites (half-integer mm) within r <= 3 mm of the axis and above d = 3 mm removed
+    // (no site lies at r = 3 mm exactly: a^2 + b^2 = 9 has no half-integer solution)
+    let x: Vec<[f64; 3]> = x0
+        .iter()
+        .copied()
+        .filter(|p| !(g.radius(p) <= 0.003 && g.depth(p) < 0.003))
+        .collect();
+    let hole = HoleReference::new(&g, &lat, &x0, |_| true);
+    let c = hole.measure(&g, &x, |_| true);
+    // axis column r <= 2 mm: first layer left at d = 3.5 mm, surface 3.5 - 0.5 = 3 mm
+    assert!((c.depth - 0.003).abs() < 1e-12, "depth {}", c.depth);
+    // annulus (2, 3] mm cut to 3 mm, (3, 4] mm intact: the opening is the 3 mm edge
+    assert!(
+        (c.diameter - 0.006).abs() < 1e-12,
+        "diameter {}",
+        c.diameter
+    );
+    // measured around the origin instead, the axis column (r <= 2 mm about y = 0, all of
+    // it more than 3 mm from the offset axis) is intact: no hole
+    let g0 = at(0.0);
+    let hole0 = HoleReference::new(&g0, &lat, &x0, |_| true);
+    assert_eq!(hole0.measure(&g0, &x, |_| true), Crater::default());
+}
+
 #[test]
 fn damage_front_is_the_farthest_damaged_initial_position() {
     let g = geom();
@@ -468,6 +504,39 @@ fn spec_from_scene() {
     assert_eq!((spec.basalt, spec.glass), (Some(1), Some(0)));
     assert_eq!(spec.damage_threshold, DEFAULT_DAMAGE_THRESHOLD);
     assert!(load("", &[]).unwrap().impact.is_none());
+}
+
+/// The impact point follows the projectile's centre (an offset impact site), and a support
+/// body is left out of the target: the top face and the target materials are the others'.
+#[test]
+fn offset_impact_point_and_support_body_from_the_scene() {
+    let base = "[impact]\nprojectile = \"ball\"\nglass = \"glass\"\n";
+    let s = load(base, &["bodies.2.center=[0.0,0.004,0.014]"]).unwrap();
+    let spec = s.impact.unwrap();
+    assert_eq!(spec.geometry.point, [0.0, 0.004, 0.01]);
+    assert_eq!(spec.support, None);
+    // body "b" (the basalt half, y > 0) as the support: the target is the glass half alone
+    let s = load(base, &["impact.support=\"b\""]).unwrap();
+    let spec = s.impact.unwrap();
+    assert_eq!(spec.support, Some(1));
+    assert!(!is_target(&s.bodies, spec.projectile, spec.support, 1));
+    assert!(is_target(&s.bodies, spec.projectile, spec.support, 0));
+    assert!(!is_target(&s.bodies, spec.projectile, spec.support, 2));
+    let e = load(base, &["impact.support=\"b\"", "impact.basalt=\"rock\""]).unwrap_err();
+    assert!(
+        e.contains("impact.basalt = \"rock\": no target body is made of it"),
+        "{e}"
+    );
+    let e = load(base, &["impact.support=\"nope\""]).unwrap_err();
+    assert!(
+        e.contains("impact.support = \"nope\": no body of that name (have: g, b, ball)"),
+        "{e}"
+    );
+    let e = load(base, &["impact.support=\"ball\""]).unwrap_err();
+    assert!(
+        e.contains("impact.support = \"ball\": it is the projectile"),
+        "{e}"
+    );
 }
 
 #[test]

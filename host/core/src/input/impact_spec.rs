@@ -72,6 +72,8 @@ impl ImpactGeometry {
 pub struct ImpactSpec {
     /// Projectile body index.
     pub projectile: usize,
+    /// Support body index (`support`): a body the target rests on, outside the target.
+    pub support: Option<usize>,
     /// Material reported as basalt (index into the scene's materials).
     pub basalt: Option<usize>,
     /// Material reported as glass.
@@ -111,7 +113,8 @@ impl ImpactSpec {
         keys.check_numbers()?;
         let projectile = &keys.projectile;
         let pi = projectile_index(projectile, bodies)?;
-        let targets = target_bodies(projectile, bodies, &bodies[pi])?;
+        let support = support_index(&keys.support, pi, bodies)?;
+        let targets = target_bodies(projectile, bodies, pi, support)?;
         let geometry = impact_geometry(projectile, &bodies[pi], &targets)?;
         let basalt = target_material("basalt", &keys.basalt, materials, &targets)?;
         let glass = target_material("glass", &keys.glass, materials, &targets)?;
@@ -123,6 +126,7 @@ impl ImpactSpec {
         }
         Ok(Some(ImpactSpec {
             projectile: pi,
+            support,
             basalt,
             glass,
             damage_threshold: keys.threshold,
@@ -135,6 +139,7 @@ impl ImpactSpec {
 /// The keys of the `[impact]` table, defaults filled in, not yet checked against the scene.
 struct ImpactKeys {
     projectile: String,
+    support: Option<String>,
     basalt: Option<String>,
     glass: Option<String>,
     threshold: f64,
@@ -146,6 +151,7 @@ impl ImpactKeys {
     fn read(t: &toml::Table) -> Result<ImpactKeys, String> {
         let mut keys = ImpactKeys {
             projectile: "projectile".to_string(),
+            support: None,
             basalt: None,
             glass: None,
             threshold: DEFAULT_DAMAGE_THRESHOLD,
@@ -154,6 +160,7 @@ impl ImpactKeys {
         for (k, v) in t {
             match k.as_str() {
                 "projectile" => keys.projectile = string(v, k)?,
+                "support" => keys.support = Some(string(v, k)?),
                 "basalt" => keys.basalt = Some(string(v, k)?),
                 "glass" => keys.glass = Some(string(v, k)?),
                 "damage_threshold" => keys.threshold = number(v, k)?,
@@ -206,16 +213,54 @@ fn projectile_index(projectile: &str, bodies: &[Body]) -> Result<usize, String> 
         })
 }
 
-/// The target bodies: those not on the projectile `pb`'s velocity field (at least one).
+/// The index of the support body named `support` (None when not given): not the
+/// projectile, nor in its velocity field.
+fn support_index(
+    support: &Option<String>,
+    projectile: usize,
+    bodies: &[Body],
+) -> Result<Option<usize>, String> {
+    let Some(name) = support else { return Ok(None) };
+    let si = bodies.iter().position(|b| &b.name == name).ok_or_else(|| {
+        format!(
+            "impact.support = \"{name}\": no body of that name (have: {})",
+            bodies
+                .iter()
+                .map(|b| b.name.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        )
+    })?;
+    if bodies[si].field == bodies[projectile].field {
+        return Err(format!(
+            "impact.support = \"{name}\": it is the projectile or shares its velocity field \"{}\"",
+            bodies[projectile].field
+        ));
+    }
+    Ok(Some(si))
+}
+
+/// Whether body `b` is part of the target: outside the projectile's velocity field and not
+/// the support body.
+pub fn is_target(bodies: &[Body], projectile: usize, support: Option<usize>, b: usize) -> bool {
+    bodies[b].field != bodies[projectile].field && support != Some(b)
+}
+
+/// The target bodies: those not on the projectile's velocity field, the support body
+/// excepted (at least one).
 fn target_bodies<'a>(
     projectile: &str,
     bodies: &'a [Body],
-    pb: &Body,
+    pi: usize,
+    support: Option<usize>,
 ) -> Result<Vec<&'a Body>, String> {
-    let targets: Vec<&Body> = bodies.iter().filter(|b| b.field != pb.field).collect();
+    let targets: Vec<&Body> = (0..bodies.len())
+        .filter(|&b| is_target(bodies, pi, support, b))
+        .map(|b| &bodies[b])
+        .collect();
     if targets.is_empty() {
         return Err(format!(
-            "impact.projectile = \"{projectile}\": every body shares its velocity field, so there is no target"
+            "impact.projectile = \"{projectile}\": every body shares its velocity field or is the support, so there is no target"
         ));
     }
     Ok(targets)

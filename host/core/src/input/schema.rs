@@ -596,6 +596,15 @@ pub const SCENE_KEYS: &[SceneKey] = &[
         example: "\"projectile\"",
     },
     SceneKey {
+        path: "impact.support",
+        kind: "string",
+        unit: "",
+        default: KeyDefault::Text("none"),
+        allowed: "the name of a body outside the projectile's velocity field",
+        meaning: "A body the target rests on (a support table): left out of the target, so no crater, failed zone or damage front is measured in it.",
+        example: "\"table\"",
+    },
+    SceneKey {
         path: "impact.basalt",
         kind: "string",
         unit: "",
@@ -668,7 +677,7 @@ mod tests {
         }
         assert_eq!(
             key_list("impact"),
-            "projectile, basalt, glass, damage_threshold or every"
+            "projectile, support, basalt, glass, damage_threshold or every"
         );
     }
 }
