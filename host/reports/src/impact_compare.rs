@@ -60,7 +60,8 @@ impl Variant {
 }
 
 /// The variants, in the order of the tables; the first is the reference the others are
-/// compared with. One entry each, e.g. `Variant { key: "granular", label: "+ granular flow",
+/// compared with (crater against the experiment; for those marked `mesh`, the change of the
+/// failed zone between the two finest comparison cell sizes). One entry each, e.g. `Variant { key: "granular", label: "+ granular flow",
 /// conditions: Conditions::Paper, sets: &["materials.basalt.granular_flow=1",
 /// "materials.glass.granular_flow=1"], mesh: false, cost: 1.0 }`.
 pub const VARIANTS: &[Variant] = &[
@@ -365,8 +366,40 @@ fn write_variants_intro(w: &mut String, selected: &[usize], cell: f64, runs: &[O
     }
 }
 
+/// One crater measure's verdict: `what` = `value` against the experiment's `exp`, compared
+/// with the reference run's value `base` (with its label) when given and with the paper's
+/// simulated `paper`.
+fn verdict(
+    what: &str,
+    value: f64,
+    base: Option<(f64, &str)>,
+    (paper, exp): (f64, f64),
+    tol: f64,
+) -> String {
+    let mut v = format!(
+        "{what} {} mm against the experiment's {} mm, ",
+        mm(value),
+        mm(exp)
+    );
+    if let Some((b, label)) = base {
+        let _ = write!(
+            v,
+            "{} ({} mm) and ",
+            closer(value, b, exp, tol, &format!("the {label} here")),
+            mm(b)
+        );
+    }
+    let _ = write!(
+        v,
+        "{} ({} mm)",
+        closer(value, paper, exp, tol, "the paper's simulation"),
+        mm(paper)
+    );
+    v
+}
+
 /// The computed verdicts: each variant's crater against the experiment, compared with the
-/// paper model run here and with the paper's own simulation.
+/// reference variant run here and with the paper's own simulation.
 fn write_conclusions(
     w: &mut String,
     selected: &[usize],
@@ -381,88 +414,45 @@ fn write_conclusions(
         let Some(b) = find(main, runs, base, case, cell) else {
             continue;
         };
-        for &v in selected.iter().skip(1) {
+        let lb = b.last();
+        for &v in selected {
             let Some(r) = find(main, runs, v, case, cell) else {
                 continue;
             };
             // the crater is measured in steps of h_p: a difference below h_p/2 is no difference
             let tol = 0.5 * r.impact.impact.particle_spacing_m;
-            let (l, lb) = (r.last(), b.last());
+            let l = r.last();
+            let label = VARIANTS[base].label;
+            let (db, wb) = if v == base {
+                (None, None)
+            } else {
+                (
+                    Some((lb.crater.depth, label)),
+                    Some((lb.crater.diameter, label)),
+                )
+            };
             let _ = writeln!(
                 w,
-                "- {}, {}: crater depth {} mm against the experiment's {} mm, {} ({} mm) and \
-                 {} ({} mm); diameter {} mm against {} mm, {} ({} mm) and {} ({} mm).",
+                "- {}, {} (h = {} mm): {}; {}.",
                 c.label,
                 VARIANTS[v].label,
-                mm(l.crater.depth),
-                mm(c.experiment.0),
-                closer(
+                cell * 1e3,
+                verdict(
+                    "crater depth",
                     l.crater.depth,
-                    lb.crater.depth,
-                    c.experiment.0,
-                    tol,
-                    &format!("the {} here", VARIANTS[base].label)
+                    db,
+                    (c.paper_sim.0, c.experiment.0),
+                    tol
                 ),
-                mm(lb.crater.depth),
-                closer(
-                    l.crater.depth,
-                    c.paper_sim.0,
-                    c.experiment.0,
-                    tol,
-                    "the paper's simulation"
-                ),
-                mm(c.paper_sim.0),
-                mm(l.crater.diameter),
-                mm(c.experiment.1),
-                closer(
+                verdict(
+                    "diameter",
                     l.crater.diameter,
-                    lb.crater.diameter,
-                    c.experiment.1,
-                    tol,
-                    &format!("the {} here", VARIANTS[base].label)
+                    wb,
+                    (c.paper_sim.1, c.experiment.1),
+                    tol
                 ),
-                mm(lb.crater.diameter),
-                closer(
-                    l.crater.diameter,
-                    c.paper_sim.1,
-                    c.experiment.1,
-                    tol,
-                    "the paper's simulation"
-                ),
-                mm(c.paper_sim.1),
             );
         }
-        // the reference itself against the paper's simulation
-        let tol = 0.5 * b.impact.impact.particle_spacing_m;
-        let lb = b.last();
-        let _ = writeln!(
-            w,
-            "- {}, {} (h = {} mm): crater depth {} mm, {}; diameter {} mm, {} (experiment {} / \
-             {} mm, paper's simulation {} / {} mm).",
-            c.label,
-            VARIANTS[base].label,
-            cell * 1e3,
-            mm(lb.crater.depth),
-            closer(
-                lb.crater.depth,
-                c.paper_sim.0,
-                c.experiment.0,
-                tol,
-                "the paper's simulation"
-            ),
-            mm(lb.crater.diameter),
-            closer(
-                lb.crater.diameter,
-                c.paper_sim.1,
-                c.experiment.1,
-                tol,
-                "the paper's simulation"
-            ),
-            mm(c.experiment.0),
-            mm(c.experiment.1),
-            mm(c.paper_sim.0),
-            mm(c.paper_sim.1),
-        );
     }
     let _ = writeln!(
         w,
@@ -528,12 +518,13 @@ fn write_mesh_sensitivity(
     let (hc, hf) = (cells[cells.len() - 2], cells[cells.len() - 1]);
     let _ = writeln!(
         w,
-        "The failed zone of {} at h = {} and {} mm, and its change from the coarser to the \
-         finer mesh (depth and radius as in the failed-zone table, volume as above).\n",
+        "The failed zone of the variants marked for it ({}) at h = {} and {} mm, and its change \
+         from the coarser to the finer mesh (depth and radius as in the failed-zone table, \
+         volume as above).\n",
         mesh.iter()
             .map(|&v| VARIANTS[v].label)
             .collect::<Vec<_>>()
-            .join(" and "),
+            .join(", "),
         hc * 1e3,
         hf * 1e3
     );
@@ -625,7 +616,7 @@ fn write_mesh_sensitivity(
     if mesh.len() < 2 {
         let _ = writeln!(
             w,
-            "Only {} is marked for the mesh sensitivity among the variants run: nothing to \
+            "Of the variants run, only \"{}\" is marked for the mesh sensitivity: nothing to \
              compare it with.",
             VARIANTS[base].label
         );
