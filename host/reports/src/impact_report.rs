@@ -1331,6 +1331,22 @@ mod tests {
         assert!(impact_report(&o)
             .unwrap_err()
             .contains("--cells: a cell size must be > 0, got -1"));
+        let o = ImpactReport {
+            cells: vec![0.005],
+            compare_cells: vec![0.005, 0.0],
+            ..o
+        };
+        assert!(impact_report(&o)
+            .unwrap_err()
+            .contains("--compare-cells: a cell size must be > 0, got 0"));
+        let o = ImpactReport {
+            compare_cells: vec![0.005],
+            variants: vec!["nope".into()],
+            ..o
+        };
+        assert!(impact_report(&o)
+            .unwrap_err()
+            .contains("--variants: unknown variant \"nope\""));
         let o = ImpactReport { cells: vec![], ..o };
         assert!(impact_report(&o).unwrap_err().contains("--cells"));
     }
