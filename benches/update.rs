@@ -55,6 +55,12 @@ type Increment = (Vec<f64>, [f64; 9], [f64; 9], f64);
 /// damage to failure: (start state, F0, F1, dt) for each, so that one timed pass replays the
 /// whole damaging path and the time per update is its mean over the path.
 fn damaging_path(m: &Material) -> Vec<Increment> {
+    damaging_path_beyond(m, 0)
+}
+
+/// [`damaging_path`] and `extra` further increments of the failed point (granular flow's
+/// territory when it is on).
+fn damaging_path_beyond(m: &Material, extra: usize) -> Vec<Increment> {
     let rate = 1e4;
     let de = 2e-5;
     let dt = de / rate;
@@ -65,7 +71,11 @@ fn damaging_path(m: &Material) -> Vec<Increment> {
     let mut sig = [0.0; 6];
     let mut out = Vec::new();
     let mut e = 0.0;
-    while state[i_fail] == 0.0 && e < 0.05 {
+    let mut after = 0;
+    while (state[i_fail] == 0.0 || after < extra) && e < 0.05 {
+        if state[i_fail] != 0.0 {
+            after += 1;
+        }
         let (f0, f1) = (f(e), f(e + de));
         let start = state.clone();
         m.update(dt, &f0, &f1, &mut sig, &mut state).unwrap();
@@ -129,6 +139,27 @@ fn bench_update(c: &mut Criterion) {
                 })
             });
         }
+    }
+    g.finish();
+
+    // Granular flow off and on, 20 bins: the damaging path to failure and 200 increments of
+    // the failed point (each update of the same F sequence).
+    let mut g = c.benchmark_group("update_granular_path");
+    g.sample_size(20);
+    for (label, on) in [("off", 0.0), ("on", 1.0)] {
+        let m = material(&[("granular_flow", on)]);
+        let path = damaging_path_beyond(&m, 200);
+        let mut work = vec![0.0; m.state_len()];
+        let mut sig = [0.0; 6];
+        g.throughput(Throughput::Elements(path.len() as u64));
+        g.bench_function(label, |b| {
+            b.iter(|| {
+                for (state, f0, f1, dt) in &path {
+                    work.copy_from_slice(state);
+                    black_box(m.update(*dt, f0, f1, &mut sig, &mut work).unwrap());
+                }
+            })
+        });
     }
     g.finish();
 

@@ -41,12 +41,22 @@ pub enum Path {
     SimpleShear,
     /// Per-component controls (Voigt order); the rate option is ignored.
     Table([Control; 6]),
+    /// Triaxial compression: a hydrostatic ramp at `rate` up to the confining pressure, then
+    /// the axial strain driven at `rate` (compressive) with both lateral stresses held at
+    /// −`confinement` \[Pa, compression positive\]. The run does not stop at a stress drop:
+    /// it goes on to `max_strain` (or to failure, where failed points carry no deviator).
+    Triaxial {
+        /// Confining pressure P ≥ 0 \[Pa\].
+        confinement: f64,
+    },
 }
 
 impl Path {
-    /// Parses `uniaxial-stress`, `uniaxial-strain`, `hydrostatic`, `simple-shear`.
+    /// Parses `uniaxial-stress`, `uniaxial-strain`, `hydrostatic`, `simple-shear`,
+    /// `triaxial` (confinement 0).
     pub fn parse(name: &str) -> Option<Path> {
         match name {
+            "triaxial" => Some(Path::Triaxial { confinement: 0.0 }),
             "uniaxial-stress" => Some(Path::UniaxialStress),
             "uniaxial-strain" => Some(Path::UniaxialStrain),
             "hydrostatic" => Some(Path::Hydrostatic),
@@ -135,8 +145,30 @@ pub struct PointResult {
     pub control_misses: u64,
     /// Largest residual of a stress-controlled component over the run \[Pa\].
     pub max_control_residual_pa: f64,
+    /// Cauchy stress at the end of the run, Voigt order, tension positive \[Pa\].
+    pub final_stress: [f64; 6],
     /// Recorded curve.
     pub curve: Vec<CurvePoint>,
+}
+
+impl PointResult {
+    /// Von Mises equivalent (3/2 s:s)^½ of the final stress \[Pa\].
+    pub fn final_deviatoric_stress_pa(&self) -> f64 {
+        von_mises(&self.final_stress)
+    }
+
+    /// Pressure −tr σ/3 of the final stress, compression positive \[Pa\].
+    pub fn final_pressure_pa(&self) -> f64 {
+        let s = &self.final_stress;
+        -(s[0] + s[1] + s[2]) / 3.0
+    }
+}
+
+/// Von Mises equivalent stress (3/2 s:s)^½ of a Cauchy stress (Voigt, tensor shears) \[Pa\].
+pub fn von_mises(s: &[f64; 6]) -> f64 {
+    let m = (s[0] + s[1] + s[2]) / 3.0;
+    let (a, b, c) = (s[0] - m, s[1] - m, s[2] - m);
+    (1.5 * (a * a + b * b + c * c + 2.0 * (s[3] * s[3] + s[4] * s[4] + s[5] * s[5]))).sqrt()
 }
 
 /// The fall after the largest stress magnitude, relative to it, that makes it a peak
@@ -245,6 +277,14 @@ fn controls(path: &Path, rate: f64) -> [Control; 6] {
         ],
         Path::SimpleShear => [StrainRate(0.0); 6],
         Path::Table(c) => *c,
+        Path::Triaxial { confinement } => [
+            StrainRate(-rate),
+            Stress(-confinement),
+            Stress(-confinement),
+            StrainRate(0.0),
+            StrainRate(0.0),
+            StrainRate(0.0),
+        ],
     }
 }
 
@@ -332,6 +372,18 @@ pub fn run_point(
     check("rate", opts.rate)?;
     check("strain_increment", opts.strain_increment)?;
     check("max_strain", opts.max_strain)?;
+    let triaxial = match *path {
+        Path::Triaxial { confinement } => {
+            if !(confinement.is_finite() && confinement >= 0.0) {
+                return Err(DriverError::Options(format!(
+                    "confinement must be finite and >= 0 (Pa, compression positive), got {}",
+                    plain(confinement)
+                )));
+            }
+            Some(confinement)
+        }
+        _ => None,
+    };
     if !(0.0..1.0).contains(&opts.stop_fraction) {
         return Err(DriverError::Options(format!(
             "stop_fraction must be in [0, 1), got {}",
@@ -378,6 +430,7 @@ pub fn run_point(
         unreliable_steps: 0,
         control_misses: 0,
         max_control_residual_pa: 0.0,
+        final_stress: [0.0; 6],
         curve: Vec::new(),
     };
     let read = |st: &[f64], off: Option<usize>, default: f64| off.map_or(default, |i| st[i]);
@@ -385,21 +438,42 @@ pub fn run_point(
     let mut time = 0.0;
     let mut step: usize = 0;
     let max_steps = (opts.max_strain / opts.strain_increment).ceil() as usize + 1;
-    let axial = |s: &[f64; 6]| if shear { s[3].abs() } else { -s[0] };
+    // The strength measure: |σ12| in shear, the differential stress σ22 − σ11 in triaxial
+    // compression, −σ11 otherwise.
+    let axial = |s: &[f64; 6]| {
+        if shear {
+            s[3].abs()
+        } else if triaxial.is_some() {
+            s[1] - s[0]
+        } else {
+            -s[0]
+        }
+    };
+    // A granular material keeps a deviator after failure: its run goes on.
+    let granular = m.effects().granular && lay.granular.is_some();
     let sc = StepContext {
         m,
         ctl: &ctl,
         unknown: &unknown,
         shear,
         rate: opts.rate,
+        granular,
     };
+    // Triaxial: first the hydrostatic ramp to the confinement (no stress controls).
+    let ramp_ctl = controls(&Path::Hydrostatic, opts.rate);
+    let ramp = StepContext {
+        ctl: &ramp_ctl,
+        unknown: &[],
+        ..sc
+    };
+    let mut ramping = triaxial.is_some_and(|p| p > 0.0);
     // Driver sub-division level: a step reported unreliable is redone in 2^level pieces.
     let mut level = 0u32;
     let mut done = 0u32; // pieces done at this level
     while step < max_steps {
         let pieces = 1u32 << level;
         let h = dt / pieces as f64;
-        let out = sc.solve(
+        let out = if ramping { &ramp } else { &sc }.solve(
             h,
             time + h,
             &eps,
@@ -452,6 +526,16 @@ pub fn run_point(
         };
         let damage = read(&state, lay.damage, 0.0);
         let failed = read(&state, lay.failed, 0.0) != 0.0;
+        res.final_stress = sig;
+        if ramping {
+            ramping = -sig[1] < triaxial.unwrap_or(0.0);
+            res.final_damage = damage;
+            res.failed = failed;
+            if failed && !granular {
+                break;
+            }
+            continue;
+        }
         let a = axial(&sig);
         if a > res.peak_stress_pa {
             res.peak_stress_pa = a;
@@ -471,7 +555,10 @@ pub fn run_point(
         }
         res.final_damage = damage;
         res.failed = failed;
-        if failed || (res.peak_stress_pa > 0.0 && a < opts.stop_fraction * res.peak_stress_pa) {
+        let dropped = triaxial.is_none()
+            && res.peak_stress_pa > 0.0
+            && a < opts.stop_fraction * res.peak_stress_pa;
+        if (failed && !granular) || dropped {
             break;
         }
     }
@@ -485,6 +572,8 @@ struct StepContext<'a> {
     unknown: &'a [usize],
     shear: bool,
     rate: f64,
+    /// Granular flow on: a failed point still carries a deviator, so the controls still hold.
+    granular: bool,
 }
 
 type StepOut = ([f64; 6], [f64; 6], crate::material::StepInfo, Mat3);
@@ -529,7 +618,8 @@ impl StepContext<'_> {
         };
         let mut sig = [0.0; 6];
         let (mut info, mut f1) = eval(&e_new, trial, &mut sig, res)?;
-        if nu == 0 || info.failed_now {
+        let stop = |info: &crate::material::StepInfo| info.failed_now && !self.granular;
+        if nu == 0 || stop(&info) {
             // A point that fails carries only the hydrostatic stress of eq. (9): the stress
             // controls can no longer be met, so the run ends with this step.
             return Ok((e_new, sig, info, f1));
@@ -552,7 +642,7 @@ impl StepContext<'_> {
         let mut r = resid(&sig);
         let mut best = (norm(&r), e_new);
         let mut iter = 0;
-        while norm(&r) > tol && !info.failed_now {
+        while norm(&r) > tol && !stop(&info) {
             iter += 1;
             if iter > 12 {
                 e_new = best.1;

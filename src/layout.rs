@@ -34,7 +34,22 @@ pub struct StateLayout {
     pub wing_lengths: Option<usize>,
     /// Number of wing-length slots.
     pub num_bins: usize,
+    /// First of the granular-flow slots (granular flow on): b̄_e (6, Voigt 11, 22, 33, 12,
+    /// 13, 23), J_GP, γ_GP (EXTENSIONS_SPEC E1.9, E1.13).
+    pub granular: Option<usize>,
 }
+
+/// The granular-flow slots (EXTENSIONS_SPEC E1.9, E1.13), after the wing lengths.
+const GRANULAR_SLOT_TABLE: [(&str, &str, &str); 8] = [
+    ("granular_bbar_11", "-", "elastic isochoric left Cauchy-Green tensor b_e of the granular flow, 11 (EXTENSIONS_SPEC E1.13)"),
+    ("granular_bbar_22", "-", "b_e, 22"),
+    ("granular_bbar_33", "-", "b_e, 33"),
+    ("granular_bbar_12", "-", "b_e, 12"),
+    ("granular_bbar_13", "-", "b_e, 13"),
+    ("granular_bbar_23", "-", "b_e, 23"),
+    ("granular_volume_ratio", "-", "granular volume ratio J_GP >= 1 from dilatancy and pore compaction (EXTENSIONS_SPEC E1.6, E1.8)"),
+    ("granular_shear_strain", "-", "accumulated granular shear strain gamma_GP (EXTENSIONS_SPEC E1.6)"),
+];
 
 /// The state-slot table: every slot once, in state order, with its unit, description and
 /// whether heating (else damage) brings it; the last row is one slot per flaw bin
@@ -62,7 +77,7 @@ const SLOTS: [(&str, &str, &str, bool); 6] = [
     (
         "dissipated_energy",
         "J/m^3",
-        "energy dissipated by damage per reference volume (spec 23.2)",
+        "energy dissipated by damage (and granular flow, when on) per reference volume (spec 23.2, EXTENSIONS_SPEC E1.12)",
         false,
     ),
     ("wing_length", "m", "wing-crack length l_k of bin k", false),
@@ -94,6 +109,19 @@ impl StateLayout {
             }
         }
         let [temperature, damage, failed, localized, dissipated_energy, wing_lengths] = first;
+        let granular = (damaged && effects.granular).then(|| {
+            let at = slots.len();
+            slots.extend(
+                GRANULAR_SLOT_TABLE
+                    .iter()
+                    .map(|&(name, unit, description)| Slot {
+                        name: name.to_string(),
+                        unit,
+                        description,
+                    }),
+            );
+            at
+        });
         StateLayout {
             slots,
             temperature,
@@ -103,6 +131,7 @@ impl StateLayout {
             dissipated_energy,
             wing_lengths,
             num_bins: nb,
+            granular,
         }
     }
 

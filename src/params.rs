@@ -65,6 +65,8 @@ pub enum Needs {
     Thermal,
     /// Heating on.
     Heating,
+    /// Damage and granular flow on (`granular_flow = 1`).
+    Granular,
 }
 
 impl Needs {
@@ -80,6 +82,7 @@ impl Needs {
             Needs::MieGruneisen => mie,
             Needs::Thermal => mie || e.heating,
             Needs::Heating => e.heating,
+            Needs::Granular => damage && e.granular,
         }
     }
 }
@@ -201,6 +204,22 @@ properties! {
         "UMAT boundary only: on an error umat_/vumat_ 0 = return (stress and state untouched, PNEWDT lowered, status slot set), 1 = print the message and stop the process (the Abaqus XIT convention)";
     TANGENT tangent: "-", 0.0, 0.0, 0.0, true, 1.0, Integer, Always,
         "UMAT boundary only: DDSDDE of umat_, 0 = isotropic elastic tangent of the current (frozen) state, 1 = algorithmic tangent of the whole increment (central differences of the update in the six strain directions from the start-of-increment state, about 13 updates)";
+    GRANULAR_FLOW granular_flow: "-", 0.0, 0.0, 0.0, true, 1.0, Flag, Damage,
+        "1: material past D_c and failed material flows on a pressure-dependent granular cone with dilatancy and pore compaction (EXTENSIONS_SPEC E1.12-E1.13, docs/model.md), 0: a failed point carries the stress of paper eq. 9 exactly";
+    GRANULAR_SLOPE granular_slope: "-", 0.585, 0.496, 0.0, false, INF, Real, Granular,
+        "slope A of the granular cone r + A (z - B) <= 0, r = |dev tau|, z = tr(tau)/sqrt(3) (EXTENSIONS_SPEC E1.2); A = (sqrt(2)/3) 6 sin(phi)/(3 - sin(phi)), phi = atan(mu): basalt mu = 0.6 (Byerlee 1978, rock friction 200 MPa-1.7 GPa), Pyrex mu = 0.5 (EXTENSIONS_SPEC E1.14, between the seed's crack-face 0.4 and Chocron et al. 2010)";
+    GRANULAR_COHESION granular_cohesion: "Pa", 0.0, 0.0, 0.0, true, INF, Real, Granular,
+        "intercept B of the granular cone on the z axis (apex at p = B/sqrt(3), in tension); 0: comminuted material carries no tension, as paper eq. 9 (EXTENSIONS_SPEC E1.13-E1.14)";
+    GRANULAR_DILATANCY granular_dilatancy: "-", 0.4, 0.4, 0.0, true, 1.0, Real, Granular,
+        "dilatancy factor zeta of the flow direction n + zeta A I/sqrt(3): 0 no dilatancy, 1 associative (EXTENSIONS_SPEC E1.12; 0.3-0.5 per E1.14: associative flow over-predicts dilatancy)";
+    GRANULAR_RELAXATION_TIME granular_relaxation_time: "s", 0.0, 0.0, 0.0, true, INF, Real, Granular,
+        "relaxation time t_c of the Duvaut-Lions viscous granular flow and compaction (EXTENSIONS_SPEC E1.5); 0: rate independent (E1.14)";
+    COMPACTION_START_PRESSURE compaction_start_pressure: "Pa", 0.3e9, 0.3e9, 0.0, false, INF, Real, Granular,
+        "pressure P_e at which the crush curve reaches the distension alpha_e (EXTENSIONS_SPEC E1.8; 0.3 GPa per E1.14, an order of magnitude)";
+    COMPACTION_FULL_PRESSURE compaction_full_pressure: "Pa", 4.0e9, 4.0e9, 0.0, false, INF, Real, Granular,
+        "pressure P_c of full compaction (J_GP = 1), > compaction_start_pressure (EXTENSIONS_SPEC E1.8; 3-5 GPa per E1.14)";
+    COMPACTION_DISTENSION compaction_distension: "-", 1.2, 1.2, 1.0, false, INF, Real, Granular,
+        "distension alpha_e = J_GP on the crush curve at P_e (EXTENSIONS_SPEC E1.8; 1.2 per E1.14, below the random-packing bound 1/0.64)";
 }
 
 /// Which equation of state gives the undamaged pressure.
@@ -245,6 +264,9 @@ pub struct Effects {
     pub heating: bool,
     /// Failure tagging and the failed-point stress of eq. (9).
     pub failure: bool,
+    /// Granular flow of material past D_c and failed material (EXTENSIONS_SPEC E1); it acts
+    /// only with damage on.
+    pub granular: bool,
 }
 
 /// A parameter that failed validation: the field, its value and the rule it broke.
@@ -481,6 +503,20 @@ impl Params {
                 ),
             ));
         }
+        if self.effects().granular
+            && self.damage_model() != DamageModel::Off
+            && self.compaction_full_pressure() <= self.compaction_start_pressure()
+        {
+            return Err(ParamError::new(
+                "compaction_full_pressure",
+                self.compaction_full_pressure(),
+                format!(
+                    "compaction_full_pressure must be > compaction_start_pressure = {}, got {}",
+                    plain(self.compaction_start_pressure()),
+                    plain(self.compaction_full_pressure())
+                ),
+            ));
+        }
         let d_fail = self.failure_damage();
         if self.damage_model() != DamageModel::Off && self.critical_damage() >= d_fail {
             return Err(ParamError::new(
@@ -503,6 +539,7 @@ impl Params {
             damage: self.damage_model(),
             heating: self.values[idx::HEATING] != 0.0,
             failure: self.values[idx::FAILURE] != 0.0,
+            granular: self.values[idx::GRANULAR_FLOW] != 0.0,
         }
     }
 

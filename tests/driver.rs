@@ -107,3 +107,75 @@ fn calibration_refuses_targets_outside_the_reachable_range() {
     assert!((c.strength_pa / 450e6 - 1.0).abs() <= CALIBRATION_TOLERANCE);
     assert!(weak.0 > c.flaw_density && c.flaw_density > strong.0);
 }
+
+/// Triaxial compression of basalt at 200 and 400 MPa to past failure. With granular flow the
+/// failed point sits on the cone r + A z = 0 (B = 0, t_c = 0; EXTENSIONS_SPEC E1.2), i.e.
+/// q = (3/sqrt2) A P in von Mises and pressure, whatever the Kirchhoff/Cauchy factor J; with
+/// the lateral stresses at -P this is q = M P_c/(1 - M/3), M = 3A/sqrt2, growing with P.
+/// Without granular flow the failed point carries eq. 9's hydrostatic stress: q = 0.
+#[test]
+fn triaxial_residual_strength_grows_with_confinement_only_with_granular_flow() {
+    let o = DriverOptions {
+        max_strain: 0.12,
+        strain_increment: 1e-5,
+        ..Default::default()
+    };
+    let mut residual = Vec::new();
+    for p_c in [200e6, 400e6] {
+        let path = Path::Triaxial { confinement: p_c };
+        let off = run_point(&basalt(&[]), &path, &o).unwrap();
+        assert!(off.failed, "{p_c}: basalt fails within 12 % strain");
+        assert!(
+            off.final_deviatoric_stress_pa() <= 1e-9 * off.final_pressure_pa(),
+            "{p_c}: eq. 9 carries no deviator, got {}",
+            off.final_deviatoric_stress_pa()
+        );
+        let m = basalt(&[("granular_flow", 1.0)]);
+        let on = run_point(&m, &path, &o).unwrap();
+        assert!(on.failed && on.peaked, "{p_c}: failed after a peak");
+        let s = on.final_stress;
+        // the lateral controls still hold after failure
+        for k in [1, 2] {
+            assert!((s[k] + p_c).abs() <= 1e-4 * p_c, "{p_c}: lateral {}", s[k]);
+        }
+        let a = m.params().granular_slope();
+        let big_m = 3.0 * a / 2f64.sqrt();
+        let (q, p) = (on.final_deviatoric_stress_pa(), on.final_pressure_pa());
+        assert!(
+            (q / p - big_m).abs() <= 1e-6 * big_m,
+            "{p_c}: q/P = {} vs {big_m}",
+            q / p
+        );
+        let want = big_m * p_c / (1.0 - big_m / 3.0);
+        assert!((q - want).abs() <= 1e-3 * want, "{p_c}: q = {q} vs {want}");
+        residual.push(q);
+    }
+    assert!(residual[1] > 1.9 * residual[0], "{residual:?}");
+}
+
+#[test]
+fn triaxial_confinement_is_validated() {
+    for bad in [-1.0, f64::NAN, f64::INFINITY] {
+        let e = run_point(
+            &basalt(&[]),
+            &Path::Triaxial { confinement: bad },
+            &opts(0.001),
+        )
+        .unwrap_err();
+        assert!(
+            matches!(&e, DriverError::Options(s) if s.starts_with("confinement must be finite and >= 0")),
+            "{e}"
+        );
+    }
+    // P = 0: no ramp, the lateral stresses held at 0 as in uniaxial stress
+    let r = run_point(
+        &basalt(&[]),
+        &Path::Triaxial { confinement: 0.0 },
+        &opts(0.001),
+    )
+    .unwrap();
+    assert!(r.final_stress[1].abs() <= 1e-7 * r.final_stress[0].abs().max(1e6));
+    assert!(
+        (r.final_pressure_pa() + (r.final_stress[0] / 3.0)).abs() <= 1e-6 * r.final_pressure_pa()
+    );
+}

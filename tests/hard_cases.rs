@@ -1281,3 +1281,249 @@ fn regression_infinite_wave_speed_from_absurd_expansion() {
         }
     }
 }
+
+// ---------------------------------------------------------------------------------------
+// Granular flow (`granular_flow = 1`, EXTENSIONS_SPEC E1.12): apex, tension, large dilation,
+// dt = 0, compaction, a corrupt volume ratio.
+
+/// Basalt with granular flow on and `sets`, and a state that has failed (or, with failure
+/// off, is past D_c) with every wing at its cap, b̄_e = I and J_GP = `jgp` at F = I.
+fn granular_point(sets: &[(&str, f64)], jgp: f64) -> (Material, Vec<f64>) {
+    let mut all = vec![("granular_flow", 1.0)];
+    all.extend_from_slice(sets);
+    let m = material("basalt", &all);
+    let mut st = fresh(&m);
+    if m.params().get_by_name("failure") == Some(1.0) {
+        st[slot(&m, "failed")] = 1.0;
+    }
+    st[slot(&m, "localized")] = 1.0;
+    for (k, b) in m.bins().iter().enumerate() {
+        st[wing(&m, k)] = b.max_wing_length;
+    }
+    st[slot(&m, "granular_volume_ratio")] = jgp;
+    (m, st)
+}
+
+fn shear(gamma: f64) -> Mat3 {
+    let mut f = IDENTITY;
+    f[1] = gamma;
+    f
+}
+
+/// Von Mises q and pressure P̄ = −tr σ/3.
+fn q_and_p(s: &Voigt) -> (f64, f64) {
+    let m = (s[0] + s[1] + s[2]) / 3.0;
+    let d = [s[0] - m, s[1] - m, s[2] - m];
+    let q = (1.5 * (d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
+        + 3.0 * (s[3] * s[3] + s[4] * s[4] + s[5] * s[5]))
+        .sqrt();
+    (q, -m)
+}
+
+/// Apex: a failed point sheared at J = 1 has p_K = 0 (eq. 9 carries no tension), so any
+/// shear lies outside the cone r + A z ≤ 0 (B = 0) and returns to the apex: σ = 0 exactly,
+/// J_GP unchanged (no pressure drop to dilate against).
+#[test]
+fn granular_apex_failed_point_in_pure_shear() {
+    let (m, mut st) = granular_point(&[], 1.0);
+    let (sig, _) = step(&m, 1e-6, &IDENTITY, &shear(0.05), &mut st);
+    assert_eq!(sig, [0.0; 6]);
+    assert_eq!(st[slot(&m, "granular_volume_ratio")], 1.0);
+    assert!(st[slot(&m, "granular_shear_strain")] > 0.0);
+}
+
+/// Tension and large dilation: a point past D_c that cannot fail (failure = 0) stretched to
+/// J = 1.5 and J = 10 returns to the apex p_K = B/√3 = 0 by dilating, J_GP → J (to the
+/// thermal pressure's share), σ ≈ 0, dissipation ≥ 0.
+#[test]
+fn granular_tension_dilates_to_the_apex() {
+    for j in [1.5, 10.0] {
+        let (m, mut st) = granular_point(&[("failure", 0.0)], 1.0);
+        let w0 = st[slot(&m, "dissipated_energy")];
+        let (sig, _) = step(&m, 1e-6, &IDENTITY, &iso(j), &mut st);
+        let jgp = st[slot(&m, "granular_volume_ratio")];
+        // J_el ends where the (cooled) thermal tension is balanced: 1 − J_el < 1e-2
+        assert!((jgp / j - 1.0).abs() <= 1e-2, "J = {j}: J_GP = {jgp}");
+        assert!(scale(&sig) <= 1e-6 * m.eos().k0(), "J = {j}: {sig:?}");
+        assert!(st[slot(&m, "dissipated_energy")] >= w0);
+    }
+}
+
+/// Compressed shear returns onto the cone: with ζ = 0.4 the dilatancy stays below the crush
+/// curve and q = (3/√2) A P̄ to round-off (t_c = 0, B = 0; EXTENSIONS_SPEC E1.2 in Cauchy
+/// measures); the associative ζ = 1 (plastic work second order, G-8) dilates past the crush
+/// curve, compacts back onto it (J_GP = α_c(P̄) to 1e-9) and ends outside the cone by the
+/// pressure compaction released (E1.12 runs compaction after the return). Both dissipate ≥ 0.
+#[test]
+fn granular_compressed_shear_returns_onto_the_cone() {
+    for zeta in [0.4, 1.0] {
+        let (m, mut st) = granular_point(&[("granular_dilatancy", zeta)], 1.0);
+        let w0 = st[slot(&m, "dissipated_energy")];
+        let f1 = mul(&iso(0.97), &shear(0.2));
+        let (sig, _) = step(&m, 1e-6, &IDENTITY, &f1, &mut st);
+        let (q, p) = q_and_p(&sig);
+        let big_m = 3.0 * m.params().granular_slope() / 2f64.sqrt();
+        let jgp = st[slot(&m, "granular_volume_ratio")];
+        let alpha_c = crush_curve(&m, p);
+        assert!(jgp > 1.0);
+        if zeta < 1.0 {
+            assert!(jgp < alpha_c, "J_GP {jgp}, alpha_c {alpha_c}");
+            assert!(
+                (q - big_m * p).abs() <= 1e-9 * q,
+                "q {q} vs M P {}",
+                big_m * p
+            );
+        } else {
+            assert!(
+                (jgp - alpha_c).abs() <= 1e-9,
+                "J_GP {jgp} vs alpha_c {alpha_c}"
+            );
+            assert!(q > big_m * p, "q {q} vs M P {}", big_m * p);
+        }
+        assert!(st[slot(&m, "dissipated_energy")] >= w0, "zeta {zeta}");
+    }
+}
+
+/// The crush curve α_c(P̄) of EXTENSIONS_SPEC E1.8, written from P_e, P_c, α_e.
+fn crush_curve(m: &Material, p: f64) -> f64 {
+    let pr = m.params();
+    let (pe, pc, ae) = (
+        pr.compaction_start_pressure(),
+        pr.compaction_full_pressure(),
+        pr.compaction_distension(),
+    );
+    if p >= pc {
+        1.0
+    } else if p >= pe {
+        1.0 + (ae - 1.0) * ((pc - p) / (pc - pe)).powi(2)
+    } else {
+        ae - (p / pe).ln() * 2.0 * pe * (ae - 1.0) / (pc - pe)
+    }
+}
+
+/// dt = 0: with t_c > 0 nothing flows (θ_v = 0): the stress is the elastic trial and
+/// J_GP, γ_GP and the dissipated energy are bit-for-bit unchanged; with t_c = 0 the return
+/// does not depend on Δt: dt = 0 and dt = 1e-6 give the same bits.
+#[test]
+fn granular_dt_zero() {
+    let f1 = mul(&iso(0.97), &shear(0.2));
+    let (m, st0) = granular_point(&[("granular_relaxation_time", 1e-6)], 1.0);
+    let mut st = st0.clone();
+    let (sig, _) = step(&m, 0.0, &IDENTITY, &f1, &mut st);
+    for name in [
+        "granular_volume_ratio",
+        "granular_shear_strain",
+        "dissipated_energy",
+    ] {
+        assert_eq!(
+            st[slot(&m, name)].to_bits(),
+            st0[slot(&m, name)].to_bits(),
+            "{name}"
+        );
+    }
+    let (q, p) = q_and_p(&sig);
+    let big_m = 3.0 * m.params().granular_slope() / 2f64.sqrt();
+    assert!(
+        q > 1.5 * big_m * p,
+        "the trial is outside the cone: q {q}, P {p}"
+    );
+
+    let (m, st0) = granular_point(&[], 1.0);
+    let (mut a, mut b) = (st0.clone(), st0);
+    let (sa, _) = step(&m, 0.0, &IDENTITY, &f1, &mut a);
+    let (sb, _) = step(&m, 1e-6, &IDENTITY, &f1, &mut b);
+    assert_eq!(sa.map(f64::to_bits), sb.map(f64::to_bits));
+    assert_eq!(
+        a.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+        b.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+    );
+}
+
+/// A trial inside the cone (hydrostatic compression, r = 0, z < 0) leaves J_GP, γ_GP and
+/// the dissipated energy bit-for-bit unchanged (EXTENSIONS_SPEC E3.1).
+#[test]
+fn granular_inside_the_cone_changes_nothing() {
+    let (m, st0) = granular_point(&[], 1.0);
+    let mut st = st0.clone();
+    step(&m, 1e-6, &IDENTITY, &iso(0.99), &mut st);
+    for name in [
+        "granular_volume_ratio",
+        "granular_shear_strain",
+        "dissipated_energy",
+    ] {
+        assert_eq!(
+            st[slot(&m, name)].to_bits(),
+            st0[slot(&m, name)].to_bits(),
+            "{name}"
+        );
+    }
+}
+
+/// Pore compaction: a failed point with J_GP = 1.3 held at J = 0.95 compacts onto the crush
+/// curve, J_GP = α_c(P̄) (E1.8, written here from P_e, P_c, α_e) to 1e-9, with J_GP in
+/// [1, 1.3) and non-negative compaction work.
+#[test]
+fn granular_compaction_lands_on_the_crush_curve() {
+    let (m, mut st) = granular_point(&[], 1.3);
+    let w0 = st[slot(&m, "dissipated_energy")];
+    let (sig, _) = step(&m, 1e-6, &iso(0.95), &iso(0.95), &mut st);
+    let jgp = st[slot(&m, "granular_volume_ratio")];
+    let p = q_and_p(&sig).1;
+    let alpha_c = crush_curve(&m, p);
+    assert!((1.0..1.3).contains(&jgp), "J_GP {jgp}");
+    assert!(
+        (jgp - alpha_c).abs() <= 1e-9,
+        "J_GP {jgp} vs alpha_c({p}) = {alpha_c}"
+    );
+    assert!(st[slot(&m, "dissipated_energy")] >= w0);
+}
+
+/// A corrupt volume ratio (J_GP < 1, or one that puts J/J_GP beyond η_cap) is an error naming
+/// the slot or the compression, and writes nothing.
+#[test]
+fn granular_bad_volume_ratio_is_an_error() {
+    let (m, mut st) = granular_point(&[], 0.5);
+    let e = expect_error(&m, 1e-6, &IDENTITY, &iso(0.99), &mut st);
+    assert_eq!(
+        e.message,
+        "state slot `granular_volume_ratio` must be >= 1, got 0.5"
+    );
+    let (m, mut st) = granular_point(&[], 1e3);
+    let e = expect_error(&m, 1e-6, &IDENTITY, &iso(0.99), &mut st);
+    assert!(
+        e.message
+            .starts_with("elastic compression 1 - J/J_GP must be < eta_cap"),
+        "{}",
+        e.message
+    );
+}
+
+/// With granular flow off the state has no granular slot and a failed point keeps eq. 9:
+/// no deviator under the same compressed shear.
+#[test]
+fn granular_off_keeps_eq_9() {
+    let m = material("basalt", &[]);
+    assert!(m.layout().granular.is_none());
+    assert!(m.layout().offset("granular_volume_ratio").is_none());
+    let on = material("basalt", &[("granular_flow", 1.0)]);
+    assert_eq!(on.state_len(), m.state_len() + 8);
+    let mut st = fresh(&m);
+    st[slot(&m, "failed")] = 1.0;
+    let (sig, _) = step(&m, 1e-6, &IDENTITY, &mul(&iso(0.97), &shear(0.2)), &mut st);
+    assert_eq!(&sig[3..], &[0.0; 3]);
+    assert_eq!(sig[0], sig[1]);
+    assert_eq!(sig[1], sig[2]);
+}
+
+/// EXTENSIONS_SPEC E1.10: P_c > P_e, checked only when granular flow is on.
+#[test]
+fn granular_compaction_pressures_are_ordered() {
+    let mut p = Params::preset("basalt").unwrap();
+    p.set("compaction_full_pressure", 1e8).unwrap();
+    let e = p.set("granular_flow", 1.0).unwrap_err();
+    assert_eq!(e.field, "compaction_full_pressure");
+    assert_eq!(
+        e.message,
+        "compaction_full_pressure must be > compaction_start_pressure = 3e8, got 1e8"
+    );
+}

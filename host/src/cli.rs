@@ -122,12 +122,16 @@ struct PointArgs {
     /// Preset name (basalt, pyrex) or a TOML parameter file.
     #[arg(long)]
     material: String,
-    /// Loading path: uniaxial-stress, uniaxial-strain, hydrostatic, simple-shear.
+    /// Loading path: uniaxial-stress, uniaxial-strain, hydrostatic, simple-shear, triaxial.
     #[arg(long, default_value = "uniaxial-stress")]
     path: String,
     /// Strain rate (1/s).
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     rate: f64,
+    /// Confining pressure of `--path triaxial` (Pa, compression positive; default 0): the
+    /// lateral stresses are held at -P while the axial strain is driven at `--rate`.
+    #[arg(long, allow_negative_numbers = true)]
+    confinement: Option<f64>,
     /// Write the result as JSON.
     #[arg(long)]
     json: Option<PathBuf>,
@@ -477,14 +481,32 @@ fn cmd_props(a: PropsArgs) -> Result<(), String> {
 }
 
 fn cmd_point(a: PointArgs) -> Result<(), String> {
-    let path = LoadPath::parse(&a.path).ok_or_else(|| {
+    let mut path = LoadPath::parse(&a.path).ok_or_else(|| {
         format!(
-            "--path {}: expected uniaxial-stress, uniaxial-strain, hydrostatic or simple-shear",
+            "--path {}: expected uniaxial-stress, uniaxial-strain, hydrostatic, simple-shear or triaxial",
             a.path
         )
     })?;
     if !(a.rate.is_finite() && a.rate > 0.0) {
         return Err(format!("--rate must be > 0, got {}", plain(a.rate)));
+    }
+    if let Some(p) = a.confinement {
+        if !(p.is_finite() && p >= 0.0) {
+            return Err(format!(
+                "--confinement must be finite and >= 0 (Pa, compression positive), got {}",
+                plain(p)
+            ));
+        }
+        match &mut path {
+            LoadPath::Triaxial { confinement } => *confinement = p,
+            _ => {
+                return Err(format!(
+                    "--confinement {} applies to --path triaxial only, got --path {}",
+                    plain(p),
+                    a.path
+                ))
+            }
+        }
     }
     let (_, m) = driver_material(&a.material, &a.set)?;
     let mut opts = DriverOptions {
@@ -513,6 +535,10 @@ fn cmd_point(a: PointArgs) -> Result<(), String> {
         "set": a.set,
         "version": env!("CARGO_PKG_VERSION"),
         "sign_convention": SIGN_CONVENTION,
+        "confinement_pa": match path {
+            LoadPath::Triaxial { confinement } => Some(confinement),
+            _ => None,
+        },
         "peak_stress_pa": peak_signed,
         "strain_at_peak": r.strain_at_peak,
         "peaked": r.peaked,
@@ -521,6 +547,8 @@ fn cmd_point(a: PointArgs) -> Result<(), String> {
         "failed": r.failed,
         "updates": r.updates,
         "unreliable_steps": r.unreliable_steps,
+        "final_deviatoric_stress_pa": r.final_deviatoric_stress_pa(),
+        "final_pressure_pa": r.final_pressure_pa(),
         "wall_s": wall,
     });
     println!(
@@ -567,8 +595,9 @@ fn cmd_point(a: PointArgs) -> Result<(), String> {
 
 /// The sign convention of `brittle point`'s outputs, stated in its CSV header and JSON.
 const SIGN_CONVENTION: &str = "tension positive: stress and strain are negative in compression; \
-     strain is the driving Hencky strain (axial e11 for uniaxial-stress, uniaxial-strain and \
-     hydrostatic, the shear gamma for simple-shear)";
+     strain is the driving Hencky strain (axial e11 for uniaxial-stress, uniaxial-strain, \
+     hydrostatic and triaxial, the shear gamma for simple-shear); final_pressure_pa = -tr(sigma)/3 \
+     is compression positive and final_deviatoric_stress_pa is the von Mises stress (3/2 s:s)^0.5";
 
 fn cmd_calibrate(a: CalibrateArgs) -> Result<(), String> {
     if !(a.rate.is_finite() && a.rate > 0.0) {

@@ -177,6 +177,8 @@ fn point_writes_json_keys() {
             "final_damage",
             "failed",
             "updates",
+            "final_deviatoric_stress_pa",
+            "final_pressure_pa",
             "wall_s",
         ],
     );
@@ -199,6 +201,65 @@ fn point_writes_json_keys() {
         .as_str()
         .unwrap()
         .contains("tension positive"));
+}
+
+/// `--path triaxial --confinement P`: the lateral stresses end at −P (JSON
+/// `final_pressure_pa` = P + q/3 with q = `final_deviatoric_stress_pa`, the von Mises stress
+/// σ22 − σ11 of an axisymmetric state), and bad confinements are refused by name.
+#[test]
+fn point_triaxial_confinement_and_final_stress_keys() {
+    let dir = common::TempDir::new("point-triaxial");
+    let json = dir.join("t.json");
+    let o = brittle()
+        .args([
+            "point",
+            "--material",
+            "basalt",
+            "--path",
+            "triaxial",
+            "--confinement",
+            "2e8",
+            "--max-strain",
+            "0.005",
+            "--strain-increment",
+            "1e-5",
+            "--json",
+            json.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let s = succeeded_json(
+        &o,
+        &json,
+        &[
+            "final_deviatoric_stress_pa",
+            "final_pressure_pa",
+            "confinement_pa",
+        ],
+    );
+    assert_eq!(s["path"], "triaxial");
+    assert_eq!(s["confinement_pa"].as_f64(), Some(2e8));
+    let q = s["final_deviatoric_stress_pa"].as_f64().unwrap();
+    let p = s["final_pressure_pa"].as_f64().unwrap();
+    assert!(q > 1e8, "q {q}");
+    assert!((p - (2e8 + q / 3.0)).abs() <= 1e-4 * p, "P {p}, q {q}");
+    for (bad, shown) in [("-1", "-1"), ("nan", "NaN"), ("inf", "inf")] {
+        let e = failure_of(&[
+            "point",
+            "--material",
+            "basalt",
+            "--path",
+            "triaxial",
+            "--confinement",
+            bad,
+        ]);
+        assert!(
+            e.contains("--confinement must be finite and >= 0") && e.contains(shown),
+            "{bad}: {e}"
+        );
+    }
+    let e = failure_of(&["point", "--material", "basalt", "--confinement", "1e8"]);
+    assert!(e.contains("--path triaxial only"), "{e}");
 }
 
 /// Every subcommand's help.

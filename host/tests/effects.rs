@@ -64,6 +64,10 @@ fn effects_report_covers_every_combination() {
     assert_eq!(state("damage-off"), vec![8, 8]);
     assert_eq!(state("all-off"), vec![0, 0]);
     assert!(state("heating-off")[0] + 8 == state("default")[0]);
+    // granular flow adds its eight slots (b̄_e, J_GP, γ_GP) to every damaged material
+    for (g, d) in state("granular-on").iter().zip(state("default")) {
+        assert_eq!(*g, d + 64);
+    }
     for label in ["damage-off", "all-off"] {
         let s = &run(label)["summary"];
         assert_eq!(s["max_damage"].as_f64().unwrap(), 0.0);

@@ -14,6 +14,7 @@
 
 mod degradation;
 mod elastic;
+mod granular;
 mod growth;
 mod integration;
 mod report;
@@ -75,6 +76,8 @@ pub struct Material {
     growth_shortcut: bool,
     /// Integrator 1: wings stop at their K_I = K_IC equilibrium inside a sub-step.
     equilibrium_limited: bool,
+    /// Granular-flow constants when `granular_flow = 1` with damage on (EXTENSIONS_SPEC E1).
+    granular: Option<granular::GranularConst>,
 }
 
 impl Material {
@@ -89,6 +92,9 @@ impl Material {
             Vec::new()
         };
         let layout = StateLayout::new(&effects, bins.len());
+        let granular = layout
+            .granular
+            .map(|_| granular::GranularConst::new(&params));
         let sqrt_largest_flaw = bins
             .iter()
             .filter(|b| b.density > 0.0 && b.size > 0.0)
@@ -152,6 +158,7 @@ impl Material {
             root_pi_sin_phi: (std::f64::consts::PI * phi.sin()).sqrt(),
             growth_shortcut: true,
             equilibrium_limited: params.integrator() == 1,
+            granular,
             params,
         })
     }
@@ -233,6 +240,11 @@ impl Material {
         state.fill(0.0);
         if let Some(i) = self.layout.temperature {
             state[i] = self.theta_init;
+        }
+        if let Some(i) = self.layout.granular {
+            // b̄_e = I, J_GP = 1 (EXTENSIONS_SPEC E1.13).
+            state[i..i + 3].fill(1.0);
+            state[i + 6] = 1.0;
         }
         Ok(())
     }

@@ -2,6 +2,7 @@
 //! point, committing the stress and state only when every result is finite (§22.6).
 #![forbid(unsafe_code)]
 
+use super::granular::{GranularIn, GRANULAR_SLOTS};
 use super::integration::Integration;
 use super::report::{
     check_finite_output, err, first_where, StepInfo, UpdateError, UpdateErrorKind,
@@ -245,7 +246,7 @@ impl Material {
             // Step 8: stress.
             // The reused evaluation was at the unfloored θ(J_{n+1}): only when θ_{n+1} is it.
             let same_theta = theta_1 > THETA_FLOOR;
-            let (sig, eos, tr) = match end_eval {
+            let (mut sig, eos, tr) = match end_eval {
                 Some(ev) if same_theta => {
                     let sig = if !failed && d_end == ev.d {
                         ev.sig
@@ -256,16 +257,58 @@ impl Material {
                 }
                 _ => self.stress(f1, theta_1, d_end, failed),
             };
+            let mut release = 0.0;
             if failed && !was_failed {
                 info.failed_now = true;
                 // §23.2: the energy released at failure is W(F, D_fail) − W_failed(F). An
                 // unreliable sub-step (§22.5 step 5.7) can overshoot D_fail, where κ* and κ_G
                 // are negative (H-21) and W(F, D) would make the dissipation negative.
                 let d_w = d_end.min(self.d_fail);
-                dissipated += self.stored_energy(&eos, tr, d_w, false)
+                release = self.stored_energy(&eos, tr, d_w, false)
                     - self.stored_energy(&eos, tr, d_w, true);
             }
             self.finish(&mut info, j_1, &eos, tr, d_end, failed);
+            // Granular flow (EXTENSIONS_SPEC E1.12–E1.13), only when switched on: past D_c
+            // or failed, it replaces the stress (and eq. 9's energy release at failure).
+            let mut granular_slots = None;
+            if let Some(gc) = &self.granular {
+                if failed || d_end > self.d_c {
+                    let i_g = lay.granular.unwrap_or(0);
+                    let out = self.granular_step(
+                        gc,
+                        &GranularIn {
+                            dt,
+                            f0,
+                            f1,
+                            j_1,
+                            theta: theta_1,
+                            d: d_end.min(self.d_fail),
+                            failed,
+                            failed_now: info.failed_now,
+                            active_n: state[i_loc] != 0.0 || was_failed,
+                            slots: &state[i_g..i_g + GRANULAR_SLOTS],
+                        },
+                    )?;
+                    sig = out.sig;
+                    release = out.failure_release;
+                    dissipated += out.dissipated;
+                    info.wave_speed = out.wave_speed;
+                    info.stored_energy = out.stored / self.rho0;
+                    info.pressure0 = out.eos.pressure;
+                    if let Some(k) = first_where(&out.slots, |v| !v.is_finite()) {
+                        return Err(err(
+                            UpdateErrorKind::NonFinite,
+                            format!(
+                                "granular flow gave a non-finite state slot `{}`: {}",
+                                lay.slots[i_g + k].name,
+                                plain(out.slots[k])
+                            ),
+                        ));
+                    }
+                    granular_slots = Some((i_g, out.slots));
+                }
+            }
+            dissipated += release;
             info.dissipated_energy = dissipated;
 
             let w_d = state[i_w] + dissipated;
@@ -295,6 +338,9 @@ impl Material {
             }
             state[i_w] = w_d;
             state[i_l..i_l + nb].copy_from_slice(l);
+            if let Some((i_g, v)) = granular_slots {
+                state[i_g..i_g + GRANULAR_SLOTS].copy_from_slice(&v);
+            }
             *stress = sig;
             Ok(info)
         })

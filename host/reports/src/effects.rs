@@ -76,7 +76,8 @@ pub struct Combo {
     pub sets: &'static [(&'static str, &'static str)],
 }
 
-/// The combinations: the scene as given, each switch turned down on its own, and all off.
+/// The combinations: the scene as given, each switch turned down on its own (granular flow,
+/// off by default, turned on), and all off.
 pub const COMBOS: &[Combo] = &[
     Combo {
         label: "default",
@@ -102,6 +103,11 @@ pub const COMBOS: &[Combo] = &[
         label: "failure-off",
         change: "failure = false",
         sets: &[("failure", "false")],
+    },
+    Combo {
+        label: "granular-on",
+        change: "granular_flow = true",
+        sets: &[("granular_flow", "true")],
     },
     Combo {
         label: "eos-linear",

@@ -76,7 +76,7 @@ fn write_properties(md: &mut String) {
         )
         .unwrap();
     }
-    writeln!(md, "\nCross-field rules (MODEL_SPEC §23.8): kappa2 < kappa1; min_flaw_size < max_flaw_size; critical_damage < D_fail = (1 - kappa2)/max(a_p, a_G) when damage is on.\n").unwrap();
+    writeln!(md, "\nCross-field rules (MODEL_SPEC §23.8): kappa2 < kappa1; min_flaw_size < max_flaw_size; critical_damage < D_fail = (1 - kappa2)/max(a_p, a_G) when damage is on; compaction_start_pressure < compaction_full_pressure when granular flow is on (EXTENSIONS_SPEC E1.10).\n").unwrap();
 }
 
 /// Which properties each switch makes irrelevant.
@@ -98,6 +98,7 @@ fn write_unused(md: &mut String) {
             vec![("damage_model", 1.0)],
         ),
         ("damage_model = 0", vec![("damage_model", 0.0)]),
+        ("granular_flow = 1", vec![("granular_flow", 1.0)]),
         ("failure = 0", vec![("failure", 0.0)]),
         ("heating = 0", vec![("heating", 0.0)]),
         (
@@ -165,6 +166,24 @@ fn write_layout(md: &mut String) {
             } else {
                 String::new()
             }
+        )
+        .unwrap();
+    }
+    // The granular-flow slots, only with granular_flow = 1 (after the wing lengths).
+    let m = Material::new(basalt_with(&[("granular_flow", 1.0)])).unwrap();
+    let first = m.layout().granular.expect("granular slots");
+    writeln!(
+        md,
+        "\nWith granular_flow = 1: {} slots, the defaults' and, from offset {first}:\n",
+        m.state_len()
+    )
+    .unwrap();
+    markdown::table_head(md, &["offset", "name", "unit", "description"], "r");
+    for (i, s) in m.layout().slots.iter().enumerate().skip(first) {
+        writeln!(
+            md,
+            "| {i} | `{}` | {} | {} |",
+            s.name, s.unit, s.description
         )
         .unwrap();
     }

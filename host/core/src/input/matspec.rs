@@ -42,7 +42,7 @@ impl MaterialSpec {
 }
 
 /// One-line description of a material's switches, e.g. `damage = interaction, eos =
-/// mie-gruneisen, heating = true, failure = true`.
+/// mie-gruneisen, heating = true, failure = true, granular_flow = false`.
 pub fn describe_switches(p: &Params) -> String {
     let e = p.effects();
     let damage = match e.damage {
@@ -55,8 +55,8 @@ pub fn describe_switches(p: &Params) -> String {
         tonge_ramesh::EosModel::MieGruneisen => "mie-gruneisen",
     };
     format!(
-        "damage = {damage}, eos = {eos}, heating = {}, failure = {}",
-        e.heating, e.failure
+        "damage = {damage}, eos = {eos}, heating = {}, failure = {}, granular_flow = {}",
+        e.heating, e.failure, e.granular
     )
 }
 
