@@ -143,12 +143,21 @@ fn bench_update(c: &mut Criterion) {
     g.finish();
 
     // Granular flow off and on, 20 bins: the damaging path to failure and 200 increments of
-    // the failed point (each update of the same F sequence).
+    // the failed point (each update of the same F sequence), and those 200 alone.
     let mut g = c.benchmark_group("update_granular_path");
     g.sample_size(20);
-    for (label, on) in [("off", 0.0), ("on", 1.0)] {
+    for (label, on, failed_only) in [
+        ("off", 0.0, false),
+        ("on", 1.0, false),
+        ("off_failed_increments", 0.0, true),
+        ("on_failed_increments", 1.0, true),
+    ] {
         let m = material(&[("granular_flow", on)]);
-        let path = damaging_path_beyond(&m, 200);
+        let i_fail = m.layout().failed.unwrap();
+        let mut path = damaging_path_beyond(&m, 200);
+        if failed_only {
+            path.retain(|inc| inc.0[i_fail] != 0.0);
+        }
         let mut work = vec![0.0; m.state_len()];
         let mut sig = [0.0; 6];
         g.throughput(Throughput::Elements(path.len() as u64));
