@@ -438,3 +438,77 @@ fn umat_uniaxial_strain_matches_spec() {
         }
     }
 }
+
+/// `umat_` carries granular flow with no change of signature: NSTATV grows by the eight
+/// granular slots (queried as ever through `umat_nstatv`), an all-zero STATEV is initialised
+/// to b̄_e = I, J_GP = 1, and every increment of a compression through failure and 30
+/// increments beyond equals `Material::update` on the same F bit for bit; the failed point
+/// still carries a deviator (eq. 9 would leave none) and has dilated (J_GP > 1).
+#[test]
+fn umat_carries_granular_flow() {
+    let mut p = Params::preset("basalt").unwrap();
+    p.set("granular_flow", 1.0).unwrap();
+    let m = Material::new(p.clone()).unwrap();
+    let off = Material::preset("basalt").unwrap();
+    let u = Umat {
+        props: p.to_props().to_vec(),
+        nstatv: tonge_ramesh::umat::umat_nstatv(&m) as c_int,
+    };
+    assert_eq!(u.nstatv as usize, tonge_ramesh::umat::umat_nstatv(&off) + 8);
+    let lay = m.layout().clone();
+    let (i_fail, i_jgp) = (
+        lay.failed.unwrap(),
+        lay.offset("granular_volume_ratio").unwrap(),
+    );
+    let f = |n: usize| {
+        let a = -4e-4 * n as f64;
+        diag(a.exp(), (-0.26 * a).exp(), (-0.26 * a).exp())
+    };
+    let dt = 1e-7;
+    let mut out = u.start(6);
+    let mut state = vec![0.0; m.state_len()];
+    m.init_state(&mut state).unwrap();
+    let mut sig = [0.0; 6];
+    let mut after_failure = 0;
+    for n in 1..400 {
+        let (f0, f1) = (f(n - 1), f(n));
+        let kin = Kinematics {
+            dfgrd0: Some(&f0),
+            dfgrd1: Some(&f1),
+            stran: None,
+            dstran: None,
+        };
+        out = u.call(&out, 6, dt, &kin);
+        m.update(dt, &f0, &f1, &mut sig, &mut state).unwrap();
+        assert_eq!(
+            out.statev[u.nstatv as usize - 1],
+            0.0,
+            "increment {n}: status"
+        );
+        assert_eq!(
+            out.statev[..state.len()]
+                .iter()
+                .map(|v| v.to_bits())
+                .collect::<Vec<_>>(),
+            state.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+            "increment {n}: state"
+        );
+        assert_eq!(
+            out.stress.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+            sig.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+            "increment {n}: stress"
+        );
+        if state[i_fail] != 0.0 {
+            after_failure += 1;
+            if after_failure == 30 {
+                break;
+            }
+        }
+    }
+    assert_eq!(after_failure, 30, "the path must reach failure");
+    assert!(
+        sig[0] - sig[1] < -1e7,
+        "failed point keeps a deviator: {sig:?}"
+    );
+    assert!(state[i_jgp] > 1.0, "J_GP = {}", state[i_jgp]);
+}

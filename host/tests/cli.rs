@@ -132,6 +132,28 @@ fn explain_lists_switches_slots_and_bytes() {
         "{t}"
     );
     assert!(t.contains("state: 0 slots"), "{t}");
+    // granular flow: the switch and its eight slots
+    let o = brittle()
+        .args([
+            "run",
+            "--explain",
+            "--set",
+            "materials.rock.granular_flow=true",
+        ])
+        .output()
+        .unwrap();
+    let t = String::from_utf8_lossy(&o.stdout);
+    common::assert_has_all(
+        &t,
+        [
+            "failure = true, granular_flow = false",
+            "failure = true, granular_flow = true",
+            "state: 33 slots",
+            "granular_volume_ratio [-]",
+            "granular_bbar_11 [-]",
+        ],
+        "--explain with granular flow",
+    );
 }
 
 #[test]
