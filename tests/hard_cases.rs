@@ -1401,6 +1401,18 @@ fn crush_curve(m: &Material, p: f64) -> f64 {
     }
 }
 
+/// J_GP, γ_GP and the dissipated energy of `st` are bit-for-bit those of `st0`.
+fn assert_flow_slots_unchanged(m: &Material, st: &[f64], st0: &[f64]) {
+    for name in [
+        "granular_volume_ratio",
+        "granular_shear_strain",
+        "dissipated_energy",
+    ] {
+        let i = slot(m, name);
+        assert_eq!(st[i].to_bits(), st0[i].to_bits(), "{name}");
+    }
+}
+
 /// dt = 0: with t_c > 0 nothing flows (θ_v = 0): the stress is the elastic trial and
 /// J_GP, γ_GP and the dissipated energy are bit-for-bit unchanged; with t_c = 0 the return
 /// does not depend on Δt: dt = 0 and dt = 1e-6 give the same bits.
@@ -1410,17 +1422,7 @@ fn granular_dt_zero() {
     let (m, st0) = granular_point(&[("granular_relaxation_time", 1e-6)], 1.0);
     let mut st = st0.clone();
     let (sig, _) = step(&m, 0.0, &IDENTITY, &f1, &mut st);
-    for name in [
-        "granular_volume_ratio",
-        "granular_shear_strain",
-        "dissipated_energy",
-    ] {
-        assert_eq!(
-            st[slot(&m, name)].to_bits(),
-            st0[slot(&m, name)].to_bits(),
-            "{name}"
-        );
-    }
+    assert_flow_slots_unchanged(&m, &st, &st0);
     let (q, p) = q_and_p(&sig);
     let big_m = 3.0 * m.params().granular_slope() / 2f64.sqrt();
     assert!(
@@ -1446,17 +1448,7 @@ fn granular_inside_the_cone_changes_nothing() {
     let (m, st0) = granular_point(&[], 1.0);
     let mut st = st0.clone();
     step(&m, 1e-6, &IDENTITY, &iso(0.99), &mut st);
-    for name in [
-        "granular_volume_ratio",
-        "granular_shear_strain",
-        "dissipated_energy",
-    ] {
-        assert_eq!(
-            st[slot(&m, name)].to_bits(),
-            st0[slot(&m, name)].to_bits(),
-            "{name}"
-        );
-    }
+    assert_flow_slots_unchanged(&m, &st, &st0);
 }
 
 /// Pore compaction: a failed point with J_GP = 1.3 held at J = 0.95 compacts onto the crush

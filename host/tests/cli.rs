@@ -232,22 +232,11 @@ fn point_writes_json_keys() {
 fn point_triaxial_confinement_and_final_stress_keys() {
     let dir = common::TempDir::new("point-triaxial");
     let json = dir.join("t.json");
+    let args = "point --material basalt --path triaxial --confinement 2e8 --max-strain 0.005 \
+                --strain-increment 1e-5 --json";
     let o = brittle()
-        .args([
-            "point",
-            "--material",
-            "basalt",
-            "--path",
-            "triaxial",
-            "--confinement",
-            "2e8",
-            "--max-strain",
-            "0.005",
-            "--strain-increment",
-            "1e-5",
-            "--json",
-            json.to_str().unwrap(),
-        ])
+        .args(args.split_whitespace())
+        .arg(&json)
         .output()
         .unwrap();
     let s = succeeded_json(
