@@ -334,3 +334,68 @@ proptest! {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(config(128))]
+
+    /// Granular flow (`granular_flow = 1`, EXTENSIONS_SPEC E1.12) from a failed point (or, with
+    /// failure off, one past D_c) along random paths with shears up to 0.3, random ζ, B, t_c:
+    /// every increment succeeds with a finite stress and state, J_GP ≥ 1 and non-decreasing
+    /// dissipation — or fails with stress and state untouched.
+    #[test]
+    fn granular_flow_stays_finite(
+        preset in prop_oneof![Just("basalt"), Just("pyrex")],
+        failure in 0u32..=1,
+        zeta in 0.0f64..=1.0,
+        cohesion in prop_oneof![Just(0.0), 1e6f64..1e8],
+        log10_tc in prop_oneof![Just(f64::NEG_INFINITY), -9.0f64..-5.0],
+        path in prop::collection::vec(
+            ([-0.08f64..0.05, -0.08f64..0.05, -0.08f64..0.05], -0.3f64..0.3, -10.0f64..-5.0),
+            1..10,
+        ),
+    ) {
+        let mut p = Params::preset(preset).unwrap();
+        for (k, v) in [
+            ("granular_flow", 1.0),
+            ("failure", failure as f64),
+            ("granular_dilatancy", zeta),
+            ("granular_cohesion", cohesion),
+            ("granular_relaxation_time", 10f64.powf(log10_tc)),
+        ] {
+            p.set_unchecked(property_index(k).unwrap(), v);
+        }
+        let m = Material::new(p).unwrap();
+        let lay = m.layout().clone();
+        let mut st = vec![0.0; m.state_len()];
+        m.init_state(&mut st).unwrap();
+        if failure == 1 {
+            st[lay.failed.unwrap()] = 1.0;
+        }
+        st[lay.localized.unwrap()] = 1.0;
+        for (k, b) in m.bins().iter().enumerate() {
+            st[lay.wing_lengths.unwrap() + k] = b.max_wing_length;
+        }
+        let (i_jgp, i_w) = (
+            lay.offset("granular_volume_ratio").unwrap(),
+            lay.dissipated_energy.unwrap(),
+        );
+        let mut f0 = tonge_ramesh::tensor::IDENTITY;
+        for ([a, b, c], g, log10_dt) in path {
+            let f1 = [a.exp(), g, 0.0, 0.0, b.exp(), 0.0, 0.0, 0.0, c.exp()];
+            let before = st.clone();
+            let mut sig = [7.0; 6];
+            match m.update(10f64.powf(log10_dt), &f0, &f1, &mut sig, &mut st) {
+                Ok(_) => {
+                    prop_assert!(sig.iter().chain(&st).all(|v| v.is_finite()), "{sig:?} {st:?}");
+                    prop_assert!(st[i_jgp] >= 1.0);
+                    prop_assert!(st[i_w] >= before[i_w]);
+                    f0 = f1;
+                }
+                Err(e) => {
+                    prop_assert_eq!(sig, [7.0; 6], "{}", e.message);
+                    prop_assert_eq!(bits(&st), bits(&before), "{}", e.message);
+                }
+            }
+        }
+    }
+}
