@@ -119,7 +119,8 @@ pub struct CurvePoint {
 #[derive(Clone, Debug, PartialEq)]
 pub struct PointResult {
     /// Magnitude of the peak axial compressive stress (−σ11 max) \[Pa\]; for simple shear the
-    /// peak |σ12|. The largest value along the path: a strength only when [`Self::peaked`].
+    /// peak |σ12|, for triaxial compression the peak differential stress σ22 − σ11 (after the
+    /// hydrostatic ramp). The largest value along the path: a strength only when [`Self::peaked`].
     pub peak_stress_pa: f64,
     /// Cauchy stress at the peak, Voigt order, tension positive \[Pa\].
     pub stress_at_peak: [f64; 6],
