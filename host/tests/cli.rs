@@ -144,6 +144,28 @@ fn explain_lists_switches_slots_and_bytes() {
         "{t}"
     );
     assert!(t.contains("state: 0 slots"), "{t}");
+    // granular flow: the switch and its eight slots
+    let o = brittle()
+        .args([
+            "run",
+            "--explain",
+            "--set",
+            "materials.rock.granular_flow=true",
+        ])
+        .output()
+        .unwrap();
+    let t = String::from_utf8_lossy(&o.stdout);
+    common::assert_has_all(
+        &t,
+        [
+            "failure = true, granular_flow = false",
+            "failure = true, granular_flow = true",
+            "state: 33 slots",
+            "granular_volume_ratio [-]",
+            "granular_bbar_11 [-]",
+        ],
+        "--explain with granular flow",
+    );
 }
 
 #[test]
@@ -183,6 +205,8 @@ fn point_writes_json_keys() {
             "final_damage",
             "failed",
             "updates",
+            "final_deviatoric_stress_pa",
+            "final_pressure_pa",
             "wall_s",
         ],
     );
@@ -205,6 +229,54 @@ fn point_writes_json_keys() {
         .as_str()
         .unwrap()
         .contains("tension positive"));
+}
+
+/// `--path triaxial --confinement P`: the lateral stresses end at −P (JSON
+/// `final_pressure_pa` = P + q/3 with q = `final_deviatoric_stress_pa`, the von Mises stress
+/// σ22 − σ11 of an axisymmetric state), and bad confinements are refused by name.
+#[test]
+fn point_triaxial_confinement_and_final_stress_keys() {
+    let dir = common::TempDir::new("point-triaxial");
+    let json = dir.join("t.json");
+    let args = "point --material basalt --path triaxial --confinement 2e8 --max-strain 0.005 \
+                --strain-increment 1e-5 --json";
+    let o = brittle()
+        .args(args.split_whitespace())
+        .arg(&json)
+        .output()
+        .unwrap();
+    let s = succeeded_json(
+        &o,
+        &json,
+        &[
+            "final_deviatoric_stress_pa",
+            "final_pressure_pa",
+            "confinement_pa",
+        ],
+    );
+    assert_eq!(s["path"], "triaxial");
+    assert_eq!(s["confinement_pa"].as_f64(), Some(2e8));
+    let q = s["final_deviatoric_stress_pa"].as_f64().unwrap();
+    let p = s["final_pressure_pa"].as_f64().unwrap();
+    assert!(q > 1e8, "q {q}");
+    assert!((p - (2e8 + q / 3.0)).abs() <= 1e-4 * p, "P {p}, q {q}");
+    for (bad, shown) in [("-1", "-1"), ("nan", "NaN"), ("inf", "inf")] {
+        let e = failure_of(&[
+            "point",
+            "--material",
+            "basalt",
+            "--path",
+            "triaxial",
+            "--confinement",
+            bad,
+        ]);
+        assert!(
+            e.contains("--confinement must be finite and >= 0") && e.contains(shown),
+            "{bad}: {e}"
+        );
+    }
+    let e = failure_of(&["point", "--material", "basalt", "--confinement", "1e8"]);
+    assert!(e.contains("--path triaxial only"), "{e}");
 }
 
 /// Every subcommand's help.

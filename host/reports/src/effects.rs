@@ -89,7 +89,8 @@ impl Combo {
     }
 }
 
-/// The combinations: the scene as given, each switch turned down on its own, and all off.
+/// The combinations: the scene as given, each switch turned down on its own (granular flow,
+/// off by default, turned on), and all off.
 pub const COMBOS: &[Combo] = &[
     Combo {
         label: "default",
@@ -110,6 +111,10 @@ pub const COMBOS: &[Combo] = &[
     Combo {
         label: "failure-off",
         sets: &[("failure", "false")],
+    },
+    Combo {
+        label: "granular-on",
+        sets: &[("granular_flow", "true")],
     },
     Combo {
         label: "eos-linear",
