@@ -61,9 +61,8 @@ impl Variant {
 
 /// The variants, in the order of the tables; the first is the reference the others are
 /// compared with (crater against the experiment; for those marked `mesh`, the change of the
-/// failed zone between the two finest comparison cell sizes). One entry each, e.g. `Variant { key: "granular", label: "+ granular flow",
-/// conditions: Conditions::Paper, sets: &["materials.basalt.granular_flow=1",
-/// "materials.glass.granular_flow=1"], mesh: false, cost: 1.0 }`.
+/// failed zone between the two finest comparison cell sizes). `cost` is the run's cost
+/// relative to the paper model's, for the time budget.
 pub const VARIANTS: &[Variant] = &[
     Variant {
         key: "paper",
@@ -71,6 +70,17 @@ pub const VARIANTS: &[Variant] = &[
         conditions: Conditions::Paper,
         sets: &[],
         mesh: true,
+        cost: 1.0,
+    },
+    Variant {
+        key: "granular",
+        label: "+ granular flow",
+        conditions: Conditions::Paper,
+        sets: &[
+            "materials.basalt.granular_flow=1",
+            "materials.glass.granular_flow=1",
+        ],
+        mesh: false,
         cost: 1.0,
     },
     Variant {
