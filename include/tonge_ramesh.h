@@ -368,6 +368,35 @@ const char *tr_material_unused_prop(const struct TrMaterial *m, size_t i);
 int tr_material_state_init(const struct TrMaterial *m, double *state, size_t len);
 
 /**
+ * Writes the initial state of a point of volume `volume` (m^3) with its own flaw
+ * realisation drawn from `seed` (`flaw_sampling` = 1, EXTENSIONS_SPEC E2.3): as
+ * `tr_material_state_init`, and per flaw bin k (largest flaws first) a count
+ * n_k ~ Poisson(w_k volume) from the SplitMix64 stream of `seed`, stored as the density
+ * n_k/volume (`flaw_density_k`) with its wing-length cap (`wing_cap_k`) and the volume
+ * (`flaw_volume`). The same seed and volume give the same state, bit for bit, on every
+ * platform; derive per-point seeds with `tr_point_seed`. A state of a sampling material
+ * that was initialised by `tr_material_state_init` has flaw_volume = 0 and its update
+ * fails with `TR_ERR_INVALID_ARGUMENT` until it is sampled. Returns `TR_OK`,
+ * `TR_ERR_NULL_POINTER`, `TR_ERR_WRONG_SIZE` or `TR_ERR_INVALID_ARGUMENT` (volume not
+ * finite and > 0, or `flaw_sampling` = 0 or damage off); on error `state` is untouched.
+ *
+ * # Safety
+ * `m` must be NULL or a live handle; `state` NULL or valid for `len` writes.
+ */
+int tr_material_state_init_sampled(const struct TrMaterial *m,
+                                   double *state,
+                                   size_t len,
+                                   double volume,
+                                   uint64_t seed);
+
+/**
+ * The seed of one point for `tr_material_state_init_sampled` from a global seed and a
+ * persistent point id (a particle index, or element x 64 + integration point): the same
+ * pair always gives the same seed, independent of order and threading. Never fails.
+ */
+uint64_t tr_point_seed(uint64_t global, uint64_t id);
+
+/**
  * Advances one material point over an increment of `dt` seconds from the deformation
  * gradient `f0` to `f1` (9 doubles each, row-major). On success writes the Cauchy stress
  * (`stress`, 6 doubles, Voigt 11, 22, 33, 12, 13, 23, Pa, tension positive) and the state

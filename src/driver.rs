@@ -319,6 +319,29 @@ pub fn run_point(
     path: &Path,
     opts: &DriverOptions,
 ) -> Result<PointResult, DriverError> {
+    run_point_from(m, path, opts, |s| m.init_state(s))
+}
+
+/// [`run_point`] for a point with its own flaw realisation: the state from
+/// [`Material::init_state_sampled`] with `volume` \[m^3\] and `seed` (`flaw_sampling` = 1,
+/// EXTENSIONS_SPEC §E2.3).
+pub fn run_point_sampled(
+    m: &Material,
+    path: &Path,
+    opts: &DriverOptions,
+    volume: f64,
+    seed: u64,
+) -> Result<PointResult, DriverError> {
+    run_point_from(m, path, opts, |s| m.init_state_sampled(s, volume, seed))
+}
+
+/// [`run_point`] from the state that `init` writes.
+fn run_point_from(
+    m: &Material,
+    path: &Path,
+    opts: &DriverOptions,
+    init: impl FnOnce(&mut [f64]) -> Result<(), UpdateError>,
+) -> Result<PointResult, DriverError> {
     let check = |name: &str, v: f64| {
         if v.is_finite() && v > 0.0 {
             Ok(())
@@ -361,7 +384,7 @@ pub fn run_point(
         .collect();
     let lay = m.layout();
     let mut state = vec![0.0; m.state_len()];
-    m.init_state(&mut state).map_err(DriverError::Update)?;
+    init(&mut state).map_err(DriverError::Update)?;
     let mut trial = state.clone();
     let mut eps = [0.0f64; 6];
     let mut eps_prev = eps;

@@ -34,6 +34,14 @@ pub struct StateLayout {
     pub wing_lengths: Option<usize>,
     /// Number of wing-length slots.
     pub num_bins: usize,
+    /// The point's volume V \[m^3\] of its flaw realisation, 0 until it is sampled
+    /// (flaw sampling on, EXTENSIONS_SPEC §E2.3).
+    pub flaw_volume: Option<usize>,
+    /// First of the `num_bins` sampled bin densities w'_k = n_k/V \[1/m^3\] (flaw sampling on).
+    pub flaw_densities: Option<usize>,
+    /// First of the `num_bins` wing-length caps max(0, w'_k^{-1/3} − s_k) \[m\] of the
+    /// sampled bins (MODEL_SPEC (8.7) with w'_k; 0 for an empty bin; flaw sampling on).
+    pub wing_caps: Option<usize>,
 }
 
 /// The state-slot table: every slot once, in state order, with its unit, description and
@@ -94,6 +102,40 @@ impl StateLayout {
             }
         }
         let [temperature, damage, failed, localized, dissipated_energy, wing_lengths] = first;
+        // Flaw sampling (EXTENSIONS_SPEC §E2.3 step 8): the realisation, after every other
+        // slot of the damage model.
+        let (mut flaw_volume, mut flaw_densities, mut wing_caps) = (None, None, None);
+        if damaged && effects.flaw_sampling {
+            flaw_volume = Some(slots.len());
+            slots.push(Slot {
+                name: "flaw_volume".to_string(),
+                unit: "m^3",
+                description: "volume V of the point's flaw realisation; 0 = not yet sampled",
+            });
+            for (first, name, unit, description) in [
+                (
+                    &mut flaw_densities,
+                    "flaw_density",
+                    "1/m^3",
+                    "sampled density w'_k = n_k/V of bin k (E2.3)",
+                ),
+                (
+                    &mut wing_caps,
+                    "wing_cap",
+                    "m",
+                    "wing-length cap max(0, w'_k^(-1/3) - s_k) of bin k (spec 8.7)",
+                ),
+            ] {
+                *first = Some(slots.len());
+                for b in 0..nb {
+                    slots.push(Slot {
+                        name: format!("{name}_{b}"),
+                        unit,
+                        description,
+                    });
+                }
+            }
+        }
         StateLayout {
             slots,
             temperature,
@@ -103,6 +145,9 @@ impl StateLayout {
             dissipated_energy,
             wing_lengths,
             num_bins: nb,
+            flaw_volume,
+            flaw_densities,
+            wing_caps,
         }
     }
 

@@ -34,6 +34,7 @@ pub mod layout;
 pub mod material;
 pub mod numfmt;
 pub mod params;
+pub mod sampling;
 pub mod tensor;
 
 pub use ffi::{capi, umat};

@@ -201,6 +201,8 @@ properties! {
         "UMAT boundary only: on an error umat_/vumat_ 0 = return (stress and state untouched, PNEWDT lowered, status slot set), 1 = print the message and stop the process (the Abaqus XIT convention)";
     TANGENT tangent: "-", 0.0, 0.0, 0.0, true, 1.0, Integer, Always,
         "UMAT boundary only: DDSDDE of umat_, 0 = isotropic elastic tangent of the current (frozen) state, 1 = algorithmic tangent of the whole increment (central differences of the update in the six strain directions from the start-of-increment state, about 13 updates)";
+    FLAW_SAMPLING flaw_sampling: "-", 0.0, 0.0, 0.0, true, 1.0, Flag, Damage,
+        "flaw bins per point: 0 the material's deterministic densities w_k, 1 each point draws its count in bin k from Poisson(w_k V), V the point's volume, and holds w'_k = n_k/V in its state (EXTENSIONS_SPEC E2.3; sizes s_k stay the bin's)";
 }
 
 /// Which equation of state gives the undamaged pressure.
@@ -245,6 +247,8 @@ pub struct Effects {
     pub heating: bool,
     /// Failure tagging and the failed-point stress of eq. (9).
     pub failure: bool,
+    /// Per-point flaw realisations (EXTENSIONS_SPEC §E2.3): bin densities in the state.
+    pub flaw_sampling: bool,
 }
 
 /// A parameter that failed validation: the field, its value and the rule it broke.
@@ -503,6 +507,8 @@ impl Params {
             damage: self.damage_model(),
             heating: self.values[idx::HEATING] != 0.0,
             failure: self.values[idx::FAILURE] != 0.0,
+            flaw_sampling: self.values[idx::FLAW_SAMPLING] != 0.0
+                && self.damage_model() != DamageModel::Off,
         }
     }
 

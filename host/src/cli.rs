@@ -7,7 +7,7 @@ use std::time::Instant;
 use clap::{Args, Parser, Subcommand};
 use serde_json::json;
 use tonge_ramesh::driver::{
-    calibrate, run_point, DriverOptions, Path as LoadPath, CALIBRATION_TOLERANCE,
+    calibrate, run_point, run_point_sampled, DriverOptions, Path as LoadPath, CALIBRATION_TOLERANCE,
 };
 use tonge_ramesh::numfmt::{plain, plain_sig};
 use tonge_ramesh::Material;
@@ -144,6 +144,13 @@ struct PointArgs {
     /// 1e-2 to 1e3 1/s).
     #[arg(long, allow_negative_numbers = true)]
     strain_increment: Option<f64>,
+    /// Volume of the point (m^3): drive a point with its own flaw realisation (implies
+    /// flaw_sampling = 1; each bin's count is Poisson(w_k V)).
+    #[arg(long, allow_negative_numbers = true)]
+    volume: Option<f64>,
+    /// Seed of the point's flaw realisation (with --volume; default 0).
+    #[arg(long)]
+    seed: Option<u64>,
 }
 
 #[derive(Args, Debug)]
@@ -486,7 +493,33 @@ fn cmd_point(a: PointArgs) -> Result<(), String> {
     if !(a.rate.is_finite() && a.rate > 0.0) {
         return Err(format!("--rate must be > 0, got {}", plain(a.rate)));
     }
-    let (_, m) = driver_material(&a.material, &a.set)?;
+    // --volume implies flaw_sampling = 1 (set before the user's --set, which may not turn
+    // it off); --seed needs --volume; flaw_sampling = 1 needs --volume.
+    let mut sets = a.set.clone();
+    if let Some(v) = a.volume {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(format!(
+                "--volume must be finite and > 0 m^3, got {}",
+                plain(v)
+            ));
+        }
+        sets.insert(0, "flaw_sampling=1".to_string());
+    } else if a.seed.is_some() {
+        return Err("--seed needs --volume (the seed of a sampled point's flaws)".into());
+    }
+    let (_, m) = driver_material(&a.material, &sets)?;
+    match (a.volume, m.effects().flaw_sampling) {
+        (Some(_), false) => {
+            return Err(
+                "--volume needs flaw_sampling = 1 and damage on; --set flaw_sampling=0 or damage_model=0 turned it off"
+                    .into(),
+            )
+        }
+        (None, true) => {
+            return Err("flaw_sampling = 1 needs --volume V (the point's volume in m^3)".into())
+        }
+        _ => {}
+    }
     let mut opts = DriverOptions {
         rate: a.rate,
         ..DriverOptions::default()
@@ -498,7 +531,11 @@ fn cmd_point(a: PointArgs) -> Result<(), String> {
         opts.strain_increment = x;
     }
     let t = Instant::now();
-    let r = run_point(&m, &path, &opts).map_err(|e| format!("point driver: {e}"))?;
+    let r = match a.volume {
+        Some(v) => run_point_sampled(&m, &path, &opts, v, a.seed.unwrap_or(0)),
+        None => run_point(&m, &path, &opts),
+    }
+    .map_err(|e| format!("point driver: {e}"))?;
     let wall = t.elapsed().as_secs_f64();
     // Tension positive like the library: the driving component's stress at the peak (σ12 for
     // simple shear, σ11 otherwise).
@@ -521,6 +558,8 @@ fn cmd_point(a: PointArgs) -> Result<(), String> {
         "failed": r.failed,
         "updates": r.updates,
         "unreliable_steps": r.unreliable_steps,
+        "volume_m3": a.volume,
+        "seed": a.volume.map(|_| a.seed.unwrap_or(0)),
         "wall_s": wall,
     });
     println!(

@@ -236,6 +236,38 @@ fn init_if_zero(m: &Material, x: &mut [f64]) -> Result<(), Fail> {
     Ok(())
 }
 
+/// With `flaw_sampling` = 1: samples the point's flaws (volume CELENT^3, seed
+/// `point_seed(0, NOEL x 64 + NPT)`) when its `flaw_volume` slot is 0 (not yet sampled),
+/// writing only the realisation's slots.
+fn sample_if_unsampled(m: &Material, x: &mut [f64], sample: (f64, u64)) -> Result<(), Fail> {
+    let lay = m.layout();
+    let (Some(i_v), Some(i_w), Some(i_c)) = (lay.flaw_volume, lay.flaw_densities, lay.wing_caps)
+    else {
+        return Ok(());
+    };
+    if x[i_v] != 0.0 {
+        return Ok(());
+    }
+    let (celent, seed) = sample;
+    let mut fresh = vec![0.0; x.len()];
+    m.init_state_sampled(&mut fresh, celent * celent * celent, seed)
+        .map_err(|e| {
+            Fail::from(crate::material::UpdateError {
+                message: format!(
+                    "flaw sampling with CELENT = {}: {}",
+                    crate::numfmt::plain(celent),
+                    e.message
+                ),
+                ..e
+            })
+        })?;
+    let nb = lay.num_bins;
+    x[i_v] = fresh[i_v];
+    x[i_w..i_w + nb].copy_from_slice(&fresh[i_w..i_w + nb]);
+    x[i_c..i_c + nb].copy_from_slice(&fresh[i_c..i_c + nb]);
+    Ok(())
+}
+
 /// Messages `umat_` and `vumat_` write to stderr per process; after them one line says that
 /// further messages are suppressed (the status slot and PNEWDT still report every error).
 pub const TR_UMAT_MAX_MESSAGES: usize = 100;
@@ -376,6 +408,8 @@ struct UmatCall<'a> {
     statev: &'a mut [f64],
     stress: &'a mut [f64],
     ddsdde: &'a mut [f64],
+    /// CELENT and the point's seed, for flaw sampling on the first increment.
+    sample: (f64, u64),
 }
 
 impl UmatCall<'_> {
@@ -386,6 +420,7 @@ impl UmatCall<'_> {
         let (m, ns, ntens) = (&*self.m, self.m.state_len(), self.ntens);
         let mut x = self.statev[..ns].to_vec();
         init_if_zero(m, &mut x)?;
+        sample_if_unsampled(m, &mut x, self.sample)?;
         let mut sig = [0.0; 6];
         let (info, d) = if m.params().tangent() == 1 {
             let mut d = [0.0; 36];
@@ -517,9 +552,7 @@ pub unsafe extern "C" fn umat_(
     kinc: *const c_int,
     cmname_len: usize,
 ) {
-    let _ = (
-        scd, time, dtemp, predef, dpred, cmname, coords, drot, celent,
-    );
+    let _ = (scd, time, dtemp, predef, dpred, cmname, coords, drot);
     let _ = (layer, kspt, jstep, kinc, cmname_len);
     let r = guarded(|| {
         // SAFETY: every pointer is NULL or valid for its documented extent (contract above).
@@ -551,12 +584,21 @@ pub unsafe extern "C" fn umat_(
                 statev,
                 stress: &mut [],
                 ddsdde: &mut [],
+                sample: (0.0, 0),
             };
             // The optional outputs are checked before anything is written (a misaligned one
             // found after the commit left STRESS and STATEV written under an error).
             let mut zeroed = Vec::new();
             let prepared = (|| -> Result<(), Fail> {
                 call.dt = req(dtime, "DTIME")?;
+                if m.effects().flaw_sampling {
+                    // E2.1: V = CELENT^3; the point's key NOEL x 64 + NPT (E2.3 step 7).
+                    let id = |p: *const c_int| opt(p).map_or(0, |v| v.max(0) as u64);
+                    call.sample = (
+                        req(celent, "CELENT (flaw_sampling = 1)")?,
+                        crate::sampling::point_seed(0, id(noel) * 64 + id(npt)),
+                    );
+                }
                 if dfgrd0.is_null() || dfgrd1.is_null() {
                     let e0 = library_voigt(arr(stran, ntens, "STRAN (no DFGRD0/DFGRD1)")?, perm);
                     let de = library_voigt(arr(dstran, ntens, "DSTRAN (no DFGRD0/DFGRD1)")?, perm);

@@ -95,6 +95,17 @@ impl BinColumns {
     }
 }
 
+/// The bin quantities that flaw sampling makes per point (EXTENSIONS_SPEC §E2.3 step 9):
+/// w_k, l_max,k and the growth cap (l_max,k for an active bin, −∞ for an inactive one, as
+/// [`BinColumns::l_cap`]). The material's columns with sampling off, the point's sampled
+/// values with it on.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct PointBins<'a> {
+    pub(super) w: &'a [f64],
+    pub(super) l_max: &'a [f64],
+    pub(super) l_cap: &'a [f64],
+}
+
 /// What one rate evaluation saw (its state gives the dissipation of §22.5 step 5.6).
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Eval {
@@ -110,15 +121,20 @@ pub(super) struct Eval {
 }
 
 impl Material {
-    /// D(l) = Σ w_k l_k³ (paper eq. 3).
+    /// The material's own bins as [`PointBins`] (flaw sampling off).
+    #[inline(always)]
+    pub(super) fn material_bins(&self) -> PointBins<'_> {
+        PointBins {
+            w: &self.columns.w,
+            l_max: &self.columns.l_max,
+            l_cap: &self.columns.l_cap,
+        }
+    }
+
+    /// D(l) = Σ w_k l_k³ (paper eq. 3), with the point's densities.
     #[inline]
-    pub(super) fn damage_of(&self, l: &[f64]) -> f64 {
-        self.columns
-            .w
-            .iter()
-            .zip(l)
-            .map(|(&w, &lk)| w * lk * lk * lk)
-            .sum()
+    pub(super) fn damage_of(&self, pb: PointBins<'_>, l: &[f64]) -> f64 {
+        pb.w.iter().zip(l).map(|(&w, &lk)| w * lk * lk * lk).sum()
     }
 
     /// Wedging drive τ + μ min(σ_n, 0) on the flaw plane, from the tractions (8.1)–(8.2)
@@ -157,6 +173,7 @@ impl Material {
     }
 
     /// Growth rates R(F, D, l) (§22.3 e): writes l̇ and returns what the evaluation saw.
+    #[allow(clippy::too_many_arguments)]
     pub(super) fn growth_rates(
         &self,
         f: &Mat3,
@@ -165,6 +182,7 @@ impl Material {
         d: f64,
         l: &[f64],
         ldot: &mut [f64],
+        pb: PointBins<'_>,
     ) -> Result<Eval, UpdateError> {
         let j = self.check_kinematics(f, "a damage sub-step")?;
         let theta = self.theta_at(j, j_n, theta_n);
@@ -230,7 +248,7 @@ impl Material {
                 &c.s[..n],
                 &c.pi_s027[..n],
                 &c.pi_s_sin_phi[..n],
-                &c.l_cap[..n],
+                &pb.l_cap[..n],
             );
             let ldot = &mut ldot[..n];
             for k in 0..n {
@@ -243,9 +261,16 @@ impl Material {
             }
             grows = ldot.iter().any(|&v| v > 0.0);
         } else {
-            for ((b, &lk), ld) in self.bin_const.iter().zip(l).zip(ldot.iter_mut()) {
+            for (((b, &lk), ld), &cap) in self
+                .bin_const
+                .iter()
+                .zip(l)
+                .zip(ldot.iter_mut())
+                .zip(pb.l_cap)
+            {
                 *ld = 0.0;
-                if !b.active || lk >= b.l_max {
+                // Inactive (cap −∞) or at its cap l_max.
+                if lk >= cap {
                     continue;
                 }
                 let k_i = if lk == 0.0 {

@@ -3,7 +3,7 @@
 //! critical-damage regime of step 6.
 #![forbid(unsafe_code)]
 
-use super::growth::{stress_intensity_pi, Eval};
+use super::growth::{stress_intensity_pi, Eval, PointBins};
 use super::report::{Reliability, StepInfo, UpdateError};
 use super::Material;
 use crate::eos::EosPoint;
@@ -55,8 +55,9 @@ impl Material {
         ldot: &mut [f64],
         k_end: &mut [f64],
         info: &mut StepInfo,
+        pb: PointBins<'_>,
     ) -> Result<Integration, UpdateError> {
-        let mut run = Integration::unchanged(self.damage_of(l), false);
+        let mut run = Integration::unchanged(self.damage_of(pb, l), false);
         let mut t = 0.0;
         let mut h_p = dt;
         let mut m: u32 = 0;
@@ -66,7 +67,7 @@ impl Material {
         while t < dt {
             // Step 5.1: regime test (step 6 ends the increment).
             if run.d > self.d_c {
-                self.critical_step(dt - t, f1, j_n, theta_n, l, &mut run);
+                self.critical_step(dt - t, f1, j_n, theta_n, l, &mut run, pb);
                 break;
             }
             // Step 5.2: trial size.
@@ -81,12 +82,12 @@ impl Material {
                 let last = h >= dt - t;
                 let xi = if last { 1.0 } else { (t + h) / dt };
                 let f = lerp(f0, f1, xi);
-                let ev = self.growth_rates(&f, j_n, theta_n, run.d, l, ldot)?;
+                let ev = self.growth_rates(&f, j_n, theta_n, run.d, l, ldot, pb)?;
                 m += 1;
                 // Step 5.4: trial update (ldot becomes the trial lengths l′) and q. Exact
                 // shortcut: with no bin growing, l′ = l, ΔD = 0 and q = 0.
                 let (d_trial, q_l) = if ev.grows || !self.growth_shortcut {
-                    self.trial_increments(h, l, ldot, k_end, &ev)
+                    self.trial_increments(h, l, ldot, k_end, &ev, pb)
                 } else {
                     (run.d, 0.0)
                 };
@@ -106,7 +107,7 @@ impl Material {
                 break (ev, last, d_trial);
             };
             // Steps 5.6–5.7: accept (never past D_fail) and the failure test.
-            if self.accept(&ev, last, l, ldot, d_trial, &mut run, info) {
+            if self.accept(&ev, last, l, ldot, d_trial, &mut run, info, pb) {
                 break;
             }
             t = if last { dt } else { t + h };
@@ -114,12 +115,12 @@ impl Material {
             // Step 5.8: budget exhausted: the rest of the increment in one step.
             if budget_hit && t < dt {
                 if run.d > self.d_c {
-                    self.critical_step(dt - t, f1, j_n, theta_n, l, &mut run);
+                    self.critical_step(dt - t, f1, j_n, theta_n, l, &mut run, pb);
                 } else {
-                    let ev = self.growth_rates(f1, j_n, theta_n, run.d, l, ldot)?;
+                    let ev = self.growth_rates(f1, j_n, theta_n, run.d, l, ldot, pb)?;
                     m += 1;
-                    let (d_trial, _) = self.trial_increments(dt - t, l, ldot, k_end, &ev);
-                    self.accept(&ev, true, l, ldot, d_trial, &mut run, info);
+                    let (d_trial, _) = self.trial_increments(dt - t, l, ldot, k_end, &ev, pb);
+                    self.accept(&ev, true, l, ldot, d_trial, &mut run, info, pb);
                 }
                 t = dt;
             }
@@ -145,11 +146,12 @@ impl Material {
         lt: &mut [f64],
         k_end: &mut [f64],
         ev: &Eval,
+        pb: PointBins<'_>,
     ) -> (f64, f64) {
         let n = l.len();
         let c = &self.columns;
         let lt = &mut lt[..n];
-        let l_max = &c.l_max[..n];
+        let l_max = &pb.l_max[..n];
         for k in 0..n {
             let rate = lt[k];
             let stepped = (l[k] + h * rate).min(l_max[k]);
@@ -178,7 +180,7 @@ impl Material {
             }
         }
         // D(l′) in the order of `damage_of`, so that an accepted trial's D is exactly D(l′).
-        let (w, s027) = (&c.w[..n], &c.s027[..n]);
+        let (w, s027) = (&pb.w[..n], &c.s027[..n]);
         let mut d_trial = 0.0;
         let mut q = 0.0;
         for k in 0..n {
@@ -202,19 +204,19 @@ impl Material {
         lt: &[f64],
         d_trial: f64,
         d0: f64,
+        pb: PointBins<'_>,
     ) -> (f64, bool) {
         if d_trial <= self.d_fail || d0 >= self.d_fail {
             l.copy_from_slice(lt);
             return (d_trial, d_trial > self.d_fail);
         }
         let d_at = |s: f64, l: &[f64]| -> f64 {
-            self.bin_const
-                .iter()
+            pb.w.iter()
                 .zip(l)
                 .zip(lt)
-                .map(|((b, &lk), &y1)| {
+                .map(|((&w, &lk), &y1)| {
                     let y = lk + s * (y1 - lk);
-                    b.w * y * y * y
+                    w * y * y * y
                 })
                 .sum()
         };
@@ -230,7 +232,7 @@ impl Material {
         for (lk, &y1) in l.iter_mut().zip(lt) {
             *lk += hi * (y1 - *lk);
         }
-        (self.damage_of(l), true)
+        (self.damage_of(pb, l), true)
     }
 
     /// Steps 5.6–5.7 of §22.5: accepts the sub-step's trial lengths `lt` and damage
@@ -248,11 +250,12 @@ impl Material {
         d_trial: f64,
         run: &mut Integration,
         info: &mut StepInfo,
+        pb: PointBins<'_>,
     ) -> bool {
         let d = run.d;
         let grew = (ev.grows || !self.growth_shortcut) && lt.iter().zip(&*l).any(|(a, b)| a != b);
         let (d_acc, hit_fail) = if grew {
-            self.apply_increments(l, lt, d_trial, d)
+            self.apply_increments(l, lt, d_trial, d, pb)
         } else {
             (d, false) // nothing grew: l and D stay exactly as they are
         };
@@ -279,6 +282,7 @@ impl Material {
 
     /// Step 6 of §22.5 over the remaining time `tau_r`: the critical regime and its
     /// dissipation, and failure when D_fail is reached.
+    #[allow(clippy::too_many_arguments)]
     pub(super) fn critical_step(
         &self,
         tau_r: f64,
@@ -287,8 +291,9 @@ impl Material {
         theta_n: f64,
         l: &mut [f64],
         run: &mut Integration,
+        pb: PointBins<'_>,
     ) {
-        let (dd, fail_d) = self.critical_regime(tau_r, l, run.d);
+        let (dd, fail_d) = self.critical_regime(tau_r, l, run.d, pb);
         run.dissipated += self.critical_dissipation(f1, j_n, theta_n, run.d, dd);
         run.d = dd;
         if let Some(df) = fail_d {
@@ -299,26 +304,34 @@ impl Material {
 
     /// Critical-damage regime (rule 9.1), integrated exactly over τ_r (§22.5 step 6).
     /// Advances `l`; returns the new D and, when D_fail is reached, the damage at failure.
-    pub(super) fn critical_regime(&self, tau_r: f64, l: &mut [f64], d0: f64) -> (f64, Option<f64>) {
+    pub(super) fn critical_regime(
+        &self,
+        tau_r: f64,
+        l: &mut [f64],
+        d0: f64,
+        pb: PointBins<'_>,
+    ) -> (f64, Option<f64>) {
         let v = self.v_max;
+        // A bin grows when it is active (cap > −∞) and its wing is past 0.001 s_k (9.1).
+        let grows =
+            |k: usize, lk: f64| pb.l_cap[k] > f64::NEG_INFINITY && lk > self.bin_const[k].l_active;
         let d_of = |tau: f64, l: &[f64]| -> f64 {
-            self.bin_const
-                .iter()
-                .zip(l)
-                .map(|(b, &lk)| {
-                    let x = if b.active && lk > b.l_active {
-                        (lk + v * tau).min(b.l_max.max(lk))
+            l.iter()
+                .enumerate()
+                .map(|(k, &lk)| {
+                    let x = if grows(k, lk) {
+                        (lk + v * tau).min(pb.l_max[k].max(lk))
                     } else {
                         lk
                     };
-                    b.w * x * x * x
+                    pb.w[k] * x * x * x
                 })
                 .sum()
         };
         let advance = |tau: f64, l: &mut [f64]| {
-            for (b, lk) in self.bin_const.iter().zip(l.iter_mut()) {
-                if b.active && *lk > b.l_active {
-                    *lk = (*lk + v * tau).min(b.l_max.max(*lk));
+            for (k, lk) in l.iter_mut().enumerate() {
+                if grows(k, *lk) {
+                    *lk = (*lk + v * tau).min(pb.l_max[k].max(*lk));
                 }
             }
         };
@@ -328,7 +341,7 @@ impl Material {
         let d_end = d_of(tau_r, l);
         if d_end < self.d_fail {
             advance(tau_r, l);
-            return (self.damage_of(l), None);
+            return (self.damage_of(pb, l), None);
         }
         // Bisection for D(l(τ_f)) = D_fail to 1e-12 relative.
         let (mut lo, mut hi) = (0.0, tau_r);
@@ -344,7 +357,7 @@ impl Material {
             }
         }
         advance(hi, l);
-        (self.damage_of(l), Some(self.d_fail))
+        (self.damage_of(pb, l), Some(self.d_fail))
     }
 
     /// Dissipation of the critical regime: the integral of the bracket over its ΔD with F

@@ -17,6 +17,7 @@ mod elastic;
 mod growth;
 mod integration;
 mod report;
+mod sampled;
 mod tangent;
 mod thermal;
 mod update;

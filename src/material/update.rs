@@ -2,6 +2,7 @@
 //! point, committing the stress and state only when every result is finite (§22.6).
 #![forbid(unsafe_code)]
 
+use super::growth::PointBins;
 use super::integration::Integration;
 use super::report::{
     check_finite_output, err, first_where, StepInfo, UpdateError, UpdateErrorKind,
@@ -21,31 +22,32 @@ thread_local! {
     static SCRATCH: std::cell::RefCell<Vec<f64>> = const { std::cell::RefCell::new(Vec::new()) };
 }
 
-/// Runs `f` on a zeroed work array of 3·nb values without allocating per call. The stack
-/// array is sized to the next of 16, 32 or 64 bins, so that a 20-bin material zeroes 0.75 KiB
-/// per update rather than the 1.5 KiB of the largest size.
+/// Runs `f` on a zeroed work array of `len` = 3·nb values (5·nb with flaw sampling: the
+/// point's densities and caps too) without allocating per call. The stack array is sized to
+/// the next of 48, 96 or 192 values, so that a 20-bin material zeroes 0.75 KiB per update
+/// rather than the 1.5 KiB of the largest size.
 #[inline]
-fn with_work<R>(nb: usize, f: impl FnOnce(&mut [f64]) -> R) -> R {
+fn with_work<R>(len: usize, f: impl FnOnce(&mut [f64]) -> R) -> R {
     #[inline(always)]
-    fn on_stack<const N: usize, R>(nb: usize, f: impl FnOnce(&mut [f64]) -> R) -> R {
+    fn on_stack<const N: usize, R>(len: usize, f: impl FnOnce(&mut [f64]) -> R) -> R {
         let mut stack = [0.0f64; N];
-        f(&mut stack[..3 * nb])
+        f(&mut stack[..len])
     }
-    if nb <= 16 {
-        on_stack::<48, R>(nb, f)
-    } else if nb <= 32 {
-        on_stack::<96, R>(nb, f)
-    } else if nb <= STACK_BINS {
-        on_stack::<{ 3 * STACK_BINS }, R>(nb, f)
+    if len <= 48 {
+        on_stack::<48, R>(len, f)
+    } else if len <= 96 {
+        on_stack::<96, R>(len, f)
+    } else if len <= 3 * STACK_BINS {
+        on_stack::<{ 3 * STACK_BINS }, R>(len, f)
     } else {
         SCRATCH.with(|c| match c.try_borrow_mut() {
             Ok(mut v) => {
                 v.clear();
-                v.resize(3 * nb, 0.0);
+                v.resize(len, 0.0);
                 f(&mut v)
             }
             // Re-entered (cannot happen through the public API): fall back to a fresh buffer.
-            Err(_) => f(&mut vec![0.0; 3 * nb]),
+            Err(_) => f(&mut vec![0.0; len]),
         })
     }
 }
@@ -219,13 +221,33 @@ impl Material {
             ));
         }
         let was_failed = state[i_fail] != 0.0;
+        let sampled = self.effects.flaw_sampling;
+        if sampled {
+            self.check_sampled(state)?;
+        }
 
-        // Work arrays: l (working copy) and l̇; on the stack up to STACK_BINS bins, else in
-        // a per-thread scratch buffer reused across updates (no allocation per update).
-        with_work(nb, |work| {
+        // Work arrays: l (working copy) and l̇ (and, with flaw sampling, a copy of the
+        // point's w'_k and caps); on the stack up to STACK_BINS bins, else in a per-thread
+        // scratch buffer reused across updates (no allocation per update).
+        with_work(if sampled { 5 * nb } else { 3 * nb }, |work| {
             let (l, rest) = work.split_at_mut(nb);
-            let (ldot, k_end) = rest.split_at_mut(nb);
+            let (ldot, rest) = rest.split_at_mut(nb);
+            let (k_end, point) = rest.split_at_mut(nb);
             l.copy_from_slice(&state[i_l..i_l + nb]);
+            let pb = if sampled {
+                // E2.3 step 9: the point's w'_k in place of w_k, and its caps (8.7).
+                let (w, cap) = point.split_at_mut(nb);
+                let (i_w, i_c) = (lay.flaw_densities.unwrap(), lay.wing_caps.unwrap());
+                w.copy_from_slice(&state[i_w..i_w + nb]);
+                cap.copy_from_slice(&state[i_c..i_c + nb]);
+                PointBins {
+                    w,
+                    l_max: cap,
+                    l_cap: cap,
+                }
+            } else {
+                self.material_bins()
+            };
 
             let Integration {
                 d,
@@ -235,9 +257,9 @@ impl Material {
                 end_eval,
             } = if was_failed || dt == 0.0 {
                 // Step 3 (failed points keep l and D) and step 4 with Δt = 0.
-                Integration::unchanged(self.damage_of(l), was_failed)
+                Integration::unchanged(self.damage_of(pb, l), was_failed)
             } else {
-                self.integrate_damage(dt, f0, f1, j_n, theta_n, l, ldot, k_end, &mut info)?
+                self.integrate_damage(dt, f0, f1, j_n, theta_n, l, ldot, k_end, &mut info, pb)?
             };
 
             // Step 7: end-of-increment damage.

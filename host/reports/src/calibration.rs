@@ -2,13 +2,18 @@
 //! strain rate for each binning rule, and the flaw densities that `calibrate` finds for the
 //! paper's quasi-static strengths (450 MPa basalt, 1 GPa Pyrex).
 //!
+//! It ends with the strength distribution against point volume with per-point flaw
+//! realisations (`flaw_sampling` = 1, EXTENSIONS_SPEC §E2.5): mean, spread and Weibull fits.
+//!
 //! Run: `brittle report calibration [--quick] [--out docs]`
 //! (`--quick` skips the slowest rate, 1e-2 1/s, which takes minutes).
 
 use std::fmt::Write as _;
 use std::time::Instant;
 
-use tonge_ramesh::driver::{calibrate, run_point, Calibration, DriverOptions, Path, PointResult};
+use tonge_ramesh::driver::{
+    calibrate, run_point, run_point_sampled, Calibration, DriverOptions, Path, PointResult,
+};
 use tonge_ramesh::numfmt::plain;
 use tonge_ramesh::{Material, Params};
 
@@ -148,6 +153,7 @@ pub fn write(out: &std::path::Path, quick: bool) -> Result<std::path::PathBuf, S
     let cal = calibrate_presets(&runs);
     write_calibration_table(&mut md, &cal);
     write_how_close(&mut md, &runs, &cal);
+    write_size_effect(&mut md, threads);
     writeln!(
         md,
         "\nWall time of this report: {:.0} s on {threads} threads.",
@@ -308,6 +314,148 @@ fn write_why_differ(md: &mut String) {
          §6.2), which is why that row differs most. Where a preset's Table 1 strength misses \
          the paper's value, the calibrated density above restores it, as the paper's own \
          section 3.2 fit did for its discretisation."
+    )
+    .unwrap();
+}
+
+/// Point volumes of the size-effect section \[m^3\].
+const VOLUMES: [f64; 6] = [1e-12, 1e-10, 1e-8, 1e-6, 1e-4, 1e-2];
+
+/// Realisations per preset and volume.
+const REALISATIONS: usize = 64;
+
+/// Peak uniaxial compressive strengths at 1 1/s of `n` sampled points of volume `v` (seeds
+/// `point_seed(1, i)`, i = 0..n), on `threads` threads, in seed order.
+fn sampled_strengths(name: &str, v: f64, n: usize, threads: usize) -> Vec<f64> {
+    let mut p = Params::preset(name).unwrap();
+    p.set("flaw_sampling", 1.0).unwrap();
+    let m = Material::new(p).unwrap();
+    let opts = DriverOptions {
+        rate: 1.0,
+        ..Default::default()
+    };
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let out = std::sync::Mutex::new(vec![0.0; n]);
+    std::thread::scope(|s| {
+        for _ in 0..threads {
+            s.spawn(|| loop {
+                let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                if i >= n {
+                    break;
+                }
+                let seed = tonge_ramesh::sampling::point_seed(1, i as u64);
+                let r = run_point_sampled(&m, &Path::UniaxialStress, &opts, v, seed)
+                    .unwrap_or_else(|e| panic!("{name} at V = {v:e}: {e}"));
+                out.lock().unwrap()[i] = r.peak_stress_pa;
+            });
+        }
+    });
+    out.into_inner().unwrap()
+}
+
+/// Two-parameter Weibull fit P(σ) = 1 − exp(−(σ/σ0)^m) by least squares of
+/// ln(−ln(1 − F_i)) on ln σ_i with Bernard's median ranks F_i = (i − 0.3)/(n + 0.4):
+/// returns (m, σ0).
+fn weibull_fit(xs: &[f64]) -> (f64, f64) {
+    let mut v = xs.to_vec();
+    v.sort_by(f64::total_cmp);
+    let n = v.len() as f64;
+    let pts: Vec<(f64, f64)> = v
+        .iter()
+        .enumerate()
+        .map(|(i, &x)| {
+            let f = (i as f64 + 1.0 - 0.3) / (n + 0.4);
+            (x.ln(), (-(1.0 - f).ln()).ln())
+        })
+        .collect();
+    let (mx, my) = (
+        pts.iter().map(|p| p.0).sum::<f64>() / n,
+        pts.iter().map(|p| p.1).sum::<f64>() / n,
+    );
+    let sxy: f64 = pts.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
+    let sxx: f64 = pts.iter().map(|p| (p.0 - mx).powi(2)).sum();
+    let m = sxy / sxx;
+    (m, (mx - my / m).exp())
+}
+
+/// Mean and sample standard deviation.
+fn mean_sd(xs: &[f64]) -> (f64, f64) {
+    let n = xs.len() as f64;
+    let mean = xs.iter().sum::<f64>() / n;
+    let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0);
+    (mean, var.sqrt())
+}
+
+/// The size-effect section: strength distribution against point volume with flaw sampling.
+fn write_size_effect(md: &mut String, threads: usize) {
+    let started = Instant::now();
+    writeln!(
+        md,
+        "\n## Strength distribution against point volume (flaw sampling)\n"
+    )
+    .unwrap();
+    writeln!(
+        md,
+        "With `flaw_sampling = 1` each point draws the number of flaws in bin k from \
+         Poisson(w_k V), V its volume, and holds w'_k = n_k/V in its state \
+         (EXTENSIONS_SPEC §E2.3; `tonge_ramesh::Material::init_state_sampled`, bin sizes kept). \
+         Below, {REALISATIONS} points per preset and volume (seeds `point_seed(1, i)`, \
+         i = 0..{REALISATIONS}) are driven like the tables above (uniaxial stress, 1 1/s, \
+         Table 1 parameters, default binning). Spread = sample standard deviation. Weibull: \
+         P(σ) = 1 − exp(−(σ/σ0)^m) fitted by least squares on median ranks at each volume; \
+         the size-effect modulus m_V = −1/slope of ln(mean) against ln V from 1e-12 to \
+         1e-6 m³ (a weakest-link material has m_V = m; E2.5 expects \
+         2α for tension, 9 for basalt and 6 for Pyrex, and a weaker dependence in \
+         compression).\n"
+    )
+    .unwrap();
+    writeln!(md, "| preset | V (m³) | mean | spread | spread/mean | Weibull m | Weibull σ0 | deterministic |").unwrap();
+    writeln!(md, "|---|---:|---:|---:|---:|---:|---:|---:|").unwrap();
+    let mut slopes = Vec::new();
+    for name in ["basalt", "pyrex"] {
+        let det = strength(&params(name, 1.0), 1.0).0.peak_stress_pa;
+        let mut means = Vec::new();
+        for v in VOLUMES {
+            let xs = sampled_strengths(name, v, REALISATIONS, threads);
+            let (mean, sd) = mean_sd(&xs);
+            let (m, s0) = weibull_fit(&xs);
+            means.push(mean);
+            writeln!(
+                md,
+                "| {name} | {v:.0e} | {:.0} MPa | {:.1} MPa | {:.3} | {m:.1} | {:.0} MPa | {:.0} MPa |",
+                mean / 1e6,
+                sd / 1e6,
+                sd / mean,
+                s0 / 1e6,
+                det / 1e6
+            )
+            .unwrap();
+        }
+        // m_V from 1e-12 to 1e-6 m³ (VOLUMES[0] and VOLUMES[3]).
+        let slope = (means[3] / means[0]).ln() / (VOLUMES[3] / VOLUMES[0]).ln();
+        slopes.push((name, slope, means[0] / det, means[means.len() - 1] / det));
+    }
+    writeln!(md).unwrap();
+    for (name, slope, small, large) in slopes {
+        writeln!(
+            md,
+            "- **{name}**: mean strength ∝ V^{slope:.4} from 1e-12 to 1e-6 m³ (m_V = {}); \
+             the mean is {small:.3}× the deterministic strength at {:.0e} m³ and {large:.3}× \
+             at {:.0e} m³.",
+            if slope < 0.0 {
+                format!("{:.0}", -1.0 / slope)
+            } else {
+                "none: the mean does not fall with V".to_string()
+            },
+            VOLUMES[0],
+            VOLUMES[VOLUMES.len() - 1],
+        )
+        .unwrap();
+    }
+    writeln!(
+        md,
+        "\nWall time of this section: {:.0} s on {threads} threads.",
+        started.elapsed().as_secs_f64()
     )
     .unwrap();
 }

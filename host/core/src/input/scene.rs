@@ -249,6 +249,8 @@ struct RawSolver {
     xpic: bool,
     on_material_error: Option<String>,
     chunk: Option<i64>,
+    #[serde(default)]
+    seed: i64,
 }
 
 #[derive(Debug, Deserialize, Serialize)]
@@ -359,6 +361,9 @@ pub struct Scene {
     pub bodies: Vec<Body>,
     /// Warnings found while reading (unused properties).
     pub warnings: Vec<String>,
+    /// Seed of the per-particle flaw realisations (`solver.seed`): particle i of a material
+    /// with `flaw_sampling` = 1 draws its flaws from `point_seed(seed, i)` with its volume.
+    pub seed: u64,
     /// Impact measurements (`[impact]` table), read by the impact measurements.
     pub impact: Option<crate::input::impact_spec::ImpactSpec>,
     /// The resolved scene as TOML: the source with the `--set` overrides applied, every
@@ -582,6 +587,8 @@ fn validate(raw: RawScene, source: &str, base_dir: &Path) -> Result<Scene, Strin
         crate::input::impact_spec::ImpactSpec::from_table(raw.impact.as_ref(), &bodies, &materials)
             .map_err(e)?;
     let solver = solver_config(&raw, &settings, &fields, &bodies, &materials);
+    let seed = u64::try_from(raw.solver.seed)
+        .map_err(|_| e(format!("solver.seed must be >= 0, got {}", raw.solver.seed)))?;
     let o = &raw.output;
     Ok(Scene {
         source: source.to_string(),
@@ -595,6 +602,7 @@ fn validate(raw: RawScene, source: &str, base_dir: &Path) -> Result<Scene, Strin
         bodies,
         warnings,
         impact,
+        seed,
         resolved: String::new(),
     })
 }

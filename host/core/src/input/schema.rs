@@ -429,6 +429,15 @@ pub const SCENE_KEYS: &[SceneKey] = &[
         meaning: "Particles per parallel chunk (results do not depend on the thread count, but do on the chunk).",
         example: "4096",
     },
+    SceneKey {
+        path: "solver.seed",
+        kind: "integer",
+        unit: "-",
+        default: KeyDefault::Value("0"),
+        allowed: ">= 0",
+        meaning: "Seed of the per-particle flaw realisations of materials with flaw_sampling = 1: particle i (its index in seeding order) draws its flaw counts from the stream point_seed(seed, i) with its own volume, the same on every thread count and platform.",
+        example: "7",
+    },
     // [loads]
     SceneKey {
         path: "loads.gravity",

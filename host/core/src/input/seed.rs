@@ -208,8 +208,17 @@ fn push_block(
     }
     let mut state = vec![0.0; (end - start) * ns];
     if ns > 0 {
-        for s in state.chunks_mut(ns) {
-            m.init_state(s).map_err(|e| format!("initial state: {e}"))?;
+        let sampled = m.effects().flaw_sampling;
+        for (j, s) in (start..end).zip(state.chunks_mut(ns)) {
+            if sampled {
+                // EXTENSIONS_SPEC §E2.3 steps 2 and 7: the particle's volume and a seed keyed
+                // by the scene's seed and the particle's index (order- and thread-independent).
+                let seed = tonge_ramesh::sampling::point_seed(scene.seed, j as u64);
+                m.init_state_sampled(s, p.vol0[j], seed)
+            } else {
+                m.init_state(s)
+            }
+            .map_err(|e| format!("initial state: {e}"))?;
         }
     }
     p.blocks.push(MaterialBlock {
