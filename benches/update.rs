@@ -45,6 +45,17 @@ fn damaging_point(m: &Material) -> (Vec<f64>, [f64; 9], [f64; 9], f64) {
     }
 }
 
+/// The initial state; with flaw sampling, a realisation of 1 m³ (every bin holds at least
+/// 3.5e4 flaws, so the path is the deterministic one to within a percent and the timing
+/// compares the same work).
+fn init(m: &Material, state: &mut [f64]) {
+    if m.effects().flaw_sampling {
+        m.init_state_sampled(state, 1.0, 1).unwrap();
+    } else {
+        m.init_state(state).unwrap();
+    }
+}
+
 /// A damaging-path variant: label, damage_model, further property settings.
 type Variant = (&'static str, f64, &'static [(&'static str, f64)]);
 
@@ -60,7 +71,7 @@ fn damaging_path(m: &Material) -> Vec<Increment> {
     let dt = de / rate;
     let f = compression;
     let mut state = vec![0.0; m.state_len()];
-    m.init_state(&mut state).unwrap();
+    init(m, &mut state);
     let (i_d, i_fail) = (m.layout().damage.unwrap(), m.layout().failed.unwrap());
     let mut sig = [0.0; 6];
     let mut out = Vec::new();
@@ -98,8 +109,10 @@ fn bench_update(c: &mut Criterion) {
     // The whole damaging path (onset to failure), per update.
     let mut g = c.benchmark_group("update_damaging_path");
     g.sample_size(20);
-    let variants: [Variant; 3] = [
+    let variants: [Variant; 4] = [
         ("interaction", 2.0, &[]),
+        // Per-point flaw realisations (EXTENSIONS_SPEC §E2.3), V = 1 m³.
+        ("interaction_sampled", 2.0, &[("flaw_sampling", 1.0)]),
         ("no_interaction", 1.0, &[]),
         // MODEL_SPEC §22.5–22.7 as printed.
         (
@@ -110,7 +123,7 @@ fn bench_update(c: &mut Criterion) {
     ];
     for nb in [5usize, 10, 20, 40] {
         for &(label, model, extra) in &variants {
-            if label == "spec22_interaction" && nb != 20 {
+            if (label == "spec22_interaction" || label == "interaction_sampled") && nb != 20 {
                 continue;
             }
             let mut sets = vec![("num_bins", nb as f64), ("damage_model", model)];

@@ -296,21 +296,23 @@ pub fn explain(scene: &Scene) -> Result<String, String> {
         let _ = writeln!(s, "  particles: {count}");
         let lay = mat.layout();
         let _ = writeln!(s, "  state: {} slots", lay.len());
-        let mut shown = 0;
         for slot in &lay.slots {
-            if slot.name.starts_with("wing_length_") {
-                shown += 1;
-                if shown > 1 {
-                    continue;
+            // One line per run of per-bin slots (wing lengths; with flaw sampling the
+            // densities and caps too).
+            let per_bin = ["wing_length_", "flaw_density_", "wing_cap_"]
+                .into_iter()
+                .find(|p| slot.name.starts_with(p));
+            if let Some(prefix) = per_bin {
+                if slot.name == format!("{prefix}0") {
+                    let _ = writeln!(
+                        s,
+                        "    {prefix}0 .. {prefix}{} [{}]: {} ({} bins)",
+                        lay.num_bins.saturating_sub(1),
+                        slot.unit,
+                        slot.description,
+                        lay.num_bins
+                    );
                 }
-                let _ = writeln!(
-                    s,
-                    "    wing_length_0 .. wing_length_{} [{}]: {} ({} bins)",
-                    lay.num_bins.saturating_sub(1),
-                    slot.unit,
-                    slot.description,
-                    lay.num_bins
-                );
                 continue;
             }
             let _ = writeln!(s, "    {} [{}]: {}", slot.name, slot.unit, slot.description);

@@ -120,3 +120,29 @@ fn point_volume_and_seed() {
         assert!(!ok && err.contains(needle), "{args:?}: {err}");
     }
 }
+
+/// `brittle run --explain` names the switch and lists the realisation's slots, one line per
+/// per-bin run.
+#[test]
+fn explain_names_flaw_sampling() {
+    let dir = common::TempDir::new("flaw-explain");
+    let path = dir.join("scene.toml");
+    std::fs::write(&path, scene(7, 1)).unwrap();
+    let o = brittle()
+        .args(["run", path.to_str().unwrap(), "--explain"])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    common::assert_has_all(
+        &text,
+        [
+            "flaw_sampling = 1",
+            "flaw_volume [m^3]",
+            "flaw_density_0 .. flaw_density_19 [1/m^3]",
+            "wing_cap_0 .. wing_cap_19 [m]",
+        ],
+        "--explain",
+    );
+    assert!(!text.contains("flaw_density_1 "), "{text}");
+}

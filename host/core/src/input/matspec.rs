@@ -54,10 +54,14 @@ pub fn describe_switches(p: &Params) -> String {
         tonge_ramesh::EosModel::Linear => "linear",
         tonge_ramesh::EosModel::MieGruneisen => "mie-gruneisen",
     };
-    format!(
+    let mut text = format!(
         "damage = {damage}, eos = {eos}, heating = {}, failure = {}",
         e.heating, e.failure
-    )
+    );
+    if e.flaw_sampling {
+        text.push_str(", flaw_sampling = 1 (per-particle flaw realisations, solver.seed)");
+    }
+    text
 }
 
 fn type_name(v: &toml::Value) -> &'static str {
