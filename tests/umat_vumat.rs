@@ -21,6 +21,8 @@ const NBLOCK: usize = 100;
 struct Umat {
     props: Vec<f64>,
     nstatv: c_int,
+    /// CELENT, NOEL and NPT, when given (else NULL).
+    site: Option<(f64, c_int, c_int)>,
 }
 
 /// What one `umat_` call returned.
@@ -50,11 +52,15 @@ fn column_major(f: &Mat3) -> [f64; 9] {
 
 impl Umat {
     fn new(preset: &str) -> Umat {
-        let p = Params::preset(preset).unwrap();
+        Umat::of(Params::preset(preset).unwrap())
+    }
+
+    fn of(p: Params) -> Umat {
         let m = Material::new(p.clone()).unwrap();
         Umat {
             props: p.to_props().to_vec(),
             nstatv: tonge_ramesh::umat::umat_nstatv(&m) as c_int,
+            site: None,
         }
     }
 
@@ -69,6 +75,12 @@ impl Umat {
             self.props.len() as c_int,
         );
         let ptr = |o: Option<&[f64]>| o.map_or(null(), |v| v.as_ptr());
+        let site = self.site.as_ref();
+        let (celent, noel, npt) = (
+            site.map_or(null(), |s| &s.0 as *const f64),
+            site.map_or(null(), |s| &s.1 as *const c_int),
+            site.map_or(null(), |s| &s.2 as *const c_int),
+        );
         // SAFETY: every array has the extent umat_ documents (STRESS and STRAN NTENS, DDSDDE
         // NTENS², STATEV NSTATV, PROPS NPROPS, DFGRD 9) or is NULL where it may be.
         unsafe {
@@ -101,11 +113,11 @@ impl Umat {
                 null(),
                 null(),
                 &mut out.pnewdt,
-                null(),
+                celent,
                 f0.as_ref().map_or(null(), |f| f.as_ptr()),
                 f1.as_ref().map_or(null(), |f| f.as_ptr()),
-                null(),
-                null(),
+                noel,
+                npt,
                 null(),
                 null(),
                 null(),
@@ -437,4 +449,41 @@ fn umat_uniaxial_strain_matches_spec() {
             assert!(o.stress[3..].iter().all(|&s| s == 0.0), "{what}: shear");
         }
     }
+}
+
+/// `umat_` with flaw sampling: the first increment samples the point with V = CELENT³ and
+/// seed point_seed(0, NOEL·64 + NPT); the next increment keeps the realisation; without
+/// CELENT the call fails and leaves the library's part of STATEV as it was.
+#[test]
+fn umat_samples_flaws_with_celent_cubed() {
+    let mut p = Params::preset("basalt").unwrap();
+    p.set("flaw_sampling", 1.0).unwrap();
+    let m = Material::new(p.clone()).unwrap();
+    let (ns, lay) = (m.state_len(), m.layout());
+    let mut u = Umat::of(p);
+    let step = |u: &Umat, start: &UmatOut, a: f64| {
+        let (f0, f1) = (diag(1.0, 1.0, 1.0), diag(1.0 - a, 1.0, 1.0));
+        let k = Kinematics {
+            dfgrd0: Some(&f0),
+            dfgrd1: Some(&f1),
+            stran: None,
+            dstran: None,
+        };
+        u.call(start, 6, 1e-7, &k)
+    };
+    let refused = step(&u, &u.start(6), 1e-4);
+    assert!(refused.pnewdt <= 0.5);
+    assert!(refused.statev[..ns].iter().all(|&x| x == 0.0));
+    let celent = 2e-3;
+    u.site = Some((celent, 12, 3));
+    let first = step(&u, &u.start(6), 1e-4);
+    let mut want = vec![0.0; ns];
+    let seed = tonge_ramesh::sampling::point_seed(0, 12 * 64 + 3);
+    m.init_state_sampled(&mut want, celent * celent * celent, seed)
+        .unwrap();
+    let iv = lay.flaw_volume.unwrap();
+    assert_eq!(first.statev[iv], celent * celent * celent);
+    assert_eq!(first.statev[iv..ns], want[iv..ns]);
+    let second = step(&u, &first, 2e-4);
+    assert_eq!(second.statev[iv..ns], want[iv..ns]);
 }

@@ -69,17 +69,9 @@ fn sampled_states_are_thread_independent() {
 fn point(args: &[&str]) -> (bool, String, Option<serde_json::Value>) {
     let dir = common::TempDir::new("flaw-point");
     let json = dir.join("p.json");
-    let o = brittle()
-        .args([
-            "point",
-            "--material",
-            "basalt",
-            "--json",
-            json.to_str().unwrap(),
-        ])
-        .args(args)
-        .output()
-        .unwrap();
+    let json_arg = json.to_str().unwrap();
+    let base = ["point", "--material", "basalt", "--json", json_arg];
+    let o = brittle().args(base.iter().chain(args)).output().unwrap();
     let v = std::fs::read_to_string(&json)
         .ok()
         .map(|t| serde_json::from_str(&t).unwrap());

@@ -524,15 +524,30 @@ pub unsafe extern "C" fn tr_material_state_init(
     state: *mut f64,
     len: usize,
 ) -> c_int {
+    // SAFETY: forwarded contract (above).
+    unsafe { init_with(m, state, len, |m, s| m.init_state(s)) }
+}
+
+/// The checks of `tr_material_state_init` (handle, pointer, length), then `init` on the
+/// state; the status code of the outcome.
+///
+/// # Safety
+/// As `tr_material_state_init`.
+unsafe fn init_with(
+    m: *const TrMaterial,
+    state: *mut f64,
+    len: usize,
+    init: impl FnOnce(&Material, &mut [f64]) -> Result<(), UpdateError>,
+) -> c_int {
     let r = guarded(|| {
-        // SAFETY: NULL or a live handle (contract above).
+        // SAFETY: NULL or a live handle (caller's contract).
         let m = unsafe { material(m) }?;
         check_ptr(state, len, "state", true)?;
         let ns = m.material.state_len();
         check_len("state", ns, "len", len)?;
-        // SAFETY: checked; valid for `len` writes and not aliased (contract above).
+        // SAFETY: checked; valid for `len` writes and not aliased (caller's contract).
         let state = unsafe { slice_mut(state, len) };
-        m.material.init_state(state).map_err(Fail::from)
+        init(&m.material, state).map_err(Fail::from)
     });
     status_code(r)
 }
@@ -559,19 +574,8 @@ pub unsafe extern "C" fn tr_material_state_init_sampled(
     volume: f64,
     seed: u64,
 ) -> c_int {
-    let r = guarded(|| {
-        // SAFETY: NULL or a live handle (contract above).
-        let m = unsafe { material(m) }?;
-        check_ptr(state, len, "state", true)?;
-        let ns = m.material.state_len();
-        check_len("state", ns, "len", len)?;
-        // SAFETY: checked; valid for `len` writes and not aliased (contract above).
-        let state = unsafe { slice_mut(state, len) };
-        m.material
-            .init_state_sampled(state, volume, seed)
-            .map_err(Fail::from)
-    });
-    status_code(r)
+    // SAFETY: forwarded contract (above).
+    unsafe { init_with(m, state, len, |m, s| m.init_state_sampled(s, volume, seed)) }
 }
 
 /// The seed of one point for `tr_material_state_init_sampled` from a global seed and a
