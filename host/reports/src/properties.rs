@@ -168,4 +168,24 @@ fn write_layout(md: &mut String) {
         )
         .unwrap();
     }
+    // Flaw sampling appends the realisation after the default slots.
+    let m = Material::new(basalt_with(&[("flaw_sampling", 1.0)])).unwrap();
+    let lay = m.layout();
+    let default_len = Material::new(basalt_with(&[])).unwrap().state_len();
+    let added = &lay.slots[default_len..];
+    let nb = lay.num_bins;
+    writeln!(
+        md,
+        "\nWith flaw_sampling = 1: {} slot(s): the default ones, then `{}` [{}], `{}` … `{}` [{}] and `{}` … `{}` [{}] (EXTENSIONS_SPEC E2.3).",
+        m.state_len(),
+        added[0].name,
+        added[0].unit,
+        added[1].name,
+        added[nb].name,
+        added[1].unit,
+        added[nb + 1].name,
+        added[2 * nb].name,
+        added[nb + 1].unit,
+    )
+    .unwrap();
 }
