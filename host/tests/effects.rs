@@ -64,6 +64,8 @@ fn effects_report_covers_every_combination() {
     assert_eq!(state("damage-off"), vec![8, 8]);
     assert_eq!(state("all-off"), vec![0, 0]);
     assert!(state("heating-off")[0] + 8 == state("default")[0]);
+    // flaw sampling adds the volume and two slots per bin (20 bins)
+    assert_eq!(state("flaw-sampling")[0], state("default")[0] + 8 * 41);
     for label in ["damage-off", "all-off"] {
         let s = &run(label)["summary"];
         assert_eq!(s["max_damage"].as_f64().unwrap(), 0.0);

@@ -109,6 +109,11 @@ pub const COMBOS: &[Combo] = &[
         sets: &[("eos", "\"linear\"")],
     },
     Combo {
+        label: "flaw-sampling",
+        change: "flaw_sampling = 1 (per-particle flaw realisations, turned on)",
+        sets: &[("flaw_sampling", "1")],
+    },
+    Combo {
         label: "all-off",
         change: "damage = off, heating = false, failure = false, eos = linear",
         sets: &[
@@ -282,7 +287,14 @@ pub fn thread_cpu_seconds() -> f64 {
 /// update to `out.per_update_s` and records what the path did.
 fn time_pass(m: &Material, fs: &[[f64; 9]], dt: f64, out: &mut PointTiming) {
     let mut state = vec![0.0; m.state_len()];
-    m.init_state(&mut state).expect("initial state");
+    if m.effects().flaw_sampling {
+        // A realisation of 1 m³: every bin holds at least 3.5e4 flaws for basalt, so the path
+        // is the deterministic one to within a percent and the time is the sampling's cost.
+        m.init_state_sampled(&mut state, 1.0, 1)
+    } else {
+        m.init_state(&mut state)
+    }
+    .expect("initial state");
     let lay = m.layout();
     let mut sig = [0.0; 6];
     let mut peak = 0.0f64;
@@ -770,7 +782,7 @@ fn write_point_table(s: &mut String, a: &EffectsArgs, m: &Measurements) {
         s,
         "`Material::update` called in-process along one fixed damaging path: \
          F = diag(e^-ε, e^(νε), e^(νε)) with ν = {POINT_LATERAL}, ε from 0 to {POINT_STRAIN} in \
-         {} equal increments at {POINT_RATE:e} 1/s, from the initial state, with the scene's \
+         {} equal increments at {POINT_RATE:e} 1/s, from the initial state (with flaw sampling, a realisation of 1 m³), with the scene's \
          material parameters, on one thread. Each repeat times the whole path with \
          `std::time::Instant` (wall) and with the thread's CPU clock \
          (`CLOCK_THREAD_CPUTIME_ID`, which leaves out the waits for a core on a shared \
