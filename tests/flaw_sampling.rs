@@ -174,6 +174,21 @@ fn unsampled_and_bad_input_refused() {
     assert_eq!(e.kind, UpdateErrorKind::InvalidArgument);
     assert!(e.message.contains("flaw_volume"), "{}", e.message);
     assert_eq!((s, sig), (before, [1.0; 6]));
+    // a negative sampled density or cap is refused, naming the slot
+    let mut s = sampled(&m, 1e-9, 1);
+    for slot in ["flaw_density_3", "wing_cap_7"] {
+        let i = m.layout().offset(slot).unwrap();
+        let keep = s[i];
+        s[i] = -1.0;
+        let before = s.clone();
+        let e = m
+            .update(1e-7, &tonge_ramesh::tensor::IDENTITY, &f1, &mut sig, &mut s)
+            .unwrap_err();
+        assert_eq!(e.kind, UpdateErrorKind::NonPhysical);
+        assert!(e.message.contains(slot), "{}", e.message);
+        assert_eq!(s, before);
+        s[i] = keep;
+    }
     let mut s = vec![7.0; m.state_len()];
     for v in [0.0, -1.0, f64::NAN, f64::INFINITY] {
         let e = m.init_state_sampled(&mut s, v, 1).unwrap_err();

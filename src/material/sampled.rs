@@ -2,7 +2,7 @@
 //! update's check that the point has been sampled.
 #![forbid(unsafe_code)]
 
-use super::report::{err, UpdateError, UpdateErrorKind};
+use super::report::{err, first_where, UpdateError, UpdateErrorKind};
 use super::Material;
 use crate::numfmt::plain;
 use crate::sampling::{det_exp, det_ln, poisson, SplitMix64};
@@ -85,17 +85,17 @@ impl Material {
                 ),
             ));
         }
-        for i in (i_w..i_w + nb).chain(i_c..i_c + nb) {
-            if state[i] < 0.0 {
-                return Err(err(
-                    UpdateErrorKind::NonPhysical,
-                    format!(
-                        "state slot `{}` must be >= 0, got {}",
-                        lay.slots[i].name,
-                        plain(state[i])
-                    ),
-                ));
-            }
+        // The caps follow the densities (layout), so one contiguous scan covers both.
+        debug_assert_eq!(i_c, i_w + nb);
+        if let Some(k) = first_where(&state[i_w..i_c + nb], |v| v < 0.0) {
+            return Err(err(
+                UpdateErrorKind::NonPhysical,
+                format!(
+                    "state slot `{}` must be >= 0, got {}",
+                    lay.slots[i_w + k].name,
+                    plain(state[i_w + k])
+                ),
+            ));
         }
         Ok(())
     }
