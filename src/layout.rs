@@ -37,6 +37,14 @@ pub struct StateLayout {
     /// First of the granular-flow slots (granular flow on): b̄_e (6, Voigt 11, 22, 33, 12,
     /// 13, 23), J_GP, γ_GP (EXTENSIONS_SPEC E1.9, E1.13).
     pub granular: Option<usize>,
+    /// The point's volume V \[m^3\] of its flaw realisation, 0 until it is sampled
+    /// (flaw sampling on, EXTENSIONS_SPEC §E2.3).
+    pub flaw_volume: Option<usize>,
+    /// First of the `num_bins` sampled bin densities w'_k = n_k/V \[1/m^3\] (flaw sampling on).
+    pub flaw_densities: Option<usize>,
+    /// First of the `num_bins` wing-length caps max(0, w'_k^{-1/3} − s_k) \[m\] of the
+    /// sampled bins (MODEL_SPEC (8.7) with w'_k; 0 for an empty bin; flaw sampling on).
+    pub wing_caps: Option<usize>,
 }
 
 /// The granular-flow slots (EXTENSIONS_SPEC E1.9, E1.13), after the wing lengths.
@@ -122,6 +130,40 @@ impl StateLayout {
             );
             at
         });
+        // Flaw sampling (EXTENSIONS_SPEC §E2.3 step 8): the realisation, after every other
+        // slot of the damage model.
+        let (mut flaw_volume, mut flaw_densities, mut wing_caps) = (None, None, None);
+        if damaged && effects.flaw_sampling {
+            flaw_volume = Some(slots.len());
+            slots.push(Slot {
+                name: "flaw_volume".to_string(),
+                unit: "m^3",
+                description: "volume V of the point's flaw realisation; 0 = not yet sampled",
+            });
+            for (first, name, unit, description) in [
+                (
+                    &mut flaw_densities,
+                    "flaw_density",
+                    "1/m^3",
+                    "sampled density w'_k = n_k/V of bin k (E2.3)",
+                ),
+                (
+                    &mut wing_caps,
+                    "wing_cap",
+                    "m",
+                    "wing-length cap max(0, w'_k^(-1/3) - s_k) of bin k (spec 8.7)",
+                ),
+            ] {
+                *first = Some(slots.len());
+                for b in 0..nb {
+                    slots.push(Slot {
+                        name: format!("{name}_{b}"),
+                        unit,
+                        description,
+                    });
+                }
+            }
+        }
         StateLayout {
             slots,
             temperature,
@@ -132,6 +174,9 @@ impl StateLayout {
             wing_lengths,
             num_bins: nb,
             granular,
+            flaw_volume,
+            flaw_densities,
+            wing_caps,
         }
     }
 

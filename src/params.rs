@@ -220,6 +220,8 @@ properties! {
         "pressure P_c of full compaction (J_GP = 1), > compaction_start_pressure (EXTENSIONS_SPEC E1.8; 3-5 GPa per E1.14)";
     COMPACTION_DISTENSION compaction_distension: "-", 1.2, 1.2, 1.0, false, INF, Real, Granular,
         "distension alpha_e = J_GP on the crush curve at P_e (EXTENSIONS_SPEC E1.8; 1.2 per E1.14, below the random-packing bound 1/0.64)";
+    FLAW_SAMPLING flaw_sampling: "-", 0.0, 0.0, 0.0, true, 1.0, Flag, Damage,
+        "flaw bins per point: 0 the material's deterministic densities w_k, 1 each point draws its count in bin k from Poisson(w_k V), V the point's volume, and holds w'_k = n_k/V in its state (EXTENSIONS_SPEC E2.3; sizes s_k stay the bin's)";
 }
 
 /// Which equation of state gives the undamaged pressure.
@@ -267,6 +269,8 @@ pub struct Effects {
     /// Granular flow of material past D_c and failed material (EXTENSIONS_SPEC E1); it acts
     /// only with damage on.
     pub granular: bool,
+    /// Per-point flaw realisations (EXTENSIONS_SPEC §E2.3): bin densities in the state.
+    pub flaw_sampling: bool,
 }
 
 /// A parameter that failed validation: the field, its value and the rule it broke.
@@ -540,6 +544,8 @@ impl Params {
             heating: self.values[idx::HEATING] != 0.0,
             failure: self.values[idx::FAILURE] != 0.0,
             granular: self.values[idx::GRANULAR_FLOW] != 0.0,
+            flaw_sampling: self.values[idx::FLAW_SAMPLING] != 0.0
+                && self.damage_model() != DamageModel::Off,
         }
     }
 

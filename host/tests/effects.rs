@@ -68,6 +68,8 @@ fn effects_report_covers_every_combination() {
     for (g, d) in state("granular-on").iter().zip(state("default")) {
         assert_eq!(*g, d + 64);
     }
+    // flaw sampling adds the volume and two slots per bin (20 bins)
+    assert_eq!(state("flaw-sampling")[0], state("default")[0] + 8 * 41);
     for label in ["damage-off", "all-off"] {
         let s = &run(label)["summary"];
         assert_eq!(s["max_damage"].as_f64().unwrap(), 0.0);

@@ -18,6 +18,7 @@ mod granular;
 mod growth;
 mod integration;
 mod report;
+mod sampled;
 mod tangent;
 mod thermal;
 mod update;

@@ -170,8 +170,11 @@ pub struct UmatArgs<'a> {
     pub nstatv: c_int,
     pub props: &'a [f64],
     pub pnewdt: *mut f64,
+    pub celent: *const f64,
     pub dfgrd0: *const f64,
     pub dfgrd1: *const f64,
+    pub noel: *const c_int,
+    pub npt: *const c_int,
 }
 
 impl Default for UmatArgs<'_> {
@@ -191,8 +194,11 @@ impl Default for UmatArgs<'_> {
             nstatv: 0,
             props: &[],
             pnewdt: null_mut(),
+            celent: null(),
             dfgrd0: null(),
             dfgrd1: null(),
+            noel: null(),
+            npt: null(),
         }
     }
 }
@@ -237,11 +243,11 @@ pub unsafe fn call_umat(a: &UmatArgs<'_>) {
             none,
             none,
             a.pnewdt,
-            none,
+            a.celent,
             a.dfgrd0,
             a.dfgrd1,
-            int_none,
-            int_none,
+            a.noel,
+            a.npt,
             int_none,
             int_none,
             int_none,
