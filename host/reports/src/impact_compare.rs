@@ -84,6 +84,17 @@ pub const VARIANTS: &[Variant] = &[
         cost: 1.0,
     },
     Variant {
+        key: "flaws",
+        label: "+ flaw sampling",
+        conditions: Conditions::Paper,
+        sets: &[
+            "materials.basalt.flaw_sampling=1",
+            "materials.glass.flaw_sampling=1",
+        ],
+        mesh: true,
+        cost: 1.1,
+    },
+    Variant {
         key: "experiment",
         label: "+ experiment's conditions",
         conditions: Conditions::Experiment,
@@ -92,6 +103,19 @@ pub const VARIANTS: &[Variant] = &[
         // the cube rests on the table: the pair springs limit the step for the whole run
         // (5.6 times the paper model's wall time at 5 mm cells)
         cost: 5.0,
+    },
+    Variant {
+        key: "all",
+        label: "all together",
+        conditions: Conditions::Experiment,
+        sets: &[
+            "materials.basalt.granular_flow=1",
+            "materials.glass.granular_flow=1",
+            "materials.basalt.flaw_sampling=1",
+            "materials.glass.flaw_sampling=1",
+        ],
+        mesh: false,
+        cost: 5.5,
     },
 ];
 
@@ -747,7 +771,12 @@ mod tests {
             select(&[]).unwrap(),
             (0..VARIANTS.len()).collect::<Vec<_>>()
         );
-        assert_eq!(select(&["experiment".into()]).unwrap(), vec![1]);
+        let at = |key: &str| VARIANTS.iter().position(|v| v.key == key).unwrap();
+        assert_eq!(
+            select(&["experiment".into(), "paper".into()]).unwrap(),
+            vec![at("paper"), at("experiment")],
+            "table order, not the order asked"
+        );
         let e = select(&["nope".into()]).unwrap_err();
         assert!(e.contains("--variants: unknown variant \"nope\""), "{e}");
     }
