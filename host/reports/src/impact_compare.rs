@@ -241,16 +241,18 @@ fn closer(value: f64, reference: f64, target: f64, tol: f64, what: &str) -> Stri
 }
 
 /// The comparison section (with the mesh sensitivity), from the scenes' own runs `main` and
-/// the variants' runs `runs`, at the finest of `cells`.
+/// the variants' runs `runs`, at the cell size `at` (the mesh sensitivity between the two
+/// finest of `cells`).
 pub fn write_section(
     w: &mut String,
     selected: &[usize],
     cells: &[f64],
+    at: Option<f64>,
     main: &[Outcome],
     runs: &[Outcome],
 ) {
     let _ = writeln!(w, "## Variants against the experiment\n");
-    let Some(cell) = cells.iter().copied().reduce(f64::min) else {
+    let Some(cell) = at else {
         let _ = writeln!(
             w,
             "No comparison was run (`--compare-cells` without cell sizes).\n"
@@ -323,7 +325,7 @@ fn write_variants_intro(w: &mut String, selected: &[usize], cell: f64, runs: &[O
     let _ = writeln!(
         w,
         "Variants of the paper model and of its conditions at h = {} mm for both speeds (the \
-         finest of `--compare-cells`), each the scenes with `--set` overrides:\n",
+         report's `--compare-at`), each the scenes with `--set` overrides:\n",
         cell * 1e3
     );
     for &v in selected {
@@ -386,7 +388,7 @@ fn write_variants_intro(w: &mut String, selected: &[usize], cell: f64, runs: &[O
         let mean = at_cell.iter().sum::<f64>() / at_cell.len() as f64;
         let _ = writeln!(
             w,
-            "The resolution is the finest of `--compare-cells` that the report's time allows: a \
+            "The resolution is the finest that the report's time allows: a \
              run's cost grows as h⁻⁴ (particles ∝ h⁻³, steps ∝ h⁻¹), and the variants' runs at \
              h = {} mm took {:.0} s of wall time on average here, so halving h would take about \
              {:.1} h for the {} of them. The convergence table above shows how much the \
