@@ -105,3 +105,35 @@ fn no_gravity_by_default() {
     assert_eq!(s.balance.body_force_work, 0.0);
     assert_eq!(momentum(&s, |_| true), [0.0; 3]);
 }
+
+/// A block resting on a fixed floor in a one-cell-thick grid between symmetric faces, under
+/// gravity raised over `loads.gravity_ramp`: the booked impulse is the particles' mass times
+/// ∫ g dt = g T²/(2 ramp) (T within the ramp; each step takes g at its midpoint, exact for a
+/// linear rise), to round-off. The faces' ghost layers hold images of the nodes inside and
+/// take no part in the book (counting them doubled the impulse and work of this scene).
+#[test]
+fn the_ramped_body_force_impulse_is_the_mass_times_the_integral_of_g() {
+    let (g, ramp, end) = ([0.0, 2e5, -4e5], 4e-6, 3e-6);
+    let text = format!(
+        "{grid}ppc = 8\n[boundary]\nx_min = \"symmetric\"\nx_max = \"symmetric\"\nz_min = \"fixed\"\n[time]\nend = {end:?}\n[output]\nvtu = false\n{NO_VISCOSITY}[loads]\ngravity = {g:?}\ngravity_ramp = {ramp:?}\n{rock}{body}",
+        grid = grid([0.0, 0.0, 0.0], [0.001, 0.006, 0.006], 0.001),
+        rock = elastic("rock", "basalt"),
+        body = cuboid("block", "rock", [0.0, 0.001, 0.0], [0.001, 0.005, 0.003], ""),
+    );
+    let mut s = sim(&text);
+    let mass: f64 = s.particles.mass.iter().sum();
+    assert_eq!(s.gravity_at(0.5 * ramp), [0.0, 1e5, -2e5]);
+    assert_eq!(s.gravity_at(2.0 * ramp), g);
+    while !s.done() {
+        s.step().expect("step");
+    }
+    let integral = end * end / (2.0 * ramp);
+    for (d, gd) in g.iter().enumerate() {
+        let exact = mass * gd * integral;
+        let j = s.balance.body_force_impulse[d];
+        assert!(
+            (j - exact).abs() <= 1e-12 * mass * 4e5 * integral,
+            "axis {d}: impulse {j} against m ∫g dt = {exact}"
+        );
+    }
+}

@@ -78,6 +78,10 @@ fn bad_values_are_named_with_the_value() {
         ),
         ("grid.cell_size=fast", &["grid.cell_size", "fast"]),
         ("solver.scheme=rk4", &["solver.scheme = \"rk4\""]),
+        (
+            "loads.gravity_ramp=-1e-6",
+            &["loads.gravity_ramp", "-0.000001"],
+        ),
         ("contact.friction=-0.1", &["contact.friction", "-0.1"]),
     ]);
 }

@@ -77,7 +77,7 @@ impl Check {
     }
 
     /// A known defect: the physics' answer, which the host does not give yet.
-    fn finding(mut self) -> Check {
+    pub fn finding(mut self) -> Check {
         self.asserted = false;
         self
     }
@@ -902,9 +902,152 @@ pub fn friction_slide() -> Vec<Check> {
     vec![
         Check::new(case, "friction work W_f/(μ J_n v_t)", 1.0, wf / (FR_MU * jn * FR_VT), Bound::Range(1.0 - drop / FR_VT, 1.0 + 1e-3), "W_f = ∫ μ f_n v_slip dt = μ J_n v̄_slip, the mean slip between v_t and v_t − (J_t/m + 2μσ_n/(ρ c_s)); J_n and J_t from the block's momentum"),
         Check::new(case, "(error − frictionless twin's error) E0/W_f", 0.0, booked, Bound::Absolute(0.03), "the friction book holds what friction takes: the unbooked rest (the twin's 1.1 % of E0, 13 % of W_f) changes only with the normal impulse history, which friction alters by 5 %"),
-        Check::new(case, "J_t/(μ J_n)", 1.0, jt / (FR_MU * jn), Bound::Absolute(0.05), "Coulomb sliding: every pair's friction is μ f_n along its slip, so J_t = μ J_n. Not so here: the particle balls of two lattices make a corrugated interface (balls of radius h/4 on a lattice of spacing h/2: valleys h/15 deep, slopes up to 30°): the frictionless twin already feels J_t = 0.15 J_n of geometric resistance and J_n exceeds the elastic 2 m v_n").finding(),
-        Check::new(case, "frictionless twin: J_t/J_n", 0.0, free.jt / free.jn, Bound::Absolute(0.02), "without friction a flat interface transmits no tangential force; the lattice corrugation does (see above)").finding(),
+        Check::new(case, "J_t/(μ J_n)", 1.0, jt / (FR_MU * jn), Bound::Absolute(0.02), "Coulomb sliding: every pair's friction is μ f_n along its slip, so J_t = μ J_n; 2 % for the block's leading and trailing corners, whose pairs take the plate's face normal only as a blend (contact.rs, pair_geometry). The centre-to-centre ball contact gave 1.59: its particle balls of two lattices make a corrugated interface (valleys h/15 deep, slopes up to 30°)"),
+        Check::new(case, "frictionless twin: J_t/J_n", 0.0, free.jt / free.jn, Bound::Absolute(0.005), "without friction a flat interface transmits no tangential force (the ball contact's corrugation gave 0.15)"),
     ]
+}
+
+// ------------------------------------------------------------------------------------------
+// Block on an incline.
+
+/// Cell size of the incline scene \[m\].
+const IN_H: f64 = 0.5e-3;
+/// Incline angle θ \[°\]: gravity tilted by θ from −z towards +y.
+const IN_THETA_DEG: f64 = 30.0;
+/// Gravity magnitude \[m/s²\].
+const IN_G: f64 = 2.0e5;
+/// Time over which gravity rises to its full value \[s\].
+const IN_RAMP: f64 = 20e-6;
+/// Length of the measured window after the ramp \[s\].
+const IN_WINDOW: f64 = 30e-6;
+/// Shear modulus of the softened Pyrex \[Pa\].
+const IN_SHEAR: f64 = 1.5e9;
+
+/// What a block on the incline measures over the window after the ramp.
+pub struct InclineRun {
+    /// Block mass \[kg\].
+    pub m: f64,
+    /// Least-squares slope of the block's mean velocity along the incline (+y) \[m/s²\].
+    pub a: f64,
+    /// Distance slid by the block's centre of mass in the window \[m\].
+    pub slid: f64,
+    /// Friction work booked in the window \[J\].
+    pub friction: f64,
+    /// Tangential over normal impulse the block received from the plate over the run.
+    pub jt_over_jn: f64,
+    /// Body-force work booked over the run \[J\].
+    pub body_work: f64,
+    /// Total energy minus its initial value at the end \[J\].
+    pub energy_change: f64,
+    /// Largest |mean normal velocity| of the block in the window \[m/s\].
+    pub vz: f64,
+}
+
+/// The scene of [`incline_run`] with Coulomb friction `mu`.
+pub fn incline_scene(mu: f64) -> String {
+    let th = IN_THETA_DEG.to_radians();
+    let gravity = [0.0, IN_G * th.sin(), -IN_G * th.cos()];
+    format!(
+        "{grid}ppc = 8\n[boundary]\nx_min = \"symmetric\"\nx_max = \"symmetric\"\nz_min = \"fixed\"\n[time]\nend = {end:?}\n{NO_VISCOSITY}[contact]\nkind = \"friction\"\nfriction = {mu:?}\n[loads]\ngravity = {gravity:?}\ngravity_ramp = {IN_RAMP:?}\n[materials.glass]\npreset = \"pyrex\"\ndamage = \"off\"\neos = \"linear\"\nheating = false\nbulk_sound_speed = 1000.0\nshear_modulus = {IN_SHEAR:?}\n{plate}{block}",
+        grid = grid([0.0, -0.003, -0.0015], [IN_H, 0.012, 0.003], IN_H),
+        end = IN_RAMP + IN_WINDOW,
+        plate = cuboid("plate", "glass", [0.0, -0.003, -0.0015], [IN_H, 0.012, 0.0], ""),
+        block = cuboid("block", "glass", [0.0, 0.0, 0.0], [IN_H, 0.005, 0.0025], ""),
+    )
+}
+
+/// A 5 × 2.5 mm block (plane strain: one cell thick between symmetric faces, 0.5 mm cells,
+/// 8 particles per cell) resting on a 1.5 mm plate fixed on z_min, both a softened elastic
+/// Pyrex (C0 = 1000 m/s, G = 1.5 GPa: the same strain in fewer steps), Coulomb friction
+/// `mu`, and gravity g = 2e5 m/s² tilted 30° from −z towards +y (an incline realised by
+/// tilting gravity on a grid-aligned plate), raised linearly over 20 µs (about three of the
+/// block's vertical periods 4H/c_L ≈ 7 µs, so that it settles instead of ringing), then held
+/// for a 30 µs window.
+pub fn incline_run(mu: f64) -> InclineRun {
+    let mut sim = sim(&incline_scene(mu));
+    let block: Vec<usize> = (0..sim.particles.len())
+        .filter(|&i| sim.particles.body[i] == 1)
+        .collect();
+    let m: f64 = block.iter().map(|&i| sim.particles.mass[i]).sum();
+    let mean = |sim: &Simulation, f: &dyn Fn(usize) -> f64| {
+        block
+            .iter()
+            .map(|&i| sim.particles.mass[i] * f(i))
+            .sum::<f64>()
+            / m
+    };
+    advance(&mut sim, IN_RAMP);
+    let y0 = mean(&sim, &|i| sim.particles.x[i][1]);
+    let f0 = sim.balance.friction;
+    // least-squares line through the samples (t, v_y) of the window
+    let (mut n, mut st, mut sv, mut stt, mut stv) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    let mut vz = 0.0f64;
+    while !sim.done() {
+        sim.step().expect("step");
+        let (t, v) = (sim.time, mean(&sim, &|i| sim.particles.v[i][1]));
+        vz = vz.max(mean(&sim, &|i| sim.particles.v[i][2]).abs());
+        n += 1.0;
+        st += t;
+        sv += v;
+        stt += t * t;
+        stv += t * v;
+    }
+    // the block's impulses from the plate: its momentum less gravity's, whose time integral
+    // under the ramp is g (t − ramp/2)
+    let th = IN_THETA_DEG.to_radians();
+    let gt = IN_G * (sim.time - 0.5 * IN_RAMP);
+    let jt = m * gt * th.sin() - m * mean(&sim, &|i| sim.particles.v[i][1]);
+    let jn = m * gt * th.cos() + m * mean(&sim, &|i| sim.particles.v[i][2]);
+    InclineRun {
+        m,
+        a: (n * stv - st * sv) / (n * stt - st * st),
+        slid: mean(&sim, &|i| sim.particles.x[i][1]) - y0,
+        friction: sim.balance.friction - f0,
+        jt_over_jn: jt / jn,
+        body_work: sim.balance.body_force_work,
+        energy_change: sim.balance.total() - sim.balance.initial_total,
+        vz,
+    }
+}
+
+/// The block on the incline (θ = 30°, tan θ = 0.577) without friction, with μ = 0.3
+/// (sliding: a = g (sin θ − μ cos θ)) and with μ = 0.8 (sticking). Exact, for a rigid block
+/// on a rigid incline: a = g sin θ, g (sin θ − μ cos θ) for μ < tan θ, 0 for μ ≥ tan θ; the
+/// friction work is μ m g cos θ times the distance slid; J_t/J_n = μ when sliding and tan θ
+/// when sticking (the plate holds the block's weight).
+pub fn incline() -> Vec<Check> {
+    let th = IN_THETA_DEG.to_radians();
+    let free = incline_run(0.0);
+    let case = "block on a 30° incline, frictionless";
+    let energy_why = "every sink booked: kinetic + elastic + contact potential + its numerical loss + friction − the body force's work; what remains is the explicit scheme's error over ~5000 steps";
+    let mut out = vec![
+        Check::new(case, "a/(g sin θ)", 1.0, free.a / (IN_G * th.sin()), Bound::Absolute(0.01), "a frictionless incline: a = g sin θ. The block is elastic and rang a little after the ramp (|v_z| below 0.1 m/s against v ≈ 4 m/s along the slope): its centre of mass still accelerates as a rigid body (the plate pushes normal to its face only); 1 % leaves room for the fit over the window's residual vibration"),
+        Check::new(case, "J_t/J_n", 0.0, free.jt_over_jn, Bound::Absolute(0.005), "a flat frictionless face transmits no tangential force (the ball contact between two particle lattices gave 0.15: its corrugation)"),
+        Check::new(case, "energy error / body-force work", 0.0, free.energy_change / free.body_work, Bound::Absolute(0.005), energy_why),
+    ];
+    let mu = 0.3;
+    let s = incline_run(mu);
+    let case = "block on a 30° incline, μ = 0.3 (slides)";
+    let a_exact = IN_G * (th.sin() - mu * th.cos());
+    out.extend([
+        Check::new(case, "a/(g (sin θ − μ cos θ))", 1.0, s.a / a_exact, Bound::Absolute(0.02), "Coulomb sliding: a = g (sin θ − μ cos θ); 2 %, twice the frictionless allowance: friction acts on the block's base while gravity acts on all of it, so the block shears and its vibration after the ramp is larger"),
+        Check::new(case, "J_t/(μ J_n)", 1.0, s.jt_over_jn / mu, Bound::Absolute(0.01), "every sliding pair's friction is μ times its normal force, so the impulses are in the ratio μ; the pair normal is the bodies' surface normal (from the grid's mass gradient), so no geometric resistance adds to it"),
+        Check::new(case, "W_f/(μ m g cos θ s)", 1.0, s.friction / (mu * s.m * IN_G * th.cos() * s.slid), Bound::Absolute(0.01), "friction work booked in the window (−Σ F_f · Δx on the particles' displacements) against μ m g cos θ times the distance s the block's centre of mass slid; the plate's surface barely moves (its shear under the block's weight is static after the ramp)"),
+        Check::new(case, "energy error / body-force work", 0.0, s.energy_change / s.body_work, Bound::Absolute(0.005), energy_why),
+    ]);
+    let mu = 0.8;
+    let k = incline_run(mu);
+    let case = "block on a 30° incline, μ = 0.8 > tan θ (sticks)";
+    let pm = tonge_ramesh::Params::preset("pyrex").expect("preset");
+    let (h_p, h_b) = (0.0015, 0.0025);
+    let u_el =
+        pm.density() * IN_G * th.sin() * (h_b * h_p + 0.5 * h_p * h_p + h_b * h_b / 3.0) / IN_SHEAR;
+    out.extend([
+        Check::new(case, "a/(g sin θ)", 0.0, k.a / (IN_G * th.sin()), Bound::Absolute(0.02), "μ > tan θ: the block stays put (a = 0); the negative control of the sliding case, with the same allowance"),
+        Check::new(case, "slid / u_el", 0.0, k.slid / u_el, Bound::Absolute(1.0), "a held block moves only with the elastic shear of the plate and of itself under the tangential load: u_el = ρ g sin θ (H_b H_p + H_p²/2 + H_b²/3)/G for the centre of mass (1D columns, fixed base) is the static deflection, which the window sees at most the rest of and the ringing about; the frictionless block slides ~70 u_el in the same window"),
+        Check::new(case, "J_t/(J_n tan θ)", 1.0, k.jt_over_jn / th.tan(), Bound::Absolute(0.02), "a sticking block is held: the plate's force balances its weight, J_t/J_n = tan θ (below μ); 2 % for the block's shear vibration"),
+    ]);
+    out
 }
 
 // ------------------------------------------------------------------------------------------
@@ -1049,6 +1192,7 @@ pub fn cases() -> Vec<(&'static str, Case)> {
         ("host/tests/collision.rs", disk_collision_usl),
         ("host/tests/collision.rs", three_disks),
         ("host/tests/contact_energy.rs", friction_slide),
+        ("host/tests/incline.rs", incline),
         ("host/tests/hard_cases_host.rs", outflow),
         ("host/tests/verification_library.rs", library_cases),
     ]

@@ -237,6 +237,8 @@ fn default_contact() -> String {
 struct RawLoads {
     #[serde(default)]
     gravity: [f64; 3],
+    #[serde(default)]
+    gravity_ramp: f64,
 }
 
 #[derive(Debug, Default, Deserialize, Serialize)]
@@ -626,6 +628,12 @@ fn check_settings(raw: &RawScene) -> Result<Settings, String> {
     let contact = contact_law(&raw.contact)?;
     let (scheme, on_material_error, chunk) = check_solver(&raw.solver)?;
     finite_vec(&raw.loads.gravity, "loads.gravity")?;
+    if !(raw.loads.gravity_ramp.is_finite() && raw.loads.gravity_ramp >= 0.0) {
+        return Err(format!(
+            "loads.gravity_ramp must be finite and >= 0 s, got {}",
+            raw.loads.gravity_ramp
+        ));
+    }
     Ok(Settings {
         ncell,
         per_axis,
@@ -950,6 +958,7 @@ fn solver_config(
         xpic: s.xpic,
         on_material_error: settings.on_material_error,
         gravity: raw.loads.gravity,
+        gravity_ramp: raw.loads.gravity_ramp,
         chunk: settings.chunk,
         fields: fields.len(),
         body_names: bodies.iter().map(|b| b.name.clone()).collect(),

@@ -439,6 +439,15 @@ pub const SCENE_KEYS: &[SceneKey] = &[
         meaning: "Body-force acceleration g on every particle (v* = v + (f/m + g) dt on the grid); its work and impulse are booked (energy_j.body_force_work).",
         example: "[0.0, 0.0, -9.81]",
     },
+    SceneKey {
+        path: "loads.gravity_ramp",
+        kind: "float",
+        unit: "s",
+        default: KeyDefault::Value("0.0"),
+        allowed: "finite, >= 0",
+        meaning: "Time over which the body force rises linearly from zero to `loads.gravity` (g(t) = g min(1, t/ramp), taken at each step's midpoint; 0: all at once). A slow rise lets bodies that start unstressed settle quasi-statically instead of ringing.",
+        example: "20e-6",
+    },
     // [materials.NAME]
     SceneKey {
         path: "materials.NAME.preset",

@@ -60,6 +60,8 @@ pub struct SolverConfig {
     pub on_material_error: ErrorPolicy,
     /// Body-force acceleration g \[m/s²\] (zero: none).
     pub gravity: [f64; 3],
+    /// Time over which the body force rises linearly from zero to `gravity` \[s\] (0: at once).
+    pub gravity_ramp: f64,
     /// Particles per P2G chunk (None: automatic).
     pub chunk: Option<usize>,
     /// Number of velocity fields.

@@ -63,7 +63,7 @@
 
 use rayon::prelude::*;
 
-use crate::solver::grid::{Face, Grid};
+use crate::solver::grid::{Face, Grid, Nodes, M};
 use crate::solver::particles::{Particles, Status};
 
 /// The contact law of a scene (`[contact]`).
@@ -131,6 +131,9 @@ struct Entry {
     m: f64,
     /// Reference P-wave modulus M of its material \[Pa\].
     modulus: f64,
+    /// Outward unit normal of its own body at x, −∇m/|∇m| of its field's nodal mass (zero
+    /// where the grid holds no gradient; mirrored for an image).
+    n: [f64; 3],
     /// Velocity field and particle index.
     field: u32,
     particle: u32,
@@ -284,6 +287,7 @@ impl PairContact {
     pub fn update(
         &mut self,
         grid: &Grid,
+        nodes: &Nodes,
         particles: &mut Particles,
         dt: f64,
         free_dt: f64,
@@ -297,7 +301,7 @@ impl PairContact {
             .map(|(p, f, x0)| -dot(f, &sub(&particles.x[*p as usize], x0)))
             .sum();
         self.frictions.clear();
-        self.collect(grid, particles);
+        self.collect(grid, nodes, particles);
         let mut sums = ContactSums {
             candidates: self.entries.iter().filter(|e| e.image == 0).count(),
             friction,
@@ -383,7 +387,7 @@ impl PairContact {
     }
 
     /// Gathers the candidates (and their mirror images) sorted by cell.
-    fn collect(&mut self, grid: &Grid, p: &Particles) {
+    fn collect(&mut self, grid: &Grid, nodes: &Nodes, p: &Particles) {
         self.entries.clear();
         // the reach plus one cell: pairs within a cell of touching are seen too, so that the
         // time-step limit applies before a pair closes (`ContactSums::engaged`)
@@ -453,6 +457,7 @@ impl PairContact {
                         r: 0.5 * p.vol0[i].cbrt(),
                         m: p.mass[i],
                         modulus,
+                        n: outward_normal(grid, nodes, b.field, &p.x[i]),
                         field: b.field as u32,
                         particle: i as u32,
                         image: 0,
@@ -465,6 +470,7 @@ impl PairContact {
                             let mut m = e;
                             m.x[axis] = 2.0 * at - e.x[axis];
                             m.v[axis] = -e.v[axis];
+                            m.n[axis] = -e.n[axis];
                             m.image = k as u8 + 1;
                             m
                         });
@@ -498,6 +504,48 @@ fn cell_of(grid: &Grid, dims: [u64; 3], x: &[f64; 3]) -> [u64; 3] {
 fn cell_key(grid: &Grid, dims: [u64; 3], x: &[f64; 3]) -> u64 {
     let c = cell_of(grid, dims, x);
     c[0] + dims[0] * (c[1] + dims[1] * c[2])
+}
+
+/// Outward unit normal of field `field`'s body at `x`: −∇m/|∇m| of the field's nodal mass
+/// m_i, with the gradient of the trilinear interpolant over the 8 nodes of the cell holding x
+/// (Bardenhagen et al. 2000: the mass gradient of each body on the grid). The nodal masses
+/// are those of the step that ended (positions one step old); their ghost layers hold the
+/// faces' images. Zero when the grid holds no mass gradient there (before the first step).
+fn outward_normal(grid: &Grid, nodes: &Nodes, field: usize, x: &[f64; 3]) -> [f64; 3] {
+    let nf = nodes.nfields;
+    if nodes.rec.is_empty() {
+        return [0.0; 3];
+    }
+    let mut base = [0usize; 3];
+    let mut w = [0.0f64; 3];
+    for d in 0..3 {
+        let xi = (x[d] - grid.origin[d]) / grid.h;
+        // storage index of the cell's lower node (node i is storage i + 1), kept inside
+        let c = xi.floor().clamp(-1.0, (grid.dims[d] - 2) as f64 - 1.0);
+        base[d] = (c + 1.0) as usize;
+        w[d] = (xi - c).clamp(0.0, 1.0);
+    }
+    let mut grad = [0.0f64; 3];
+    for k in 0..2 {
+        for j in 0..2 {
+            for i in 0..2 {
+                let node = grid.index([base[0] + i, base[1] + j, base[2] + k]);
+                let m = nodes.rec[node * nf + field][M];
+                let f = [i, j, k].map(|a| a as f64);
+                let s = [0, 1, 2].map(|d| f[d] * w[d] + (1.0 - f[d]) * (1.0 - w[d]));
+                let ds = [0, 1, 2].map(|d| 2.0 * f[d] - 1.0);
+                grad[0] += m * ds[0] * s[1] * s[2];
+                grad[1] += m * s[0] * ds[1] * s[2];
+                grad[2] += m * s[0] * s[1] * ds[2];
+            }
+        }
+    }
+    let len = dot(&grad, &grad).sqrt();
+    if len > 0.0 {
+        grad.map(|g| -g / len)
+    } else {
+        [0.0; 3]
+    }
 }
 
 /// The pair loop of one real candidate `e` over the candidates of its 27 neighbour cells.
@@ -536,6 +584,111 @@ fn pair_loop(
     o
 }
 
+/// Normal n (from p towards q), gap g < 0 and weight w ∈ (0, 1] of an active pair; None when
+/// the pair is apart.
+///
+/// Where both particles carry an outward body normal and the two face each other
+/// (|n_p − n_q| > 1, n towards q), the pair is a patch of two flat faces: n = (n_p − n_q)/
+/// |n_p − n_q| (one normal for both sides, so the forces stay equal and opposite), the gap is
+/// the normal separation g = d·n − (r_p + r_q), and the stiffness is shared by the lateral
+/// weight w = Π_k (1 − |d·t_k|/(r_p + r_q))₊ over two tangents t_1, t_2. For two lattices of
+/// spacing r_p + r_q the weights of the particles facing one particle sum to 1 wherever the
+/// lattices sit (the tent functions are a partition of unity), so a flat face is flat: its
+/// stiffness, the overlap it settles at and the direction of its force do not depend on how
+/// far one lattice has slid over the other. The centre-to-centre ball model (n = d/|d|,
+/// g = |d| − (r_p + r_q), w = 1) makes such an interface corrugated (valleys h/15 deep for
+/// 2 particles per cell, slopes up to 30°): a slip over it meets geometric resistance or help,
+/// the normal force has a tangential part and the block bounces in and out of the valleys
+/// (CONTACT_NOTES §6.3: use the body normal). It remains where the grid gives no usable normal.
+#[inline]
+fn pair_geometry(
+    p: &Entry,
+    q: &Entry,
+    d: &[f64; 3],
+    dist2: f64,
+    sum_r: f64,
+) -> Option<([f64; 3], f64, f64)> {
+    let ball = (dist2 < sum_r * sum_r && dist2 > 0.0).then(|| {
+        let dist = dist2.sqrt();
+        (d.map(|x| x / dist), dist - sum_r)
+    });
+    let b = sub(&p.n, &q.n);
+    let len = dot(&b, &b).sqrt();
+    if !(len > 1.0 && dot(&b, d) > 0.0) {
+        return ball.map(|(n, g)| (n, g, 1.0));
+    }
+    // faces parallel within 5° count as flat (λ = 1), beyond 20° (a corner on a face, a
+    // curved surface) the ball model takes over, blended in between
+    let cos = -dot(&p.n, &q.n);
+    let lambda = ((cos - FACE_COS[1]) / (FACE_COS[0] - FACE_COS[1])).clamp(0.0, 1.0);
+    // the direction: the mean normal of two flat faces; for a corner on a face the face's
+    // normal (the side's normal more nearly along d: a corner's grid normal is diagonal, and
+    // a force along it would push the corner sideways)
+    let mut n = b.map(|x| x / len);
+    if lambda < 1.0 {
+        let (np, nq) = (dot(&p.n, d), -dot(&q.n, d));
+        let face = if np > nq {
+            p.n
+        } else if nq > np {
+            q.n.map(|x| -x)
+        } else {
+            n
+        };
+        let m = [0, 1, 2].map(|a| lambda * n[a] + (1.0 - lambda) * face[a]);
+        let l = dot(&m, &m).sqrt();
+        n = m.map(|x| x / l);
+    }
+    let g_ball = ball.map_or(0.0, |(_, g)| g);
+    let mut stiff = (1.0 - lambda) * (g_ball < 0.0) as u8 as f64;
+    let mut energy = stiff * g_ball * g_ball;
+    let mut force = stiff * -g_ball;
+    let g_plane = dot(d, &n) - sum_r;
+    if lambda > 0.0 && g_plane < 0.0 {
+        let (t1, t2) = tangents(&n);
+        let w =
+            (1.0 - dot(d, &t1).abs() / sum_r).max(0.0) * (1.0 - dot(d, &t2).abs() / sum_r).max(0.0);
+        stiff += lambda * w;
+        energy += lambda * w * g_plane * g_plane;
+        force += lambda * w * -g_plane;
+    }
+    if !(force > 0.0) {
+        return None;
+    }
+    // one effective gap and weight with k w (−g) the force and ½ k w g² the energy
+    let gap = -energy / force;
+    let w = force * force / energy;
+    let _ = stiff;
+    Some((n, gap, w))
+}
+
+/// Cosines of the angles between two faces below which (5°) a pair is a patch of two flat
+/// faces and above which (20°) a pair of balls.
+const FACE_COS: [f64; 2] = [0.996_194_698_091_745_5, 0.939_692_620_785_908_4];
+
+/// Two unit tangents of the unit normal n: t_1 = e × n/|e × n| with e the grid axis most
+/// nearly normal to... the least aligned with n, t_2 = n × t_1 (along the grid axes for a
+/// grid-aligned face, where the particle lattices are aligned with them too). Exact under
+/// n → −n up to the sign of t_1, which the weights do not see.
+#[inline]
+fn tangents(n: &[f64; 3]) -> ([f64; 3], [f64; 3]) {
+    let a = (0..3)
+        .min_by(|&i, &j| n[i].abs().total_cmp(&n[j].abs()))
+        .unwrap_or(0);
+    let mut e = [0.0; 3];
+    e[a] = 1.0;
+    let cross = |u: &[f64; 3], v: &[f64; 3]| {
+        [
+            u[1] * v[2] - u[2] * v[1],
+            u[2] * v[0] - u[0] * v[2],
+            u[0] * v[1] - u[1] * v[0],
+        ]
+    };
+    let c = cross(&e, n);
+    let l = dot(&c, &c).sqrt();
+    let t1 = c.map(|x| x / l);
+    (t1, cross(n, &t1))
+}
+
 /// The force of `q` on `p` (and the pair's energies, counted from p's side) for the coming
 /// step `dt`; `horizon` is the time within which a pair that would touch engages the
 /// contact's time-step limit (twice the free step).
@@ -551,14 +704,12 @@ fn pair(p: &Entry, q: &Entry, law: &ContactLaw, dt: f64, horizon: f64, o: &mut O
         let dist = dist2.sqrt();
         o.near = dist < sum_r || (closing > 0.0 && (dist - sum_r) * dist < closing * horizon);
     }
-    if !(dist2 < sum_r * sum_r) || dist2 == 0.0 {
+    let Some((n, gap, w)) = pair_geometry(p, q, &d, dist2, sum_r) else {
         return;
-    }
-    let dist = dist2.sqrt();
-    let n = [d[0] / dist, d[1] / dist, d[2] / dist];
-    let gap = dist - sum_r; // < 0
-                            // k = β (r_p + r_q) M_pq; f_n = k (−g) ≥ 0 pushes p along −n
-    let k = law.penalty * sum_r * series(p.modulus, q.modulus);
+    };
+    o.near = true;
+    // k = β (r_p + r_q) M_pq (times the face weight w); f_n = k (−g) ≥ 0 pushes p along −n
+    let k = law.penalty * sum_r * series(p.modulus, q.modulus) * w;
     let fn_ = -k * gap;
     o.potential += 0.5 * k * gap * gap;
     o.pairs += 1;
@@ -607,6 +758,7 @@ mod tests {
             r: 0.5e-3,
             m: 1e-6,
             modulus: 70e9,
+            n: [0.0; 3],
             field,
             particle,
             image: 0,

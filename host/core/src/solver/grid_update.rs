@@ -10,8 +10,8 @@ use crate::solver::grid::{apply_faces, fold_symmetric, Grid, Nodes, F, M, P};
 const SEGMENT: usize = 4096;
 
 /// What the body force did on the grid in one update: its work Σ m g·(v + v*)/2 dt over
-/// the nodes (exact for the nodal momentum's linear change, after the faces: a fixed node
-/// takes none) \[J\] and its impulse Σ m g dt [kg m/s].
+/// the real nodes (exact for the nodal momentum's linear change, after the faces: a fixed
+/// node takes none; the ghost layers, images of the nodes inside, are not counted) \[J\] and its impulse Σ m g dt [kg m/s].
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct BodyForceBook {
     /// Work of the body force \[J\].
@@ -57,16 +57,27 @@ pub fn grid_update(
     if g == [0.0; 3] || dt == 0.0 {
         return BodyForceBook::default();
     }
+    // the ghost layers hold images of the nodes inside (`apply_faces`): book the real nodes
+    // only, storage indices 1..=ncell + 1 on every axis
+    let nf = nodes.nfields;
+    let [nx, ny, nz] = grid.dims;
     nodes
         .rec
-        .par_chunks(SEGMENT)
-        .map(|recs| {
+        .par_chunks(nx * ny * nf)
+        .enumerate()
+        .filter(|(k, _)| *k > 0 && *k < nz - 1)
+        .map(|(_, layer)| {
             let mut b = BodyForceBook::default();
-            for r in recs.iter().filter(|r| r[M] > mass_eps) {
-                for d in 0..3 {
-                    // P holds v, F holds v* here
-                    b.work += r[M] * g[d] * 0.5 * (r[P + d] + r[F + d]) * dt;
-                    b.impulse[d] += r[M] * g[d] * dt;
+            for (j, row) in layer.chunks(nx * nf).enumerate() {
+                if j == 0 || j == ny - 1 {
+                    continue;
+                }
+                for r in row[nf..(nx - 1) * nf].iter().filter(|r| r[M] > mass_eps) {
+                    for d in 0..3 {
+                        // P holds v, F holds v* here
+                        b.work += r[M] * g[d] * 0.5 * (r[P + d] + r[F + d]) * dt;
+                        b.impulse[d] += r[M] * g[d] * dt;
+                    }
                 }
             }
             b

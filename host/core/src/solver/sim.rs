@@ -275,9 +275,16 @@ impl<S> Simulation<S> {
     }
 
     fn grid_update(&mut self, dt: f64) {
-        let g = self.config.gravity;
+        let g = self.gravity_at(self.time + 0.5 * dt);
         let book = grid_update(&self.grid, &mut self.nodes, dt, self.mass_eps, g);
         self.balance.book_body_force(&book);
+    }
+
+    /// The body force at time `t` (`loads.gravity`, raised linearly over `loads.gravity_ramp`).
+    pub fn gravity_at(&self, t: f64) -> [f64; 3] {
+        let ramp = self.config.gravity_ramp;
+        let s = if ramp > 0.0 { (t / ramp).min(1.0) } else { 1.0 };
+        self.config.gravity.map(|g| g * s)
     }
 
     fn g2p(&mut self, dt: f64, pass: Pass) {
@@ -395,7 +402,13 @@ impl<S> Simulation<S> {
     fn contact_pass(&mut self) {
         let free_dt = self.free_dt(&self.last, self.last_dt);
         let Some(c) = &mut self.contact else { return };
-        let sums = c.update(&self.grid, &mut self.particles, self.dt, free_dt);
+        let sums = c.update(
+            &self.grid,
+            &self.nodes,
+            &mut self.particles,
+            self.dt,
+            free_dt,
+        );
         // a pair that came within a cell of touching in this step: the limit from now on (the
         // friction impulses found for the longer step only shrink with the step)
         self.dt = self.dt.min(c.max_dt());
