@@ -902,7 +902,7 @@ pub fn friction_slide() -> Vec<Check> {
     vec![
         Check::new(case, "friction work W_f/(μ J_n v_t)", 1.0, wf / (FR_MU * jn * FR_VT), Bound::Range(1.0 - drop / FR_VT, 1.0 + 1e-3), "W_f = ∫ μ f_n v_slip dt = μ J_n v̄_slip, the mean slip between v_t and v_t − (J_t/m + 2μσ_n/(ρ c_s)); J_n and J_t from the block's momentum"),
         Check::new(case, "(error − frictionless twin's error) E0/W_f", 0.0, booked, Bound::Absolute(0.03), "the friction book holds what friction takes: the unbooked rest (the twin's 1.1 % of E0, 13 % of W_f) changes only with the normal impulse history, which friction alters by 5 %"),
-        Check::new(case, "J_t/(μ J_n)", 1.0, jt / (FR_MU * jn), Bound::Absolute(0.02), "Coulomb sliding: every pair's friction is μ f_n along its slip, so J_t = μ J_n; 2 % for the block's leading and trailing corners, whose pairs take the plate's face normal only as a blend (contact.rs, pair_geometry). The centre-to-centre ball contact gave 1.59: its particle balls of two lattices make a corrugated interface (valleys h/15 deep, slopes up to 30°)"),
+        Check::new(case, "J_t/(μ J_n)", 1.0, jt / (FR_MU * jn), Bound::Absolute(0.02), "Coulomb sliding: every pair's friction is μ f_n along its slip, so J_t = μ J_n; 2 % for the block's leading and trailing corners, whose pairs with the plate are partly balls pushing along the line of centres (contact.rs, pair_geometry). The centre-to-centre ball contact gave 1.59: its particle balls of two lattices make a corrugated interface (valleys h/15 deep, slopes up to 30°)"),
         Check::new(case, "frictionless twin: J_t/J_n", 0.0, free.jt / free.jn, Bound::Absolute(0.005), "without friction a flat interface transmits no tangential force (the ball contact's corrugation gave 0.15)"),
     ]
 }
@@ -1031,7 +1031,7 @@ pub fn incline() -> Vec<Check> {
     let a_exact = IN_G * (th.sin() - mu * th.cos());
     out.extend([
         Check::new(case, "a/(g (sin θ − μ cos θ))", 1.0, s.a / a_exact, Bound::Absolute(0.02), "Coulomb sliding: a = g (sin θ − μ cos θ); 2 %, twice the frictionless allowance: friction acts on the block's base while gravity acts on all of it, so the block shears and its vibration after the ramp is larger"),
-        Check::new(case, "J_t/(μ J_n)", 1.0, s.jt_over_jn / mu, Bound::Absolute(0.01), "every sliding pair's friction is μ times its normal force, so the impulses are in the ratio μ; the pair normal is the bodies' surface normal (from the grid's mass gradient), so no geometric resistance adds to it"),
+        Check::new(case, "J_t/(μ J_n)", 1.0, s.jt_over_jn / mu, Bound::Absolute(0.02), "every sliding pair's friction is μ times its normal force, so the impulses are in the ratio μ; the pair normal is the bodies' surface normal (from the grid's mass gradient), so no geometric resistance adds to it; 2 % for the block's leading and trailing bottom particles (2 of the 10 along its base), whose pairs with the plate are partly balls pushing along the line of centres (contact.rs, pair_geometry)"),
         Check::new(case, "W_f/(μ m g cos θ s)", 1.0, s.friction / (mu * s.m * IN_G * th.cos() * s.slid), Bound::Absolute(0.01), "friction work booked in the window (−Σ F_f · Δx on the particles' displacements) against μ m g cos θ times the distance s the block's centre of mass slid; the plate's surface barely moves (its shear under the block's weight is static after the ramp)"),
         Check::new(case, "energy error / body-force work", 0.0, s.energy_change / s.body_work, Bound::Absolute(0.005), energy_why),
     ]);

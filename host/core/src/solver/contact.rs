@@ -584,22 +584,42 @@ fn pair_loop(
     o
 }
 
-/// Normal n (from p towards q), gap g < 0 and weight w ∈ (0, 1] of an active pair; None when
-/// the pair is apart.
+/// An active pair: the conservative force on p, its potential, and the normal with the
+/// normal force magnitude that Coulomb friction uses.
+struct PairForce {
+    /// Force on p, −∂U/∂x_p = ∂U/∂d at the step's normal and blend \[N\].
+    force: [f64; 3],
+    /// Potential U \[J\].
+    potential: f64,
+    /// Unit normal from p towards q.
+    n: [f64; 3],
+    /// Deepest gap of the pair's parts \[m\] (< 0).
+    gap: f64,
+    /// Normal force magnitude −force · n \[N\] (≥ 0).
+    normal: f64,
+}
+
+/// The pair (p, q) with d = x_q − x_p, |d|² = `dist2`, r_p + r_q = `sum_r` and base stiffness
+/// `k`; None when it is apart.
 ///
+/// Balls: U = ½ k g² with g = |d| − (r_p + r_q), force along d/|d| (the pair of centres).
 /// Where both particles carry an outward body normal and the two face each other
-/// (|n_p − n_q| > 1, n towards q), the pair is a patch of two flat faces: n = (n_p − n_q)/
-/// |n_p − n_q| (one normal for both sides, so the forces stay equal and opposite), the gap is
-/// the normal separation g = d·n − (r_p + r_q), and the stiffness is shared by the lateral
-/// weight w = Π_k (1 − |d·t_k|/(r_p + r_q))₊ over two tangents t_1, t_2. For two lattices of
-/// spacing r_p + r_q the weights of the particles facing one particle sum to 1 wherever the
-/// lattices sit (the tent functions are a partition of unity), so a flat face is flat: its
-/// stiffness, the overlap it settles at and the direction of its force do not depend on how
-/// far one lattice has slid over the other. The centre-to-centre ball model (n = d/|d|,
-/// g = |d| − (r_p + r_q), w = 1) makes such an interface corrugated (valleys h/15 deep for
-/// 2 particles per cell, slopes up to 30°): a slip over it meets geometric resistance or help,
-/// the normal force has a tangential part and the block bounces in and out of the valleys
-/// (CONTACT_NOTES §6.3: use the body normal). It remains where the grid gives no usable normal.
+/// (|n_p − n_q| > 1, towards q), the pair is also a patch of two flat faces: n = (n_p − n_q)/
+/// |n_p − n_q| (one normal for both sides, so the forces stay equal and opposite), the normal
+/// gap g_n = d·n − (r_p + r_q), and U_n = ½ k w g_n² with the lateral weight
+/// w = Π_k (1 − |d·t_k|/(r_p + r_q))₊ over two tangents t_1, t_2. For two lattices of spacing
+/// r_p + r_q the weights of the particles facing one particle sum to 1 wherever the lattices
+/// sit (tent functions, a partition of unity), so a flat face is flat: its stiffness, the
+/// overlap it settles at and the direction of its force do not depend on how far one lattice
+/// has slid over the other (the balls alone make it corrugated, valleys h/15 deep for 2
+/// particles per cell with slopes up to 30°: a slip meets geometric resistance or help and
+/// the block bounces in and out of the valleys; CONTACT_NOTES §6.3: use the body normal).
+/// Faces parallel within 5° are patches (λ = 1), beyond 20° (a corner on a face, curved
+/// faces) balls (λ = 0), blended in between: U = λ U_n + (1 − λ) U_ball. For a corner on a
+/// face the patch takes the face's normal (the side's normal more nearly along d: a corner's
+/// grid normal is diagonal). The force is −∇U at the step's n and λ (the lateral weight's
+/// gradient included: ½ k g_n² ∇w, which sums to zero over a flat lattice), so the work the
+/// contact does matches the potential up to the change of n and λ within the step.
 #[inline]
 fn pair_geometry(
     p: &Entry,
@@ -607,7 +627,8 @@ fn pair_geometry(
     d: &[f64; 3],
     dist2: f64,
     sum_r: f64,
-) -> Option<([f64; 3], f64, f64)> {
+    k: f64,
+) -> Option<PairForce> {
     let ball = (dist2 < sum_r * sum_r && dist2 > 0.0).then(|| {
         let dist = dist2.sqrt();
         (d.map(|x| x / dist), dist - sum_r)
@@ -615,15 +636,17 @@ fn pair_geometry(
     let b = sub(&p.n, &q.n);
     let len = dot(&b, &b).sqrt();
     if !(len > 1.0 && dot(&b, d) > 0.0) {
-        return ball.map(|(n, g)| (n, g, 1.0));
+        // balls: force on p k g d̂ (g < 0: away from q)
+        return ball.map(|(n, g)| PairForce {
+            force: n.map(|x| k * g * x),
+            potential: 0.5 * k * g * g,
+            n,
+            gap: g,
+            normal: -k * g,
+        });
     }
-    // faces parallel within 5° count as flat (λ = 1), beyond 20° (a corner on a face, a
-    // curved surface) the ball model takes over, blended in between
     let cos = -dot(&p.n, &q.n);
     let lambda = ((cos - FACE_COS[1]) / (FACE_COS[0] - FACE_COS[1])).clamp(0.0, 1.0);
-    // the direction: the mean normal of two flat faces; for a corner on a face the face's
-    // normal (the side's normal more nearly along d: a corner's grid normal is diagonal, and
-    // a force along it would push the corner sideways)
     let mut n = b.map(|x| x / len);
     if lambda < 1.0 {
         let (np, nq) = (dot(&p.n, d), -dot(&q.n, d));
@@ -638,27 +661,56 @@ fn pair_geometry(
         let l = dot(&m, &m).sqrt();
         n = m.map(|x| x / l);
     }
-    let g_ball = ball.map_or(0.0, |(_, g)| g);
-    let mut stiff = (1.0 - lambda) * (g_ball < 0.0) as u8 as f64;
-    let mut energy = stiff * g_ball * g_ball;
-    let mut force = stiff * -g_ball;
-    let g_plane = dot(d, &n) - sum_r;
-    if lambda > 0.0 && g_plane < 0.0 {
+    let mut c = PairForce {
+        force: [0.0; 3],
+        potential: 0.0,
+        n,
+        gap: 0.0,
+        normal: 0.0,
+    };
+    if let Some((dn, g)) = ball.filter(|_| lambda < 1.0) {
+        let kb = (1.0 - lambda) * k;
+        for a in 0..3 {
+            c.force[a] += kb * g * dn[a];
+        }
+        c.potential += 0.5 * kb * g * g;
+        c.gap = g;
+    }
+    let g = dot(d, &n) - sum_r;
+    if lambda > 0.0 && g < 0.0 {
         let (t1, t2) = tangents(&n);
-        let w =
-            (1.0 - dot(d, &t1).abs() / sum_r).max(0.0) * (1.0 - dot(d, &t2).abs() / sum_r).max(0.0);
-        stiff += lambda * w;
-        energy += lambda * w * g_plane * g_plane;
-        force += lambda * w * -g_plane;
+        let (s1, s2) = (dot(d, &t1), dot(d, &t2));
+        let (w1, w2) = (
+            (1.0 - s1.abs() / sum_r).max(0.0),
+            (1.0 - s2.abs() / sum_r).max(0.0),
+        );
+        let kp = lambda * k;
+        if w1 * w2 > 0.0 {
+            // ∂U/∂d = k λ (w g n + ½ g² ∇w), ∇w = −(w_2 sgn s_1 t_1 + w_1 sgn s_2 t_2)/(r_p + r_q)
+            let lat = 0.5 * kp * g * g / sum_r;
+            for a in 0..3 {
+                c.force[a] +=
+                    kp * w1 * w2 * g * n[a] - lat * (w2 * sign(s1) * t1[a] + w1 * sign(s2) * t2[a]);
+            }
+            c.potential += 0.5 * kp * w1 * w2 * g * g;
+            c.gap = c.gap.min(g);
+        }
     }
-    if !(force > 0.0) {
-        return None;
+    c.normal = (-dot(&c.force, &n)).max(0.0);
+    (c.potential > 0.0).then_some(c)
+}
+
+/// The sign of x, 0 at 0 (the tent's slope at its peak: its two sides cancel there;
+/// `f64::signum` gives ±1 by the sign bit of a zero, which breaks the pair's symmetry).
+#[inline]
+fn sign(x: f64) -> f64 {
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else {
+        0.0
     }
-    // one effective gap and weight with k w (−g) the force and ½ k w g² the energy
-    let gap = -energy / force;
-    let w = force * force / energy;
-    let _ = stiff;
-    Some((n, gap, w))
 }
 
 /// Cosines of the angles between two faces below which (5°) a pair is a patch of two flat
@@ -704,18 +756,18 @@ fn pair(p: &Entry, q: &Entry, law: &ContactLaw, dt: f64, horizon: f64, o: &mut O
         let dist = dist2.sqrt();
         o.near = dist < sum_r || (closing > 0.0 && (dist - sum_r) * dist < closing * horizon);
     }
-    let Some((n, gap, w)) = pair_geometry(p, q, &d, dist2, sum_r) else {
+    // k = β (r_p + r_q) M_pq
+    let k = law.penalty * sum_r * series(p.modulus, q.modulus);
+    let Some(c) = pair_geometry(p, q, &d, dist2, sum_r, k) else {
         return;
     };
     o.near = true;
-    // k = β (r_p + r_q) M_pq (times the face weight w); f_n = k (−g) ≥ 0 pushes p along −n
-    let k = law.penalty * sum_r * series(p.modulus, q.modulus) * w;
-    let fn_ = -k * gap;
-    o.potential += 0.5 * k * gap * gap;
+    let (n, gap, fn_) = (c.n, c.gap, c.normal);
+    o.potential += c.potential;
     o.pairs += 1;
     o.overlap = o.overlap.max(-gap / sum_r);
     for a in 0..3 {
-        o.force[a] -= fn_ * n[a];
+        o.force[a] += c.force[a];
     }
     let vrel = [q.v[0] - p.v[0], q.v[1] - p.v[1], q.v[2] - p.v[2]];
     let vn = vrel[0] * n[0] + vrel[1] * n[1] + vrel[2] * n[2];
@@ -795,6 +847,41 @@ mod tests {
         let n = [0.9e-3 / dist, 0.1e-3 / dist, 0.0];
         let fdotn = a.force[0] * n[0] + a.force[1] * n[1] + a.force[2] * n[2];
         assert!((fdotn + k * (-g)).abs() <= 1e-9 * k * (-g), "{fdotn}");
+    }
+
+    /// Two flat faces (body normals ±z): a particle over a lattice of spacing r_p + r_q feels
+    /// the same normal force and no net tangential force wherever it sits over the lattice.
+    #[test]
+    fn a_flat_face_is_flat_wherever_the_lattices_sit() {
+        let law = ContactLaw::default();
+        let a = 1e-3; // r_p + r_q
+        let g = -1e-5; // normal overlap
+        let mut forces = Vec::new();
+        for shift in [0.0, 0.1, 0.25, 0.5, 0.8] {
+            let mut top = entry([0.0, shift * a, a + g], [0.0; 3], 1, 0);
+            top.n = [0.0, 0.0, -1.0];
+            let mut total = [0.0; 3];
+            for j in -2i32..=2 {
+                let mut below = entry([0.0, j as f64 * a, 0.0], [0.0; 3], 0, 1);
+                below.n = [0.0, 0.0, 1.0];
+                let mut o = Own::default();
+                pair(&top, &below, &law, 1e-8, 1e-3, &mut o);
+                let mut back = Own::default();
+                pair(&below, &top, &law, 1e-8, 1e-3, &mut back);
+                for d in 0..3 {
+                    assert_eq!(o.force[d], -back.force[d]);
+                    total[d] += o.force[d];
+                }
+            }
+            forces.push(total);
+        }
+        // k (−g) upwards on the top particle: k = β (r_p + r_q) M
+        let k = a * 70e9;
+        for f in &forces {
+            assert!((f[2] - k * (-g)).abs() <= 1e-9 * k * (-g), "{f:?}");
+            assert!(f[1].abs() <= 1e-9 * k * (-g), "tangential {f:?}");
+            assert_eq!(f[0], 0.0);
+        }
     }
 
     #[test]
