@@ -589,10 +589,10 @@ fn pair_loop(
 struct PairForce {
     /// Force on p, −∂U/∂x_p = ∂U/∂d at the step's normal and blend \[N\].
     force: [f64; 3],
-    /// Potential U \[J\].
-    potential: f64,
     /// Unit normal from p towards q.
     n: [f64; 3],
+    /// Potential U \[J\].
+    potential: f64,
     /// Deepest gap of the pair's parts \[m\] (< 0).
     gap: f64,
     /// Normal force magnitude −force · n \[N\] (≥ 0).
@@ -663,8 +663,8 @@ fn pair_geometry(
     }
     let mut c = PairForce {
         force: [0.0; 3],
-        potential: 0.0,
         n,
+        potential: 0.0,
         gap: 0.0,
         normal: 0.0,
     };
