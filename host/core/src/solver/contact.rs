@@ -63,7 +63,7 @@
 
 use rayon::prelude::*;
 
-use crate::solver::grid::{Face, Grid};
+use crate::solver::grid::{Face, Grid, Nodes, M};
 use crate::solver::particles::{Particles, Status};
 
 /// The contact law of a scene (`[contact]`).
@@ -131,6 +131,9 @@ struct Entry {
     m: f64,
     /// Reference P-wave modulus M of its material \[Pa\].
     modulus: f64,
+    /// Outward unit normal of its own body at x, −∇m/|∇m| of its field's nodal mass (zero
+    /// where the grid holds no gradient; mirrored for an image).
+    n: [f64; 3],
     /// Velocity field and particle index.
     field: u32,
     particle: u32,
@@ -284,6 +287,7 @@ impl PairContact {
     pub fn update(
         &mut self,
         grid: &Grid,
+        nodes: &Nodes,
         particles: &mut Particles,
         dt: f64,
         free_dt: f64,
@@ -297,7 +301,7 @@ impl PairContact {
             .map(|(p, f, x0)| -dot(f, &sub(&particles.x[*p as usize], x0)))
             .sum();
         self.frictions.clear();
-        self.collect(grid, particles);
+        self.collect(grid, nodes, particles);
         let mut sums = ContactSums {
             candidates: self.entries.iter().filter(|e| e.image == 0).count(),
             friction,
@@ -383,7 +387,7 @@ impl PairContact {
     }
 
     /// Gathers the candidates (and their mirror images) sorted by cell.
-    fn collect(&mut self, grid: &Grid, p: &Particles) {
+    fn collect(&mut self, grid: &Grid, nodes: &Nodes, p: &Particles) {
         self.entries.clear();
         // the reach plus one cell: pairs within a cell of touching are seen too, so that the
         // time-step limit applies before a pair closes (`ContactSums::engaged`)
@@ -453,6 +457,7 @@ impl PairContact {
                         r: 0.5 * p.vol0[i].cbrt(),
                         m: p.mass[i],
                         modulus,
+                        n: outward_normal(grid, nodes, b.field, &p.x[i]),
                         field: b.field as u32,
                         particle: i as u32,
                         image: 0,
@@ -465,6 +470,7 @@ impl PairContact {
                             let mut m = e;
                             m.x[axis] = 2.0 * at - e.x[axis];
                             m.v[axis] = -e.v[axis];
+                            m.n[axis] = -e.n[axis];
                             m.image = k as u8 + 1;
                             m
                         });
@@ -498,6 +504,48 @@ fn cell_of(grid: &Grid, dims: [u64; 3], x: &[f64; 3]) -> [u64; 3] {
 fn cell_key(grid: &Grid, dims: [u64; 3], x: &[f64; 3]) -> u64 {
     let c = cell_of(grid, dims, x);
     c[0] + dims[0] * (c[1] + dims[1] * c[2])
+}
+
+/// Outward unit normal of field `field`'s body at `x`: −∇m/|∇m| of the field's nodal mass
+/// m_i, with the gradient of the trilinear interpolant over the 8 nodes of the cell holding x
+/// (Bardenhagen et al. 2000: the mass gradient of each body on the grid). The nodal masses
+/// are those of the step that ended (positions one step old); their ghost layers hold the
+/// faces' images. Zero when the grid holds no mass gradient there (before the first step).
+fn outward_normal(grid: &Grid, nodes: &Nodes, field: usize, x: &[f64; 3]) -> [f64; 3] {
+    let nf = nodes.nfields;
+    if nodes.rec.is_empty() {
+        return [0.0; 3];
+    }
+    let mut base = [0usize; 3];
+    let mut w = [0.0f64; 3];
+    for d in 0..3 {
+        let xi = (x[d] - grid.origin[d]) / grid.h;
+        // storage index of the cell's lower node (node i is storage i + 1), kept inside
+        let c = xi.floor().clamp(-1.0, (grid.dims[d] - 2) as f64 - 1.0);
+        base[d] = (c + 1.0) as usize;
+        w[d] = (xi - c).clamp(0.0, 1.0);
+    }
+    let mut grad = [0.0f64; 3];
+    for k in 0..2 {
+        for j in 0..2 {
+            for i in 0..2 {
+                let node = grid.index([base[0] + i, base[1] + j, base[2] + k]);
+                let m = nodes.rec[node * nf + field][M];
+                let f = [i, j, k].map(|a| a as f64);
+                let s = [0, 1, 2].map(|d| f[d] * w[d] + (1.0 - f[d]) * (1.0 - w[d]));
+                let ds = [0, 1, 2].map(|d| 2.0 * f[d] - 1.0);
+                grad[0] += m * ds[0] * s[1] * s[2];
+                grad[1] += m * s[0] * ds[1] * s[2];
+                grad[2] += m * s[0] * s[1] * ds[2];
+            }
+        }
+    }
+    let len = dot(&grad, &grad).sqrt();
+    if len > 0.0 {
+        grad.map(|g| -g / len)
+    } else {
+        [0.0; 3]
+    }
 }
 
 /// The pair loop of one real candidate `e` over the candidates of its 27 neighbour cells.
@@ -536,6 +584,163 @@ fn pair_loop(
     o
 }
 
+/// An active pair: the conservative force on p, its potential, and the normal with the
+/// normal force magnitude that Coulomb friction uses.
+struct PairForce {
+    /// Force on p, −∂U/∂x_p = ∂U/∂d at the step's normal and blend \[N\].
+    force: [f64; 3],
+    /// Unit normal from p towards q.
+    n: [f64; 3],
+    /// Potential U \[J\].
+    potential: f64,
+    /// Deepest gap of the pair's parts \[m\] (< 0).
+    gap: f64,
+    /// Normal force magnitude −force · n \[N\] (≥ 0).
+    normal: f64,
+}
+
+/// The pair (p, q) with d = x_q − x_p, |d|² = `dist2`, r_p + r_q = `sum_r` and base stiffness
+/// `k`; None when it is apart.
+///
+/// Balls: U = ½ k g² with g = |d| − (r_p + r_q), force along d/|d| (the pair of centres).
+/// Where both particles carry an outward body normal and the two face each other
+/// (|n_p − n_q| > 1, towards q), the pair is also a patch of two flat faces: n = (n_p − n_q)/
+/// |n_p − n_q| (one normal for both sides, so the forces stay equal and opposite), the normal
+/// gap g_n = d·n − (r_p + r_q), and U_n = ½ k w g_n² with the lateral weight
+/// w = Π_k (1 − |d·t_k|/(r_p + r_q))₊ over two tangents t_1, t_2. For two lattices of spacing
+/// r_p + r_q the weights of the particles facing one particle sum to 1 wherever the lattices
+/// sit (tent functions, a partition of unity), so a flat face is flat: its stiffness, the
+/// overlap it settles at and the direction of its force do not depend on how far one lattice
+/// has slid over the other (the balls alone make it corrugated, valleys h/15 deep for 2
+/// particles per cell with slopes up to 30°: a slip meets geometric resistance or help and
+/// the block bounces in and out of the valleys; CONTACT_NOTES §6.3: use the body normal).
+/// Faces parallel within 5° are patches (λ = 1), beyond 20° (a corner on a face, curved
+/// faces) balls (λ = 0), blended in between: U = λ U_n + (1 − λ) U_ball. For a corner on a
+/// face the patch takes the face's normal (the side's normal more nearly along d: a corner's
+/// grid normal is diagonal). The force is −∇U at the step's n and λ (the lateral weight's
+/// gradient included: ½ k g_n² ∇w, which sums to zero over a flat lattice), so the work the
+/// contact does matches the potential up to the change of n and λ within the step.
+#[inline]
+fn pair_geometry(
+    p: &Entry,
+    q: &Entry,
+    d: &[f64; 3],
+    dist2: f64,
+    sum_r: f64,
+    k: f64,
+) -> Option<PairForce> {
+    let ball = (dist2 < sum_r * sum_r && dist2 > 0.0).then(|| {
+        let dist = dist2.sqrt();
+        (d.map(|x| x / dist), dist - sum_r)
+    });
+    let b = sub(&p.n, &q.n);
+    let len = dot(&b, &b).sqrt();
+    if !(len > 1.0 && dot(&b, d) > 0.0) {
+        // balls: force on p k g d̂ (g < 0: away from q)
+        return ball.map(|(n, g)| PairForce {
+            force: n.map(|x| k * g * x),
+            potential: 0.5 * k * g * g,
+            n,
+            gap: g,
+            normal: -k * g,
+        });
+    }
+    let cos = -dot(&p.n, &q.n);
+    let lambda = ((cos - FACE_COS[1]) / (FACE_COS[0] - FACE_COS[1])).clamp(0.0, 1.0);
+    let mut n = b.map(|x| x / len);
+    if lambda < 1.0 {
+        let (np, nq) = (dot(&p.n, d), -dot(&q.n, d));
+        let face = if np > nq {
+            p.n
+        } else if nq > np {
+            q.n.map(|x| -x)
+        } else {
+            n
+        };
+        let m = [0, 1, 2].map(|a| lambda * n[a] + (1.0 - lambda) * face[a]);
+        let l = dot(&m, &m).sqrt();
+        n = m.map(|x| x / l);
+    }
+    let mut c = PairForce {
+        force: [0.0; 3],
+        n,
+        potential: 0.0,
+        gap: 0.0,
+        normal: 0.0,
+    };
+    if let Some((dn, g)) = ball.filter(|_| lambda < 1.0) {
+        let kb = (1.0 - lambda) * k;
+        for a in 0..3 {
+            c.force[a] += kb * g * dn[a];
+        }
+        c.potential += 0.5 * kb * g * g;
+        c.gap = g;
+    }
+    let g = dot(d, &n) - sum_r;
+    if lambda > 0.0 && g < 0.0 {
+        let (t1, t2) = tangents(&n);
+        let (s1, s2) = (dot(d, &t1), dot(d, &t2));
+        let (w1, w2) = (
+            (1.0 - s1.abs() / sum_r).max(0.0),
+            (1.0 - s2.abs() / sum_r).max(0.0),
+        );
+        let kp = lambda * k;
+        if w1 * w2 > 0.0 {
+            // ∂U/∂d = k λ (w g n + ½ g² ∇w), ∇w = −(w_2 sgn s_1 t_1 + w_1 sgn s_2 t_2)/(r_p + r_q)
+            let lat = 0.5 * kp * g * g / sum_r;
+            for a in 0..3 {
+                c.force[a] +=
+                    kp * w1 * w2 * g * n[a] - lat * (w2 * sign(s1) * t1[a] + w1 * sign(s2) * t2[a]);
+            }
+            c.potential += 0.5 * kp * w1 * w2 * g * g;
+            c.gap = c.gap.min(g);
+        }
+    }
+    c.normal = (-dot(&c.force, &n)).max(0.0);
+    (c.potential > 0.0).then_some(c)
+}
+
+/// The sign of x, 0 at 0 (the tent's slope at its peak: its two sides cancel there;
+/// `f64::signum` gives ±1 by the sign bit of a zero, which breaks the pair's symmetry).
+#[inline]
+fn sign(x: f64) -> f64 {
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
+/// Cosines of the angles between two faces below which (5°) a pair is a patch of two flat
+/// faces and above which (20°) a pair of balls.
+const FACE_COS: [f64; 2] = [0.996_194_698_091_745_5, 0.939_692_620_785_908_4];
+
+/// Two unit tangents of the unit normal n: t_1 = e × n/|e × n| with e the grid axis most
+/// nearly normal to... the least aligned with n, t_2 = n × t_1 (along the grid axes for a
+/// grid-aligned face, where the particle lattices are aligned with them too). Exact under
+/// n → −n up to the sign of t_1, which the weights do not see.
+#[inline]
+fn tangents(n: &[f64; 3]) -> ([f64; 3], [f64; 3]) {
+    let a = (0..3)
+        .min_by(|&i, &j| n[i].abs().total_cmp(&n[j].abs()))
+        .unwrap_or(0);
+    let mut e = [0.0; 3];
+    e[a] = 1.0;
+    let cross = |u: &[f64; 3], v: &[f64; 3]| {
+        [
+            u[1] * v[2] - u[2] * v[1],
+            u[2] * v[0] - u[0] * v[2],
+            u[0] * v[1] - u[1] * v[0],
+        ]
+    };
+    let c = cross(&e, n);
+    let l = dot(&c, &c).sqrt();
+    let t1 = c.map(|x| x / l);
+    (t1, cross(n, &t1))
+}
+
 /// The force of `q` on `p` (and the pair's energies, counted from p's side) for the coming
 /// step `dt`; `horizon` is the time within which a pair that would touch engages the
 /// contact's time-step limit (twice the free step).
@@ -551,20 +756,18 @@ fn pair(p: &Entry, q: &Entry, law: &ContactLaw, dt: f64, horizon: f64, o: &mut O
         let dist = dist2.sqrt();
         o.near = dist < sum_r || (closing > 0.0 && (dist - sum_r) * dist < closing * horizon);
     }
-    if !(dist2 < sum_r * sum_r) || dist2 == 0.0 {
-        return;
-    }
-    let dist = dist2.sqrt();
-    let n = [d[0] / dist, d[1] / dist, d[2] / dist];
-    let gap = dist - sum_r; // < 0
-                            // k = β (r_p + r_q) M_pq; f_n = k (−g) ≥ 0 pushes p along −n
+    // k = β (r_p + r_q) M_pq
     let k = law.penalty * sum_r * series(p.modulus, q.modulus);
-    let fn_ = -k * gap;
-    o.potential += 0.5 * k * gap * gap;
+    let Some(c) = pair_geometry(p, q, &d, dist2, sum_r, k) else {
+        return;
+    };
+    o.near = true;
+    let (n, gap, fn_) = (c.n, c.gap, c.normal);
+    o.potential += c.potential;
     o.pairs += 1;
     o.overlap = o.overlap.max(-gap / sum_r);
     for a in 0..3 {
-        o.force[a] -= fn_ * n[a];
+        o.force[a] += c.force[a];
     }
     let vrel = [q.v[0] - p.v[0], q.v[1] - p.v[1], q.v[2] - p.v[2]];
     let vn = vrel[0] * n[0] + vrel[1] * n[1] + vrel[2] * n[2];
@@ -607,6 +810,7 @@ mod tests {
             r: 0.5e-3,
             m: 1e-6,
             modulus: 70e9,
+            n: [0.0; 3],
             field,
             particle,
             image: 0,
@@ -643,6 +847,41 @@ mod tests {
         let n = [0.9e-3 / dist, 0.1e-3 / dist, 0.0];
         let fdotn = a.force[0] * n[0] + a.force[1] * n[1] + a.force[2] * n[2];
         assert!((fdotn + k * (-g)).abs() <= 1e-9 * k * (-g), "{fdotn}");
+    }
+
+    /// Two flat faces (body normals ±z): a particle over a lattice of spacing r_p + r_q feels
+    /// the same normal force and no net tangential force wherever it sits over the lattice.
+    #[test]
+    fn a_flat_face_is_flat_wherever_the_lattices_sit() {
+        let law = ContactLaw::default();
+        let a = 1e-3; // r_p + r_q
+        let g = -1e-5; // normal overlap
+        let mut forces = Vec::new();
+        for shift in [0.0, 0.1, 0.25, 0.5, 0.8] {
+            let mut top = entry([0.0, shift * a, a + g], [0.0; 3], 1, 0);
+            top.n = [0.0, 0.0, -1.0];
+            let mut total = [0.0; 3];
+            for j in -2i32..=2 {
+                let mut below = entry([0.0, j as f64 * a, 0.0], [0.0; 3], 0, 1);
+                below.n = [0.0, 0.0, 1.0];
+                let mut o = Own::default();
+                pair(&top, &below, &law, 1e-8, 1e-3, &mut o);
+                let mut back = Own::default();
+                pair(&below, &top, &law, 1e-8, 1e-3, &mut back);
+                for d in 0..3 {
+                    assert_eq!(o.force[d], -back.force[d]);
+                    total[d] += o.force[d];
+                }
+            }
+            forces.push(total);
+        }
+        // k (−g) upwards on the top particle: k = β (r_p + r_q) M
+        let k = a * 70e9;
+        for f in &forces {
+            assert!((f[2] - k * (-g)).abs() <= 1e-9 * k * (-g), "{f:?}");
+            assert!(f[1].abs() <= 1e-9 * k * (-g), "tangential {f:?}");
+            assert_eq!(f[0], 0.0);
+        }
     }
 
     #[test]
