@@ -24,6 +24,8 @@ struct Walk {
     dissipated: f64,
     damage: f64,
     failed: bool,
+    /// Per leg: the dissipation booked in it and J_GP at its end (1 without granular flow).
+    legs: Vec<(f64, f64)>,
 }
 
 impl Walk {
@@ -42,7 +44,10 @@ fn walk(m: &Material, legs: &[(f64, f64, usize)], rate: f64) -> Walk {
     let mut f0 = stretch(a, l);
     let (mut work, mut dissipated, mut w) = (0.0, 0.0, 0.0);
     let mut failed = false;
+    let mut books = Vec::new();
+    let jgp = |st: &[f64]| m.layout().granular.map_or(1.0, |i| st[i + 6]);
     for &(da, dl, n) in legs {
+        let leg_start = dissipated;
         let dt = da.abs() / n as f64 / rate;
         for _ in 0..n {
             a += da / n as f64;
@@ -59,6 +64,7 @@ fn walk(m: &Material, legs: &[(f64, f64, usize)], rate: f64) -> Walk {
             failed |= info.failed_now;
             f0 = f1;
         }
+        books.push((dissipated - leg_start, jgp(&st)));
     }
     let damage = m.layout().damage.map_or(0.0, |i| st[i]);
     Walk {
@@ -67,6 +73,7 @@ fn walk(m: &Material, legs: &[(f64, f64, usize)], rate: f64) -> Walk {
         dissipated,
         damage,
         failed,
+        legs: books,
     }
 }
 
@@ -228,6 +235,99 @@ fn work_over_an_elastic_cycle_is_zero() {
         assert!(
             (ratio - 4.0).abs() < 0.04,
             "{name}: the cycle's residual work is not the trapezoidal rule's (ratio {ratio})"
+        );
+    }
+}
+
+/// Granular flow (`granular_flow = 1`, EXTENSIONS_SPEC E1.12): basalt compressed with lateral
+/// expansion past D_c and to failure, sheared further on the cone, dilated towards the apex
+/// (J_GP grows), compacted past the crush pressure P_e (J_GP falls back), partly unloaded, then cycled
+/// inside the cone. The flow runs at fixed F after an elastic trial, so the work of the
+/// stress is the change of the granular stored energy κ ρ0 E(J_el) + ½ G (tr b̄_e − 3) plus
+/// the booked dissipation (return, damage and failure release) up to the step error of the
+/// trapezoidal work: the return's dissipation already leaves out the share ½ (τ^tr − τ):Δε
+/// that the end stress does not do as work, so what remains is the trapezoidal rule's own
+/// error on the trial and, before failure, the first-order error of the damage integration
+/// (see the damaging path above), both vanishing with the increment. So the residual is
+/// below 2e-4 of the work with 2000 increments per leg and shrinks (by a factor 0.8 at least)
+/// at each halving of the increments from 1000 to 4000 per leg — an unbooked energy term
+/// would not vanish with the increment (the backward-Euler work of E1.18 alone left 8e-2 of
+/// the work unbooked here, with 1000 or 2000 increments per leg alike). The cycles inside
+/// the cone dissipate nothing.
+#[test]
+fn work_is_stored_or_dissipated_with_granular_flow() {
+    let path = |n: usize| {
+        [
+            (-0.02, 0.004, n),     // confined compression to failure
+            (-0.02, 0.01, n),      // shear on the cone, dilatancy
+            (0.005, 0.02, n),      // dilation towards the apex
+            (-0.03, -0.03, n),     // compaction past P_e
+            (0.004, 0.004, n / 4), // partial unload into the cone
+            (0.002, 0.0, n / 4),   // two cycles inside the cone
+            (-0.002, 0.0, n / 4),
+            (0.002, 0.0, n / 4),
+            (-0.002, 0.0, n / 4),
+        ]
+    };
+    // Crush pressures lowered (P_e = 30 MPa, P_c = 0.3 GPa) so that the failed point's
+    // pressure κ1 P0 reaches them.
+    let crush = [
+        ("granular_flow", 1.0),
+        ("compaction_start_pressure", 0.03e9),
+        ("compaction_full_pressure", 0.3e9),
+    ];
+    for heating in [1.0, 0.0] {
+        let mut sets = crush.to_vec();
+        sets.push(("heating", heating));
+        let m = material("basalt", &sets);
+        let res: Vec<(Walk, f64)> = [1000, 2000, 4000]
+            .iter()
+            .map(|&n| {
+                let w = walk(&m, &path(n), 1e4 / 4.0);
+                let rel = w.residual() / w.work;
+                (w, rel)
+            })
+            .collect();
+        let rel: Vec<f64> = res.iter().map(|x| x.1).collect();
+        let r = &res[1].0;
+        println!(
+            "basalt {sets:?}: work {:.4e}, ΔW {:.4e}, dissipated {:.4e} J/m^3; residual/work \
+             {:.3e}, {:.3e}, {:.3e} (1000, 2000, 4000 per leg); legs (dissipated, J_GP) {:?}",
+            r.work, r.stored, r.dissipated, rel[0], rel[1], rel[2], r.legs
+        );
+        assert!(r.failed, "{sets:?}: the path must fail the point");
+        let jgp: Vec<f64> = r.legs.iter().map(|l| l.1).collect();
+        assert!(
+            jgp[2] > 1.001,
+            "{sets:?}: the dilation must dilate (J_GP {jgp:?})"
+        );
+        assert!(
+            jgp[3] < jgp[2],
+            "{sets:?}: compaction must lower J_GP ({jgp:?})"
+        );
+        assert!(
+            r.legs.iter().all(|l| l.0 >= 0.0) && r.legs[1].0 > 0.0,
+            "{sets:?}: the flow dissipates, never negatively ({:?})",
+            r.legs
+        );
+        for (k, l) in r.legs.iter().enumerate().skip(5) {
+            assert_eq!(
+                l.0, 0.0,
+                "{sets:?}: cycle leg {k} inside the cone dissipates"
+            );
+            assert_eq!(l.1, jgp[4], "{sets:?}: cycle leg {k} changes J_GP");
+        }
+        assert!(
+            rel[1].abs() <= 2e-4,
+            "{sets:?}: work {:.6e}, ΔW {:.6e}, dissipated {:.6e}, residual {:.3e} J/m^3",
+            r.work,
+            r.stored,
+            r.dissipated,
+            r.residual()
+        );
+        assert!(
+            rel[1].abs() <= 0.8 * rel[0].abs() && rel[2].abs() <= 0.8 * rel[1].abs(),
+            "{sets:?}: the residual does not shrink with the increment: {rel:?}"
         );
     }
 }

@@ -146,4 +146,42 @@ impl Material {
     pub fn pressure_degradation(&self, d: f64, p0: f64) -> f64 {
         self.degradation.pressure_factor(d, p0)
     }
+
+    /// The jump of the specific stored energy W/ρ0 \[J/kg\] of a point (deformation gradient
+    /// `f`, its `state` after an update) when its undamaged pressure P0 changed sign from
+    /// `p0_before` to `p0_after`: in W = κ_p ρ0 E + ... the bulk factor κ_p jumps where P0
+    /// changes sign (paper eqs. 6, 9) while the stress κ_p P0 does not, so the jump
+    /// (κ_p,after − κ_p,before) E is no work of the stress. E is the stored energy's own:
+    /// at the elastic volume ratio J_el = J/J_GP of a point in granular flow (EXTENSIONS_SPEC
+    /// E1.1) and at J otherwise, at the state's temperature (θ0 without heating), with the
+    /// state's damage (at most D_fail) and failed flag. 0 without damage. The caller
+    /// guarantees a state the update accepted at `f`.
+    pub fn pressure_switch_energy(
+        &self,
+        f: &crate::tensor::Mat3,
+        state: &[f64],
+        p0_before: f64,
+        p0_after: f64,
+    ) -> f64 {
+        let lay = &self.layout;
+        let (Some(i_d), Some(i_f), Some(i_l)) = (lay.damage, lay.failed, lay.localized) else {
+            return 0.0;
+        };
+        let failed = state[i_f] != 0.0;
+        let d = state[i_d].min(self.d_fail);
+        let kappa = |p0| self.degradation.point_pressure_factor(d, p0, failed);
+        let dk = kappa(p0_after) - kappa(p0_before);
+        if dk == 0.0 {
+            return 0.0;
+        }
+        let j_gp = match lay.granular {
+            Some(i_g) if failed || state[i_l] != 0.0 => state[i_g + 6],
+            _ => 1.0,
+        };
+        let theta = lay.temperature.map_or(self.theta0, |i| state[i]);
+        dk * self
+            .eos
+            .evaluate(crate::tensor::det(f) / j_gp, theta)
+            .energy
+    }
 }

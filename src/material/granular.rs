@@ -10,6 +10,7 @@
 #![forbid(unsafe_code)]
 
 use super::report::{err, UpdateError, UpdateErrorKind};
+use super::thermal::THETA_FLOOR;
 use super::Material;
 use crate::eos::EosPoint;
 use crate::numfmt::{plain, plain_sig};
@@ -137,11 +138,14 @@ pub(super) struct GranularOut {
     pub(super) sig: Voigt,
     /// New b̄_e, J_GP and γ_GP (the granular slots in order).
     pub(super) slots: [f64; GRANULAR_SLOTS],
-    /// Dissipation of the step \[J/m^3 reference\] (E1.18), ≥ 0.
+    /// Dissipation of the return at fixed F \[J/m^3 reference\]: the stored energy of the
+    /// trial minus that of the returned state (E1.18 in exact form, docs/model.md), ≥ 0.
     pub(super) dissipated: f64,
-    /// Energy released at failure in this increment (W at D_fail unfailed − failed), 0
-    /// unless `failed_now`.
-    pub(super) failure_release: f64,
+    /// Energy the damage increment D_n → D (and a failure in this increment) releases from
+    /// the trial state at fixed F \[J/m^3 reference\] (§23.2 for the granular stored energy).
+    pub(super) released: f64,
+    /// Temperature at the final elastic volume ratio \[K\] (the isentrope of J_el).
+    pub(super) theta: f64,
     /// Stored energy per reference volume \[J/m^3\].
     pub(super) stored: f64,
     /// Longitudinal wave speed \[m/s\].
@@ -155,12 +159,16 @@ pub(super) struct GranularIn<'a> {
     pub(super) dt: f64,
     pub(super) f0: &'a Mat3,
     pub(super) f1: &'a Mat3,
+    pub(super) j_n: f64,
     pub(super) j_1: f64,
-    pub(super) theta: f64,
-    /// Damage of the moduli: min(D_{n+1}, D_fail) (E1.13).
+    /// Temperature at t_n.
+    pub(super) theta_n: f64,
+    /// Damage at t_n and of the moduli at t_{n+1}: min(D, D_fail) (E1.13).
+    pub(super) d_n: f64,
     pub(super) d: f64,
+    /// Whether the point had failed at t_n.
+    pub(super) failed_n: bool,
     pub(super) failed: bool,
-    pub(super) failed_now: bool,
     /// Whether the flow was active at t_n (else b̄_e,n = b̄(F_n), J_GP,n = 1).
     pub(super) active_n: bool,
     /// The granular slots at t_n.
@@ -211,6 +219,40 @@ pub(super) fn isochoric_trace(s: &Voigt) -> f64 {
     x
 }
 
+/// Gauss–Legendre nodes and weights on [0, 1], 4 points.
+const GAUSS4: [(f64, f64); 4] = [
+    (0.069_431_844_202_973_71, 0.173_927_422_568_726_93),
+    (0.330_009_478_207_571_87, 0.326_072_577_431_273_07),
+    (0.669_990_521_792_428_1, 0.326_072_577_431_273_07),
+    (0.930_568_155_797_026_3, 0.173_927_422_568_726_93),
+];
+
+/// The deviatoric dissipation of a radial return from the trial deviator s* = dev b̄* to
+/// λ_f s* (λ_f = r/r_tr ∈ [0, 1]) at shear modulus G: the work of the final deviator
+/// τ = λ_f G s* on the plastic strain, whose increments along the return are dW/|τ| with
+/// W(λ) = (3G/2)(I(λ) − 1) the neo-Hookean energy at b̄ = λ s* + I(λ) 1, det b̄ = 1 (G-14):
+/// D = ∫_{λ_f}^1 (λ_f/λ) dW = (3G/2) λ_f ∫_{λ_f}^1 I′(λ)/λ dλ, with
+/// I′/λ = (2 J₂ I − 3 λ J₃)/(3 I² − λ² J₂) from I³ − λ² J₂ I + λ³ J₃ = 1 (4-point
+/// Gauss–Legendre). 0 ≤ D ≤ W(1) − W(λ_f); for small strains (I ≈ 1 + λ² J₂/3) it is
+/// E1.18's τ:(τ^tr − τ)/(2G) = r (r_tr − r)/(2G).
+pub(super) fn radial_return_work(g: f64, s_tr: &Voigt, lambda_f: f64) -> f64 {
+    if lambda_f >= 1.0 || lambda_f <= 0.0 {
+        return 0.0;
+    }
+    let j2 = 0.5 * norm(s_tr).powi(2);
+    let j3 = det_voigt(s_tr);
+    let span = 1.0 - lambda_f;
+    let integral: f64 = GAUSS4
+        .iter()
+        .map(|&(x, w)| {
+            let l = lambda_f + span * x;
+            let i = isochoric_trace(&s_tr.map(|v| l * v));
+            w * (2.0 * j2 * i - 3.0 * l * j3) / (3.0 * i * i - l * l * j2)
+        })
+        .sum();
+    1.5 * g * lambda_f * span * integral
+}
+
 /// F⁻¹ of an invertible F (cofactors).
 fn inverse(f: &Mat3) -> Mat3 {
     let d = det(f);
@@ -244,12 +286,24 @@ fn push_forward(f0: &Mat3, f1: &Mat3, b: &Voigt) -> Voigt {
     ]
 }
 
+/// The start of the elastic-volume isentrope of a step: (J_el,n, θ_n).
+#[derive(Clone, Copy)]
+struct Isentrope(f64, f64);
+
 impl Material {
+    /// θ on the isentrope of the elastic volume through (J_el,n, θ_n) (§23.1 with J_el,
+    /// floored as the update's θ).
+    fn granular_theta(&self, j_el: f64, Isentrope(j_el_n, theta_n): Isentrope) -> f64 {
+        self.theta_at(j_el, j_el_n, theta_n).max(THETA_FLOOR)
+    }
+
     /// Kirchhoff mean stress p_K = −J_el κ P0(J_el, θ) (tension positive) at elastic volume
     /// ratio `j_el` of a point at damage `d` (E1.1 with the factors of paper eqs. 6, 9),
-    /// with the EOS point.
-    fn granular_pressure(&self, j_el: f64, theta: f64, d: f64, failed: bool) -> (f64, EosPoint) {
-        let eos = self.eos.evaluate(j_el, theta);
+    /// with the EOS point. θ follows the isentrope of the elastic volume from (J_el,n, θ_n)
+    /// (E1.6: heating with tr d_el; §23.1), so that κ ρ0 E(J_el, θ) is the work potential
+    /// of p_K in ln J_el.
+    fn granular_pressure(&self, j_el: f64, th: Isentrope, d: f64, failed: bool) -> (f64, EosPoint) {
+        let eos = self.eos.evaluate(j_el, self.granular_theta(j_el, th));
         let kappa = self
             .degradation
             .point_pressure_factor(d, eos.pressure, failed);
@@ -263,7 +317,7 @@ impl Material {
         &self,
         target: f64,
         hi: f64,
-        theta: f64,
+        theta: Isentrope,
         d: f64,
         failed: bool,
         scale: f64,
@@ -322,7 +376,7 @@ impl Material {
         c: &GranularConst,
         inp: &GranularIn,
     ) -> Result<GranularOut, UpdateError> {
-        let (theta, d, failed, j1) = (inp.theta, inp.d, inp.failed, inp.j_1);
+        let (d, failed, j1) = (inp.d, inp.failed, inp.j_1);
         // Step 1: trial b̄* and J_GP,n; before activation b̄_e,n = b̄(F_n), so b̄* = b̄(F_{n+1}).
         let (bbar_tr, jgp_n, gamma_n) = if inp.active_n {
             let s = inp.slots;
@@ -347,6 +401,7 @@ impl Material {
             ));
         }
         let j_el_tr = j1 / jgp_n;
+        let theta = Isentrope(inp.j_n / jgp_n, inp.theta_n);
         if 1.0 - j_el_tr >= self.eos.eta_cap() {
             return Err(err(
                 UpdateErrorKind::NonPhysical,
@@ -362,6 +417,8 @@ impl Material {
         // Moduli frozen for the step (E1.1, E1.13): G = κ_G(D) G0, K = dp_K/d ln J_el.
         let g = self.degradation.shear_factor(d) * self.g0;
         let (s_tr, _) = dev(&bbar_tr);
+        // tr b̄* of the trial with det b̄* = 1 exactly (G-14), for the damage release.
+        let tr_tr = 3.0 * isochoric_trace(&s_tr);
         let tau_tr = s_tr.map(|x| g * x);
         let r_tr = norm(&tau_tr);
         let (p_tr, eos_tr) = self.granular_pressure(j_el_tr, theta, d, failed);
@@ -435,27 +492,24 @@ impl Material {
             tau[4] * inv_j,
             tau[5] * inv_j,
         ];
-        // Step 9: dissipation (E1.18): deviatoric work τ:(τ^tr − τ)/(2G), volumetric work of
-        // the dilatancy p_tgt Δln J_GP, compaction work ½(p_old + p_new) Δln α.
-        let w_dev = r * (r_tr - r) / (2.0 * g);
+        // Step 9: dissipation. Backward Euler first (E1.18, the final stress on the plastic
+        // increments): deviatoric, the work of τ = r n̂ on the return's plastic strain measured
+        // by the neo-Hookean energy along the radial return (E1.18's τ:(τ^tr − τ)/(2G) is its
+        // quadratic-energy limit); dilatancy p_tgt Δln J_GP; compaction p_K Δln α.
+        let w_dev = radial_return_work(g, &s_tr, shrink);
         let w_vol = p_tgt * (jgp_flow / jgp_n).ln();
-        let p_flow = if jgp != jgp_flow {
-            self.granular_pressure(j_el_flow, theta, d, failed).0
-        } else {
-            p_k
-        };
-        let w_pore = 0.5 * (p_flow + p_k) * (jgp / jgp_flow).ln();
-        let mut dissipated = w_dev + w_vol + w_pore;
+        let w_pore = p_k * (jgp / jgp_flow).ln();
+        let mut backward_euler = w_dev + w_vol + w_pore;
         let size = w_dev.abs() + w_vol.abs() + w_pore.abs();
-        if dissipated < 0.0 {
-            if -dissipated <= 1e-9 * size + 1e-300 {
-                dissipated = 0.0;
+        if backward_euler < 0.0 {
+            if -backward_euler <= 1e-9 * size + 1e-300 {
+                backward_euler = 0.0;
             } else {
                 return Err(err(
                     UpdateErrorKind::NonPhysical,
                     format!(
                         "granular flow dissipation must be >= 0, got {} J/m^3 (deviatoric {}, dilatancy {}, compaction {}; EXTENSIONS_SPEC E1.12 step 9)",
-                        plain_sig(dissipated, 6),
+                        plain_sig(backward_euler, 6),
                         plain_sig(w_dev, 6),
                         plain_sig(w_vol, 6),
                         plain_sig(w_pore, 6)
@@ -463,22 +517,48 @@ impl Material {
                 ));
             }
         }
-        // Step 10: γ_GP.
-        let gamma = gamma_n + (r_tr - r) / (2.0 * g);
+        // The return runs at fixed F: it lowers the stored energy W = κ ρ0 E(J_el) +
+        // ½ G (tr b̄_e − 3) from the trial's by `drop` (final κ in both: a change of sign of
+        // P0 is the host's degradation switch). Of that drop, the share ½ (τ^tr − τ):Δε
+        // (Δε the increment's strain, sym ΔF − I and Δln J) is work the end-of-increment
+        // stress does not do under the trapezoidal rule; the rest is dissipated. This is the
+        // whole drop for a return at fixed F (the jump at entry into flow or at failure), and
+        // backward Euler in steady flow; it is kept between the two (docs/model.md).
         let kappa = self
             .degradation
             .point_pressure_factor(d, eos.pressure, failed);
         let tr_e = 3.0 * i_el;
+        let drop = kappa * self.rho0 * (eos_tr.energy - eos.energy) + 0.5 * g * (tr_tr - tr_e);
+        let df = mul(inp.f1, &inverse(inp.f0));
+        let de = [
+            df[0] - 1.0,
+            df[4] - 1.0,
+            df[8] - 1.0,
+            df[1] + df[3],
+            df[2] + df[6],
+            df[5] + df[7],
+        ];
+        let tau_de: f64 = (0..6).map(|i| tau_tr[i] * de[i]).sum();
+        let shared = 0.5 * ((1.0 - shrink) * tau_de + (p_tr - p_k) * (j1 / inp.j_n).ln());
+        let dissipated = (drop - shared).min(drop).max(backward_euler);
+        // Step 10: γ_GP.
+        let gamma = gamma_n + (r_tr - r) / (2.0 * g);
         let stored = kappa * self.rho0 * eos.energy + 0.5 * g * (tr_e - 3.0);
-        // Energy released at failure: the stored energy of the trial at D_fail, unfailed
-        // minus failed (the granular counterpart of §23.2's W(F, D_fail) − W_failed(F)).
-        let failure_release = if inp.failed_now {
-            let k_unfailed = self
-                .degradation
-                .point_pressure_factor(d, eos_tr.pressure, false);
-            (k_unfailed - kappa_tr) * self.rho0 * eos_tr.energy
-        } else {
+        // What the damage increment D_n → D and a failure now release from the trial at fixed
+        // F (§23.2 for this stored energy, with the final κ's sign of P0 as above): the
+        // drops of κ_p and κ_G below their floors, and at failure κ_p(D) − κ_failed.
+        let released = if inp.failed_n {
             0.0
+        } else {
+            let p0 = eos.pressure;
+            let (dk, dg) = self.degradation.factor_drops(inp.d_n.min(d), d, p0);
+            let at_failure = if failed {
+                self.degradation.pressure_factor(d, p0)
+                    - self.degradation.failed_pressure_factor(p0)
+            } else {
+                0.0
+            };
+            (dk + at_failure) * self.rho0 * eos_tr.energy + 0.5 * dg * self.g0 * (tr_tr - 3.0)
         };
         let rho = self.rho0 / j1;
         let c2 = (j1 * kappa * eos.tangent_modulus + 4.0 / 3.0 * g * i_el / j1) / rho;
@@ -488,7 +568,8 @@ impl Material {
                 bbar_e[0], bbar_e[1], bbar_e[2], bbar_e[3], bbar_e[4], bbar_e[5], jgp, gamma,
             ],
             dissipated,
-            failure_release,
+            released,
+            theta: self.granular_theta(j_el, theta),
             stored,
             wave_speed: c2.max(0.0).sqrt(),
             eos,
@@ -601,6 +682,30 @@ mod tests {
         // At J_GP = 1 no pressure asks for compaction: α_c ≥ 1 everywhere.
         for p in [-1.0, 0.0, 0.1, 0.5, 2.0, 5.0, 50.0] {
             assert!(c.distension(p) >= 1.0);
+        }
+    }
+
+    #[test]
+    fn radial_return_work_is_the_backward_euler_plastic_work() {
+        // Small strains: E1.18's r (r_tr − r)/(2G) (I ≈ 1 + λ² J₂/3, relative error O(|s|)).
+        let s = [2e-5, -1.5e-5, -0.5e-5, 1e-5, 0.0, 0.7e-5];
+        let r_tr = G * norm(&s);
+        for lf in [0.2, 0.5, 0.9] {
+            let r = lf * r_tr;
+            close(
+                radial_return_work(G, &s, lf),
+                r * (r_tr - r) / (2.0 * G),
+                1e-4 * r * (r_tr - r) / (2.0 * G),
+            );
+        }
+        // No flow and the apex dissipate nothing; otherwise 0 < D < W(1) − W(λ_f).
+        let s = [0.3, -0.1, -0.2, 0.15, -0.05, 0.1];
+        assert_eq!(radial_return_work(G, &s, 1.0), 0.0);
+        assert_eq!(radial_return_work(G, &s, 0.0), 0.0);
+        let w = |l: f64| 1.5 * G * (isochoric_trace(&s.map(|v| l * v)) - 1.0);
+        for lf in [0.1, 0.5, 0.95] {
+            let d = radial_return_work(G, &s, lf);
+            assert!(d > 0.0 && d < w(1.0) - w(lf), "λ_f {lf}: D = {d}");
         }
     }
 

@@ -269,8 +269,11 @@ impl Material {
             }
             self.finish(&mut info, j_1, &eos, tr, d_end, failed);
             // Granular flow (EXTENSIONS_SPEC E1.12–E1.13), only when switched on: past D_c
-            // or failed, it replaces the stress (and eq. 9's energy release at failure).
+            // or failed, it replaces the stress, the temperature (the isentrope of J_el) and
+            // the energy books: the damage dissipation and eq. 9's release at failure become
+            // those of the granular stored energy (§23.2 with it).
             let mut granular_slots = None;
+            let mut theta_end = theta_1;
             if let Some(gc) = &self.granular {
                 if failed || d_end > self.d_c {
                     let i_g = lay.granular.unwrap_or(0);
@@ -280,18 +283,21 @@ impl Material {
                             dt,
                             f0,
                             f1,
+                            j_n,
                             j_1,
-                            theta: theta_1,
+                            theta_n,
+                            d_n: state[i_d].min(self.d_fail),
                             d: d_end.min(self.d_fail),
+                            failed_n: was_failed,
                             failed,
-                            failed_now: info.failed_now,
                             active_n: state[i_loc] != 0.0 || was_failed,
                             slots: &state[i_g..i_g + GRANULAR_SLOTS],
                         },
                     )?;
                     sig = out.sig;
-                    release = out.failure_release;
-                    dissipated += out.dissipated;
+                    release = 0.0;
+                    dissipated = out.released + out.dissipated;
+                    theta_end = out.theta;
                     info.wave_speed = out.wave_speed;
                     info.stored_energy = out.stored / self.rho0;
                     info.pressure0 = out.eos.pressure;
@@ -315,7 +321,7 @@ impl Material {
             check_finite_output(
                 &sig,
                 &[
-                    ("temperature", theta_1),
+                    ("temperature", theta_end),
                     ("wave speed", info.wave_speed),
                     ("stored energy", info.stored_energy),
                     ("damage", d_end),
@@ -329,7 +335,7 @@ impl Material {
 
             // Commit (nothing above wrote the caller's buffers).
             if let Some(i) = self.layout.temperature {
-                state[i] = theta_1;
+                state[i] = theta_end;
             }
             state[i_d] = d_end;
             state[i_fail] = if failed { 1.0 } else { 0.0 };

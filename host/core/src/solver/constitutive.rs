@@ -299,12 +299,11 @@ fn update_sub(
 }
 
 /// Books the jump of the stored energy at a change of sign of P0 (paper eqs. 6 and 9) of the
-/// points `i..` (`before` holds their start-of-step P0). The bulk factor κ_p of W =
-/// κ_p ρ0 E + ... is max(κ*, κ1) in compression and κ* in tension for a damaged point, κ1
-/// and 0 for a failed one: it jumps where P0 changes sign, the stress (κ_p P0 → 0) does not,
-/// so the jump (κ_p,after − κ_p,before) ρ0 E is no work of the stress. It is booked with the
-/// point's damage and E = c_v (θ − θ0) + e_c(η) after the step; a point that failed in this
-/// step is left to the failure's own book (its dissipation).
+/// points `i..` (`before` holds their start-of-step P0): the bulk factor of W = κ_p ρ0 E + ...
+/// jumps where P0 changes sign, the stress (κ_p P0 → 0) does not, so the jump is no work of
+/// the stress. The library gives it with its own stored energy
+/// ([`Material::pressure_switch_energy`]: E at the elastic volume of a point in granular flow);
+/// a point that failed in this step is left to the failure's own book (its dissipation).
 fn book_degradation_switch(
     v: &View<'_>,
     ctx: &MatCtx<'_>,
@@ -312,7 +311,9 @@ fn book_degradation_switch(
     before: &[f64],
     out: &mut Partial,
 ) {
-    let Some(di) = ctx.damage else { return };
+    if ctx.damage.is_none() {
+        return;
+    }
     let ns = ctx.material.state_len();
     for (k, &p0) in (i..).zip(before) {
         let info = &v.info[k];
@@ -321,18 +322,10 @@ fn book_degradation_switch(
             continue;
         }
         let st = &v.state[k * ns..(k + 1) * ns];
-        let failed = ctx.failed.is_some_and(|fi| st[fi] != 0.0);
-        let kappa = |p: f64| match (failed, p > 0.0) {
-            (true, true) => ctx.kappa1,
-            (true, false) => 0.0,
-            (false, _) => ctx.material.pressure_degradation(st[di], p),
-        };
-        let dk = kappa(info.pressure0) - kappa(p0);
-        if dk != 0.0 {
-            let theta = ctx.temperature.map_or(ctx.theta0, |ti| st[ti]);
-            let e = ctx.material.eos().evaluate(det3(&v.f[k]), theta).energy;
-            out.flows.degradation_switch -= v.mass[k] * dk * e;
-        }
+        let e = ctx
+            .material
+            .pressure_switch_energy(&v.f[k], st, p0, info.pressure0);
+        out.flows.degradation_switch -= v.mass[k] * e;
     }
 }
 
