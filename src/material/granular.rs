@@ -523,7 +523,7 @@ impl Material {
         // (Δε the increment's strain, sym ΔF − I and Δln J) is work the end-of-increment
         // stress does not do under the trapezoidal rule; the rest is dissipated. This is the
         // whole drop for a return at fixed F (the jump at entry into flow or at failure), and
-        // backward Euler in steady flow; it is kept between the two (docs/model.md).
+        // backward Euler in steady flow; it is never below backward Euler (docs/model.md).
         let kappa = self
             .degradation
             .point_pressure_factor(d, eos.pressure, failed);
@@ -540,7 +540,7 @@ impl Material {
         ];
         let tau_de: f64 = (0..6).map(|i| tau_tr[i] * de[i]).sum();
         let shared = 0.5 * ((1.0 - shrink) * tau_de + (p_tr - p_k) * (j1 / inp.j_n).ln());
-        let dissipated = (drop - shared).min(drop).max(backward_euler);
+        let dissipated = (drop - shared).max(backward_euler);
         // Step 10: γ_GP.
         let gamma = gamma_n + (r_tr - r) / (2.0 * g);
         let stored = kappa * self.rho0 * eos.energy + 0.5 * g * (tr_e - 3.0);
