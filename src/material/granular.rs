@@ -538,15 +538,17 @@ impl Material {
             df[2] + df[6],
             df[5] + df[7],
         ];
-        let tau_de: f64 = (0..6).map(|i| tau_tr[i] * de[i]).sum();
-        let shared = 0.5 * ((1.0 - shrink) * tau_de + (p_tr - p_k) * (j1 / inp.j_n).ln());
+        let s_de: f64 = (0..6).map(|i| s_tr[i] * de[i]).sum();
+        let dln_j = (j1 / inp.j_n).ln();
+        let shared = 0.5 * ((1.0 - shrink) * g * s_de + (p_tr - p_k) * dln_j);
         let dissipated = (drop - shared).max(backward_euler);
         // Step 10: γ_GP.
         let gamma = gamma_n + (r_tr - r) / (2.0 * g);
         let stored = kappa * self.rho0 * eos.energy + 0.5 * g * (tr_e - 3.0);
         // What the damage increment D_n → D and a failure now release from the trial at fixed
         // F (§23.2 for this stored energy, with the final κ's sign of P0 as above): the
-        // drops of κ_p and κ_G below their floors, and at failure κ_p(D) − κ_failed.
+        // drops of κ_p and κ_G below their floors, and at failure κ_p(D) − κ_failed: the whole
+        // drop, as the default formulation books damage and failure (§23.2, §22.5 step 5.6).
         let released = if inp.failed_n {
             0.0
         } else {
