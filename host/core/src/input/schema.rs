@@ -500,7 +500,7 @@ pub const SCENE_KEYS: &[SceneKey] = &[
         unit: "see properties.md",
         default: KeyDefault::Text("the preset's (or the file's) value"),
         allowed: "each property's admissible range (properties.md)",
-        meaning: "Any library property by name; the 0/1 switches (`heating`, `failure`) also take true/false.",
+        meaning: "Any library property by name; every 0/1 switch (e.g. `heating`, `failure`, `granular_flow`, `flaw_sampling`) also takes true/false.",
         example: "flaw_density = 1e13",
     },
     // [[bodies]]
